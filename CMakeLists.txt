@@ -1,0 +1,51 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+cmake_minimum_required(VERSION 3.20)
+project(ringfrag VERSION 0.1.0 LANGUAGES C CXX)
+
+option(RINGFRAG_FEM "Build the deal.II cohesive FEM solver (needs libdeal.ii-dev)" OFF)
+option(RINGFRAG_WERROR "Treat compiler warnings in ringfrag's own code as errors" ON)
+option(RINGFRAG_TESTS "Build the test suite" ON)
+option(RINGFRAG_BENCH "Build the benchmarks" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The executable lands at build/ringfrag.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+find_package(CGAL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+# Warnings for our own targets only (third-party headers come in as SYSTEM).
+add_library(ringfrag_warnings INTERFACE)
+target_compile_options(ringfrag_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion $<$<BOOL:${RINGFRAG_WERROR}>:-Werror>)
+
+add_subdirectory(common)
+if(EXISTS ${PROJECT_SOURCE_DIR}/dem/src/beam_law.cpp) # TEMPORARY while dem is written
+  add_subdirectory(dem)
+endif()
+if(RINGFRAG_FEM)
+  add_subdirectory(fem)
+endif()
+add_subdirectory(app)
+
+if(RINGFRAG_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RINGFRAG_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The `ringfrag` command line: each sub-command parses its options and calls the libraries.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ringfrag/common/config.hpp"
+
+namespace ringfrag::app {
+
+/// Every parameter of every module, declared once.
+const ParameterRegistry& registry();
+
+/// The options shared by the run-like sub-commands: [FILE] [--set k=v ...] --out DIR.
+struct RunOptions {
+  std::string input_file;
+  std::vector<std::string> overrides;
+  std::string output_dir;
+  Config load() const;
+};
+void add_run_options(CLI::App& command, RunOptions& options, const std::string& default_out);
+
+void add_mesh_command(CLI::App& app);
+void add_config_command(CLI::App& app);
+/// `ringfrag run`: the main job, the embedded default case (the default mesh for now).
+void add_run_command(CLI::App& app);
+void run_mesh(const RunOptions& options);
+
+}  // namespace ringfrag::app

@@ -1,0 +1,25 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `ringfrag config [FILE] [--set k=v ...] [--defaults]`: prints the resolved (or default)
+// configuration as a documented TOML file.
+#include <iostream>
+
+#include "app.hpp"
+
+namespace ringfrag::app {
+
+void add_config_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("config", "print the configuration as documented TOML");
+  auto options = std::make_shared<RunOptions>();
+  auto defaults = std::make_shared<bool>(false);
+  cmd->add_option("file", options->input_file, "TOML input file to resolve");
+  cmd->add_option("--set", options->overrides, "override one parameter: --set key=value");
+  cmd->add_flag("--defaults", *defaults, "print every parameter with its default and doc");
+  cmd->callback([options, defaults] {
+    const Config config = *defaults ? Config(registry()) : options->load();
+    std::cout << "# ringfrag configuration: every parameter, its unit, range and "
+              << (*defaults ? "default" : "resolved value") << "\n"
+              << config.to_toml(true);
+  });
+}
+
+}  // namespace ringfrag::app

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// ringfrag: explosive fragmentation of brittle rings, DEM and FEM on one Voronoi mesh.
+// Exit status: 0 success, 2 bad input (one line naming the parameter), 1 any other failure.
+#include <iostream>
+
+#include "app.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ringfrag: explosive fragmentation of brittle rings (DEM and FEM on one Voronoi mesh)"};
+  app.require_subcommand(1);
+  ringfrag::app::add_mesh_command(app);
+  ringfrag::app::add_config_command(app);
+  ringfrag::app::add_run_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "ringfrag: error: " << e.what() << " (ringfrag --help)\n";
+    return 2;
+  } catch (const ringfrag::ConfigError& e) {
+    std::cerr << "ringfrag: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ringfrag: failed: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

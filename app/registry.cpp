@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "app.hpp"
+#include "ringfrag/common/parameters.hpp"
+
+namespace ringfrag::app {
+
+const ParameterRegistry& registry() {
+  static const ParameterRegistry all = [] {
+    ParameterRegistry r;
+    declare_mesh_parameters(r);
+    return r;
+  }();
+  return all;
+}
+
+Config RunOptions::load() const {
+  return load_config(registry(),
+                     input_file.empty() ? std::nullopt : std::optional<std::string>(input_file),
+                     overrides);
+}
+
+void add_run_options(CLI::App& command, RunOptions& options, const std::string& default_out) {
+  command.add_option("file", options.input_file, "TOML input file (omit for the embedded defaults)");
+  command.add_option("--set", options.overrides, "override one parameter: --set key=value")
+      ->take_all()
+      ->allow_extra_args(false);
+  options.output_dir = default_out;
+  command.add_option("--out", options.output_dir, "output directory")->capture_default_str();
+}
+
+}  // namespace ringfrag::app

@@ -1,0 +1,19 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+add_library(ringfrag_common
+  src/config.cpp
+  src/parameters.cpp
+  src/lattice.cpp
+  src/ring_mesh.cpp
+  src/polygon.cpp
+  src/fragments.cpp
+  src/hdf5_file.cpp
+  src/mesh_io.cpp
+  src/picture.cpp
+  src/output_dir.cpp
+)
+target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ringfrag_common
+  PUBLIC nlohmann_json::nlohmann_json fmt::fmt
+  PRIVATE ringfrag_warnings CGAL::CGAL tomlplusplus::tomlplusplus hdf5::hdf5 PkgConfig::CAIRO)
+target_include_directories(ringfrag_common SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(ringfrag_common PUBLIC ${HDF5_C_LIBRARIES})

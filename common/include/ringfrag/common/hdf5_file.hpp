@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A thin RAII layer over the HDF5 C API: datasets of numbers (1D or 2D), string and number
+// attributes, groups created on demand. Kept small on purpose: it is all ringfrag needs, and
+// the HDF5 C++ bindings are not built for every Debian HDF5 flavour.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ringfrag {
+
+class Hdf5File {
+ public:
+  enum class Mode { create, read };
+  Hdf5File(const std::string& path, Mode mode);
+  ~Hdf5File();
+  Hdf5File(const Hdf5File&) = delete;
+  Hdf5File& operator=(const Hdf5File&) = delete;
+
+  /// Datasets: `name` is a path like "cells/area"; missing groups are created. `columns` > 1
+  /// gives a 2D dataset of shape (size / columns, columns).
+  void write(const std::string& name, const std::vector<double>& data, std::size_t columns = 1);
+  void write(const std::string& name, const std::vector<std::int32_t>& data, std::size_t columns = 1);
+  void write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t columns = 1);
+  void write(const std::string& name, const std::vector<std::uint8_t>& data, std::size_t columns = 1);
+
+  /// Attributes on an existing object ("/" for the file root).
+  void set_attribute(const std::string& object, const std::string& name, double value);
+  void set_attribute(const std::string& object, const std::string& name, std::int64_t value);
+  void set_attribute(const std::string& object, const std::string& name, const std::string& value);
+
+  std::vector<double> read_doubles(const std::string& name) const;
+  std::vector<std::int64_t> read_integers(const std::string& name) const;
+  bool exists(const std::string& name) const;
+
+  void close();
+
+ private:
+  template <typename T>
+  void write_typed(const std::string& name, const std::vector<T>& data, std::size_t columns,
+                   std::int64_t memory_type);
+  std::int64_t file_ = -1;
+  std::string path_;
+};
+
+}  // namespace ringfrag

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Results are written so that an interrupted run never leaves a corrupt file: each file is
+// written to "<name>.tmp" and renamed into place only when complete (rename is atomic on POSIX).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace ringfrag {
+
+/// Creates `dir` (and parents) if needed; throws ConfigError("--out", ...) if impossible.
+void prepare_output_dir(const std::string& dir);
+
+/// A file that appears under its final name only on commit(); otherwise its temporary is
+/// removed when the object dies.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string final_path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  const std::string& temporary_path() const { return temporary_; }
+  const std::string& final_path() const { return final_; }
+  void commit();
+
+ private:
+  std::string final_;
+  std::string temporary_;
+  bool committed_ = false;
+};
+
+/// Writes a text file atomically.
+void write_text_file(const std::string& path, const std::string& text);
+/// Writes a JSON document (indented) atomically.
+void write_json_file(const std::string& path, const nlohmann::json& document);
+
+}  // namespace ringfrag

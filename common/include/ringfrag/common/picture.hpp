@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// PNG pictures of cells (cairo): the mesh with its surface cells, fragments coloured in their
+// original positions.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ringfrag/common/ring_mesh.hpp"
+
+namespace ringfrag {
+
+struct Rgb {
+  double r = 0, g = 0, b = 0;  ///< in [0, 1]
+};
+
+struct LegendEntry {
+  std::string label;
+  Rgb color;
+};
+
+struct PictureOptions {
+  int size_px = 1400;          ///< width and height of the square picture
+  bool draw_edges = true;      ///< outline every cell (skipped automatically when cells are tiny)
+  std::string title;
+  std::vector<LegendEntry> legend;
+};
+
+/// Draws each cell of `mesh` filled with `fill[c]` and writes the PNG atomically.
+void draw_cells_png(const std::string& path, const RingMesh& mesh, const std::vector<Rgb>& fill,
+                    const PictureOptions& options);
+
+/// A colour for item `k` that differs visibly from its neighbours k±1 (golden-ratio hues).
+Rgb distinct_color(std::size_t k);
+
+/// The mesh picture: bulk cells grey, outer-surface cells orange, inner-surface cells blue.
+void draw_mesh_png(const std::string& path, const RingMesh& mesh);
+
+}  // namespace ringfrag

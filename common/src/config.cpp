@@ -1,0 +1,346 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/common/config.hpp"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace ringfrag {
+
+namespace {
+
+std::string format_real(double v) {
+  // Shortest text that reads back to the same double, always with a decimal point or exponent
+  // so TOML keeps it a float.
+  std::string s = fmt::format("{}", v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string format_value(const ParameterValue& value) {
+  struct Visitor {
+    std::string operator()(bool b) const { return b ? "true" : "false"; }
+    std::string operator()(std::int64_t i) const { return std::to_string(i); }
+    std::string operator()(double d) const { return format_real(d); }
+    std::string operator()(const std::string& s) const {
+      std::string out = "\"";
+      for (char c : s) {
+        if (c == '"' || c == '\\') out += '\\';
+        out += c;
+      }
+      return out + "\"";
+    }
+    std::string operator()(const std::vector<double>& list) const {
+      std::string out = "[";
+      for (std::size_t i = 0; i < list.size(); ++i) out += (i ? ", " : "") + format_real(list[i]);
+      return out + "]";
+    }
+  };
+  return std::visit(Visitor{}, value);
+}
+
+const char* type_name(ParameterType type) {
+  switch (type) {
+    case ParameterType::boolean: return "a boolean (true or false)";
+    case ParameterType::integer: return "an integer";
+    case ParameterType::real: return "a number";
+    case ParameterType::string: return "a string";
+    case ParameterType::real_list: return "a list of numbers";
+  }
+  return "?";
+}
+
+bool parse_real(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtod(text.c_str(), &end);
+  return errno == 0 && end == text.c_str() + text.size() && std::isfinite(out);
+}
+
+bool parse_integer(const std::string& text, std::int64_t& out) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  long long v = std::strtoll(text.c_str(), &end, 10);
+  out = v;
+  return errno == 0 && end == text.c_str() + text.size();
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+std::string closest_key(const ParameterRegistry& registry, const std::string& key) {
+  // Suggest a declared key with the same last component or the same table, for typos.
+  const auto dot = key.rfind('.');
+  const std::string leaf = dot == std::string::npos ? key : key.substr(dot + 1);
+  for (const auto& spec : registry.specs()) {
+    const auto sdot = spec.name.rfind('.');
+    const std::string sleaf = sdot == std::string::npos ? spec.name : spec.name.substr(sdot + 1);
+    if (sleaf == leaf) return spec.name;
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string Range::describe() const {
+  if (!min && !max) return "";
+  std::string s = min ? (min_open ? "(" : "[") + format_real(*min) : std::string("(-inf");
+  s += ", ";
+  s += max ? format_real(*max) + (max_open ? ")" : "]") : std::string("inf)");
+  return s;
+}
+
+bool Range::contains(double v) const {
+  if (min && (min_open ? !(v > *min) : !(v >= *min))) return false;
+  if (max && (max_open ? !(v < *max) : !(v <= *max))) return false;
+  return true;
+}
+
+void ParameterRegistry::add(ParameterSpec spec) {
+  if (index_.count(spec.name)) throw std::logic_error("parameter declared twice: " + spec.name);
+  index_[spec.name] = specs_.size();
+  specs_.push_back(std::move(spec));
+}
+
+void ParameterRegistry::declare_real(const std::string& name, double default_value,
+                                     const std::string& unit, const std::string& doc,
+                                     Range range) {
+  add({name, ParameterType::real, default_value, unit, doc, range, {}});
+}
+void ParameterRegistry::declare_integer(const std::string& name, std::int64_t default_value,
+                                        const std::string& unit, const std::string& doc,
+                                        Range range) {
+  add({name, ParameterType::integer, default_value, unit, doc, range, {}});
+}
+void ParameterRegistry::declare_boolean(const std::string& name, bool default_value,
+                                        const std::string& doc) {
+  add({name, ParameterType::boolean, default_value, "", doc, {}, {}});
+}
+void ParameterRegistry::declare_string(const std::string& name, const std::string& default_value,
+                                       const std::string& doc, std::vector<std::string> choices) {
+  add({name, ParameterType::string, default_value, "", doc, {}, std::move(choices)});
+}
+void ParameterRegistry::declare_real_list(const std::string& name,
+                                          std::vector<double> default_value,
+                                          const std::string& unit, const std::string& doc,
+                                          Range range) {
+  add({name, ParameterType::real_list, std::move(default_value), unit, doc, range, {}});
+}
+
+const ParameterSpec* ParameterRegistry::find(const std::string& name) const {
+  auto it = index_.find(name);
+  return it == index_.end() ? nullptr : &specs_[it->second];
+}
+
+Config::Config(const ParameterRegistry& registry) : registry_(&registry) {
+  for (const auto& spec : registry.specs()) values_[spec.name] = spec.default_value;
+}
+
+void Config::set(const std::string& key, ParameterValue value) {
+  const ParameterSpec* spec = registry_->find(key);
+  if (!spec) {
+    const std::string hint = closest_key(*registry_, key);
+    throw ConfigError(key, "unknown parameter" +
+                               (hint.empty() ? std::string(" (ringfrag config --defaults lists all)")
+                                             : " (did you mean " + hint + "?)"));
+  }
+  // Accept an integer where a real is declared.
+  if (spec->type == ParameterType::real && std::holds_alternative<std::int64_t>(value))
+    value = static_cast<double>(std::get<std::int64_t>(value));
+  if (spec->type == ParameterType::real_list && std::holds_alternative<double>(value))
+    value = std::vector<double>{std::get<double>(value)};
+  const bool type_ok = (spec->type == ParameterType::boolean && std::holds_alternative<bool>(value)) ||
+                       (spec->type == ParameterType::integer && std::holds_alternative<std::int64_t>(value)) ||
+                       (spec->type == ParameterType::real && std::holds_alternative<double>(value)) ||
+                       (spec->type == ParameterType::string && std::holds_alternative<std::string>(value)) ||
+                       (spec->type == ParameterType::real_list && std::holds_alternative<std::vector<double>>(value));
+  if (!type_ok)
+    throw ConfigError(key, std::string("expected ") + type_name(spec->type) + ", got " + format_value(value));
+  auto check_range = [&](double v) {
+    if (!spec->range.contains(v))
+      throw ConfigError(key, "value " + format_value(value) + " is outside the allowed range " +
+                                 spec->range.describe());
+  };
+  if (spec->type == ParameterType::real) check_range(std::get<double>(value));
+  if (spec->type == ParameterType::integer) check_range(static_cast<double>(std::get<std::int64_t>(value)));
+  if (spec->type == ParameterType::real_list) {
+    const auto& list = std::get<std::vector<double>>(value);
+    if (list.empty()) throw ConfigError(key, "the list must not be empty");
+    for (double v : list) check_range(v);
+  }
+  if (spec->type == ParameterType::string && !spec->choices.empty()) {
+    const auto& s = std::get<std::string>(value);
+    bool found = false;
+    std::string allowed;
+    for (const auto& c : spec->choices) {
+      found = found || c == s;
+      allowed += (allowed.empty() ? "" : " | ") + c;
+    }
+    if (!found) throw ConfigError(key, "value \"" + s + "\" is not one of " + allowed);
+  }
+  values_[key] = std::move(value);
+}
+
+void Config::set_from_string(const std::string& key, const std::string& raw) {
+  const ParameterSpec* spec = registry_->find(key);
+  if (!spec) {
+    set(key, raw);  // reports the unknown key
+    return;
+  }
+  const std::string text = trim(raw);
+  switch (spec->type) {
+    case ParameterType::boolean:
+      if (text == "true" || text == "false") return set(key, text == "true");
+      throw ConfigError(key, "expected a boolean (true or false), got \"" + text + "\"");
+    case ParameterType::integer: {
+      std::int64_t v = 0;
+      if (parse_integer(text, v)) return set(key, v);
+      throw ConfigError(key, "expected an integer, got \"" + text + "\"");
+    }
+    case ParameterType::real: {
+      double v = 0;
+      if (parse_real(text, v)) return set(key, v);
+      throw ConfigError(key, "expected a number, got \"" + text + "\"");
+    }
+    case ParameterType::string: {
+      std::string s = text;
+      if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
+      return set(key, s);
+    }
+    case ParameterType::real_list: {
+      std::string s = text;
+      if (s.size() >= 2 && s.front() == '[' && s.back() == ']') s = s.substr(1, s.size() - 2);
+      std::vector<double> list;
+      std::stringstream stream(s);
+      std::string item;
+      while (std::getline(stream, item, ',')) {
+        double v = 0;
+        if (!parse_real(trim(item), v))
+          throw ConfigError(key, "expected a list of numbers like [0.1, 0.2], got \"" + text + "\"");
+        list.push_back(v);
+      }
+      return set(key, list);
+    }
+  }
+}
+
+const ParameterValue& Config::value(const std::string& key, ParameterType type) const {
+  const ParameterSpec* spec = registry_->find(key);
+  if (!spec || spec->type != type)
+    throw std::logic_error("parameter not declared with this type: " + key);
+  return values_.at(key);
+}
+
+double Config::real(const std::string& key) const {
+  return std::get<double>(value(key, ParameterType::real));
+}
+std::int64_t Config::integer(const std::string& key) const {
+  return std::get<std::int64_t>(value(key, ParameterType::integer));
+}
+bool Config::boolean(const std::string& key) const {
+  return std::get<bool>(value(key, ParameterType::boolean));
+}
+const std::string& Config::string(const std::string& key) const {
+  return std::get<std::string>(value(key, ParameterType::string));
+}
+const std::vector<double>& Config::real_list(const std::string& key) const {
+  return std::get<std::vector<double>>(value(key, ParameterType::real_list));
+}
+
+std::string Config::to_toml(bool with_docs) const {
+  std::string out;
+  std::string table;
+  for (const auto& spec : registry_->specs()) {
+    const auto dot = spec.name.rfind('.');
+    const std::string spec_table = dot == std::string::npos ? "" : spec.name.substr(0, dot);
+    const std::string leaf = dot == std::string::npos ? spec.name : spec.name.substr(dot + 1);
+    if (spec_table != table) {
+      out += "\n[" + spec_table + "]\n";
+      table = spec_table;
+    }
+    if (with_docs) {
+      std::string line = "# " + spec.doc;
+      if (!spec.unit.empty()) line += " [" + spec.unit + "]";
+      if (!spec.range.describe().empty()) line += "; range " + spec.range.describe();
+      if (!spec.choices.empty()) {
+        std::string allowed;
+        for (const auto& c : spec.choices) allowed += (allowed.empty() ? "" : " | ") + c;
+        line += "; one of " + allowed;
+      }
+      out += line + "\n";
+    }
+    out += leaf + " = " + format_value(values_.at(spec.name)) + "\n";
+  }
+  return out;
+}
+
+namespace {
+
+void apply_toml_table(Config& config, const toml::table& table, const std::string& prefix,
+                      const std::string& file) {
+  for (const auto& [k, node] : table) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = node.as_table()) {
+      apply_toml_table(config, *sub, key, file);
+    } else if (const auto* array = node.as_array()) {
+      std::vector<double> list;
+      for (const auto& item : *array) {
+        if (auto v = item.value<double>()) list.push_back(*v);
+        else throw ConfigError(key, "expected a list of numbers in " + file);
+      }
+      config.set(key, list);
+    } else if (auto b = node.value_exact<bool>()) {
+      config.set(key, *b);
+    } else if (auto i = node.value_exact<std::int64_t>()) {
+      config.set(key, *i);
+    } else if (auto d = node.value_exact<double>()) {
+      config.set(key, *d);
+    } else if (auto s = node.value_exact<std::string>()) {
+      config.set(key, *s);
+    } else {
+      throw ConfigError(key, "unsupported value type in " + file);
+    }
+  }
+}
+
+}  // namespace
+
+Config load_config(const ParameterRegistry& registry, const std::optional<std::string>& file,
+                   const std::vector<std::string>& overrides) {
+  Config config(registry);
+  if (file) {
+    std::ifstream stream(*file);
+    if (!stream) throw ConfigError(*file, "cannot read the configuration file");
+    std::stringstream buffer;
+    buffer << stream.rdbuf();
+    toml::table table;
+    try {
+      table = toml::parse(buffer.str(), *file);
+    } catch (const toml::parse_error& error) {
+      throw ConfigError(*file, fmt::format("TOML parse error at line {}, column {}: {}",
+                                           error.source().begin.line, error.source().begin.column,
+                                           error.description()));
+    }
+    apply_toml_table(config, table, "", *file);
+  }
+  for (const auto& item : overrides) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError(item.empty() ? "--set" : item, "expected --set key=value");
+    config.set_from_string(trim(item.substr(0, eq)), item.substr(eq + 1));
+  }
+  return config;
+}
+
+}  // namespace ringfrag

@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/common/hdf5_file.hpp"
+
+#include <hdf5.h>
+
+#include <stdexcept>
+
+namespace ringfrag {
+
+namespace {
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw std::runtime_error("HDF5: " + what);
+}
+
+hid_t link_creation_plist() {
+  hid_t plist = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(plist, 1);
+  return plist;
+}
+
+}  // namespace
+
+Hdf5File::Hdf5File(const std::string& path, Mode mode) : path_(path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions
+  file_ = mode == Mode::create ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
+                               : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file_ < 0) throw std::runtime_error("HDF5: cannot open " + path);
+}
+
+Hdf5File::~Hdf5File() { close(); }
+
+void Hdf5File::close() {
+  if (file_ >= 0) H5Fclose(file_);
+  file_ = -1;
+}
+
+template <typename T>
+void Hdf5File::write_typed(const std::string& name, const std::vector<T>& data,
+                           std::size_t columns, std::int64_t memory_type) {
+  const hsize_t cols = columns == 0 ? 1 : columns;
+  const hsize_t dims[2] = {data.size() / cols, cols};
+  const int rank = cols > 1 ? 2 : 1;
+  hid_t space = H5Screate_simple(rank, dims, nullptr);
+  hid_t lcpl = link_creation_plist();
+  hid_t dset = H5Dcreate2(file_, name.c_str(), memory_type, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+  H5Pclose(lcpl);
+  H5Sclose(space);
+  if (dset < 0) throw std::runtime_error("HDF5: cannot create dataset " + name + " in " + path_);
+  const herr_t status =
+      data.empty() ? 0 : H5Dwrite(dset, memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+  H5Dclose(dset);
+  check(status, "cannot write dataset " + name);
+}
+
+void Hdf5File::write(const std::string& name, const std::vector<double>& data, std::size_t columns) {
+  write_typed(name, data, columns, H5T_NATIVE_DOUBLE);
+}
+void Hdf5File::write(const std::string& name, const std::vector<std::int32_t>& data,
+                     std::size_t columns) {
+  write_typed(name, data, columns, H5T_NATIVE_INT32);
+}
+void Hdf5File::write(const std::string& name, const std::vector<std::int64_t>& data,
+                     std::size_t columns) {
+  write_typed(name, data, columns, H5T_NATIVE_INT64);
+}
+void Hdf5File::write(const std::string& name, const std::vector<std::uint8_t>& data,
+                     std::size_t columns) {
+  write_typed(name, data, columns, H5T_NATIVE_UINT8);
+}
+
+namespace {
+
+template <typename T>
+void write_attribute(hid_t file, const std::string& object, const std::string& name, hid_t type,
+                     const T* value) {
+  hid_t space = H5Screate(H5S_SCALAR);
+  if (H5Aexists_by_name(file, object.c_str(), name.c_str(), H5P_DEFAULT) > 0)
+    H5Adelete_by_name(file, object.c_str(), name.c_str(), H5P_DEFAULT);
+  hid_t attr = H5Acreate_by_name(file, object.c_str(), name.c_str(), type, space, H5P_DEFAULT,
+                                 H5P_DEFAULT, H5P_DEFAULT);
+  H5Sclose(space);
+  if (attr < 0) throw std::runtime_error("HDF5: cannot create attribute " + object + "@" + name);
+  const herr_t status = H5Awrite(attr, type, value);
+  H5Aclose(attr);
+  check(status, "cannot write attribute " + name);
+}
+
+}  // namespace
+
+void Hdf5File::set_attribute(const std::string& object, const std::string& name, double value) {
+  write_attribute(file_, object, name, H5T_NATIVE_DOUBLE, &value);
+}
+void Hdf5File::set_attribute(const std::string& object, const std::string& name,
+                             std::int64_t value) {
+  write_attribute(file_, object, name, H5T_NATIVE_INT64, &value);
+}
+void Hdf5File::set_attribute(const std::string& object, const std::string& name,
+                             const std::string& value) {
+  hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, value.size() + 1);
+  H5Tset_strpad(type, H5T_STR_NULLTERM);
+  write_attribute(file_, object, name, type, value.c_str());
+  H5Tclose(type);
+}
+
+bool Hdf5File::exists(const std::string& name) const {
+  // Check each level of the path: H5Lexists fails on a missing intermediate group.
+  std::size_t pos = 0;
+  while ((pos = name.find('/', pos + 1)) != std::string::npos) {
+    if (H5Lexists(file_, name.substr(0, pos).c_str(), H5P_DEFAULT) <= 0) return false;
+  }
+  return H5Lexists(file_, name.c_str(), H5P_DEFAULT) > 0;
+}
+
+namespace {
+
+template <typename T>
+std::vector<T> read_dataset(hid_t file, const std::string& name, hid_t type) {
+  hid_t dset = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+  if (dset < 0) throw std::runtime_error("HDF5: no dataset " + name);
+  hid_t space = H5Dget_space(dset);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  H5Sclose(space);
+  std::vector<T> data(static_cast<std::size_t>(n));
+  const herr_t status = n > 0 ? H5Dread(dset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) : 0;
+  H5Dclose(dset);
+  check(status, "cannot read dataset " + name);
+  return data;
+}
+
+}  // namespace
+
+std::vector<double> Hdf5File::read_doubles(const std::string& name) const {
+  return read_dataset<double>(file_, name, H5T_NATIVE_DOUBLE);
+}
+std::vector<std::int64_t> Hdf5File::read_integers(const std::string& name) const {
+  return read_dataset<std::int64_t>(file_, name, H5T_NATIVE_INT64);
+}
+
+}  // namespace ringfrag

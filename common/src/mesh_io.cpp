@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/common/mesh_io.hpp"
+
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "ringfrag/common/output_dir.hpp"
+
+namespace ringfrag {
+
+namespace {
+
+std::vector<double> flatten(const std::vector<Vec2>& points) {
+  std::vector<double> out;
+  out.reserve(2 * points.size());
+  for (const Vec2& p : points) {
+    out.push_back(p.x);
+    out.push_back(p.y);
+  }
+  return out;
+}
+
+/// XDMF "Mixed" topology: for each cell, the polygon type id 3, its vertex count, its vertex
+/// indices into the node array.
+std::vector<std::int64_t> mixed_topology(const RingMesh& mesh) {
+  std::vector<std::int64_t> topo;
+  topo.reserve(2 * mesh.n_cells() + mesh.vertices.size());
+  for (std::size_t c = 0; c < mesh.n_cells(); ++c) {
+    topo.push_back(3);
+    topo.push_back(static_cast<std::int64_t>(mesh.vertex_count(c)));
+    for (std::size_t k = mesh.vertex_offset[c]; k < mesh.vertex_offset[c + 1]; ++k)
+      topo.push_back(static_cast<std::int64_t>(k));
+  }
+  return topo;
+}
+
+}  // namespace
+
+void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh) {
+  const std::string g = group.empty() || group.back() != '/' ? group + "/" : group;
+  std::vector<std::int64_t> offsets(mesh.vertex_offset.begin(), mesh.vertex_offset.end());
+  file.write(g + "cells/vertex_offset", offsets);
+  file.write(g + "cells/vertices", flatten(mesh.vertices), 2);
+  file.write(g + "cells/area", mesh.area);
+  file.write(g + "cells/centroid", flatten(mesh.centroid), 2);
+  file.write(g + "cells/polar_moment", mesh.polar_moment);
+  file.write(g + "cells/on_inner_surface", mesh.on_inner_surface);
+  file.write(g + "cells/on_outer_surface", mesh.on_outer_surface);
+  file.write(g + "cells/generator", flatten(mesh.generator), 2);
+  std::vector<std::int32_t> link_cells;
+  std::vector<double> link_edge, link_length;
+  for (const Link& l : mesh.links) {
+    link_cells.insert(link_cells.end(), {l.cell_a, l.cell_b});
+    link_edge.insert(link_edge.end(), {l.edge_begin.x, l.edge_begin.y, l.edge_end.x, l.edge_end.y});
+    link_length.push_back(l.length);
+  }
+  file.write(g + "links/cells", link_cells, 2);
+  file.write(g + "links/edge", link_edge, 4);
+  file.write(g + "links/length", link_length);
+  file.write(g + "xdmf/topology", mixed_topology(mesh));
+  std::vector<std::int64_t> cell_id(mesh.n_cells());
+  for (std::size_t c = 0; c < cell_id.size(); ++c) cell_id[c] = static_cast<std::int64_t>(c);
+  file.write(g + "cells/id", cell_id);
+
+  const std::string obj = g.substr(0, g.size() - 1);
+  const MeshParameters& p = mesh.parameters;
+  file.set_attribute(obj, "outer_radius", mesh.outer_radius);
+  file.set_attribute(obj, "inner_radius", mesh.inner_radius);
+  file.set_attribute(obj, "thickness", p.thickness);
+  file.set_attribute(obj, "lattice", std::string(p.lattice == LatticeType::poisson ? "poisson" : "vectorizable"));
+  file.set_attribute(obj, "disorder", p.disorder);
+  file.set_attribute(obj, "seed", static_cast<std::int64_t>(p.seed));
+  file.set_attribute(obj, "min_area", p.min_area);
+  file.set_attribute(obj, "area_ring", mesh.area_ring);
+  file.set_attribute(obj, "area_clipped", mesh.area_clipped);
+  file.set_attribute(obj, "area_kept", mesh.area_kept);
+  file.set_attribute(obj, "area_dropped", mesh.area_dropped);
+  file.set_attribute(obj, "n_dropped", static_cast<std::int64_t>(mesh.n_dropped));
+  file.set_attribute(obj, "n_cells", static_cast<std::int64_t>(mesh.n_cells()));
+  file.set_attribute(obj, "n_links", static_cast<std::int64_t>(mesh.n_links()));
+}
+
+void write_xdmf(const std::string& path, const std::string& h5_name, const RingMesh& mesh,
+                const std::string& mesh_group, const std::vector<XdmfGrid>& grids) {
+  const std::string g = mesh_group.empty() || mesh_group.back() != '/' ? mesh_group + "/" : mesh_group;
+  const std::size_t n_cells = mesh.n_cells();
+  const std::size_t n_nodes = mesh.vertices.size();
+  const std::size_t topo_size = 2 * n_cells + n_nodes;
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+    << "<Xdmf Version=\"2.0\">\n <Domain>\n";
+  const bool series = grids.size() > 1;
+  if (series) x << "  <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const XdmfGrid& grid : grids) {
+    x << "  <Grid Name=\"" << grid.name << "\" GridType=\"Uniform\">\n";
+    if (series) x << "   <Time Value=\"" << fmt::format("{:.9g}", grid.time) << "\"/>\n";
+    x << "   <Topology TopologyType=\"Mixed\" NumberOfElements=\"" << n_cells << "\">\n"
+      << "    <DataItem Dimensions=\"" << topo_size << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">"
+      << h5_name << ":" << g << "xdmf/topology</DataItem>\n   </Topology>\n";
+    x << "   <Geometry GeometryType=\"XY\">\n    <DataItem Dimensions=\"" << n_nodes
+      << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5_name << ":"
+      << (grid.geometry_dataset.empty() ? g + "cells/vertices" : grid.geometry_dataset)
+      << "</DataItem>\n   </Geometry>\n";
+    for (const XdmfAttribute& a : grid.attributes) {
+      const std::size_t n = a.on_cells ? n_cells : n_nodes;
+      const char* type = a.components == 1 ? "Scalar" : "Vector";
+      x << "   <Attribute Name=\"" << a.name << "\" AttributeType=\"" << type << "\" Center=\""
+        << (a.on_cells ? "Cell" : "Node") << "\">\n";
+      const std::string dims = a.components == 1 ? fmt::format("{}", n) : fmt::format("{} {}", n, a.components);
+      const std::string number = a.integer ? "NumberType=\"Int\" Precision=\"8\"" : "NumberType=\"Float\" Precision=\"8\"";
+      const std::string item = "<DataItem Dimensions=\"" + dims + "\" " + number + " Format=\"HDF\">" +
+                               h5_name + ":" + a.dataset + "</DataItem>";
+      x << "    " << item << "\n";
+      x << "   </Attribute>\n";
+    }
+    x << "  </Grid>\n";
+  }
+  if (series) x << "  </Grid>\n";
+  x << " </Domain>\n</Xdmf>\n";
+  write_text_file(path, x.str());
+}
+
+}  // namespace ringfrag

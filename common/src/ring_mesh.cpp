@@ -1,0 +1,307 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Voronoi cells from CGAL's Delaunay triangulation, cut to the annulus with chords.
+//
+// Why the cut is written here rather than with a polygon-clipping library: the chord rule is
+// not a set operation (it replaces arcs by straight chords), and the crossing points must be
+// bit-identical in the two cells that share an edge so that links are exact. Each Voronoi edge
+// is therefore intersected with a circle in one canonical orientation.
+#include "ringfrag/common/ring_mesh.hpp"
+
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "ringfrag/common/config.hpp"
+#include "ringfrag/common/lattice.hpp"
+
+namespace ringfrag {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
+using FaceBase = CGAL::Triangulation_face_base_with_info_2<int, Kernel>;
+using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
+using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
+
+constexpr int kOuterChord = -1;  // edge tag: chord on r = R
+constexpr int kInnerChord = -2;  // edge tag: chord on r = R_in
+
+/// A polygon whose edge k runs from vertex k to vertex k+1 and carries a tag: the generator
+/// index of the Voronoi neighbour across it, or a chord tag.
+struct TaggedPolygon {
+  std::vector<Vec2> vertex;
+  std::vector<int> tag;
+  void clear() {
+    vertex.clear();
+    tag.clear();
+  }
+};
+
+bool lexicographic_less(Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
+
+/// Cuts `in` to the side of the circle |x| = radius that is kept (inside the disc for the outer
+/// boundary, outside for the inner one); each run of boundary outside the kept side is replaced
+/// by the chord between its two crossings. The result is convex: it consists of points of the
+/// convex input's boundary taken in boundary order.
+void cut_with_chords(const TaggedPolygon& in, double radius, bool keep_inside, int chord_tag,
+                     TaggedPolygon& out) {
+  out.clear();
+  const double r2 = radius * radius;
+  const std::size_t n = in.vertex.size();
+  auto kept = [&](Vec2 p) { return keep_inside ? dot(p, p) <= r2 : dot(p, p) >= r2; };
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 p = in.vertex[k];
+    const Vec2 q = in.vertex[(k + 1) % n];
+    const bool kept_p = kept(p), kept_q = kept(q);
+    if (kept_p) {
+      out.vertex.push_back(p);
+      out.tag.push_back(in.tag[k]);
+    }
+    // Crossings with the circle, computed with the segment in canonical orientation so that
+    // the neighbour across this edge finds bit-identical points.
+    const bool swapped = lexicographic_less(q, p);
+    const Vec2 a = swapped ? q : p;
+    const Vec2 d = swapped ? p - q : q - p;
+    const double qa = dot(d, d), qb = dot(a, d), qc = dot(a, a) - r2;
+    double disc = qb * qb - qa * qc;
+    if (qa == 0.0) continue;
+    if (kept_p == kept_q && !(disc > 0.0)) continue;
+    disc = std::sqrt(std::max(disc, 0.0));
+    // Roots of qa t² + 2 qb t + qc = 0 without cancellation; t_low ≤ t_high.
+    const double s = qb >= 0 ? -(qb + disc) : -(qb - disc);
+    double t_low = s / qa, t_high = s != 0.0 ? qc / s : t_low;
+    if (t_low > t_high) std::swap(t_low, t_high);
+    const bool kept_a = swapped ? kept_q : kept_p;
+    Vec2 crossing[2];
+    int n_cross = 0;
+    if (kept_p != kept_q) {
+      // One crossing: the root where the kept status changes, clamped against round-off.
+      // Along a, the segment is inside the disc between t_low and t_high.
+      const bool inside_a = keep_inside ? kept_a : !kept_a;
+      const double t = std::clamp(inside_a ? t_high : t_low, 0.0, 1.0);
+      crossing[n_cross++] = a + t * d;
+    } else if (keep_inside == !kept_p && t_low > 0.0 && t_high < 1.0) {
+      // Both ends outside the disc and the segment passes through it: two crossings.
+      crossing[n_cross++] = a + t_low * d;
+      crossing[n_cross++] = a + t_high * d;
+      if (swapped) std::swap(crossing[0], crossing[1]);
+    } else {
+      continue;
+    }
+    // Walking p → q, the kept status alternates at each crossing.
+    bool status = kept_p;
+    for (int c = 0; c < n_cross; ++c) {
+      status = !status;
+      out.vertex.push_back(crossing[c]);
+      out.tag.push_back(status ? in.tag[k] : chord_tag);
+    }
+  }
+}
+
+/// Removes consecutive duplicate vertices (zero-length edges), keeping the tag of the edge that
+/// follows, so that the remaining edges keep their neighbours.
+void remove_zero_edges(TaggedPolygon& poly, double tolerance) {
+  auto same = [&](Vec2 a, Vec2 b) {
+    return std::abs(a.x - b.x) <= tolerance && std::abs(a.y - b.y) <= tolerance;
+  };
+  TaggedPolygon clean;
+  for (std::size_t k = 0; k < poly.vertex.size(); ++k) {
+    if (!clean.vertex.empty() && same(clean.vertex.back(), poly.vertex[k])) {
+      clean.tag.back() = poly.tag[k];
+      continue;
+    }
+    clean.vertex.push_back(poly.vertex[k]);
+    clean.tag.push_back(poly.tag[k]);
+  }
+  while (clean.vertex.size() > 1 && same(clean.vertex.back(), clean.vertex.front())) {
+    clean.vertex.pop_back();
+    clean.tag.pop_back();  // the edge from the last to the first vertex had zero length
+  }
+  poly = std::move(clean);
+}
+
+void check_geometry(const MeshParameters& p) {
+  if (!(p.outer_radius >= 2.0))
+    throw ConfigError("ring.R", fmt::format("R = {} l0 is too small (at least 2 l0)", p.outer_radius));
+  const double dr = p.outer_radius * p.thickness;
+  if (dr < 1.0)
+    throw ConfigError("ring.thickness",
+                      fmt::format("the ring is {:.3g} l0 thick (R*thickness); it must be at least one "
+                                  "cell (1 l0) thick",
+                                  dr));
+  if (p.thickness < 1.0 && p.inner_radius() < 2.0)
+    throw ConfigError("ring.thickness",
+                      fmt::format("the hole (radius {:.3g} l0) would be smaller than a few cells; use "
+                                  "thickness = 1 for a full disc or leave a hole of at least 2 l0",
+                                  p.inner_radius()));
+}
+
+struct Tessellation {
+  Delaunay dt;
+  std::vector<Vec2> points;
+  std::vector<Vec2> circumcenter;  // per finite face id
+};
+
+void build_tessellation(const MeshParameters& p, Tessellation& t) {
+  // Padding around the ring: every cell that can reach r ≤ R must be a bounded Voronoi cell.
+  const int pad = p.lattice == LatticeType::poisson ? 8 : 4;
+  const int half_width = static_cast<int>(std::ceil(p.outer_radius)) + pad;
+  t.points = generate_lattice(p.lattice, p.disorder, p.seed, half_width);
+  std::vector<std::pair<Kernel::Point_2, int>> input;
+  input.reserve(t.points.size());
+  for (std::size_t i = 0; i < t.points.size(); ++i)
+    input.emplace_back(Kernel::Point_2(t.points[i].x, t.points[i].y), static_cast<int>(i));
+  t.dt.insert(input.begin(), input.end());
+  int id = 0;
+  t.circumcenter.clear();
+  for (auto f = t.dt.finite_faces_begin(); f != t.dt.finite_faces_end(); ++f) {
+    f->info() = id++;
+    const auto c = t.dt.circumcenter(f);
+    t.circumcenter.push_back({c.x(), c.y()});
+  }
+}
+
+/// The Voronoi cell of `v`, CCW, each edge tagged with the neighbouring generator. False if the
+/// cell is unbounded.
+bool voronoi_cell(const Tessellation& t, Delaunay::Vertex_handle v, TaggedPolygon& cell) {
+  cell.clear();
+  auto start = t.dt.incident_faces(v), f = start;
+  do {
+    if (t.dt.is_infinite(f)) return false;
+    cell.vertex.push_back(t.circumcenter[f->info()]);
+    // The face after f (counter-clockwise around v) shares the edge (v, f->vertex(cw(i))),
+    // which is dual to the Voronoi edge from f's circumcentre to the next one.
+    const int i = f->index(v);
+    cell.tag.push_back(f->vertex(Delaunay::cw(i))->info());
+  } while (++f != start);
+  return true;
+}
+
+}  // namespace
+
+RingMesh build_ring_mesh(const MeshParameters& p) {
+  check_geometry(p);
+  Tessellation t;
+  build_tessellation(p, t);
+
+  RingMesh mesh;
+  mesh.parameters = p;
+  mesh.outer_radius = p.outer_radius;
+  mesh.inner_radius = p.thickness >= 1.0 ? 0.0 : p.inner_radius();
+  const double r_out = mesh.outer_radius, r_in = mesh.inner_radius;
+  mesh.area_ring = M_PI * (r_out * r_out - r_in * r_in);
+  const double tolerance = 1e-12 * std::max(1.0, r_out);
+
+  // Visit generators in index order (row-major grid: spatially coherent cell numbering).
+  std::vector<Delaunay::Vertex_handle> by_index(t.points.size());
+  for (auto v = t.dt.finite_vertices_begin(); v != t.dt.finite_vertices_end(); ++v)
+    by_index[v->info()] = v;
+
+  std::vector<int> cell_of_generator(t.points.size(), -1);
+  std::vector<std::vector<int>> edge_tags;  // per kept cell
+  TaggedPolygon voronoi, outer_cut, ring_cut;
+  mesh.vertex_offset.push_back(0);
+  for (std::size_t g = 0; g < t.points.size(); ++g) {
+    const Vec2 gp = t.points[g];
+    const double rg = norm(gp);
+    // A cell reaches at most ~1.6 l0 from its generator on the vectorizable lattice (a few l0 on
+    // the Poisson one, beyond 3 l0 with probability ~e^(-9π)); generators farther than 3 l0 from
+    // the annulus cannot contribute and are skipped to save the clipping work.
+    if (rg > r_out + 3.0 || rg < r_in - 3.0) continue;
+    if (by_index[g] == Delaunay::Vertex_handle() || !voronoi_cell(t, by_index[g], voronoi))
+      throw std::logic_error("unbounded Voronoi cell near the ring; lattice padding too small");
+    cut_with_chords(voronoi, r_out, true, kOuterChord, outer_cut);
+    if (r_in > 0.0)
+      cut_with_chords(outer_cut, r_in, false, kInnerChord, ring_cut);
+    else
+      ring_cut = outer_cut;
+    remove_zero_edges(ring_cut, tolerance);
+    if (ring_cut.vertex.size() < 3) continue;
+    const PolygonMoments m = polygon_moments(ring_cut.vertex.data(), ring_cut.vertex.size());
+    if (!(m.area > 0.0)) continue;
+    mesh.area_clipped += m.area;
+    if (m.area < p.min_area) {
+      mesh.area_dropped += m.area;
+      ++mesh.n_dropped;
+      continue;
+    }
+    cell_of_generator[g] = static_cast<int>(mesh.area.size());
+    mesh.vertices.insert(mesh.vertices.end(), ring_cut.vertex.begin(), ring_cut.vertex.end());
+    mesh.vertex_offset.push_back(mesh.vertices.size());
+    mesh.area.push_back(m.area);
+    mesh.centroid.push_back(m.centroid);
+    mesh.polar_moment.push_back(m.polar_moment);
+    const auto has = [&](int tag) {
+      return std::find(ring_cut.tag.begin(), ring_cut.tag.end(), tag) != ring_cut.tag.end();
+    };
+    mesh.on_outer_surface.push_back(has(kOuterChord));
+    mesh.on_inner_surface.push_back(has(kInnerChord));
+    mesh.generator.push_back(gp);
+    edge_tags.push_back(ring_cut.tag);
+  }
+  mesh.area_kept = mesh.area_clipped - mesh.area_dropped;
+
+  // Links: every edge whose tag is a kept neighbour, taken once from the lower cell id.
+  const double min_link_length = 1e-9;  // [l0] shorter shared edges carry no beam
+  for (std::size_t c = 0; c < mesh.n_cells(); ++c) {
+    const Vec2* v = mesh.cell_vertices(c);
+    const std::size_t n = mesh.vertex_count(c);
+    for (std::size_t k = 0; k < n; ++k) {
+      const int tag = edge_tags[c][k];
+      if (tag < 0) continue;
+      const int other = cell_of_generator[tag];
+      if (other <= static_cast<int>(c)) continue;  // dropped, outside, or counted already
+      Link link;
+      link.cell_a = static_cast<int>(c);
+      link.cell_b = other;
+      link.edge_begin = v[k];
+      link.edge_end = v[(k + 1) % n];
+      link.length = norm(link.edge_end - link.edge_begin);
+      if (link.length > min_link_length) mesh.links.push_back(link);
+    }
+  }
+  return mesh;
+}
+
+double chord_annulus_area(const MeshParameters& p) {
+  check_geometry(p);
+  Tessellation t;
+  build_tessellation(p, t);
+  const double r_out = p.outer_radius, r_in = p.thickness >= 1.0 ? 0.0 : p.inner_radius();
+  // Polygon through all crossings of Voronoi edges with the circle, in angular order.
+  auto crossing_polygon_area = [&](double radius) {
+    std::vector<std::pair<double, Vec2>> points;
+    for (auto e = t.dt.finite_edges_begin(); e != t.dt.finite_edges_end(); ++e) {
+      const auto f = e->first, g = f->neighbor(e->second);
+      if (t.dt.is_infinite(f) || t.dt.is_infinite(g)) continue;
+      Vec2 a = t.circumcenter[f->info()], b = t.circumcenter[g->info()];
+      if (lexicographic_less(b, a)) std::swap(a, b);
+      const Vec2 d = b - a;
+      const double qa = dot(d, d), qb = dot(a, d), qc = dot(a, a) - radius * radius;
+      const double disc = qb * qb - qa * qc;
+      if (qa == 0.0 || disc <= 0.0) continue;
+      const double sq = std::sqrt(disc);
+      for (double tt : {(-qb - sq) / qa, (-qb + sq) / qa}) {
+        if (tt >= 0.0 && tt <= 1.0) {
+          const Vec2 x = a + tt * d;
+          points.emplace_back(std::atan2(x.y, x.x), x);
+        }
+      }
+    }
+    std::sort(points.begin(), points.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
+    double twice = 0;
+    for (std::size_t k = 0; k < points.size(); ++k)
+      twice += cross(points[k].second, points[(k + 1) % points.size()].second);
+    return 0.5 * twice;
+  };
+  return crossing_polygon_area(r_out) - (r_in > 0 ? crossing_polygon_area(r_in) : 0.0);
+}
+
+}  // namespace ringfrag
