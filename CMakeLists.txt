@@ -34,9 +34,7 @@ target_compile_options(ringfrag_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
   -Wno-sign-conversion $<$<BOOL:${RINGFRAG_WERROR}>:-Werror>)
 
 add_subdirectory(common)
-if(EXISTS ${PROJECT_SOURCE_DIR}/dem/src/beam_law.cpp) # TEMPORARY while dem is written
-  add_subdirectory(dem)
-endif()
+add_subdirectory(dem)
 if(RINGFRAG_FEM)
   add_subdirectory(fem)
 endif()

@@ -1,0 +1,26 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# ringfrag_add_test(<name> <source> [LIBS ...]): one GoogleTest executable, every TEST in it
+# registered with CTest.
+function(ringfrag_add_test name source)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${source})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} ringfrag_warnings GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    RINGFRAG_BINARY="$<TARGET_FILE:ringfrag>"
+    RINGFRAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+# common/
+ringfrag_add_test(test_config unit/test_config.cpp LIBS ringfrag_common)
+ringfrag_add_test(test_polygon unit/test_polygon.cpp LIBS ringfrag_common)
+ringfrag_add_test(test_ring_mesh unit/test_ring_mesh.cpp LIBS ringfrag_common)
+ringfrag_add_test(test_fragments unit/test_fragments.cpp LIBS ringfrag_common)
+ringfrag_add_test(test_cli unit/test_cli.cpp LIBS ringfrag_common)
+add_dependencies(test_cli ringfrag)
+
+# dem/

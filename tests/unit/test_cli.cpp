@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The `ringfrag` executable as a user meets it: exit status 2 and the key named on bad input,
+// the documented outputs of `ringfrag mesh`.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "ringfrag/common/hdf5_file.hpp"
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  Result r;
+  const std::string command = std::string(RINGFRAG_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ringfrag_cli_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+void expect_bad_input(const std::string& args, const std::string& key) {
+  const Result r = run(args);
+  EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+  EXPECT_NE(r.output.find(key), std::string::npos) << args << "\n" << r.output;
+  // One line: the error and nothing else.
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
+}  // namespace
+
+TEST(Cli, BadInputExitsWithStatusTwoNamingTheKey) {
+  const std::string out = " --out " + temp_dir("bad");
+  expect_bad_input("mesh --set ring.radius=3" + out, "ring.radius");
+  expect_bad_input("mesh --set ring.R=abc" + out, "ring.R");
+  expect_bad_input("mesh --set ring.thickness=1.5" + out, "ring.thickness");
+  expect_bad_input("mesh --set lattice.type=hex" + out, "lattice.type");
+  expect_bad_input("mesh --set lattice.disorder=0" + out, "lattice.disorder");
+  expect_bad_input("mesh --set lattice.seed=-1" + out, "lattice.seed");
+  expect_bad_input("mesh --set mesh.min_area=2" + out, "mesh.min_area");
+  expect_bad_input("mesh /nonexistent/input.toml" + out, "/nonexistent/input.toml");
+  expect_bad_input("mesh --set ring.thickness=0.001" + out, "ring.thickness");  // impossible geometry
+  const std::string file = temp_dir("bad.toml");
+  std::ofstream(file) << "[ring]\nR = true\n";
+  expect_bad_input("mesh " + file + out, "ring.R");
+  std::filesystem::remove(file);
+}
+
+TEST(Cli, ConfigDefaultsListsEveryKeyAndReadsBack) {
+  const Result r = run("config --defaults");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* key : {"R = 30.0", "thickness = 0.1", "type = \"vectorizable\"", "disorder = 1.0",
+                          "seed = 1", "min_area = 0.1", "[ring]", "[lattice]", "[mesh]"})
+    EXPECT_NE(r.output.find(key), std::string::npos) << key;
+  const std::string file = temp_dir("defaults.toml");
+  std::ofstream(file) << r.output;
+  const Result back = run("config " + file);
+  EXPECT_EQ(back.status, 0) << back.output;
+  std::filesystem::remove(file);
+}
+
+TEST(Cli, MeshWritesTheDocumentedOutputs) {
+  const std::string dir = temp_dir("mesh");
+  const Result r = run("mesh --set ring.R=20 --set ring.thickness=0.3 --out " + dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"mesh.h5", "mesh.xdmf", "mesh.png", "summary.json", "config.toml"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_NE(entry.path().extension(), ".tmp") << "temporary left behind";
+  nlohmann::json summary;
+  std::ifstream(dir + "/summary.json") >> summary;
+  for (const char* key : {"n_cells", "n_links", "area_ring", "area_kept", "area_dropped_fraction", "wall_time_s"})
+    EXPECT_TRUE(summary.contains(key)) << key;
+  EXPECT_NEAR(summary["area_ring"].get<double>(), M_PI * (400.0 - 196.0), 1e-9);
+  ringfrag::Hdf5File h5(dir + "/mesh.h5", ringfrag::Hdf5File::Mode::read);
+  EXPECT_EQ(h5.read_doubles("/mesh/cells/area").size(), summary["n_cells"].get<std::size_t>());
+  EXPECT_EQ(h5.read_doubles("/mesh/links/length").size(), summary["n_links"].get<std::size_t>());
+  std::ifstream resolved(dir + "/config.toml");
+  std::string text((std::istreambuf_iterator<char>(resolved)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("R = 20.0"), std::string::npos);
+  EXPECT_NE(text.find("thickness = 0.3"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}

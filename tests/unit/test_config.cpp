@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The parameter registry and configuration: defaults, TOML input, --set overrides, errors.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "ringfrag/common/config.hpp"
+#include "ringfrag/common/parameters.hpp"
+#include "ringfrag/common/ring_mesh.hpp"
+
+using namespace ringfrag;
+
+namespace {
+
+ParameterRegistry make_registry() {
+  ParameterRegistry r;
+  declare_mesh_parameters(r);
+  r.declare_real_list("test.rates", {0.1, 0.2}, "1", "a list", Range{0.0, {}, true, false});
+  r.declare_boolean("test.flag", false, "a flag");
+  return r;
+}
+
+std::string write_temp(const std::string& text) {
+  char name[] = "/tmp/ringfrag_config_XXXXXX";
+  const int fd = mkstemp(name);
+  close(fd);
+  std::ofstream(name) << text;
+  return name;
+}
+
+std::string error_key(const ParameterRegistry& r, const std::optional<std::string>& file,
+                      const std::vector<std::string>& overrides) {
+  try {
+    load_config(r, file, overrides);
+  } catch (const ConfigError& e) {
+    return e.key();
+  }
+  return "<no error>";
+}
+
+}  // namespace
+
+TEST(Config, DefaultsAreTheDeclaredOnes) {
+  const auto r = make_registry();
+  const Config c(r);
+  EXPECT_EQ(c.real("ring.R"), 30.0);
+  EXPECT_EQ(c.real("ring.thickness"), 0.1);
+  EXPECT_EQ(c.string("lattice.type"), "vectorizable");
+  EXPECT_EQ(c.integer("lattice.seed"), 1);
+  const auto p = MeshParameters::from_config(c);
+  EXPECT_EQ(p.outer_radius, 30.0);
+  EXPECT_EQ(p.min_area, 0.1);
+}
+
+TEST(Config, FileThenOverridesInOrder) {
+  const auto r = make_registry();
+  const std::string file = write_temp("[ring]\nR = 40\nthickness = 0.25\n[lattice]\ntype = \"poisson\"\n");
+  const Config c = load_config(r, file, {"ring.R=50.5", "test.rates=[0.5, 1, 2]", "test.flag=true"});
+  EXPECT_EQ(c.real("ring.R"), 50.5);  // override wins over the file
+  EXPECT_EQ(c.real("ring.thickness"), 0.25);
+  EXPECT_EQ(c.string("lattice.type"), "poisson");
+  EXPECT_EQ(c.real_list("test.rates"), (std::vector<double>{0.5, 1.0, 2.0}));
+  EXPECT_TRUE(c.boolean("test.flag"));
+  std::remove(file.c_str());
+}
+
+TEST(Config, ResolvedTomlReadsBackToTheSameValues) {
+  const auto r = make_registry();
+  const Config c = load_config(r, std::nullopt, {"ring.R=33.3333333333333", "lattice.seed=987654321",
+                                                 "test.rates=0.125,3e-5"});
+  const std::string file = write_temp(c.to_toml(true));
+  const Config back = load_config(r, file, {});
+  EXPECT_EQ(back.to_toml(false), c.to_toml(false));
+  EXPECT_EQ(back.real("ring.R"), 33.3333333333333);  // shortest round-trip formatting
+  std::remove(file.c_str());
+}
+
+TEST(Config, EveryBadInputNamesItsKey) {
+  const auto r = make_registry();
+  EXPECT_EQ(error_key(r, std::nullopt, {"ring.radius=3"}), "ring.radius");           // unknown key
+  EXPECT_EQ(error_key(r, std::nullopt, {"ring.R=abc"}), "ring.R");                  // wrong type
+  EXPECT_EQ(error_key(r, std::nullopt, {"ring.thickness=0"}), "ring.thickness");     // open bound
+  EXPECT_EQ(error_key(r, std::nullopt, {"ring.thickness=1.0001"}), "ring.thickness");
+  EXPECT_EQ(error_key(r, std::nullopt, {"lattice.seed=1.5"}), "lattice.seed");       // not integral
+  EXPECT_EQ(error_key(r, std::nullopt, {"lattice.type=hexagonal"}), "lattice.type"); // not a choice
+  EXPECT_EQ(error_key(r, std::nullopt, {"test.flag=yes"}), "test.flag");
+  EXPECT_EQ(error_key(r, std::nullopt, {"test.rates=[0.1, -1]"}), "test.rates");
+  EXPECT_EQ(error_key(r, std::nullopt, {"ring.R"}), "ring.R");  // no '='
+  EXPECT_EQ(error_key(r, std::string("/nonexistent/ringfrag.toml"), {}), "/nonexistent/ringfrag.toml");
+  const std::string wrong_type = write_temp("[ring]\nR = \"big\"\n");
+  EXPECT_EQ(error_key(r, wrong_type, {}), "ring.R");
+  const std::string unknown = write_temp("[rnig]\nR = 3\n");
+  EXPECT_EQ(error_key(r, unknown, {}), "rnig.R");
+  const std::string broken = write_temp("[ring\nR = 3\n");
+  EXPECT_EQ(error_key(r, broken, {}), broken);
+  for (const auto& f : {wrong_type, unknown, broken}) std::remove(f.c_str());
+}
+
+TEST(Config, ErrorMessageIsOneLineWithTheReason) {
+  const auto r = make_registry();
+  try {
+    load_config(r, std::nullopt, {"ring.thickness=2"});
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos);
+    EXPECT_NE(what.find("ring.thickness"), std::string::npos);
+    EXPECT_NE(what.find("(0.0, 1.0]"), std::string::npos);
+  }
+}
