@@ -30,8 +30,9 @@ using FaceBase = CGAL::Triangulation_face_base_with_info_2<int, Kernel>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 
-constexpr int kOuterChord = -1;  // edge tag: chord on r = R
-constexpr int kInnerChord = -2;  // edge tag: chord on r = R_in
+constexpr int kOuterChord = -1;  // edge tag: chord on r = R (strip: the right end x = L)
+constexpr int kInnerChord = -2;  // edge tag: chord on r = R_in (strip: the left end x = 0)
+constexpr int kFreeEdge = -3;    // edge tag: other boundary (strip: the long sides)
 
 /// A polygon whose edge k runs from vertex k to vertex k+1 and carries a tag: the generator
 /// index of the Voronoi neighbour across it, or a chord tag.
@@ -149,10 +150,11 @@ struct Tessellation {
   std::vector<Vec2> circumcenter;  // per finite face id
 };
 
-void build_tessellation(const MeshParameters& p, Tessellation& t) {
-  // Padding around the ring: every cell that can reach r ≤ R must be a bounded Voronoi cell.
+/// Lattice over [−h − pad, h + pad)² and its Delaunay triangulation. The padding makes every
+/// cell that can reach the body (|x|, |y| ≤ h) a bounded Voronoi cell.
+void build_tessellation(const MeshParameters& p, Tessellation& t, int h) {
   const int pad = p.lattice == LatticeType::poisson ? 8 : 4;
-  const int half_width = static_cast<int>(std::ceil(p.outer_radius)) + pad;
+  const int half_width = h + pad;
   t.points = generate_lattice(p.lattice, p.disorder, p.seed, half_width);
   std::vector<std::pair<Kernel::Point_2, int>> input;
   input.reserve(t.points.size());
@@ -184,47 +186,55 @@ bool voronoi_cell(const Tessellation& t, Delaunay::Vertex_handle v, TaggedPolygo
   return true;
 }
 
-}  // namespace
+/// Cuts `in` to the half-plane dot(normal, x) ≤ offset; the part outside is replaced by the
+/// straight piece of the line (tagged `line_tag`). Crossings are computed with the edge in
+/// canonical orientation, as for the circles.
+void cut_with_halfplane(const TaggedPolygon& in, Vec2 normal, double offset, int line_tag,
+                        TaggedPolygon& out) {
+  out.clear();
+  const std::size_t n = in.vertex.size();
+  auto kept = [&](Vec2 x) { return dot(normal, x) <= offset; };
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 p = in.vertex[k], q = in.vertex[(k + 1) % n];
+    const bool kept_p = kept(p), kept_q = kept(q);
+    if (kept_p) {
+      out.vertex.push_back(p);
+      out.tag.push_back(in.tag[k]);
+    }
+    if (kept_p == kept_q) continue;
+    const bool swapped = lexicographic_less(q, p);
+    const Vec2 a = swapped ? q : p, b = swapped ? p : q;
+    const double fa = dot(normal, a) - offset, fb = dot(normal, b) - offset;
+    const double t = std::clamp(fa / (fa - fb), 0.0, 1.0);
+    out.vertex.push_back(a + t * (b - a));
+    out.tag.push_back(kept_p ? line_tag : in.tag[k]);
+  }
+}
 
-RingMesh build_ring_mesh(const MeshParameters& p) {
-  check_geometry(p);
-  Tessellation t;
-  build_tessellation(p, t);
-
-  RingMesh mesh;
-  mesh.parameters = p;
-  mesh.outer_radius = p.outer_radius;
-  mesh.inner_radius = p.thickness >= 1.0 ? 0.0 : p.inner_radius();
-  const double r_out = mesh.outer_radius, r_in = mesh.inner_radius;
-  mesh.area_ring = M_PI * (r_out * r_out - r_in * r_in);
-  const double tolerance = 1e-12 * std::max(1.0, r_out);
-
-  // Visit generators in index order (row-major grid: spatially coherent cell numbering).
+/// Turns the Voronoi cells of the generators selected by `near_region` into mesh cells with
+/// `cut` (which tags boundary edges kOuterChord / kInnerChord / kFreeEdge), drops slivers and
+/// builds the links.
+template <class NearRegion, class Cut>
+void assemble_cells(const Tessellation& t, const MeshParameters& p, double tolerance,
+                    NearRegion near_region, Cut cut, RingMesh& mesh) {
   std::vector<Delaunay::Vertex_handle> by_index(t.points.size());
   for (auto v = t.dt.finite_vertices_begin(); v != t.dt.finite_vertices_end(); ++v)
     by_index[v->info()] = v;
 
+  // Visit generators in index order (row-major grid: spatially coherent cell numbering).
   std::vector<int> cell_of_generator(t.points.size(), -1);
   std::vector<std::vector<int>> edge_tags;  // per kept cell
-  TaggedPolygon voronoi, outer_cut, ring_cut;
-  mesh.vertex_offset.push_back(0);
+  TaggedPolygon voronoi, clipped;
+  mesh.vertex_offset.assign(1, 0);
   for (std::size_t g = 0; g < t.points.size(); ++g) {
     const Vec2 gp = t.points[g];
-    const double rg = norm(gp);
-    // A cell reaches at most ~1.6 l0 from its generator on the vectorizable lattice (a few l0 on
-    // the Poisson one, beyond 3 l0 with probability ~e^(-9π)); generators farther than 3 l0 from
-    // the annulus cannot contribute and are skipped to save the clipping work.
-    if (rg > r_out + 3.0 || rg < r_in - 3.0) continue;
+    if (!near_region(gp)) continue;
     if (by_index[g] == Delaunay::Vertex_handle() || !voronoi_cell(t, by_index[g], voronoi))
-      throw std::logic_error("unbounded Voronoi cell near the ring; lattice padding too small");
-    cut_with_chords(voronoi, r_out, true, kOuterChord, outer_cut);
-    if (r_in > 0.0)
-      cut_with_chords(outer_cut, r_in, false, kInnerChord, ring_cut);
-    else
-      ring_cut = outer_cut;
-    remove_zero_edges(ring_cut, tolerance);
-    if (ring_cut.vertex.size() < 3) continue;
-    const PolygonMoments m = polygon_moments(ring_cut.vertex.data(), ring_cut.vertex.size());
+      throw std::logic_error("unbounded Voronoi cell near the body; lattice padding too small");
+    cut(voronoi, clipped);
+    remove_zero_edges(clipped, tolerance);
+    if (clipped.vertex.size() < 3) continue;
+    const PolygonMoments m = polygon_moments(clipped.vertex.data(), clipped.vertex.size());
     if (!(m.area > 0.0)) continue;
     mesh.area_clipped += m.area;
     if (m.area < p.min_area) {
@@ -233,18 +243,18 @@ RingMesh build_ring_mesh(const MeshParameters& p) {
       continue;
     }
     cell_of_generator[g] = static_cast<int>(mesh.area.size());
-    mesh.vertices.insert(mesh.vertices.end(), ring_cut.vertex.begin(), ring_cut.vertex.end());
+    mesh.vertices.insert(mesh.vertices.end(), clipped.vertex.begin(), clipped.vertex.end());
     mesh.vertex_offset.push_back(mesh.vertices.size());
     mesh.area.push_back(m.area);
     mesh.centroid.push_back(m.centroid);
     mesh.polar_moment.push_back(m.polar_moment);
     const auto has = [&](int tag) {
-      return std::find(ring_cut.tag.begin(), ring_cut.tag.end(), tag) != ring_cut.tag.end();
+      return std::find(clipped.tag.begin(), clipped.tag.end(), tag) != clipped.tag.end();
     };
     mesh.on_outer_surface.push_back(has(kOuterChord));
     mesh.on_inner_surface.push_back(has(kInnerChord));
     mesh.generator.push_back(gp);
-    edge_tags.push_back(ring_cut.tag);
+    edge_tags.push_back(clipped.tag);
   }
   mesh.area_kept = mesh.area_clipped - mesh.area_dropped;
 
@@ -267,13 +277,74 @@ RingMesh build_ring_mesh(const MeshParameters& p) {
       if (link.length > min_link_length) mesh.links.push_back(link);
     }
   }
+}
+
+}  // namespace
+
+RingMesh build_ring_mesh(const MeshParameters& p) {
+  check_geometry(p);
+  Tessellation t;
+  build_tessellation(p, t, static_cast<int>(std::ceil(p.outer_radius)));
+
+  RingMesh mesh;
+  mesh.parameters = p;
+  mesh.outer_radius = p.outer_radius;
+  mesh.inner_radius = p.thickness >= 1.0 ? 0.0 : p.inner_radius();
+  const double r_out = mesh.outer_radius, r_in = mesh.inner_radius;
+  mesh.area_ring = M_PI * (r_out * r_out - r_in * r_in);
+  // A cell reaches at most ~1.6 l0 from its generator on the vectorizable lattice (a few l0 on
+  // the Poisson one, beyond 3 l0 with probability ~e^(-9π)); generators farther than 3 l0 from
+  // the annulus cannot contribute and are skipped to save the clipping work.
+  const auto near_annulus = [&](Vec2 g) {
+    const double r = norm(g);
+    return r <= r_out + 3.0 && r >= r_in - 3.0;
+  };
+  TaggedPolygon outer_cut;
+  const auto cut = [&](const TaggedPolygon& voronoi, TaggedPolygon& out) {
+    if (r_in > 0.0) {
+      cut_with_chords(voronoi, r_out, true, kOuterChord, outer_cut);
+      cut_with_chords(outer_cut, r_in, false, kInnerChord, out);
+    } else {
+      cut_with_chords(voronoi, r_out, true, kOuterChord, out);
+    }
+  };
+  assemble_cells(t, p, 1e-12 * std::max(1.0, r_out), near_annulus, cut, mesh);
+  return mesh;
+}
+
+RingMesh build_strip_mesh(const MeshParameters& lattice, double length, double width) {
+  if (!(length >= 2.0)) throw ConfigError("strip.length", "the strip must be at least 2 l0 long");
+  if (!(width >= 1.0)) throw ConfigError("strip.width", "the strip must be at least 1 l0 wide");
+  Tessellation t;
+  build_tessellation(lattice, t, static_cast<int>(std::ceil(0.5 * std::max(length, width))));
+  RingMesh mesh;
+  mesh.parameters = lattice;
+  const double hx = 0.5 * length, hy = 0.5 * width;
+  mesh.area_ring = length * width;
+  const auto near_strip = [&](Vec2 g) { return std::abs(g.x) <= hx + 3.0 && std::abs(g.y) <= hy + 3.0; };
+  TaggedPolygon a, b, c;
+  const auto cut = [&](const TaggedPolygon& voronoi, TaggedPolygon& out) {
+    cut_with_halfplane(voronoi, {-1, 0}, hx, kInnerChord, a);  // x ≥ −L/2: the left end
+    cut_with_halfplane(a, {1, 0}, hx, kOuterChord, b);         // x ≤ L/2: the right end
+    cut_with_halfplane(b, {0, -1}, hy, kFreeEdge, c);
+    cut_with_halfplane(c, {0, 1}, hy, kFreeEdge, out);
+  };
+  assemble_cells(t, lattice, 1e-12 * std::max(1.0, hx), near_strip, cut, mesh);
+  // Centre the strip on x ∈ [0, L].
+  for (Vec2& v : mesh.vertices) v.x += hx;
+  for (Vec2& v : mesh.centroid) v.x += hx;
+  for (Vec2& v : mesh.generator) v.x += hx;
+  for (Link& l : mesh.links) {
+    l.edge_begin.x += hx;
+    l.edge_end.x += hx;
+  }
   return mesh;
 }
 
 double chord_annulus_area(const MeshParameters& p) {
   check_geometry(p);
   Tessellation t;
-  build_tessellation(p, t);
+  build_tessellation(p, t, static_cast<int>(std::ceil(p.outer_radius)));
   const double r_out = p.outer_radius, r_in = p.thickness >= 1.0 ? 0.0 : p.inner_radius();
   // Polygon through all crossings of Voronoi edges with the circle, in angular order.
   auto crossing_polygon_area = [&](double radius) {

@@ -233,3 +233,33 @@ TEST(RingMesh, ImpossibleGeometryNamesTheParameter) {
   EXPECT_EQ(key_of(params(30, 0.95)), "ring.thickness");  // hole of 1.5 l0
   EXPECT_EQ(key_of(params(1.5, 1.0)), "ring.R");
 }
+
+TEST(StripMesh, TilesTheRectangleAndFlagsItsEnds) {
+  const RingMesh m = build_strip_mesh(params(30, 0.1, 4), 40.0, 6.0);
+  // Straight cuts lose nothing: kept + dropped is the rectangle's area up to round-off.
+  EXPECT_NEAR(m.area_kept + m.area_dropped, 240.0, 1e-9 * 240.0);
+  std::size_t left = 0, right = 0;
+  for (std::size_t c = 0; c < m.n_cells(); ++c) {
+    ASSERT_TRUE(is_convex_ccw(m.cell_vertices(c), m.vertex_count(c), 1e-12));
+    bool on_left = false, on_right = false;
+    const Vec2* v = m.cell_vertices(c);
+    const std::size_t n = m.vertex_count(c);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec2 a = v[k], b = v[(k + 1) % n];
+      on_left = on_left || (std::abs(a.x) < 1e-12 && std::abs(b.x) < 1e-12);
+      on_right = on_right || (std::abs(a.x - 40) < 1e-11 && std::abs(b.x - 40) < 1e-11);
+      EXPECT_GE(a.x, -1e-12);
+      EXPECT_LE(a.x, 40 + 1e-11);
+      EXPECT_LE(std::abs(a.y), 3 + 1e-12);
+    }
+    EXPECT_EQ(bool(m.on_inner_surface[c]), on_left);
+    EXPECT_EQ(bool(m.on_outer_surface[c]), on_right);
+    left += on_left;
+    right += on_right;
+  }
+  // About one end cell per l0 of the 6 l0 wide ends.
+  EXPECT_GE(left, 4u);
+  EXPECT_LE(left, 10u);
+  EXPECT_GE(right, 4u);
+  EXPECT_LE(right, 10u);
+}

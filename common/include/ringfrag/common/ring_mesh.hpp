@@ -75,6 +75,13 @@ struct RingMesh {
 /// Throws ConfigError (naming the parameter) for impossible geometry.
 RingMesh build_ring_mesh(const MeshParameters& parameters);
 
+/// The same lattice and Voronoi cells cut to the rectangle [0, length] × [−width/2, width/2]
+/// (straight cuts), for measurements on a strip (wave speed, static modulus, 1D fragmentation).
+/// The flags are reused for the two ends: on_inner_surface marks the cells on x = 0,
+/// on_outer_surface those on x = length, so a fragment "spans" when it joins both ends.
+/// outer_radius and inner_radius are 0; area_ring is length × width.
+RingMesh build_strip_mesh(const MeshParameters& lattice, double length, double width);
+
 /// Area of the chord-clipped annulus computed independently of the cells: the polygon through
 /// all crossings of the Voronoi edges with r = R, minus the one through the crossings with
 /// r = R_in. Used by the tests to check that the cells tile it.
