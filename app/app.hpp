@@ -25,8 +25,8 @@ void add_run_options(CLI::App& command, RunOptions& options, const std::string& 
 
 void add_mesh_command(CLI::App& app);
 void add_config_command(CLI::App& app);
-/// `ringfrag run`: the main job, the embedded default case (the default mesh for now).
+void add_dem_command(CLI::App& app);
+/// `ringfrag run`: the main job, the embedded default DEM explosion.
 void add_run_command(CLI::App& app);
-void run_mesh(const RunOptions& options);
 
 }  // namespace ringfrag::app

@@ -76,14 +76,3 @@ void add_mesh_command(CLI::App& app) {
 }
 
 }  // namespace ringfrag::app
-
-namespace ringfrag::app {
-
-void add_run_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("run", "the main job: run the embedded default case");
-  auto options = std::make_shared<RunOptions>();
-  add_run_options(*cmd, *options, "out/default");
-  cmd->callback([options] { run_mesh(*options); });
-}
-
-}  // namespace ringfrag::app

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ringfrag::app::add_mesh_command(app);
   ringfrag::app::add_config_command(app);
+  ringfrag::app::add_dem_command(app);
   ringfrag::app::add_run_command(app);
   try {
     app.parse(argc, argv);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "app.hpp"
 #include "ringfrag/common/parameters.hpp"
+#include "ringfrag/dem/dem_run.hpp"
 
 namespace ringfrag::app {
 
@@ -8,6 +9,7 @@ const ParameterRegistry& registry() {
   static const ParameterRegistry all = [] {
     ParameterRegistry r;
     declare_mesh_parameters(r);
+    dem::declare_dem_parameters(r);
     return r;
   }();
   return all;

@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The polygon–beam DEM (SPEC §3): state of the rigid polygons and the fixed step pipeline
+//   predict → beam forces → contact forces → correct → break.
+// The model owns no I/O: the driver (dem_run) sets the loading, calls step(), observes and
+// writes results. Every per-body sum runs in a fixed order (per-beam and per-pair results
+// gathered sequentially or through a CSR), so a run is bit-identical for any thread count.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/dem/beam_law.hpp"
+#include "ringfrag/dem/cell_list.hpp"
+#include "ringfrag/dem/contact_law.hpp"
+#include "ringfrag/dem/gear_integrator.hpp"
+
+namespace ringfrag::dem {
+
+/// Physical and numerical parameters of the model (no loading, no output).
+struct ModelParameters {
+  double density = 1.0;           ///< ρ [mass / l0²]
+  BeamParameters beam;
+  bool contact_enabled = true;
+  ContactParameters contact;
+  double contact_skin = 0.3;      ///< Verlet skin of the contact candidate list [l0]
+  double dt_safety = gear6_recommended_safety;  ///< fraction of the Gear stability limit
+};
+
+/// Where a step's time went, in seconds, by section (LAMMPS-style breakdown).
+struct SectionTimes {
+  enum Section { integration, beam_forces, breaking, contact_search, contact_forces, n_sections };
+  std::array<double, n_sections> seconds{};
+  static const char* name(int s);
+};
+
+/// NaN or blow-up, with the step and the body.
+class InstabilityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class DemModel {
+ public:
+  DemModel(const RingMesh& mesh, const ModelParameters& parameters);
+
+  // --- loading and constraints (before or between steps) ---
+  /// Velocity of every body: outward radial, |v| = v0 (uniform) or v = rate·r (homogeneous).
+  void set_radial_velocity_uniform(double speed);
+  void set_radial_velocity_homogeneous(double strain_rate);
+  /// Sets body velocities directly (arrays of n_bodies), e.g. for tests.
+  void set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
+                    const std::vector<double>& omega);
+  /// Drives the x coordinate of `bodies` at constant speed from now on (a piston); their y and
+  /// rotation stay free.
+  void prescribe_x_velocity(const std::vector<int>& bodies, double speed);
+
+  // --- the step ---
+  void step();
+  /// Runs n steps.
+  void advance(std::size_t n);
+
+  // --- observation (no state change) ---
+  std::size_t n_bodies() const { return n_; }
+  double time() const { return time_; }
+  std::uint64_t n_steps() const { return steps_; }
+  double time_step() const { return dt_; }
+  double omega_max() const { return omega_max_; }
+  double omega_max_beams() const { return omega_max_beams_; }
+  double omega_max_contact() const { return omega_max_contact_; }
+  double x(std::size_t b) const { return gear_.position(b); }
+  double y(std::size_t b) const { return gear_.position(n_ + b); }
+  double phi(std::size_t b) const { return gear_.position(2 * n_ + b); }
+  double vx(std::size_t b) const { return gear_.velocity(b); }
+  double vy(std::size_t b) const { return gear_.velocity(n_ + b); }
+  double omega(std::size_t b) const { return gear_.velocity(2 * n_ + b); }
+  const std::vector<double>& mass() const { return mass_; }
+  const std::vector<double>& inertia() const { return inertia_; }
+  const BeamSet& beams() const { return beams_; }
+  std::size_t n_beams_broken() const { return beams_.size() - beams_.n_intact; }
+  std::size_t n_active_contacts() const { return n_active_contacts_; }
+  std::uint64_t n_contact_rebuilds() const { return n_rebuilds_; }
+
+  double kinetic_energy() const;
+  /// Σ U of the intact beams at the current (corrected) state.
+  double elastic_energy();
+  /// Estimated elastic energy of the contacts of the latest force evaluation (see contact_law).
+  double contact_energy() const { return contact_energy_; }
+  /// Energy removed by broken beams plus contact damping/friction so far.
+  double dissipated_energy() const { return dissipated_breaking_ + dissipated_contact_; }
+  double dissipated_by_breaking() const { return dissipated_breaking_; }
+  Vec2 linear_momentum() const;
+  double angular_momentum() const;  ///< about the origin, bodies' spin included
+  /// Time of the latest beam break (−1 if none yet).
+  double last_break_time() const { return last_break_time_; }
+  /// The world coordinates of body b's polygon.
+  void world_polygon(std::size_t b, std::vector<Vec2>& out) const;
+  const SectionTimes& section_times() const { return times_; }
+  /// 1 for each intact beam, indexed like the mesh links.
+  std::vector<std::uint8_t> link_intact() const { return beams_.intact; }
+
+ private:
+  void compute_forces();
+  void compute_contact_forces();
+  void rebuild_contact_list();
+  void check_finite() const;
+  double estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
+  double estimate_contact_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
+  /// Body b's polygon in world coordinates at the current state.
+  void transform_polygon(std::size_t b, Vec2* out) const;
+
+  const RingMesh& mesh_;
+  ModelParameters parameters_;
+  std::size_t n_ = 0;
+  std::vector<double> mass_, inv_mass_, inertia_, inv_inertia_, area_;
+  // Body polygons relative to the centroid at φ = 0, CSR like the mesh.
+  std::vector<double> local_x_, local_y_;
+  std::vector<double> bounding_radius_;
+  std::vector<Vec2> world_;  // polygons in world coordinates at the last contact rebuild
+
+  BeamSet beams_;
+  GearIntegrator6 gear_;  // dofs: x[0..n), y[n..2n), φ[2n..3n)
+  double dt_ = 0.0;
+  double omega_max_ = 0.0;
+  double omega_max_beams_ = 0.0;
+  double omega_max_contact_ = 0.0;
+  std::vector<double> force_x_, force_y_, torque_, acceleration_;
+
+  // Contacts: Verlet list of candidate pairs with the beam that joins them (−1: none).
+  CellList cell_list_;
+  std::vector<CandidatePair> candidates_;
+  std::vector<int> candidate_beam_;
+  std::vector<double> candidate_gap_;  // separation along the centroid line at the rebuild [l0]
+  std::vector<double> displacement_;   // bound of each body's vertex motion since the rebuild [l0]
+  std::vector<double> reference_x_, reference_y_, reference_phi_;  // state at the last rebuild
+  std::vector<double> search_radius_;
+  std::unordered_map<std::uint64_t, int> beam_of_pair_;
+  std::vector<ContactForce> pair_force_;
+  std::vector<std::uint8_t> pair_active_;
+  std::size_t n_active_contacts_ = 0;
+  std::uint64_t n_rebuilds_ = 0;
+  bool rebuild_needed_ = true;
+  double contact_energy_ = 0.0;
+  double contact_dissipation_rate_ = 0.0;
+
+  // Prescribed x velocity.
+  std::vector<int> driven_;
+  std::vector<double> driven_x0_;
+  double driven_speed_ = 0.0;
+  double driven_since_ = 0.0;
+
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  double dissipated_breaking_ = 0.0;
+  double dissipated_contact_ = 0.0;
+  double last_break_time_ = -1.0;
+  std::vector<int> newly_broken_;
+  SectionTimes times_;
+};
+
+}  // namespace ringfrag::dem

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// One DEM explosion from a resolved configuration: mesh, wave speed, loading, the time loop
+// with the end-of-run rule, progress, observation, and the outputs of docs/output.md
+// (run.h5, run.xdmf, fragments.png, summary.json).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "ringfrag/common/config.hpp"
+#include "ringfrag/dem/dem_model.hpp"
+
+namespace ringfrag::dem {
+
+/// material.*, beam.*, contact.*, load.*, run.* and dem.wave_speed.
+void declare_dem_parameters(ParameterRegistry& registry);
+
+/// The model parameters from a resolved configuration (throws ConfigError naming the key).
+ModelParameters model_parameters_from_config(const Config& config);
+
+struct DemRunOptions {
+  bool progress = false;       ///< progress line on stderr (the CLI sets it on a terminal)
+  bool timing_table = true;    ///< per-section table on stdout at the end
+  bool write_files = true;     ///< run.h5, run.xdmf, fragments.png, summary.json in out_dir
+};
+
+/// Runs the explosion and returns the summary (also written to out_dir/summary.json).
+/// Throws ConfigError for bad input and InstabilityError (with the step) for NaN/blow-up.
+nlohmann::json run_dem(const Config& config, const std::string& out_dir,
+                       const DemRunOptions& options = {});
+
+}  // namespace ringfrag::dem

@@ -1,0 +1,494 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/dem/dem_model.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace ringfrag::dem {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::uint64_t pair_key(int i, int j) {
+  const auto lo = static_cast<std::uint32_t>(std::min(i, j));
+  const auto hi = static_cast<std::uint32_t>(std::max(i, j));
+  return (static_cast<std::uint64_t>(lo) << 32) | hi;
+}
+
+}  // namespace
+
+const char* SectionTimes::name(int s) {
+  static const char* names[] = {"integration", "beam forces", "breaking", "contact search",
+                                "contact forces"};
+  return names[s];
+}
+
+DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
+    : mesh_(mesh), parameters_(parameters), n_(mesh.n_cells()) {
+  if (!(parameters.density > 0)) throw std::invalid_argument("material.density must be > 0");
+  if (!(parameters.dt_safety > 0 && parameters.dt_safety <= 1))
+    throw std::invalid_argument("run.dt_safety must be in (0, 1]");
+  mass_.resize(n_);
+  inv_mass_.resize(n_);
+  inertia_.resize(n_);
+  inv_inertia_.resize(n_);
+  area_ = mesh.area;
+  bounding_radius_.resize(n_);
+  local_x_.resize(mesh.vertices.size());
+  local_y_.resize(mesh.vertices.size());
+  world_.resize(mesh.vertices.size());
+  std::vector<double> x0(n_), y0(n_), phi0(n_, 0.0);
+  for (std::size_t b = 0; b < n_; ++b) {
+    mass_[b] = parameters.density * mesh.area[b];
+    inertia_[b] = parameters.density * mesh.polar_moment[b];
+    inv_mass_[b] = 1.0 / mass_[b];
+    inv_inertia_[b] = 1.0 / inertia_[b];
+    x0[b] = mesh.centroid[b].x;
+    y0[b] = mesh.centroid[b].y;
+    double r = 0;
+    for (std::size_t k = mesh.vertex_offset[b]; k < mesh.vertex_offset[b + 1]; ++k) {
+      local_x_[k] = mesh.vertices[k].x - x0[b];
+      local_y_[k] = mesh.vertices[k].y - y0[b];
+      r = std::max(r, std::hypot(local_x_[k], local_y_[k]));
+    }
+    bounding_radius_[b] = r;
+    if (mesh.vertex_count(b) > kMaxContactPolygonVertices)
+      throw std::invalid_argument(fmt::format("cell {} has {} vertices; contacts handle at most {}", b,
+                                              mesh.vertex_count(b), kMaxContactPolygonVertices));
+  }
+  beams_ = build_beam_set(mesh, parameters.beam);
+  for (std::size_t k = 0; k < beams_.size(); ++k)
+    beam_of_pair_[pair_key(beams_.body_i[k], beams_.body_j[k])] = static_cast<int>(k);
+
+  // Time step from the stiffest mode (see docs/dem.md): the highest natural frequency of the
+  // linearised beam network, and of the contact springs that the most likely contacts form
+  // (every bonded neighbour pressed back across its shared edge of width w at once, with the
+  // contact law's flat-face stiffness k = E_c·w/l_c along the centroid line), each estimated by
+  // power iteration and capped by the rigorous Gershgorin bound.
+  omega_max_beams_ = estimate_beam_omega_max(x0, y0);
+  omega_max_ = omega_max_beams_;
+  if (parameters.contact_enabled) {
+    omega_max_contact_ = estimate_contact_omega_max(x0, y0);
+    omega_max_ = std::max(omega_max_, omega_max_contact_);
+  }
+  dt_ = gear6_time_step(omega_max_, parameters.dt_safety);
+  gear_ = GearIntegrator6(3 * n_, dt_);
+  std::vector<double> q(3 * n_, 0.0), v(3 * n_, 0.0);
+  std::copy(x0.begin(), x0.end(), q.begin());
+  std::copy(y0.begin(), y0.end(), q.begin() + static_cast<std::ptrdiff_t>(n_));
+  gear_.initialize(q.data(), v.data());
+  force_x_.assign(n_, 0.0);
+  force_y_.assign(n_, 0.0);
+  torque_.assign(n_, 0.0);
+  acceleration_.assign(3 * n_, 0.0);
+  reference_x_.assign(n_, 0.0);
+  reference_y_.assign(n_, 0.0);
+  reference_phi_.assign(n_, 0.0);
+  displacement_.assign(n_, 0.0);
+  search_radius_.assign(n_, 0.0);
+}
+
+namespace {
+
+/// Largest eigenvalue of M^{-1/2} K M^{-1/2} by power iteration (a Rayleigh quotient, so it
+/// approaches λ_max from below). `apply` computes f = K u. Deterministic start vector.
+template <class ApplyK>
+double power_iteration(std::size_t n_dofs, const std::vector<double>& inv_sqrt_mass, ApplyK apply) {
+  std::vector<double> v(n_dofs), u(n_dofs), f(n_dofs);
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  for (double& x : v) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    x = static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
+  }
+  double lambda = 0;
+  for (int iteration = 0; iteration < 150; ++iteration) {
+    double norm2 = 0;
+    for (double x : v) norm2 += x * x;
+    const double scale = 1.0 / std::sqrt(norm2);
+    for (std::size_t k = 0; k < n_dofs; ++k) u[k] = v[k] * scale * inv_sqrt_mass[k];
+    apply(u, f);
+    double rayleigh = 0;
+    for (std::size_t k = 0; k < n_dofs; ++k) {
+      v[k] = f[k] * inv_sqrt_mass[k];
+      rayleigh += v[k] * (u[k] / inv_sqrt_mass[k]);
+    }
+    lambda = rayleigh;  // v_normalised · A v_normalised
+  }
+  return std::sqrt(std::max(lambda, 0.0));
+}
+
+}  // namespace
+
+double DemModel::estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0) {
+  std::vector<double> inv_sqrt_mass(3 * n_);
+  for (std::size_t b = 0; b < n_; ++b) {
+    inv_sqrt_mass[b] = inv_sqrt_mass[n_ + b] = std::sqrt(inv_mass_[b]);
+    inv_sqrt_mass[2 * n_ + b] = std::sqrt(inv_inertia_[b]);
+  }
+  // K u by a forward difference of the exact beam forces about the rest state (where they
+  // vanish): K u ≈ −F(x0 + h u)/h, h small enough for the nonlinearity (O(h)) to be negligible.
+  std::vector<double> x(n_), y(n_), phi(n_), fx(n_), fy(n_), tq(n_);
+  const auto apply = [&](const std::vector<double>& u, std::vector<double>& f) {
+    double umax = 0;
+    for (double v : u) umax = std::max(umax, std::abs(v));
+    const double h = 1e-7 / std::max(umax, 1e-300);
+    for (std::size_t b = 0; b < n_; ++b) {
+      x[b] = x0[b] + h * u[b];
+      y[b] = y0[b] + h * u[n_ + b];
+      phi[b] = h * u[2 * n_ + b];
+    }
+    compute_beam_forces(beams_, x.data(), y.data(), phi.data());
+    gather_beam_forces(beams_, fx.data(), fy.data(), tq.data(), false);
+    for (std::size_t b = 0; b < n_; ++b) {
+      f[b] = -fx[b] / h;
+      f[n_ + b] = -fy[b] / h;
+      f[2 * n_ + b] = -tq[b] / h;
+    }
+  };
+  const double estimate = power_iteration(3 * n_, inv_sqrt_mass, apply);
+  // 10 % margin on the estimate from below; never above the rigorous bound.
+  return std::min(1.1 * estimate, beam_omega_max(beams_, mass_.data(), inertia_.data()));
+}
+
+double DemModel::estimate_contact_omega_max(const std::vector<double>& x0, const std::vector<double>& y0) {
+  const std::size_t n_springs = beams_.size();
+  std::vector<double> stiffness(n_springs), ex(n_springs), ey(n_springs), row_sum(n_, 0.0);
+  for (std::size_t k = 0; k < n_springs; ++k) {
+    const auto i = static_cast<std::size_t>(beams_.body_i[k]), j = static_cast<std::size_t>(beams_.body_j[k]);
+    stiffness[k] = parameters_.contact.stiffness * beams_.area[k] * inverse_contact_length(area_[i], area_[j]);
+    const double dx = x0[j] - x0[i], dy = y0[j] - y0[i], l = std::hypot(dx, dy);
+    ex[k] = dx / l;
+    ey[k] = dy / l;
+    const double cross_term = std::sqrt(inv_mass_[i] * inv_mass_[j]);
+    row_sum[i] += stiffness[k] * (inv_mass_[i] + cross_term);
+    row_sum[j] += stiffness[k] * (inv_mass_[j] + cross_term);
+  }
+  std::vector<double> inv_sqrt_mass(2 * n_);
+  for (std::size_t b = 0; b < n_; ++b) inv_sqrt_mass[b] = inv_sqrt_mass[n_ + b] = std::sqrt(inv_mass_[b]);
+  const auto apply = [&](const std::vector<double>& u, std::vector<double>& f) {
+    std::fill(f.begin(), f.end(), 0.0);
+    for (std::size_t k = 0; k < n_springs; ++k) {
+      const auto i = static_cast<std::size_t>(beams_.body_i[k]), j = static_cast<std::size_t>(beams_.body_j[k]);
+      const double stretch = ex[k] * (u[j] - u[i]) + ey[k] * (u[n_ + j] - u[n_ + i]);
+      const double t = stiffness[k] * stretch;
+      f[j] += t * ex[k];
+      f[n_ + j] += t * ey[k];
+      f[i] -= t * ex[k];
+      f[n_ + i] -= t * ey[k];
+    }
+  };
+  double gershgorin = 0;
+  for (double r : row_sum) gershgorin = std::max(gershgorin, std::sqrt(r));
+  return std::min(1.1 * power_iteration(2 * n_, inv_sqrt_mass, apply), gershgorin);
+}
+
+void DemModel::set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
+                            const std::vector<double>& omega) {
+  if (vx.size() != n_ || vy.size() != n_ || omega.size() != n_)
+    throw std::invalid_argument("set_velocity: one value per body expected");
+  std::vector<double> q(gear_.position(), gear_.position() + 3 * n_), v(3 * n_);
+  std::copy(vx.begin(), vx.end(), v.begin());
+  std::copy(vy.begin(), vy.end(), v.begin() + static_cast<std::ptrdiff_t>(n_));
+  std::copy(omega.begin(), omega.end(), v.begin() + static_cast<std::ptrdiff_t>(2 * n_));
+  // Consistent start: the accelerations of the current state seed the higher derivatives.
+  gear_.initialize(q.data(), v.data());
+  compute_forces();
+  gear_.initialize(q.data(), v.data(), acceleration_.data());
+}
+
+void DemModel::set_radial_velocity_uniform(double speed) {
+  std::vector<double> vx(n_), vy(n_), w(n_, 0.0);
+  for (std::size_t b = 0; b < n_; ++b) {
+    const double r = std::hypot(x(b), y(b));
+    vx[b] = r > 0 ? speed * x(b) / r : 0.0;
+    vy[b] = r > 0 ? speed * y(b) / r : 0.0;
+  }
+  set_velocity(vx, vy, w);
+}
+
+void DemModel::set_radial_velocity_homogeneous(double strain_rate) {
+  std::vector<double> vx(n_), vy(n_), w(n_, 0.0);
+  for (std::size_t b = 0; b < n_; ++b) {
+    vx[b] = strain_rate * x(b);
+    vy[b] = strain_rate * y(b);
+  }
+  set_velocity(vx, vy, w);
+}
+
+void DemModel::prescribe_x_velocity(const std::vector<int>& bodies, double speed) {
+  driven_ = bodies;
+  driven_speed_ = speed;
+  driven_since_ = time_;
+  driven_x0_.resize(bodies.size());
+  for (std::size_t k = 0; k < bodies.size(); ++k) driven_x0_[k] = x(static_cast<std::size_t>(bodies[k]));
+}
+
+void DemModel::rebuild_contact_list() {
+  const double* q = gear_.position();
+  const double half_skin = 0.5 * parameters_.contact_skin;
+  for (std::size_t b = 0; b < n_; ++b) {
+    reference_x_[b] = q[b];
+    reference_y_[b] = q[n_ + b];
+    reference_phi_[b] = q[2 * n_ + b];
+    search_radius_[b] = bounding_radius_[b] + half_skin;
+  }
+  cell_list_.update(reference_x_.data(), reference_y_.data(), search_radius_.data(), n_);
+  cell_list_.candidate_pairs(candidates_);
+  // Keep a pair only if it can touch before the next rebuild: it is bonded (its beam may break
+  // at any step) or its polygons are less than the skin apart. Until the next rebuild no vertex
+  // moves by more than half the skin (see the criterion in compute_contact_forces), so a pair
+  // separated by more than the skin along any axis cannot overlap before then.
+  const auto n_bodies = static_cast<std::ptrdiff_t>(n_);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t b = 0; b < n_bodies; ++b) transform_polygon(static_cast<std::size_t>(b), world_.data() + mesh_.vertex_offset[b]);
+  std::size_t kept = 0;
+  candidate_beam_.resize(candidates_.size());
+  candidate_gap_.resize(candidates_.size());
+  for (std::size_t p = 0; p < candidates_.size(); ++p) {
+    const auto i = candidates_[p].i, j = candidates_[p].j;
+    const auto it = beam_of_pair_.find(pair_key(static_cast<int>(i), static_cast<int>(j)));
+    const int beam = it == beam_of_pair_.end() ? -1 : it->second;
+    double gap = -1e300;
+    if (beam < 0) {
+      const Vec2 ci{q[i], q[n_ + i]}, cj{q[j], q[n_ + j]};
+      const Vec2 d = cj - ci;
+      const double length = norm(d);
+      if (length > 0) {
+        const Vec2 e = (1.0 / length) * d;
+        double max_i = -1e300, min_j = 1e300;
+        for (std::size_t k = mesh_.vertex_offset[i]; k < mesh_.vertex_offset[i + 1]; ++k)
+          max_i = std::max(max_i, dot(world_[k] - ci, e));
+        for (std::size_t k = mesh_.vertex_offset[j]; k < mesh_.vertex_offset[j + 1]; ++k)
+          min_j = std::min(min_j, dot(world_[k] - ci, e));
+        gap = min_j - max_i;
+        if (gap > parameters_.contact_skin) continue;
+      }
+    }
+    candidates_[kept] = candidates_[p];
+    candidate_beam_[kept] = beam;
+    candidate_gap_[kept] = gap;
+    ++kept;
+  }
+  candidates_.resize(kept);
+  candidate_beam_.resize(kept);
+  candidate_gap_.resize(kept);
+  std::fill(displacement_.begin(), displacement_.end(), 0.0);
+  pair_force_.resize(kept);
+  pair_active_.resize(kept);
+  rebuild_needed_ = false;
+  ++n_rebuilds_;
+}
+
+void DemModel::transform_polygon(std::size_t b, Vec2* out) const {
+  const double* q = gear_.position();
+  const double s = std::sin(q[2 * n_ + b]), c = std::cos(q[2 * n_ + b]);
+  const double cx = q[b], cy = q[n_ + b];
+  const std::size_t k0 = mesh_.vertex_offset[b], nv = mesh_.vertex_offset[b + 1] - k0;
+  for (std::size_t k = 0; k < nv; ++k)
+    out[k] = {cx + c * local_x_[k0 + k] - s * local_y_[k0 + k], cy + s * local_x_[k0 + k] + c * local_y_[k0 + k]};
+}
+
+void DemModel::compute_contact_forces() {
+  auto start = Clock::now();
+  const double* q = gear_.position();
+  if (!rebuild_needed_) {
+    // Verlet criterion: rebuild once any vertex may have moved by half the skin since the last
+    // rebuild: translation plus rotation times the bounding radius.
+    const double limit = 0.5 * parameters_.contact_skin;
+    bool moved = false;
+    const auto n_bodies = static_cast<std::ptrdiff_t>(n_);
+#pragma omp parallel for schedule(static) reduction(|| : moved)
+    for (std::ptrdiff_t b = 0; b < n_bodies; ++b) {
+      const double dx = q[b] - reference_x_[b], dy = q[n_ + b] - reference_y_[b];
+      const double turn = std::abs(q[2 * n_ + b] - reference_phi_[b]) * bounding_radius_[b];
+      displacement_[b] = std::sqrt(dx * dx + dy * dy) + turn;
+      moved = moved || displacement_[b] > limit;
+    }
+    rebuild_needed_ = moved;
+  }
+  if (rebuild_needed_) rebuild_contact_list();
+  times_.seconds[SectionTimes::contact_search] += seconds_since(start);
+
+  start = Clock::now();
+  const double* r1 = gear_.scaled_derivative(1);
+  const double inv_dt = 1.0 / dt_;
+  const auto n_pairs = static_cast<std::ptrdiff_t>(candidates_.size());
+  const std::uint8_t* intact = beams_.intact.data();
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t p = 0; p < n_pairs; ++p) {
+    pair_active_[p] = 0;
+    const int beam = candidate_beam_[p];
+    if (beam >= 0 && intact[beam]) continue;
+    const std::uint32_t i = candidates_[p].i, j = candidates_[p].j;
+    // Separated at the last rebuild by more than the vertices have moved since: no contact.
+    if (candidate_gap_[p] > displacement_[i] + displacement_[j]) continue;
+    const Vec2 ci{q[i], q[n_ + i]}, cj{q[j], q[n_ + j]};
+    const double reach = bounding_radius_[i] + bounding_radius_[j];
+    const Vec2 d = cj - ci;
+    const double d2 = dot(d, d);
+    if (d2 >= reach * reach) continue;
+    Vec2 poly_i[kMaxContactPolygonVertices], poly_j[kMaxContactPolygonVertices];
+    transform_polygon(i, poly_i);
+    transform_polygon(j, poly_j);
+    const std::size_t ni = mesh_.vertex_offset[i + 1] - mesh_.vertex_offset[i];
+    const std::size_t nj = mesh_.vertex_offset[j + 1] - mesh_.vertex_offset[j];
+    // Separating-axis pre-test along the centroid line: most unbonded neighbours within reach
+    // (second neighbours across a third cell) are rejected here before the clipping.
+    double max_i = -1e300, min_j = 1e300;
+    for (std::size_t k = 0; k < ni; ++k) max_i = std::max(max_i, dot(poly_i[k] - ci, d));
+    for (std::size_t k = 0; k < nj; ++k) min_j = std::min(min_j, dot(poly_j[k] - ci, d));
+    if (max_i <= min_j) continue;
+    ContactBody a, b;
+    a.vertices = poly_i;
+    a.n_vertices = ni;
+    a.centroid = ci;
+    a.velocity = {r1[i] * inv_dt, r1[n_ + i] * inv_dt};
+    a.angular_velocity = r1[2 * n_ + i] * inv_dt;
+    a.area = area_[i];
+    a.mass = mass_[i];
+    b.vertices = poly_j;
+    b.n_vertices = nj;
+    b.centroid = cj;
+    b.velocity = {r1[j] * inv_dt, r1[n_ + j] * inv_dt};
+    b.angular_velocity = r1[2 * n_ + j] * inv_dt;
+    b.area = area_[j];
+    b.mass = mass_[j];
+    if (contact_force(a, b, parameters_.contact, pair_force_[p])) pair_active_[p] = 1;
+  }
+  // Sequential gather in pair order: the sums do not depend on the thread count.
+  double energy = 0, dissipation = 0;
+  std::size_t active = 0;
+  for (std::size_t p = 0; p < candidates_.size(); ++p) {
+    if (!pair_active_[p]) continue;
+    const ContactForce& f = pair_force_[p];
+    const std::uint32_t i = candidates_[p].i, j = candidates_[p].j;
+    force_x_[j] += f.force_on_b.x;
+    force_y_[j] += f.force_on_b.y;
+    force_x_[i] -= f.force_on_b.x;
+    force_y_[i] -= f.force_on_b.y;
+    torque_[i] += f.torque_on_a;
+    torque_[j] += f.torque_on_b;
+    energy += f.energy;
+    dissipation += f.dissipation_rate;
+    ++active;
+  }
+  contact_energy_ = energy;
+  contact_dissipation_rate_ = dissipation;
+  n_active_contacts_ = active;
+  times_.seconds[SectionTimes::contact_forces] += seconds_since(start);
+}
+
+void DemModel::compute_forces() {
+  auto start = Clock::now();
+  const double* q = gear_.position();
+  compute_beam_forces(beams_, q, q + n_, q + 2 * n_);
+  gather_beam_forces(beams_, force_x_.data(), force_y_.data(), torque_.data(), false);
+  times_.seconds[SectionTimes::beam_forces] += seconds_since(start);
+  if (parameters_.contact_enabled) compute_contact_forces();
+  start = Clock::now();
+  double* a = acceleration_.data();
+  const auto n = static_cast<std::ptrdiff_t>(n_);
+#pragma omp parallel for simd schedule(static)
+  for (std::ptrdiff_t b = 0; b < n; ++b) {
+    a[b] = force_x_[b] * inv_mass_[b];
+    a[n + b] = force_y_[b] * inv_mass_[b];
+    a[2 * n + b] = torque_[b] * inv_inertia_[b];
+  }
+  times_.seconds[SectionTimes::integration] += seconds_since(start);
+}
+
+void DemModel::check_finite() const {
+  // NaN or ∞ anywhere in the accelerations propagates into the sum.
+  const double* a = acceleration_.data();
+  double sum = 0;
+  const auto n3 = static_cast<std::ptrdiff_t>(3 * n_);
+#pragma omp parallel for simd schedule(static) reduction(+ : sum)
+  for (std::ptrdiff_t k = 0; k < n3; ++k) sum += a[k] * 0.0;
+  if (std::isfinite(sum)) return;
+  for (std::size_t k = 0; k < 3 * n_; ++k) {
+    if (!std::isfinite(a[k])) {
+      const std::size_t b = k % n_;
+      throw InstabilityError(fmt::format(
+          "NaN/instability at step {} (t = {:.6g}): body {} at ({:.4g}, {:.4g}) has a non-finite "
+          "{} acceleration; reduce run.dt_safety or check the parameters",
+          steps_ + 1, time_ + dt_, b, x(b), y(b), k < n_ ? "x" : (k < 2 * n_ ? "y" : "angular")));
+    }
+  }
+}
+
+void DemModel::step() {
+  auto start = Clock::now();
+  gear_.predict();
+  times_.seconds[SectionTimes::integration] += seconds_since(start);
+
+  compute_forces();
+  check_finite();
+
+  start = Clock::now();
+  gear_.correct(acceleration_.data());
+  time_ += dt_;
+  ++steps_;
+  if (!driven_.empty()) {
+    // Piston: overwrite the driven x dofs with the prescribed motion (r2..r5 = 0).
+    for (std::size_t k = 0; k < driven_.size(); ++k) {
+      const auto dof = static_cast<std::size_t>(driven_[k]);
+      gear_.scaled_derivative(0)[dof] = driven_x0_[k] + driven_speed_ * (time_ - driven_since_);
+      gear_.scaled_derivative(1)[dof] = driven_speed_ * dt_;
+      for (int r = 2; r < GearIntegrator6::n_values; ++r) gear_.scaled_derivative(r)[dof] = 0.0;
+    }
+  }
+  dissipated_contact_ += contact_dissipation_rate_ * dt_;
+  times_.seconds[SectionTimes::integration] += seconds_since(start);
+
+  start = Clock::now();
+  newly_broken_.clear();
+  if (apply_breaking(beams_, dissipated_breaking_, &newly_broken_) > 0) last_break_time_ = time_;
+  times_.seconds[SectionTimes::breaking] += seconds_since(start);
+}
+
+void DemModel::advance(std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) step();
+}
+
+double DemModel::kinetic_energy() const {
+  double e = 0;
+  for (std::size_t b = 0; b < n_; ++b) {
+    const double u = vx(b), v = vy(b), w = omega(b);
+    e += 0.5 * (mass_[b] * (u * u + v * v) + inertia_[b] * w * w);
+  }
+  return e;
+}
+
+double DemModel::elastic_energy() {
+  const double* q = gear_.position();
+  compute_beam_forces(beams_, q, q + n_, q + 2 * n_);
+  return total_beam_energy(beams_);
+}
+
+Vec2 DemModel::linear_momentum() const {
+  Vec2 p;
+  for (std::size_t b = 0; b < n_; ++b) p = p + mass_[b] * Vec2{vx(b), vy(b)};
+  return p;
+}
+
+double DemModel::angular_momentum() const {
+  double l = 0;
+  for (std::size_t b = 0; b < n_; ++b)
+    l += mass_[b] * (x(b) * vy(b) - y(b) * vx(b)) + inertia_[b] * omega(b);
+  return l;
+}
+
+void DemModel::world_polygon(std::size_t b, std::vector<Vec2>& out) const {
+  out.resize(mesh_.vertex_count(b));
+  transform_polygon(b, out.data());
+}
+
+}  // namespace ringfrag::dem

@@ -1,0 +1,389 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/dem/dem_run.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "ringfrag/common/fragments.hpp"
+#include "ringfrag/common/hdf5_file.hpp"
+#include "ringfrag/common/mesh_io.hpp"
+#include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/picture.hpp"
+#include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/dem/wave_speed.hpp"
+
+namespace ringfrag::dem {
+
+void declare_dem_parameters(ParameterRegistry& r) {
+  const Range positive{0.0, {}, true, false};
+  r.declare_real("material.density", 1.0, "rho", "mass density of the cells (the unit of mass)", positive);
+  r.declare_real("beam.young_modulus", 1.0, "E", "Young's modulus of the beams (the unit of stress)", positive);
+  r.declare_real("beam.eps_th", 0.003, "1", "axial strain threshold of the breaking rule", positive);
+  r.declare_real("beam.theta_th", 0.05, "rad", "end-rotation threshold of the breaking rule", positive);
+  r.declare_boolean("beam.tension_only", false, "only tensile strain counts in the breaking rule");
+  r.declare_real("beam.threshold_spread", 0.0, "1",
+                 "spread of per-beam strain thresholds (0 = all equal; see docs/dem.md)",
+                 Range{0.0, 10.0, false, false});
+  r.declare_string("beam.threshold_distribution", "weibull", "law of the per-beam thresholds",
+                   {"weibull", "uniform"});
+  r.declare_integer("beam.threshold_seed", 1, "", "seed of the per-beam thresholds",
+                    Range{0.0, 9.007199254740992e15, false, false});
+  r.declare_boolean("contact.enabled", true, "overlap-area contact between unbonded polygons");
+  r.declare_real("contact.stiffness", 1.0, "E", "contact modulus E_c of F = E_c A_ov / l_c", positive);
+  r.declare_real("contact.damping", 0.0, "1", "normal damping ratio of a contact (1 = critical)",
+                 Range{0.0, 10.0, false, false});
+  r.declare_real("contact.friction", 0.0, "1", "Coulomb friction coefficient", Range{0.0, 10.0, false, false});
+  r.declare_real("contact.skin", 0.3, "l0", "Verlet skin of the contact candidate list",
+                 Range{0.0, 5.0, true, false});
+  r.declare_real("load.strain_rate", 0.04, "1",
+                 "normalised loading rate eps_dot * R / v_e (the raw rate is reported)",
+                 Range{0.0, 1000.0, true, false});
+  r.declare_string("load.profile", "uniform",
+                   "initial radial velocity: uniform speed v0 = eps_dot R, or homogeneous v = eps_dot r",
+                   {"uniform", "homogeneous"});
+  r.declare_real("run.t_max", 20.0, "R/v_e", "end of the run at the latest", positive);
+  r.declare_real("run.quiet_time", 1.0, "R/v_e", "end the run when no beam broke for this long", positive);
+  r.declare_real("run.t_min", 6.283185307179586, "R/v_e",
+                 "never end before this (one breathing period 2 pi R/v_e by default)",
+                 Range{0.0, {}, false, false});
+  r.declare_real("run.dt_safety", 1.0 / 3.0, "1",
+                 "time step as a fraction of the Gear stability limit at the stiffest mode",
+                 Range{0.0, 1.0, true, false});
+  r.declare_integer("run.threads", 0, "", "OpenMP threads (0 = all cores); results do not depend on it",
+                    Range{0.0, 1024.0, false, false});
+  r.declare_real("run.output_interval", 0.05, "R/v_e", "time between samples of the energy time series",
+                 positive);
+  r.declare_integer("run.snapshots", 10, "", "snapshots of the deformed state in run.h5 / run.xdmf",
+                    Range{0.0, 1000.0, false, false});
+  r.declare_real("dem.wave_speed", 0.0, "l0/t",
+                 "elastic wave speed v_e; 0 = measured on the lattice (cached)",
+                 Range{0.0, {}, false, false});
+}
+
+ModelParameters model_parameters_from_config(const Config& c) {
+  ModelParameters m;
+  m.density = c.real("material.density");
+  m.beam.young_modulus = c.real("beam.young_modulus");
+  m.beam.eps_th = c.real("beam.eps_th");
+  m.beam.theta_th = c.real("beam.theta_th");
+  m.beam.tension_only = c.boolean("beam.tension_only");
+  m.beam.threshold_spread = c.real("beam.threshold_spread");
+  m.beam.threshold_distribution = c.string("beam.threshold_distribution") == "uniform"
+                                      ? ThresholdDistribution::uniform
+                                      : ThresholdDistribution::weibull;
+  m.beam.threshold_seed = static_cast<std::uint64_t>(c.integer("beam.threshold_seed"));
+  if (m.beam.threshold_distribution == ThresholdDistribution::uniform && m.beam.threshold_spread >= 1.0)
+    throw ConfigError("beam.threshold_spread", "must be below 1 for the uniform distribution");
+  m.contact_enabled = c.boolean("contact.enabled");
+  m.contact.stiffness = c.real("contact.stiffness");
+  m.contact.damping = c.real("contact.damping");
+  m.contact.friction = c.real("contact.friction");
+  m.contact_skin = c.real("contact.skin");
+  m.dt_safety = c.real("run.dt_safety");
+  return m;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct TimeSeries {
+  std::vector<double> time, kinetic, elastic, contact, dissipated;
+  std::vector<std::int64_t> broken;
+};
+
+std::string format_duration(double s) {
+  if (s < 60) return fmt::format("{:.0f} s", s);
+  if (s < 3600) return fmt::format("{:.0f} min {:02.0f} s", std::floor(s / 60), std::fmod(s, 60));
+  return fmt::format("{:.0f} h {:02.0f} min", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+}  // namespace
+
+nlohmann::json run_dem(const Config& config, const std::string& out_dir, const DemRunOptions& options) {
+  const auto wall_start = Clock::now();
+  const MeshParameters mesh_parameters = MeshParameters::from_config(config);
+  const ModelParameters model_parameters = model_parameters_from_config(config);
+  const double rate_normalized = config.real("load.strain_rate");
+  const bool homogeneous = config.string("load.profile") == "homogeneous";
+  const auto threads = config.integer("run.threads");
+  if (threads > 0) omp_set_num_threads(static_cast<int>(threads));
+  const int n_threads = omp_get_max_threads();
+
+  if (options.write_files) {
+    prepare_output_dir(out_dir);
+    write_text_file(out_dir + "/config.toml", config.to_toml(true));
+  }
+
+  const RingMesh mesh = build_ring_mesh(mesh_parameters);
+  bool wave_speed_cached = false;
+  double wave_speed = config.real("dem.wave_speed");
+  const bool wave_speed_measured = wave_speed == 0.0;
+  if (wave_speed_measured) wave_speed = cached_wave_speed(model_parameters, mesh_parameters, &wave_speed_cached);
+
+  const double R = mesh.outer_radius;
+  const double time_unit = R / wave_speed;  // R / v_e
+  const double strain_rate = rate_normalized * wave_speed / R;
+  const double t_max = config.real("run.t_max") * time_unit;
+  const double t_min = config.real("run.t_min") * time_unit;
+  const double quiet = config.real("run.quiet_time") * time_unit;
+  const double sample_interval = config.real("run.output_interval") * time_unit;
+  const auto n_snapshots = static_cast<std::size_t>(config.integer("run.snapshots"));
+
+  DemModel model(mesh, model_parameters);
+  if (homogeneous) model.set_radial_velocity_homogeneous(strain_rate);
+  else model.set_radial_velocity_uniform(strain_rate * R);
+  const double e_initial = model.kinetic_energy();
+  const double dt = model.time_step();
+
+  // run.h5 is written to a temporary and renamed into place at the end: an interrupted run
+  // leaves no run.h5 behind.
+  std::unique_ptr<AtomicFile> h5_file;
+  std::unique_ptr<Hdf5File> h5;
+  if (options.write_files) {
+    h5_file = std::make_unique<AtomicFile>(out_dir + "/run.h5");
+    h5 = std::make_unique<Hdf5File>(h5_file->temporary_path(), Hdf5File::Mode::create);
+    write_mesh(*h5, "/mesh", mesh);
+  }
+  std::vector<XdmfGrid> grids;
+  std::vector<Vec2> polygon;
+  auto write_snapshot = [&](std::size_t k) {
+    if (!h5) return;
+    std::vector<double> vertices, velocity, angle;
+    vertices.reserve(2 * mesh.vertices.size());
+    velocity.reserve(3 * mesh.n_cells());
+    for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
+      model.world_polygon(b, polygon);
+      for (const Vec2& p : polygon) vertices.insert(vertices.end(), {p.x, p.y});
+      velocity.insert(velocity.end(), {model.vx(b), model.vy(b), 0.0});
+      angle.push_back(model.phi(b));
+    }
+    const std::string g = fmt::format("/snapshots/{:04d}/", k);
+    h5->write(g + "vertices", vertices, 2);
+    h5->write(g + "velocity", velocity, 3);
+    h5->write(g + "angle", angle);
+    h5->set_attribute(g.substr(0, g.size() - 1), "time", model.time());
+    XdmfGrid grid;
+    grid.name = fmt::format("snapshot_{:04d}", k);
+    grid.time = model.time();
+    grid.geometry_dataset = g + "vertices";
+    grid.attributes = {{"velocity", g + "velocity", 3, true, false}, {"angle", g + "angle", 1, true, false},
+                       {"cell_id", "/mesh/cells/id", 1, true, true}};
+    grids.push_back(grid);
+  };
+
+  TimeSeries series;
+  auto sample = [&] {
+    series.time.push_back(model.time());
+    series.kinetic.push_back(model.kinetic_energy());
+    series.elastic.push_back(model.elastic_energy());
+    series.contact.push_back(model.contact_energy());
+    series.dissipated.push_back(model.dissipated_energy());
+    series.broken.push_back(static_cast<std::int64_t>(model.n_beams_broken()));
+    const double total = series.kinetic.back() + series.elastic.back();
+    // No external work is done after t = 0, so the mechanical energy cannot grow: a large
+    // excess means the integration went unstable.
+    if (!(total <= 1.5 * e_initial + 1e-300)) {
+      std::size_t fastest = 0;
+      double vmax = 0;
+      for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
+        const double v = std::hypot(model.vx(b), model.vy(b));
+        if (v > vmax) vmax = v, fastest = b;
+      }
+      throw InstabilityError(fmt::format(
+          "instability at step {} (t = {:.6g}): kinetic + elastic energy {:.4g} exceeds the initial "
+          "{:.4g}; fastest body {} at speed {:.4g}; reduce run.dt_safety",
+          model.n_steps(), model.time(), total, e_initial, fastest, vmax));
+    }
+  };
+
+  sample();
+  write_snapshot(0);
+  std::size_t snapshots_written = n_snapshots > 0 ? 1 : 0;
+  double next_sample = sample_interval;
+  const bool show_progress = options.progress;
+  auto last_progress = Clock::now();
+  const auto loop_start = Clock::now();
+  std::string end_reason;
+  while (true) {
+    model.step();
+    const double t = model.time();
+    if (t >= next_sample) {
+      sample();
+      next_sample += sample_interval;
+    }
+    if (n_snapshots > 1 && snapshots_written < n_snapshots &&
+        t >= static_cast<double>(snapshots_written) * t_max / static_cast<double>(n_snapshots - 1)) {
+      write_snapshot(snapshots_written++);
+    }
+    const double quiet_since = std::max(model.last_break_time(), 0.0);
+    if (t >= t_max) {
+      end_reason = "t_max";
+      break;
+    }
+    if (t >= t_min && t - quiet_since >= quiet) {
+      end_reason = "quiet";
+      break;
+    }
+    if (show_progress && (model.n_steps() & 63) == 0 &&
+        std::chrono::duration<double>(Clock::now() - last_progress).count() > 0.5) {
+      last_progress = Clock::now();
+      const double elapsed = std::chrono::duration<double>(last_progress - loop_start).count();
+      // The run ends by t_max at the latest, or after the quiet time: bound the ETA by both.
+      const double t_end_bound = std::min(t_max, std::max(t_min, quiet_since + quiet));
+      const double eta = elapsed / t * std::max(0.0, t_end_bound - t);
+      std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  broken %zu/%zu  ETA <= %s   ",
+                   t / time_unit, t_max / time_unit, static_cast<unsigned long long>(model.n_steps()),
+                   model.n_beams_broken(), model.beams().size(), format_duration(eta).c_str());
+      std::fflush(stderr);
+    }
+  }
+  if (show_progress) std::fprintf(stderr, "\r%100s\r", "");
+  const double loop_seconds = std::chrono::duration<double>(Clock::now() - loop_start).count();
+  if (series.time.back() < model.time()) sample();
+  if (n_snapshots > 0 && snapshots_written < n_snapshots) write_snapshot(snapshots_written++);
+
+  // Fragments from the shared module, in the final state.
+  const auto output_start = Clock::now();
+  std::vector<Vec2> position(mesh.n_cells()), velocity(mesh.n_cells());
+  for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
+    position[b] = {model.x(b), model.y(b)};
+    velocity[b] = {model.vx(b), model.vy(b)};
+  }
+  const std::vector<std::uint8_t> intact = model.link_intact();
+  const FragmentAnalysis fragments = identify_fragments(mesh, model.mass(), intact, &position, &velocity);
+
+  const double e_kin = series.kinetic.back(), e_el = series.elastic.back();
+  const double e_con = series.contact.back(), e_dis = series.dissipated.back();
+  const double balance_error = std::abs(e_kin + e_el + e_con + e_dis - e_initial) / e_initial;
+  const double steps = static_cast<double>(model.n_steps());
+
+  nlohmann::json summary = {
+      {"method", "dem"},
+      {"n_cells", mesh.n_cells()},
+      {"n_beams", model.beams().size()},
+      {"n_beams_broken", model.n_beams_broken()},
+      {"strain_rate", strain_rate},
+      {"strain_rate_normalized", rate_normalized},
+      {"load_profile", homogeneous ? "homogeneous" : "uniform"},
+      {"wave_speed", wave_speed},
+      {"wave_speed_source", wave_speed_measured ? (wave_speed_cached ? "cache" : "measured") : "configured"},
+      {"dt", dt},
+      {"omega_max", model.omega_max()},
+      {"omega_max_beams", model.omega_max_beams()},
+      {"omega_max_contact", model.omega_max_contact()},
+      {"n_steps", model.n_steps()},
+      {"t_end", model.time()},
+      {"t_end_normalized", model.time() / time_unit},
+      {"end_reason", end_reason},
+      {"threads", n_threads},
+      {"beam_steps_per_s", static_cast<double>(model.beams().size()) * steps / loop_seconds},
+      {"polygon_steps_per_s", static_cast<double>(mesh.n_cells()) * steps / loop_seconds},
+      {"energy",
+       {{"initial", e_initial},
+        {"kinetic", e_kin},
+        {"elastic", e_el},
+        {"contact", e_con},
+        {"dissipated", e_dis},
+        {"dissipated_breaking", model.dissipated_by_breaking()},
+        {"balance_error", balance_error}}},
+  };
+  const nlohmann::json fragment_json = to_json(fragments.summary);
+  for (const auto& [key, value] : fragment_json.items()) summary[key] = value;
+
+  if (options.write_files) {
+    const std::size_t nf = fragments.fragments.size();
+    std::vector<std::int64_t> cell_fragment(fragments.fragment_of_cell.begin(), fragments.fragment_of_cell.end());
+    std::vector<double> f_mass(nf), f_com, f_vel;
+    std::vector<std::int64_t> f_cells(nf), f_type(nf);
+    std::vector<std::uint8_t> f_powder(nf);
+    for (std::size_t f = 0; f < nf; ++f) {
+      const Fragment& fr = fragments.fragments[f];
+      f_mass[f] = fr.mass;
+      f_cells[f] = static_cast<std::int64_t>(fr.cells.size());
+      f_type[f] = static_cast<std::int64_t>(fr.type);
+      f_powder[f] = fr.powder;
+      f_com.insert(f_com.end(), {fr.center_of_mass.x, fr.center_of_mass.y});
+      f_vel.insert(f_vel.end(), {fr.velocity.x, fr.velocity.y});
+    }
+    h5->write("/fragments/cell_fragment", cell_fragment);
+    h5->write("/fragments/mass", f_mass);
+    h5->write("/fragments/n_cells", f_cells);
+    h5->write("/fragments/type", f_type);
+    h5->write("/fragments/powder", f_powder);
+    h5->write("/fragments/center_of_mass", f_com, 2);
+    h5->write("/fragments/velocity", f_vel, 2);
+    h5->set_attribute("/fragments", "type_names", std::string("0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk"));
+    std::vector<double> pos, vel, angle, omega;
+    for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
+      pos.insert(pos.end(), {model.x(b), model.y(b)});
+      vel.insert(vel.end(), {model.vx(b), model.vy(b)});
+      angle.push_back(model.phi(b));
+      omega.push_back(model.omega(b));
+    }
+    h5->write("/final/position", pos, 2);
+    h5->write("/final/velocity", vel, 2);
+    h5->write("/final/angle", angle);
+    h5->write("/final/angular_velocity", omega);
+    h5->write("/final/link_intact", intact);
+    h5->write("/time_series/time", series.time);
+    h5->write("/time_series/kinetic", series.kinetic);
+    h5->write("/time_series/elastic", series.elastic);
+    h5->write("/time_series/contact", series.contact);
+    h5->write("/time_series/dissipated", series.dissipated);
+    h5->write("/time_series/broken_beams", series.broken);
+    h5->set_attribute("/", "method", std::string("dem"));
+    h5->set_attribute("/", "summary", summary.dump());
+    h5->close();
+    h5_file->commit();
+
+    // The final state in ParaView: original positions coloured by fragment.
+    XdmfGrid final_grid;
+    final_grid.name = "fragments";
+    final_grid.time = model.time();
+    final_grid.attributes = {{"fragment", "/fragments/cell_fragment", 1, true, true},
+                             {"cell_id", "/mesh/cells/id", 1, true, true}};
+    std::vector<XdmfGrid> all = grids;
+    write_xdmf(out_dir + "/run.xdmf", "run.h5", mesh, "/mesh", all.empty() ? std::vector<XdmfGrid>{final_grid} : all);
+    write_xdmf(out_dir + "/fragments.xdmf", "run.h5", mesh, "/mesh", {final_grid});
+
+    std::vector<Rgb> fill(mesh.n_cells());
+    const Rgb powder{0.25, 0.25, 0.25};
+    for (std::size_t c = 0; c < mesh.n_cells(); ++c) {
+      const Fragment& fr = fragments.fragments[static_cast<std::size_t>(fragments.fragment_of_cell[c])];
+      fill[c] = fr.powder ? powder : distinct_color(static_cast<std::size_t>(fragments.fragment_of_cell[c]));
+    }
+    PictureOptions picture;
+    const auto& s = fragments.summary;
+    picture.title = fmt::format("DEM  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
+                                R, mesh_parameters.thickness, rate_normalized, s.total, s.spanning, s.powder);
+    picture.legend = {{"powder (single cells)", powder}};
+    draw_cells_png(out_dir + "/fragments.png", mesh, fill, picture);
+  }
+  const double output_seconds = std::chrono::duration<double>(Clock::now() - output_start).count();
+  summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  if (options.write_files) write_json_file(out_dir + "/summary.json", summary);
+
+  if (options.timing_table) {
+    const SectionTimes& st = model.section_times();
+    double accounted = 0;
+    for (double v : st.seconds) accounted += v;
+    const double other = std::max(0.0, loop_seconds - accounted);
+    std::printf("\n  section          time [s]      %%\n");
+    for (int k = 0; k < SectionTimes::n_sections; ++k)
+      std::printf("  %-15s %9.3f  %5.1f\n", SectionTimes::name(k), st.seconds[k], 100 * st.seconds[k] / loop_seconds);
+    std::printf("  %-15s %9.3f  %5.1f\n", "observe/other", other, 100 * other / loop_seconds);
+    std::printf("  %-15s %9.3f\n", "output", output_seconds);
+    std::printf("  %.3g polygon-steps/s, %.3g beam-steps/s on %d thread(s)\n\n",
+                summary["polygon_steps_per_s"].get<double>(), summary["beam_steps_per_s"].get<double>(), n_threads);
+  }
+  return summary;
+}
+
+}  // namespace ringfrag::dem
