@@ -24,3 +24,6 @@ ringfrag_add_test(test_cli unit/test_cli.cpp LIBS ringfrag_common)
 add_dependencies(test_cli ringfrag)
 
 # dem/
+ringfrag_add_test(test_beam_law unit/test_beam_law.cpp LIBS ringfrag_dem)
+ringfrag_add_test(test_gear unit/test_gear.cpp LIBS ringfrag_dem)
+ringfrag_add_test(test_dem_physics physics/test_dem_physics.cpp LIBS ringfrag_dem)

@@ -92,6 +92,7 @@ DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
   reference_x_.assign(n_, 0.0);
   reference_y_.assign(n_, 0.0);
   reference_phi_.assign(n_, 0.0);
+  residual_overlap_.assign(beams_.size(), 0.0);
   displacement_.assign(n_, 0.0);
   search_radius_.assign(n_, 0.0);
 }
@@ -112,6 +113,7 @@ double power_iteration(std::size_t n_dofs, const std::vector<double>& inv_sqrt_m
   for (int iteration = 0; iteration < 150; ++iteration) {
     double norm2 = 0;
     for (double x : v) norm2 += x * x;
+    if (!(norm2 > 0)) return 0.0;  // K v = 0: no stiffness in the start vector's span
     const double scale = 1.0 / std::sqrt(norm2);
     for (std::size_t k = 0; k < n_dofs; ++k) u[k] = v[k] * scale * inv_sqrt_mass[k];
     apply(u, f);
@@ -128,6 +130,7 @@ double power_iteration(std::size_t n_dofs, const std::vector<double>& inv_sqrt_m
 }  // namespace
 
 double DemModel::estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0) {
+  if (beams_.size() == 0) return 0.0;
   std::vector<double> inv_sqrt_mass(3 * n_);
   for (std::size_t b = 0; b < n_; ++b) {
     inv_sqrt_mass[b] = inv_sqrt_mass[n_ + b] = std::sqrt(inv_mass_[b]);
@@ -187,7 +190,12 @@ double DemModel::estimate_contact_omega_max(const std::vector<double>& x0, const
   };
   double gershgorin = 0;
   for (double r : row_sum) gershgorin = std::max(gershgorin, std::sqrt(r));
-  return std::min(1.1 * power_iteration(2 * n_, inv_sqrt_mass, apply), gershgorin);
+  double estimate = n_springs > 0 ? std::min(1.1 * power_iteration(2 * n_, inv_sqrt_mass, apply), gershgorin) : 0.0;
+  // Floor for any body, bonded or not: an equal partner pressed across the width 2r of the
+  // body's equal-area circle, k = E_c·2r/l_c = 4·E_c (l_c = r/2), against the pair's reduced mass.
+  for (std::size_t b = 0; b < n_; ++b)
+    estimate = std::max(estimate, std::sqrt(2.0 * 4.0 * parameters_.contact.stiffness * inv_mass_[b]));
+  return estimate;
 }
 
 void DemModel::set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
@@ -287,6 +295,23 @@ void DemModel::rebuild_contact_list() {
   ++n_rebuilds_;
 }
 
+void DemModel::record_residual_overlaps() {
+  // Bonded cells that rotate against each other interpenetrate; the beam carried that energy,
+  // which apply_breaking booked as dissipated. Contact must not hand it back: remember the
+  // overlap each newly broken pair has now (see contact_force's residual_overlap).
+  Vec2 poly_i[kMaxContactPolygonVertices], poly_j[kMaxContactPolygonVertices];
+  for (int beam : newly_broken_) {
+    const auto i = static_cast<std::size_t>(beams_.body_i[beam]), j = static_cast<std::size_t>(beams_.body_j[beam]);
+    transform_polygon(i, poly_i);
+    transform_polygon(j, poly_j);
+    PolygonOverlap overlap;
+    const Vec2 ci{x(i), y(i)}, cj{x(j), y(j)};
+    residual_overlap_[beam] = convex_overlap(poly_i, mesh_.vertex_count(i), ci, poly_j, mesh_.vertex_count(j), cj, overlap)
+                                  ? overlap.area
+                                  : 0.0;
+  }
+}
+
 void DemModel::transform_polygon(std::size_t b, Vec2* out) const {
   const double* q = gear_.position();
   const double s = std::sin(q[2 * n_ + b]), c = std::cos(q[2 * n_ + b]);
@@ -361,7 +386,16 @@ void DemModel::compute_contact_forces() {
     b.angular_velocity = r1[2 * n_ + j] * inv_dt;
     b.area = area_[j];
     b.mass = mass_[j];
-    if (contact_force(a, b, parameters_.contact, pair_force_[p])) pair_active_[p] = 1;
+    if (beam < 0) {
+      if (contact_force(a, b, parameters_.contact, pair_force_[p])) pair_active_[p] = 1;
+      continue;
+    }
+    // A pair whose beam broke: push back only beyond the overlap it had at the break, and let
+    // that residual shrink as the pair separates (each beam belongs to one pair: no race).
+    PolygonOverlap overlap;
+    const bool touching = contact_force(a, b, parameters_.contact, pair_force_[p], overlap, residual_overlap_[beam]);
+    if (touching) pair_active_[p] = 1;
+    residual_overlap_[beam] = std::min(residual_overlap_[beam], touching ? overlap.area : 0.0);
   }
   // Sequential gather in pair order: the sums do not depend on the thread count.
   double energy = 0, dissipation = 0;
@@ -450,7 +484,10 @@ void DemModel::step() {
 
   start = Clock::now();
   newly_broken_.clear();
-  if (apply_breaking(beams_, dissipated_breaking_, &newly_broken_) > 0) last_break_time_ = time_;
+  if (apply_breaking(beams_, dissipated_breaking_, &newly_broken_) > 0) {
+    last_break_time_ = time_;
+    if (parameters_.contact_enabled) record_residual_overlaps();
+  }
   times_.seconds[SectionTimes::breaking] += seconds_since(start);
 }
 

@@ -41,7 +41,7 @@ void declare_dem_parameters(ParameterRegistry& r) {
   r.declare_real("contact.friction", 0.0, "1", "Coulomb friction coefficient", Range{0.0, 10.0, false, false});
   r.declare_real("contact.skin", 0.3, "l0", "Verlet skin of the contact candidate list",
                  Range{0.0, 5.0, true, false});
-  r.declare_real("load.strain_rate", 0.04, "1",
+  r.declare_real("load.strain_rate", 0.004, "1",
                  "normalised loading rate eps_dot * R / v_e (the raw rate is reported)",
                  Range{0.0, 1000.0, true, false});
   r.declare_string("load.profile", "uniform",

@@ -109,6 +109,7 @@ class DemModel {
   void compute_contact_forces();
   void rebuild_contact_list();
   void check_finite() const;
+  void record_residual_overlaps();
   double estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   double estimate_contact_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   /// Body b's polygon in world coordinates at the current state.
@@ -137,6 +138,7 @@ class DemModel {
   std::vector<int> candidate_beam_;
   std::vector<double> candidate_gap_;  // separation along the centroid line at the rebuild [l0]
   std::vector<double> displacement_;   // bound of each body's vertex motion since the rebuild [l0]
+  std::vector<double> residual_overlap_;  // per beam: overlap at its break, not pushed back [l0²]
   std::vector<double> reference_x_, reference_y_, reference_phi_;  // state at the last rebuild
   std::vector<double> search_radius_;
   std::unordered_map<std::uint64_t, int> beam_of_pair_;

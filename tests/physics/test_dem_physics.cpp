@@ -1,0 +1,226 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The DEM model against theory: energy and momentum conservation, contact restitution, the
+// measured wave speed against the static modulus and the breathing period, NaN detection and
+// thread-count independence.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/dem/dem_model.hpp"
+#include "ringfrag/dem/wave_speed.hpp"
+
+using namespace ringfrag;
+using namespace ringfrag::dem;
+
+namespace {
+
+MeshParameters ring(double R, double thickness, std::uint64_t seed = 1) {
+  MeshParameters p;
+  p.outer_radius = R;
+  p.thickness = thickness;
+  p.seed = seed;
+  return p;
+}
+
+ModelParameters unbreakable() {
+  ModelParameters m;
+  m.beam.eps_th = 1e30;
+  m.beam.theta_th = 1e30;
+  m.contact_enabled = false;
+  return m;
+}
+
+double mechanical_energy(DemModel& model) { return model.kinetic_energy() + model.elastic_energy(); }
+
+/// Mean radial displacement of the bodies from their initial radii [l0].
+double mean_radius(const DemModel& model) {
+  double sum = 0;
+  for (std::size_t b = 0; b < model.n_bodies(); ++b) sum += std::hypot(model.x(b), model.y(b));
+  return sum / static_cast<double>(model.n_bodies());
+}
+
+/// Two unit squares side by side on the x axis, `gap` apart, no link between them.
+RingMesh two_squares(double gap) {
+  RingMesh m;
+  m.vertex_offset = {0};
+  for (int c = 0; c < 2; ++c) {
+    const double x0 = c * (1.0 + gap) - 0.5;
+    for (Vec2 v : {Vec2{x0, -0.5}, Vec2{x0 + 1, -0.5}, Vec2{x0 + 1, 0.5}, Vec2{x0, 0.5}}) m.vertices.push_back(v);
+    m.vertex_offset.push_back(m.vertices.size());
+    const auto moments = polygon_moments(m.vertices.data() + 4 * c, 4);
+    m.area.push_back(moments.area);
+    m.centroid.push_back(moments.centroid);
+    m.polar_moment.push_back(moments.polar_moment);
+    m.on_inner_surface.push_back(0);
+    m.on_outer_surface.push_back(0);
+    m.generator.push_back(moments.centroid);
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST(DemPhysics, UnbreakableRingConservesEnergyOverTenBreathingPeriods) {
+  // Kicked radially, contacts and damping off: the Gear scheme is not symplectic, but at
+  // ω_max·dt ≈ 0.1 its energy error per breathing period (ω·dt ≈ 10⁻³ for that mode) is far
+  // below 10⁻⁵, so a drift above 1e-4 over ten periods would mean a force that is not the
+  // gradient of the energy.
+  const RingMesh mesh = build_ring_mesh(ring(15, 0.2));
+  DemModel model(mesh, unbreakable());
+  model.set_radial_velocity_uniform(1e-3);
+  const double e0 = mechanical_energy(model);
+  const double v_e = 0.925;  // approximate; only sets the run length
+  const double period = 2 * M_PI * (15 - 1.5) / v_e;
+  double worst = 0;
+  while (model.time() < 10 * period) {
+    model.advance(200);
+    worst = std::max(worst, std::abs(mechanical_energy(model) - e0) / e0);
+  }
+  std::cout << "relative energy drift over ten periods: " << worst << "\n";
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_EQ(model.n_beams_broken(), 0u);
+}
+
+TEST(DemPhysics, MomentumIsConservedWhileTheRingBreaksWithContacts) {
+  // Beam and contact forces come in equal and opposite pairs acting at the same point, so the
+  // total force and torque vanish at every evaluation. Linear momentum is then conserved by the
+  // (linear) Gear corrector to round-off; angular momentum, quadratic in the state, only to the
+  // integrator's truncation error, which is far below the 1e-10 asserted here.
+  const RingMesh mesh = build_ring_mesh(ring(20, 0.2, 3));
+  ModelParameters m;
+  m.contact.damping = 0.3;
+  m.contact.friction = 0.5;
+  DemModel model(mesh, m);
+  std::vector<double> vx(model.n_bodies()), vy(model.n_bodies()), w(model.n_bodies());
+  double scale_p = 0, scale_l = 0;
+  for (std::size_t b = 0; b < model.n_bodies(); ++b) {
+    const double r = std::hypot(model.x(b), model.y(b));
+    vx[b] = 0.05 * model.x(b) / r + 0.01;  // radial burst plus a drift
+    vy[b] = 0.05 * model.y(b) / r - 0.02;
+    w[b] = 0.01 * std::sin(static_cast<double>(b));
+    scale_p += model.mass()[b] * std::hypot(vx[b], vy[b]);
+    scale_l += model.mass()[b] * r * std::hypot(vx[b], vy[b]) + model.inertia()[b] * std::abs(w[b]);
+  }
+  model.set_velocity(vx, vy, w);
+  const Vec2 p0 = model.linear_momentum();
+  const double l0 = model.angular_momentum();
+  model.advance(6000);
+  EXPECT_GT(model.n_beams_broken(), 50u);        // it did break
+  EXPECT_GT(model.n_contact_rebuilds(), 1u);
+  const Vec2 p1 = model.linear_momentum();
+  std::cout << "momentum error " << std::hypot(p1.x - p0.x, p1.y - p0.y) / scale_p << ", angular "
+            << std::abs(model.angular_momentum() - l0) / scale_l << " (relative)\n";
+  EXPECT_NEAR(p1.x, p0.x, 1e-12 * scale_p);
+  EXPECT_NEAR(p1.y, p0.y, 1e-12 * scale_p);
+  EXPECT_NEAR(model.angular_momentum(), l0, 1e-10 * scale_l);
+}
+
+TEST(DemPhysics, UndampedHeadOnCollisionReturnsTheKineticEnergy) {
+  // Two unit squares meet face to face: the overlap grows linearly with depth, the force is
+  // along the axis and elastic, so all kinetic energy must come back. 1 % allows the Gear
+  // scheme's error over the short, stiff contact (about 150 steps).
+  const RingMesh mesh = two_squares(0.2);
+  ModelParameters m;
+  DemModel model(mesh, m);
+  model.set_velocity({0.05, -0.05}, {0.0, 0.0}, {0.0, 0.0});
+  const double e0 = model.kinetic_energy();
+  double e_min = e0;
+  while (model.time() < 20.0) {
+    model.step();
+    e_min = std::min(e_min, model.kinetic_energy());
+  }
+  std::cout << "kinetic energy returned: " << model.kinetic_energy() / e0 << "\n";
+  EXPECT_LT(e_min, 0.5 * e0);  // they did collide
+  EXPECT_NEAR(model.kinetic_energy(), e0, 0.01 * e0);
+  EXPECT_LT(model.vx(0), 0.0);  // and bounced back
+  EXPECT_GT(model.vx(1), 0.0);
+  EXPECT_NEAR(model.vy(0), 0.0, 1e-12);  // symmetric: no sideways motion, no spin
+  EXPECT_NEAR(model.omega(0), 0.0, 1e-10);
+}
+
+TEST(DemPhysics, MeasuredWaveSpeedMatchesTheStaticModulus) {
+  // A bar's longitudinal waves travel at √(Y/ρ) in the long-wave limit; the piston front's
+  // half-amplitude point does so too. 5 % covers the lattice's dispersion and the
+  // realisation-to-realisation scatter of Y (≈ 1 % between strips).
+  const MeshParameters lattice;
+  const ModelParameters material;
+  const double v_e = measure_wave_speed(material, lattice);
+  double y_sum = 0, rho_sum = 0;
+  for (std::uint64_t seed : {1001, 1002, 1003}) {
+    double rho = 0;
+    y_sum += measure_static_modulus(material, lattice, seed, 60, 10, &rho);
+    rho_sum += rho;
+  }
+  const double static_speed = std::sqrt(y_sum / rho_sum);
+  std::cout << "v_e = " << v_e << ", sqrt(Y/rho) = " << static_speed << "\n";
+  EXPECT_NEAR(v_e, static_speed, 0.05 * static_speed);
+  // Scaling: doubling E and quadrupling ρ halves nothing but the speed by √2 · ½ = 1/√2.
+  ModelParameters stiff = material;
+  stiff.beam.young_modulus = 2.0;
+  stiff.density = 4.0;
+  EXPECT_NEAR(measure_wave_speed(stiff, lattice), v_e / std::sqrt(2.0), 1e-6 * v_e);
+}
+
+TEST(DemPhysics, ThinRingBreathesAtTheMeasuredWaveSpeed) {
+  // A thin ring's radial breathing mode has ω = v_e / R_m (R_m the mean radius). The lattice
+  // surfaces and the finite thickness (ΔR/R = 0.1) shift it by a few per cent: 5 %.
+  const MeshParameters p = ring(30, 0.1);
+  const double v_e = measure_wave_speed(ModelParameters{}, p);
+  const RingMesh mesh = build_ring_mesh(p);
+  DemModel model(mesh, unbreakable());
+  model.set_radial_velocity_uniform(1e-4);
+  const double r0 = mean_radius(model);
+  // Zero crossings of the radial displacement, downward and upward: half periods.
+  std::vector<double> crossings;
+  double previous = 0.0;
+  while (crossings.size() < 5 && model.time() < 2000) {
+    model.step();
+    const double u = mean_radius(model) - r0;
+    if (model.n_steps() > 10 && (previous > 0) != (u > 0)) crossings.push_back(model.time());
+    previous = u;
+  }
+  ASSERT_GE(crossings.size(), 5u);
+  const double period = 0.5 * (crossings[4] - crossings[0]);
+  const double expected = 2 * M_PI * (30 - 1.5) / v_e;
+  std::cout << "breathing period " << period << ", 2 pi R_m / v_e = " << expected << "\n";
+  EXPECT_NEAR(period, expected, 0.05 * expected);
+}
+
+TEST(DemPhysics, NanIsDetectedWithTheStep) {
+  const RingMesh mesh = build_ring_mesh(ring(10, 0.3));
+  DemModel model(mesh, ModelParameters{});
+  std::vector<double> vx(model.n_bodies(), 0.0), vy(model.n_bodies(), 0.0), w(model.n_bodies(), 0.0);
+  vx[7] = std::numeric_limits<double>::quiet_NaN();
+  try {
+    model.set_velocity(vx, vy, w);
+    model.advance(10);
+    FAIL() << "expected an InstabilityError";
+  } catch (const InstabilityError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("step"), std::string::npos) << what;
+    EXPECT_NE(what.find("body"), std::string::npos) << what;
+  }
+}
+
+TEST(DemPhysics, ResultsAreBitIdenticalForOneAndTwoThreads) {
+  const RingMesh mesh = build_ring_mesh(ring(20, 0.2, 5));
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    DemModel model(mesh, ModelParameters{});
+    model.set_radial_velocity_uniform(0.02);
+    model.advance(3000);
+    std::vector<double> state;
+    for (std::size_t b = 0; b < model.n_bodies(); ++b) state.insert(state.end(), {model.x(b), model.y(b), model.phi(b), model.vx(b)});
+    return std::make_pair(state, model.n_beams_broken());
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  EXPECT_GT(one.second, 0u);
+  EXPECT_EQ(one.second, two.second);
+  ASSERT_EQ(one.first.size(), two.first.size());
+  for (std::size_t k = 0; k < one.first.size(); ++k) ASSERT_EQ(one.first[k], two.first[k]) << k;
+}
