@@ -12,7 +12,10 @@ function(ringfrag_add_test name source)
   target_compile_definitions(${name} PRIVATE
     RINGFRAG_BINARY="$<TARGET_FILE:ringfrag>"
     RINGFRAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # ctest runs two tests at once on this 2-core machine: one OpenMP thread each (tests that
+  # need two set it themselves), and a wave-speed cache inside the build tree.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;RINGFRAG_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
 endfunction()
 
 # common/
@@ -26,4 +29,6 @@ add_dependencies(test_cli ringfrag)
 # dem/
 ringfrag_add_test(test_beam_law unit/test_beam_law.cpp LIBS ringfrag_dem)
 ringfrag_add_test(test_gear unit/test_gear.cpp LIBS ringfrag_dem)
+ringfrag_add_test(test_contact unit/test_contact.cpp LIBS ringfrag_dem CGAL::CGAL)
 ringfrag_add_test(test_dem_physics physics/test_dem_physics.cpp LIBS ringfrag_dem)
+ringfrag_add_test(test_dem_phenomenology physics/test_dem_phenomenology.cpp LIBS ringfrag_dem)

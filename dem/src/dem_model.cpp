@@ -202,14 +202,38 @@ void DemModel::set_velocity(const std::vector<double>& vx, const std::vector<dou
                             const std::vector<double>& omega) {
   if (vx.size() != n_ || vy.size() != n_ || omega.size() != n_)
     throw std::invalid_argument("set_velocity: one value per body expected");
+  for (std::size_t b = 0; b < n_; ++b)
+    if (!std::isfinite(vx[b]) || !std::isfinite(vy[b]) || !std::isfinite(omega[b]))
+      throw std::invalid_argument(fmt::format("set_velocity: non-finite velocity of body {}", b));
   std::vector<double> q(gear_.position(), gear_.position() + 3 * n_), v(3 * n_);
   std::copy(vx.begin(), vx.end(), v.begin());
   std::copy(vy.begin(), vy.end(), v.begin() + static_cast<std::ptrdiff_t>(n_));
   std::copy(omega.begin(), omega.end(), v.begin() + static_cast<std::ptrdiff_t>(2 * n_));
-  // Consistent start: the accelerations of the current state seed the higher derivatives.
+  // Consistent start (see gear_integrator.hpp: a missing r_k costs global order): r2 from the
+  // accelerations of the current state, r3 from the jerk da/dt = (a(q + h v) − a(q − h v))/(2h),
+  // a central difference along the initial motion with displacements of 1e-7 l0 (truncation
+  // O(h²), round-off ~1e-9 relative). r4 = r5 = 0 then limit the start-up error to O(dt³).
   gear_.initialize(q.data(), v.data());
   compute_forces();
-  gear_.initialize(q.data(), v.data(), acceleration_.data());
+  const std::vector<double> a0 = acceleration_;
+  double v_max = 0;
+  for (double vk : v) v_max = std::max(v_max, std::abs(vk));
+  std::vector<double> jerk(3 * n_, 0.0);
+  if (v_max > 0) {
+    const double h = 1e-7 / v_max;
+    std::vector<double> shifted(3 * n_);
+    for (double sign : {1.0, -1.0}) {
+      for (std::size_t k = 0; k < 3 * n_; ++k) shifted[k] = q[k] + sign * h * v[k];
+      gear_.initialize(shifted.data(), v.data());
+      rebuild_needed_ = true;
+      compute_forces();
+      for (std::size_t k = 0; k < 3 * n_; ++k) jerk[k] += sign * acceleration_[k] / (2 * h);
+    }
+  }
+  gear_.initialize(q.data(), v.data(), a0.data());
+  gear_.set_derivative(3, jerk.data());
+  acceleration_ = a0;
+  rebuild_needed_ = true;
 }
 
 void DemModel::set_radial_velocity_uniform(double speed) {
@@ -241,6 +265,12 @@ void DemModel::prescribe_x_velocity(const std::vector<int>& bodies, double speed
 
 void DemModel::rebuild_contact_list() {
   const double* q = gear_.position();
+  for (std::size_t b = 0; b < n_; ++b) {
+    if (!std::isfinite(q[b]) || !std::isfinite(q[n_ + b]) || !std::isfinite(q[2 * n_ + b]))
+      throw InstabilityError(fmt::format("NaN/instability at step {} (t = {:.6g}): body {} has a non-finite "
+                                         "position; reduce run.dt_safety or check the parameters",
+                                         steps_ + 1, time_ + dt_, b));
+  }
   const double half_skin = 0.5 * parameters_.contact_skin;
   for (std::size_t b = 0; b < n_; ++b) {
     reference_x_[b] = q[b];
@@ -447,6 +477,15 @@ void DemModel::check_finite() const {
 #pragma omp parallel for simd schedule(static) reduction(+ : sum)
   for (std::ptrdiff_t k = 0; k < n3; ++k) sum += a[k] * 0.0;
   if (std::isfinite(sum)) return;
+  // Name the origin: a body whose position is already non-finite, else the first non-finite
+  // acceleration.
+  const double* q = gear_.position();
+  for (std::size_t b = 0; b < n_; ++b) {
+    if (!std::isfinite(q[b]) || !std::isfinite(q[n_ + b]) || !std::isfinite(q[2 * n_ + b]))
+      throw InstabilityError(fmt::format("NaN/instability at step {} (t = {:.6g}): body {} has a non-finite "
+                                         "position; reduce run.dt_safety or check the parameters",
+                                         steps_ + 1, time_ + dt_, b));
+  }
   for (std::size_t k = 0; k < 3 * n_; ++k) {
     if (!std::isfinite(a[k])) {
       const std::size_t b = k % n_;

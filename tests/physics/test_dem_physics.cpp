@@ -190,19 +190,55 @@ TEST(DemPhysics, ThinRingBreathesAtTheMeasuredWaveSpeed) {
   EXPECT_NEAR(period, expected, 0.05 * expected);
 }
 
+TEST(DemPhysics, TrajectoryConvergesWithTheTimeStep) {
+  // SPEC §8 time-step convergence: the same unbreakable ring to the same time with dt, dt/2,
+  // dt/4. With r2 and r3 started from the initial accelerations and jerk (DemModel::
+  // set_velocity) and r4 = r5 = 0, the start-up limits the global order to 3 at worst; the
+  // corrector itself is of order 5 (test_gear). A slope below 2.7 would mean an inconsistent
+  // start (order 2) or forces that are not smooth in the state.
+  MeshParameters p = ring(10, 0.3);
+  const RingMesh mesh = build_ring_mesh(p);
+  std::vector<std::vector<double>> states;
+  std::size_t n0 = 0;
+  for (int level = 0; level < 3; ++level) {
+    ModelParameters m = unbreakable();
+    m.dt_safety = (1.0 / 3.0) / (1 << level);  // dt ∝ safety: exactly halved
+    DemModel model(mesh, m);
+    model.set_radial_velocity_uniform(0.01);
+    if (level == 0) n0 = static_cast<std::size_t>(std::lround(5.0 / model.time_step()));
+    model.advance(n0 << level);
+    std::vector<double> state;
+    for (std::size_t b = 0; b < model.n_bodies(); ++b) state.insert(state.end(), {model.x(b), model.y(b), model.phi(b)});
+    states.push_back(state);
+  }
+  double e1 = 0, e2 = 0;
+  for (std::size_t k = 0; k < states[0].size(); ++k) {
+    e1 = std::max(e1, std::abs(states[0][k] - states[1][k]));
+    e2 = std::max(e2, std::abs(states[1][k] - states[2][k]));
+  }
+  const double order = std::log2(e1 / e2);
+  std::cout << "observed order " << order << " (differences " << e1 << ", " << e2 << ")\n";
+  EXPECT_GT(order, 2.7);
+  EXPECT_LT(e1, 1e-8);  // and the default step is already accurate: 10⁻⁸ l0 after 580 steps
+}
+
 TEST(DemPhysics, NanIsDetectedWithTheStep) {
   const RingMesh mesh = build_ring_mesh(ring(10, 0.3));
   DemModel model(mesh, ModelParameters{});
   std::vector<double> vx(model.n_bodies(), 0.0), vy(model.n_bodies(), 0.0), w(model.n_bodies(), 0.0);
   vx[7] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(model.set_velocity(vx, vy, w), std::invalid_argument);  // caught at the input
+  // A NaN that appears during the run (injected through the piston constraint of body 7) stops
+  // it with the step and the body named.
+  model.prescribe_x_velocity({7}, std::numeric_limits<double>::quiet_NaN());
   try {
-    model.set_velocity(vx, vy, w);
     model.advance(10);
     FAIL() << "expected an InstabilityError";
   } catch (const InstabilityError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("step"), std::string::npos) << what;
-    EXPECT_NE(what.find("body"), std::string::npos) << what;
+    std::cout << what << "\n";
+    EXPECT_NE(what.find("step 2 "), std::string::npos) << what;  // set after step 1, seen by step 2
+    EXPECT_NE(what.find("body 7 "), std::string::npos) << what;
   }
 }
 

@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The Euler–Bernoulli beam law of the polygon–beam DEM (SPEC §3) and its breaking rule, as
+// structure-of-arrays kernels. This file only computes physics: it never integrates, prints or
+// owns the step pipeline (the driver does: predict → forces → correct → break → observe).
+//
+// Model (units l0 = 1, ρ = 1, E = 1, out-of-plane thickness 1). Every link of the mesh is a beam
+// joining the centroids of its two cells i < j:
+//   rest length L0 = |x_j⁰ − x_i⁰|, width w = shared edge length, A = w, I = w³/12.
+// In the co-rotating frame, with d = x_j − x_i, L = |d|, d0 the initial direction:
+//   ε  = (L − L0)/L0,
+//   β  = atan2(d0 × d, d0 · d)                 (rotation of the centroid line since t = 0),
+//   Θi = wrap((φi − φi⁰) − β),  Θj = wrap((φj − φj⁰) − β),
+// where wrap(·) maps an angle to [−π, π]. The wrap is what the plain formula lacks: atan2 gives
+// β in (−π, π], while φ − φ⁰ of a fragment spinning as a rigid body grows without bound, so
+// without it every beam of a fragment that has turned by more than π would see Θ ≈ ±2π and break
+// spuriously. (The wrap is constant between its jumps at Θ = ±π, far beyond any intact beam,
+// so the energy keeps its exact gradient.)
+//
+// Energy, forces and torques (the forces are the exact negative gradient of U):
+//   U  = ½ EA L0 ε² + (2EI/L0)(Θi² + ΘiΘj + Θj²),
+//   N  = EA ε,   Mi = (EI/L0)(4Θi + 2Θj),   Mj = (EI/L0)(2Θi + 4Θj),
+//   e  = d/L,    n = (−e_y, e_x),
+//   F_j = −N e + ((Mi + Mj)/L) n,   F_i = −F_j,   τ_i = −Mi,   τ_j = −Mj.
+// Derivation: ∂ε/∂x_j = e/L0 gives the axial part; ∂β/∂x_j = n/L (the angle of d changes by
+// the transverse displacement over the *current* length), so ∂Θ/∂x_j = −n/L gives the shear;
+// ∂U/∂φi = ∂U/∂Θi = Mi. The torque of the pair about any point vanishes: d × F_j + τ_i + τ_j
+// = (Mi + Mj)(e × n) − Mi − Mj = 0, so angular momentum is conserved; F_i = −F_j conserves
+// linear momentum; U depends on d only through |d| and its rotation relative to the bodies,
+// so rigid motions of a pair give no force (objectivity).
+//
+// Breaking: a beam is removed for good when
+//   (ε⁺/ε_th)² + max(|Θi|, |Θj|)/Θ_th > 1,   ε⁺ = max(ε, 0) with tension_only, ε otherwise.
+// The energy it held is handed back for the driver to book as dissipated.
+//
+// Determinism: compute_beam_forces writes one result per beam (no scatter, no atomics); the
+// gather sums, for each body, its beams in ascending beam index through a CSR adjacency, so the
+// per-body forces are bit-identical for any OpenMP thread count. The energy sum and the
+// breaking pass run sequentially in ascending beam index, so they do not depend on it either.
+// The kernel is vectorised and compiled for several instruction sets (AVX-512, AVX2, baseline;
+// picked at load time); beam_law.cpp is built with -ffp-contract=off, so every variant does the
+// same IEEE operations and gives the same bits (checked across GCC/Clang, -O0/-O3, SSE2/AVX2/
+// AVX-512 builds) — results do not depend on the machine's instruction set either.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace ringfrag {
+struct RingMesh;
+}
+
+namespace ringfrag::dem {
+
+/// How per-beam strain thresholds are drawn when `threshold_spread > 0`.
+enum class ThresholdDistribution {
+  /// ε_th,b = ε_th · (−ln(1 − u))^s / Γ(1 + s), u uniform in (0, 1): a Weibull law with shape
+  /// (modulus) m = 1/s and mean exactly ε_th; coefficient of variation ≈ 1.28·s for small s.
+  weibull,
+  /// ε_th,b = ε_th · (1 + s·(2u − 1)): uniform on [ε_th(1 − s), ε_th(1 + s)], mean ε_th,
+  /// coefficient of variation s/√3. Needs s < 1.
+  uniform,
+};
+
+/// Material and breaking parameters of the beams. Declared once here with their defaults.
+struct BeamParameters {
+  double young_modulus = 1.0;  ///< E [ρ l0² / t²]; the project's unit
+  double eps_th = 0.003;       ///< axial strain threshold ε_th [–]
+  double theta_th = 0.05;      ///< end-rotation threshold Θ_th [rad]
+  bool tension_only = false;   ///< only ε > 0 counts in the strain term of the breaking rule
+  /// Spread s of the per-beam ε_th; 0 = every beam has ε_th (off). Meaning per distribution.
+  double threshold_spread = 0.0;
+  ThresholdDistribution threshold_distribution = ThresholdDistribution::weibull;
+  /// Seed of the per-beam thresholds (std::mt19937_64 through std::seed_seq, drawn in ascending
+  /// beam index; only used when threshold_spread > 0). Same seed → same thresholds.
+  std::uint64_t threshold_seed = 1;
+
+  /// Throws std::invalid_argument naming the parameter when a value is out of range.
+  void validate() const;
+};
+
+/// All beams of a network, structure of arrays, beam index b in [0, size()).
+/// Geometry and stiffness are set by build_beam_set and never change; the beam state changes
+/// only in apply_breaking and set_beam_intact; the output arrays are overwritten by every
+/// compute_beam_forces. Everything is allocated by the builder: no kernel allocates.
+struct BeamSet {
+  std::size_t n_bodies = 0;
+
+  // Topology and reference state.
+  std::vector<int> body_i;                ///< first body (the lower cell id for a mesh link)
+  std::vector<int> body_j;                ///< second body
+  std::vector<double> rest_length;        ///< L0 [l0]
+  std::vector<double> inv_rest_length;    ///< 1/L0 [1/l0]
+  std::vector<double> area;               ///< A = w·1 [l0²]
+  std::vector<double> second_moment;      ///< I = w³/12 [l0⁴]
+  std::vector<double> axial_stiffness;    ///< EA [force]
+  std::vector<double> bending_stiffness;  ///< EI/L0 [moment/rad]
+  std::vector<double> half_axial_energy;  ///< ½ EA L0, so that U_axial = this·ε² [energy]
+  std::vector<double> dir0_x;             ///< initial unit direction d0/|d0| of x_j − x_i
+  std::vector<double> dir0_y;
+  std::vector<double> phi0_i;  ///< φi⁰, φj⁰ at construction [rad]
+  std::vector<double> phi0_j;
+  std::vector<double> eps_th;      ///< per-beam ε_th [–]
+  std::vector<double> inv_eps_th;  ///< 1/ε_th,b
+  double theta_th = 0.05;          ///< Θ_th [rad], same for every beam
+  double inv_theta_th = 20.0;
+  bool tension_only = false;
+
+  // Beam state. Change it only through apply_breaking or set_beam_intact, which keep the
+  // three in step.
+  std::vector<std::uint8_t> intact;        ///< 1 = intact, 0 = broken for good
+  std::vector<std::uint64_t> intact_mask;  ///< all bits set = intact, 0 = broken (for the kernel)
+  std::size_t n_intact = 0;
+
+  // Per-beam results of the latest compute_beam_forces (zero for broken beams).
+  std::vector<double> force_x_j;  ///< force on body j [force]; body i gets the opposite
+  std::vector<double> force_y_j;
+  std::vector<double> torque_i;          ///< torque on body i, −Mi [moment]
+  std::vector<double> torque_j;          ///< torque on body j, −Mj [moment]
+  std::vector<double> energy;            ///< U [energy]
+  std::vector<double> breaking_measure;  ///< (ε⁺/ε_th)² + max(|Θi|,|Θj|)/Θ_th [–]
+  std::size_t n_over_threshold = 0;      ///< intact beams with breaking_measure > 1
+
+  // Body → beams adjacency (CSR). The beams of body k are the entries
+  // adjacency_entry[adjacency_offset[k] .. adjacency_offset[k+1]), in ascending beam index, each
+  // encoded as 2·beam + end, end = 1 where k is the beam's body_j (force +force_*_j, torque_j)
+  // and 0 where it is body_i (−force_*_j, torque_i). One 32-bit word per entry keeps the
+  // gather's index stream small.
+  std::vector<std::size_t> adjacency_offset;
+  std::vector<std::int32_t> adjacency_entry;
+
+  std::size_t size() const { return body_i.size(); }
+};
+
+/// atan2(y, x) in [−π, π] to full double precision (≤ 2 ulp measured against std::atan2 in
+/// test_beam_law, ≤ 4 asserted), written with selects instead of branches and one division so that
+/// the beam loop vectorises: std::atan2 alone costs about as much as the rest of a beam (≈10 ns).
+/// Reduction: t = min/max(|x|,|y|) ∈ [0,1], then atan t = kπ/8 + atan z with
+/// z = (t − tan(kπ/8))/(1 + t·tan(kπ/8)), k ∈ {0,1,2} the nearest, so |z| ≤ tan(π/16) ≈ 0.199,
+/// where the Taylor series to z²¹ leaves a relative truncation error below 2·10⁻¹⁷ (the series
+/// alternates, so the error is bounded by the first omitted term z²³/23). atan2(0, 0) = 0;
+/// infinities are not handled (positions are finite).
+inline double atan2_branchless(double y, double x) {
+  constexpr double pi = 3.14159265358979323846264338327950288;
+  constexpr double tan_pi_16 = 0.19891236737965800691159762264467240;
+  constexpr double tan_pi_8 = 0.41421356237309504880168872420969808;
+  constexpr double tan_3pi_16 = 0.66817863791929891999775768652308076;
+  const double ax = std::abs(x);
+  const double ay = std::abs(y);
+  // min/max and selects of already computed values only: with the default -ftrapping-math an
+  // arithmetic operation inside a conditional would keep GCC from if-converting the loop.
+  const double num = std::min(ax, ay);
+  const double den = std::max(std::max(ax, ay), std::numeric_limits<double>::min());
+  const double k1 = num > tan_pi_16 * den ? 1.0 : 0.0;   // nearest kπ/8 is at least π/8
+  const double k2 = num > tan_3pi_16 * den ? 1.0 : 0.0;  // nearest kπ/8 is π/4
+  const double c_low = k1 * tan_pi_8;
+  const double c = k2 > 0.0 ? 1.0 : c_low;  // tan(kπ/8)
+  const double offset = (k1 + k2) * (0.125 * pi);
+  const double z = (num - c * den) / (den + c * num);
+  const double z2 = z * z;
+  // Σ_{k=1}^{10} (−1)^k z^{2k}/(2k+1), Horner in z².
+  double series = 1.0 / 21.0;
+  series = series * z2 - 1.0 / 19.0;
+  series = series * z2 + 1.0 / 17.0;
+  series = series * z2 - 1.0 / 15.0;
+  series = series * z2 + 1.0 / 13.0;
+  series = series * z2 - 1.0 / 11.0;
+  series = series * z2 + 1.0 / 9.0;
+  series = series * z2 - 1.0 / 7.0;
+  series = series * z2 + 1.0 / 5.0;
+  series = series * z2 - 1.0 / 3.0;
+  const double reduced = offset + (z + z * (z2 * series));  // atan(num/den) ∈ [0, π/4]
+  const double complemented = 0.5 * pi - reduced;
+  const double first_quadrant = ay > ax ? complemented : reduced;  // atan(|y|/|x|) ∈ [0, π/2]
+  const double reflected = pi - first_quadrant;
+  const double angle = x < 0.0 ? reflected : first_quadrant;
+  return std::copysign(angle, y);
+}
+
+/// Builds the beams of a mesh: one per link, bodies = cells, reference positions = centroids,
+/// reference angles φ⁰ = 0. Throws std::invalid_argument for invalid parameters or links.
+BeamSet build_beam_set(const RingMesh& mesh, const BeamParameters& parameters);
+
+/// General builder: beam b joins bodies body_i[b] and body_j[b] (distinct, in [0, n_bodies))
+/// with width[b] > 0, at the reference configuration (x0, y0, phi0) of the bodies.
+BeamSet build_beam_set(std::size_t n_bodies, std::size_t n_beams, const int* body_i,
+                       const int* body_j, const double* width, const double* x0, const double* y0,
+                       const double* phi0, const BeamParameters& parameters);
+
+/// Marks beam b intact or broken (e.g. to restore a saved state), keeping intact, intact_mask
+/// and n_intact consistent. Its per-beam results are zeroed when it is marked broken.
+void set_beam_intact(BeamSet& beams, std::size_t b, bool intact);
+
+/// Per-beam forces, torques, energies and breaking measures at the body state (x, y, phi)
+/// (arrays of n_bodies). OpenMP parallel over beams, static schedule, no atomics, no allocation.
+void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi);
+
+/// Sums the per-beam results into per-body arrays (n_bodies each) through the CSR adjacency,
+/// beams in ascending index: the result is bit-identical for any thread count. With
+/// accumulate = false the arrays are overwritten, otherwise the beam forces are added to them.
+void gather_beam_forces(const BeamSet& beams, double* force_x, double* force_y, double* torque,
+                        bool accumulate = false);
+
+/// Breaks every intact beam whose breaking measure from the latest compute_beam_forces exceeds
+/// 1, in ascending beam index (deterministic). The measure and the energy are those of the
+/// configuration the forces were computed at (in the pipeline: the predicted state of this
+/// step), so the energy booked is exactly the one the beam held in the force evaluation. Adds the
+/// energy each held to dissipated_energy, appends their indices to *newly_broken when given, zeroes
+/// their per-beam results, and returns how many broke. O(1) when no beam is over the threshold.
+std::size_t apply_breaking(BeamSet& beams, double& dissipated_energy,
+                           std::vector<int>* newly_broken = nullptr);
+
+/// Σ U over the intact beams from the latest compute_beam_forces [energy], summed sequentially
+/// in ascending beam index (independent of the thread count; meant for observe steps).
+double total_beam_energy(const BeamSet& beams);
+
+/// A rigorous upper bound of the highest natural angular frequency of the intact beam network
+/// linearised about the reference state [1/t]: Gershgorin's theorem on M^{-1/2} K M^{-1/2}
+/// (same eigenvalues as M^{-1}K), summing the absolute entries of each beam's 6×6 stiffness
+/// (axial EA/L0, the Euler–Bernoulli element 12EI/L0³, 6EI/L0², 4EI/L0, 2EI/L0, rotated to the
+/// global frame). mass and inertia are per body (ρ·area, ρ·polar moment). Stress stiffening is
+/// left out: it changes K by O(ε, Θ) ≤ a few per cent before a beam breaks, which the safety
+/// factor of the time step covers. Contact stiffness is the contact law's business.
+double beam_omega_max(const BeamSet& beams, const double* mass, const double* inertia);
+
+}  // namespace ringfrag::dem

@@ -1,0 +1,501 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Euler–Bernoulli beam law, breaking rule and time-step bound; see beam_law.hpp for the model.
+#include "ringfrag/dem/beam_law.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "ringfrag/common/ring_mesh.hpp"
+
+namespace ringfrag::dem {
+
+namespace {
+
+#ifdef _OPENMP
+// Below these sizes a parallel region costs more than it saves (and results do not depend on it).
+constexpr std::ptrdiff_t parallel_threshold_beams = 2048;
+constexpr std::ptrdiff_t parallel_threshold_bodies = 1024;
+#endif
+
+[[noreturn]] void throw_parameter(const char* name, double value, const char* requirement) {
+  std::ostringstream message;
+  message.precision(17);
+  message << "beam parameter " << name << " = " << value << " is invalid: it must be "
+          << requirement;
+  throw std::invalid_argument(message.str());
+}
+
+/// Nearest integer of t for |t| < 2^51, by the add-and-subtract-1.5·2^52 rounding of IEEE
+/// doubles (round-to-nearest mode). Branch-free and vectorisable without SSE4.1 round
+/// instructions; exact and identical in scalar and vector code.
+inline double round_to_integer(double t) {
+  constexpr double shifter = 6755399441055744.0;  // 1.5 · 2^52
+  return (t + shifter) - shifter;
+}
+
+/// Maps an angle [rad] to [−π, π] (up to the rounding of the 2π multiple).
+inline double wrap_angle(double angle) {
+  constexpr double two_pi = 6.283185307179586476925286766559;
+  constexpr double inv_two_pi = 0.15915494309189533576888376337251;
+  return angle - two_pi * round_to_integer(angle * inv_two_pi);
+}
+
+/// value where mask is all ones, +0 where it is zero: a bitwise select. Unlike `alive ? v : 0`
+/// it never lets the compiler move the beam computation under a branch (which, with the default
+/// -ftrapping-math, blocks vectorisation), and unlike `alive * v` it turns a NaN into 0.
+inline double keep_if(double value, std::uint64_t mask) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &value, sizeof bits);
+  bits &= mask;
+  double kept = 0.0;
+  std::memcpy(&kept, &bits, sizeof kept);
+  return kept;
+}
+
+/// Draws the per-beam strain thresholds (see ThresholdDistribution).
+void draw_thresholds(const BeamParameters& p, std::vector<double>& eps_th) {
+  if (p.threshold_spread == 0.0) {
+    std::fill(eps_th.begin(), eps_th.end(), p.eps_th);
+    return;
+  }
+  // std::mt19937_64 and std::seed_seq are fully specified by the standard, so the stream is the
+  // same with every library. The extra word keeps this stream apart from other generators that
+  // may be seeded with the same user seed (e.g. the lattice).
+  const auto seed_low = static_cast<std::uint32_t>(p.threshold_seed & 0xffffffffu);
+  const auto seed_high = static_cast<std::uint32_t>(p.threshold_seed >> 32);
+  std::seed_seq sequence{seed_low, seed_high, std::uint32_t{0x6265616du} /* "beam" */};
+  std::mt19937_64 engine(sequence);
+  const double s = p.threshold_spread;
+  const double weibull_mean_normalisation = 1.0 / std::tgamma(1.0 + s);
+  for (double& threshold : eps_th) {
+    // u in (0, 1): 53 random bits, offset by half a unit so that neither end is reached.
+    const double u = (static_cast<double>(engine() >> 11) + 0.5) * 0x1.0p-53;
+    double factor = 1.0;
+    switch (p.threshold_distribution) {
+      case ThresholdDistribution::weibull:
+        factor = std::pow(-std::log1p(-u), s) * weibull_mean_normalisation;
+        break;
+      case ThresholdDistribution::uniform:
+        factor = 1.0 + s * (2.0 * u - 1.0);
+        break;
+    }
+    threshold = p.eps_th * factor;
+  }
+}
+
+// The beam loop is compiled for several instruction sets and the best one the CPU has is picked
+// at load time (GCC/Clang function multiversioning): the kernel is compute bound, and AVX2 /
+// AVX-512 run it 2–3× faster than the x86-64 baseline a portable build targets. Every clone
+// does the same IEEE operations in the same order — this file is compiled with
+// -ffp-contract=off (no FMA contraction; see dem/CMakeLists.txt) — so all of them, and the
+// vector body and scalar remainder of each, give bit-identical per-beam results.
+#if defined(__x86_64__) && defined(__linux__) && !defined(RINGFRAG_NO_MULTIVERSIONING) && \
+    ((defined(__GNUC__) && !defined(__clang__)) || (defined(__clang__) && __clang_major__ >= 14))
+#define RINGFRAG_BEAM_KERNEL_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define RINGFRAG_BEAM_KERNEL_CLONES
+#endif
+
+/// The beam kernel on beams [begin, end): one result per beam, written to the beam's own
+/// slots. Broken beams are evaluated as well (keeps the loop branch-free and vectorised) and
+/// their results masked to zero. Returns how many intact beams have a breaking measure > 1.
+RINGFRAG_BEAM_KERNEL_CLONES
+std::size_t beam_kernel(BeamSet& beams, const double* x, const double* y, const double* phi,
+                        std::ptrdiff_t begin, std::ptrdiff_t end) {
+  const int* body_i = beams.body_i.data();
+  const int* body_j = beams.body_j.data();
+  const double* rest_length = beams.rest_length.data();
+  const double* inv_rest_length = beams.inv_rest_length.data();
+  const double* axial_stiffness = beams.axial_stiffness.data();
+  const double* bending_stiffness = beams.bending_stiffness.data();
+  const double* half_axial_energy = beams.half_axial_energy.data();
+  const double* dir0_x = beams.dir0_x.data();
+  const double* dir0_y = beams.dir0_y.data();
+  const double* phi0_i = beams.phi0_i.data();
+  const double* phi0_j = beams.phi0_j.data();
+  const double* inv_eps_th = beams.inv_eps_th.data();
+  // 64-bit mask, not the 8-bit flag: a narrow type in the loop would make the vectoriser use
+  // 8–64 lanes and spill.
+  const std::uint64_t* intact_mask = beams.intact_mask.data();
+  const double inv_theta_th = beams.inv_theta_th;
+  // tension_only: ε⁺ = max(ε, 0); otherwise max(ε, −∞) = ε. No branch in the loop.
+  const double strain_floor = beams.tension_only ? 0.0 : -std::numeric_limits<double>::infinity();
+  double* force_x_j = beams.force_x_j.data();
+  double* force_y_j = beams.force_y_j.data();
+  double* torque_i = beams.torque_i.data();
+  double* torque_j = beams.torque_j.data();
+  double* energy = beams.energy.data();
+  double* breaking_measure = beams.breaking_measure.data();
+
+  // A count, not a max: an integer sum reduction vectorises with every compiler, a floating-point
+  // max (NaN semantics) does not with Clang.
+  std::size_t n_over = 0;
+#pragma omp simd reduction(+ : n_over)
+  for (std::ptrdiff_t b = begin; b < end; ++b) {
+    const int i = body_i[b];
+    const int j = body_j[b];
+    const double dx = x[j] - x[i];
+    const double dy = y[j] - y[i];
+    const double length = std::sqrt(dx * dx + dy * dy);
+    const double inv_length = 1.0 / length;
+    const double ex = dx * inv_length;
+    const double ey = dy * inv_length;
+    // Rotation of the centroid line since t = 0, robust for any angle.
+    const double beta =
+        atan2_branchless(dir0_x[b] * dy - dir0_y[b] * dx, dir0_x[b] * dx + dir0_y[b] * dy);
+    const double theta_i = wrap_angle((phi[i] - phi0_i[b]) - beta);
+    const double theta_j = wrap_angle((phi[j] - phi0_j[b]) - beta);
+    const double strain = (length - rest_length[b]) * inv_rest_length[b];
+
+    const double axial_force = axial_stiffness[b] * strain;  // N = EA ε, > 0 in tension
+    const double k = bending_stiffness[b];                   // EI/L0
+    const double moment_i = k * (4.0 * theta_i + 2.0 * theta_j);
+    const double moment_j = k * (2.0 * theta_i + 4.0 * theta_j);
+    const double shear = (moment_i + moment_j) * inv_length;
+    // F_j = −N e + shear n with n = (−e_y, e_x).
+    const double fx = -axial_force * ex - shear * ey;
+    const double fy = -axial_force * ey + shear * ex;
+    // ½EA L0 ε² + (2EI/L0)(Θi² + ΘiΘj + Θj²); the bending part equals ½(Mi Θi + Mj Θj).
+    const double u =
+        half_axial_energy[b] * strain * strain + 0.5 * (moment_i * theta_i + moment_j * theta_j);
+
+    const double strain_ratio = std::max(strain, strain_floor) * inv_eps_th[b];
+    const double measure =
+        strain_ratio * strain_ratio + std::max(std::abs(theta_i), std::abs(theta_j)) * inv_theta_th;
+
+    const std::uint64_t alive = intact_mask[b];
+    force_x_j[b] = keep_if(fx, alive);
+    force_y_j[b] = keep_if(fy, alive);
+    torque_i[b] = keep_if(-moment_i, alive);
+    torque_j[b] = keep_if(-moment_j, alive);
+    energy[b] = keep_if(u, alive);
+    const double live_measure = keep_if(measure, alive);
+    breaking_measure[b] = live_measure;
+    n_over += live_measure > 1.0 ? 1 : 0;
+  }
+  return n_over;
+}
+
+}  // namespace
+
+void BeamParameters::validate() const {
+  if (!(young_modulus > 0.0) || !std::isfinite(young_modulus)) {
+    throw_parameter("young_modulus", young_modulus, "finite and > 0");
+  }
+  if (!(eps_th > 0.0) || !std::isfinite(eps_th)) {
+    throw_parameter("eps_th", eps_th, "finite and > 0");
+  }
+  if (!(theta_th > 0.0) || !std::isfinite(theta_th)) {
+    throw_parameter("theta_th", theta_th, "finite and > 0 [rad]");
+  }
+  switch (threshold_distribution) {
+    case ThresholdDistribution::weibull:
+      if (!(threshold_spread >= 0.0 && threshold_spread <= 5.0)) {
+        throw_parameter("threshold_spread", threshold_spread,
+                        "in [0, 5] for the Weibull law (it is 1/modulus)");
+      }
+      break;
+    case ThresholdDistribution::uniform:
+      if (!(threshold_spread >= 0.0 && threshold_spread < 1.0)) {
+        throw_parameter("threshold_spread", threshold_spread,
+                        "in [0, 1) for the uniform law (relative half-width)");
+      }
+      break;
+    default:
+      throw std::invalid_argument("beam parameter threshold_distribution is not a known law");
+  }
+}
+
+BeamSet build_beam_set(std::size_t n_bodies, std::size_t n_beams, const int* body_i,
+                       const int* body_j, const double* width, const double* x0, const double* y0,
+                       const double* phi0, const BeamParameters& parameters) {
+  parameters.validate();
+  if (n_beams > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 2) ||
+      n_bodies > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    throw std::invalid_argument("build_beam_set: " + std::to_string(n_beams) + " beams / " +
+                                std::to_string(n_bodies) +
+                                " bodies exceed the 32-bit indices of the beam arrays");
+  }
+  BeamSet beams;
+  beams.n_bodies = n_bodies;
+  const double young = parameters.young_modulus;
+
+  beams.body_i.assign(body_i, body_i + n_beams);
+  beams.body_j.assign(body_j, body_j + n_beams);
+  beams.rest_length.resize(n_beams);
+  beams.inv_rest_length.resize(n_beams);
+  beams.area.resize(n_beams);
+  beams.second_moment.resize(n_beams);
+  beams.axial_stiffness.resize(n_beams);
+  beams.bending_stiffness.resize(n_beams);
+  beams.half_axial_energy.resize(n_beams);
+  beams.dir0_x.resize(n_beams);
+  beams.dir0_y.resize(n_beams);
+  beams.phi0_i.resize(n_beams);
+  beams.phi0_j.resize(n_beams);
+  beams.eps_th.resize(n_beams);
+  beams.inv_eps_th.resize(n_beams);
+
+  for (std::size_t b = 0; b < n_beams; ++b) {
+    const int i = body_i[b];
+    const int j = body_j[b];
+    if (i < 0 || j < 0 || static_cast<std::size_t>(i) >= n_bodies ||
+        static_cast<std::size_t>(j) >= n_bodies || i == j) {
+      throw std::invalid_argument("beam " + std::to_string(b) + " joins bodies " +
+                                  std::to_string(i) + " and " + std::to_string(j) +
+                                  ": they must be two distinct bodies in [0, " +
+                                  std::to_string(n_bodies) + ")");
+    }
+    const double w = width[b];
+    if (!(w > 0.0) || !std::isfinite(w)) {
+      throw std::invalid_argument("beam " + std::to_string(b) + " has width " + std::to_string(w) +
+                                  ": it must be finite and > 0");
+    }
+    const double dx = x0[j] - x0[i];
+    const double dy = y0[j] - y0[i];
+    const double length = std::hypot(dx, dy);
+    if (!(length > 0.0) || !std::isfinite(length)) {
+      throw std::invalid_argument("beam " + std::to_string(b) + " joins bodies " +
+                                  std::to_string(i) + " and " + std::to_string(j) +
+                                  " whose reference positions coincide (rest length 0)");
+    }
+    const double area = w;  // out-of-plane thickness 1
+    const double second_moment = w * w * w / 12.0;
+    beams.rest_length[b] = length;
+    beams.inv_rest_length[b] = 1.0 / length;
+    beams.area[b] = area;
+    beams.second_moment[b] = second_moment;
+    beams.axial_stiffness[b] = young * area;
+    beams.bending_stiffness[b] = young * second_moment / length;
+    beams.half_axial_energy[b] = 0.5 * young * area * length;
+    beams.dir0_x[b] = dx / length;
+    beams.dir0_y[b] = dy / length;
+    beams.phi0_i[b] = phi0[i];
+    beams.phi0_j[b] = phi0[j];
+  }
+
+  draw_thresholds(parameters, beams.eps_th);
+  for (std::size_t b = 0; b < n_beams; ++b) beams.inv_eps_th[b] = 1.0 / beams.eps_th[b];
+  beams.theta_th = parameters.theta_th;
+  beams.inv_theta_th = 1.0 / parameters.theta_th;
+  beams.tension_only = parameters.tension_only;
+
+  beams.intact.assign(n_beams, std::uint8_t{1});
+  beams.intact_mask.assign(n_beams, ~std::uint64_t{0});
+  beams.n_intact = n_beams;
+  beams.force_x_j.assign(n_beams, 0.0);
+  beams.force_y_j.assign(n_beams, 0.0);
+  beams.torque_i.assign(n_beams, 0.0);
+  beams.torque_j.assign(n_beams, 0.0);
+  beams.energy.assign(n_beams, 0.0);
+  beams.breaking_measure.assign(n_beams, 0.0);
+  beams.n_over_threshold = 0;
+
+  // CSR adjacency; filling in ascending b keeps every body's list in ascending beam index.
+  beams.adjacency_offset.assign(n_bodies + 1, 0);
+  for (std::size_t b = 0; b < n_beams; ++b) {
+    ++beams.adjacency_offset[static_cast<std::size_t>(body_i[b]) + 1];
+    ++beams.adjacency_offset[static_cast<std::size_t>(body_j[b]) + 1];
+  }
+  for (std::size_t k = 0; k < n_bodies; ++k) {
+    beams.adjacency_offset[k + 1] += beams.adjacency_offset[k];
+  }
+  beams.adjacency_entry.resize(2 * n_beams);
+  std::vector<std::size_t> fill(beams.adjacency_offset.begin(), beams.adjacency_offset.end() - 1);
+  for (std::size_t b = 0; b < n_beams; ++b) {
+    const auto entry = static_cast<std::int32_t>(2 * b);
+    beams.adjacency_entry[fill[static_cast<std::size_t>(body_i[b])]++] = entry;      // end i
+    beams.adjacency_entry[fill[static_cast<std::size_t>(body_j[b])]++] = entry + 1;  // end j
+  }
+  return beams;
+}
+
+BeamSet build_beam_set(const RingMesh& mesh, const BeamParameters& parameters) {
+  const std::size_t n_cells = mesh.n_cells();
+  const std::size_t n_links = mesh.n_links();
+  std::vector<double> x0(n_cells), y0(n_cells), phi0(n_cells, 0.0);
+  for (std::size_t c = 0; c < n_cells; ++c) {
+    x0[c] = mesh.centroid[c].x;
+    y0[c] = mesh.centroid[c].y;
+  }
+  std::vector<int> cell_a(n_links), cell_b(n_links);
+  std::vector<double> width(n_links);
+  for (std::size_t l = 0; l < n_links; ++l) {
+    cell_a[l] = mesh.links[l].cell_a;
+    cell_b[l] = mesh.links[l].cell_b;
+    width[l] = mesh.links[l].length;
+  }
+  return build_beam_set(n_cells, n_links, cell_a.data(), cell_b.data(), width.data(), x0.data(),
+                        y0.data(), phi0.data(), parameters);
+}
+
+void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi) {
+  const auto n = static_cast<std::ptrdiff_t>(beams.size());
+  std::size_t n_over = 0;
+#ifdef _OPENMP
+  // Static schedule by hand (the kernel is a multiversioned function, so the parallel region
+  // only cuts the range): contiguous chunks, boundaries on multiples of 8 beams.
+#pragma omp parallel reduction(+ : n_over) if (n >= parallel_threshold_beams)
+  {
+    const auto n_threads = static_cast<std::ptrdiff_t>(omp_get_num_threads());
+    const auto thread = static_cast<std::ptrdiff_t>(omp_get_thread_num());
+    const std::ptrdiff_t n_blocks = (n + 7) / 8;
+    const std::ptrdiff_t begin = std::min(n, 8 * (n_blocks * thread / n_threads));
+    const std::ptrdiff_t end = std::min(n, 8 * (n_blocks * (thread + 1) / n_threads));
+    if (begin < end) n_over = beam_kernel(beams, x, y, phi, begin, end);
+  }
+#else
+  n_over = beam_kernel(beams, x, y, phi, 0, n);
+#endif
+  beams.n_over_threshold = n_over;
+}
+
+void gather_beam_forces(const BeamSet& beams, double* force_x, double* force_y, double* torque,
+                        bool accumulate) {
+  const auto n_bodies = static_cast<std::ptrdiff_t>(beams.n_bodies);
+  const std::size_t* offset = beams.adjacency_offset.data();
+  const std::int32_t* entry = beams.adjacency_entry.data();
+  const double* force_x_j = beams.force_x_j.data();
+  const double* force_y_j = beams.force_y_j.data();
+  const double* torque_of_end[2] = {beams.torque_i.data(), beams.torque_j.data()};
+  constexpr double sign_of_end[2] = {-1.0, 1.0};
+#pragma omp parallel for schedule(static) if (n_bodies >= parallel_threshold_bodies)
+  for (std::ptrdiff_t k = 0; k < n_bodies; ++k) {
+    double fx = accumulate ? force_x[k] : 0.0;
+    double fy = accumulate ? force_y[k] : 0.0;
+    double t = accumulate ? torque[k] : 0.0;
+    for (std::size_t e = offset[k]; e < offset[k + 1]; ++e) {
+      const std::int32_t b = entry[e] >> 1;
+      const std::int32_t end = entry[e] & 1;
+      const double s = sign_of_end[end];  // ±1: the product is exact, the sum order fixed
+      fx += s * force_x_j[b];
+      fy += s * force_y_j[b];
+      t += torque_of_end[end][b];
+    }
+    force_x[k] = fx;
+    force_y[k] = fy;
+    torque[k] = t;
+  }
+}
+
+namespace {
+
+void zero_beam_results(BeamSet& beams, std::size_t b) {
+  beams.force_x_j[b] = 0.0;
+  beams.force_y_j[b] = 0.0;
+  beams.torque_i[b] = 0.0;
+  beams.torque_j[b] = 0.0;
+  beams.energy[b] = 0.0;
+  beams.breaking_measure[b] = 0.0;
+}
+
+}  // namespace
+
+void set_beam_intact(BeamSet& beams, std::size_t b, bool intact) {
+  if (b >= beams.size()) {
+    throw std::out_of_range("set_beam_intact: beam " + std::to_string(b) + " of " +
+                            std::to_string(beams.size()));
+  }
+  const bool was_intact = beams.intact[b] != 0;
+  if (was_intact == intact) return;
+  beams.intact[b] = intact ? 1 : 0;
+  beams.intact_mask[b] = intact ? ~std::uint64_t{0} : std::uint64_t{0};
+  if (intact) {
+    ++beams.n_intact;
+  } else {
+    --beams.n_intact;
+    zero_beam_results(beams, b);
+  }
+}
+
+std::size_t apply_breaking(BeamSet& beams, double& dissipated_energy,
+                           std::vector<int>* newly_broken) {
+  if (beams.n_over_threshold == 0) return 0;
+  std::size_t n_broken = 0;
+  const std::size_t n = beams.size();
+  for (std::size_t b = 0; b < n; ++b) {
+    if (beams.intact[b] == 0) continue;
+    if (beams.breaking_measure[b] > 1.0) {
+      dissipated_energy += beams.energy[b];
+      if (newly_broken != nullptr) newly_broken->push_back(static_cast<int>(b));
+      beams.intact[b] = 0;
+      beams.intact_mask[b] = 0;
+      zero_beam_results(beams, b);
+      ++n_broken;
+    }
+  }
+  beams.n_intact -= n_broken;
+  beams.n_over_threshold = 0;
+  return n_broken;
+}
+
+double total_beam_energy(const BeamSet& beams) {
+  double sum = 0.0;
+  for (const double u : beams.energy) sum += u;  // broken beams hold exactly 0
+  return sum;
+}
+
+double beam_omega_max(const BeamSet& beams, const double* mass, const double* inertia) {
+  const std::size_t n_bodies = beams.n_bodies;
+  for (std::size_t k = 0; k < n_bodies; ++k) {
+    if (!(mass[k] > 0.0) || !(inertia[k] > 0.0)) {
+      throw std::invalid_argument("body " + std::to_string(k) +
+                                  " has a non-positive mass or moment of inertia");
+    }
+  }
+  // Gershgorin row sums of M^{-1/2} K M^{-1/2}, three rows (x, y, φ) per body.
+  std::vector<double> row_x(n_bodies, 0.0), row_y(n_bodies, 0.0), row_phi(n_bodies, 0.0);
+  for (std::size_t b = 0; b < beams.size(); ++b) {
+    if (beams.intact[b] == 0) continue;
+    const auto i = static_cast<std::size_t>(beams.body_i[b]);
+    const auto j = static_cast<std::size_t>(beams.body_j[b]);
+    const double inv_l = beams.inv_rest_length[b];
+    const double k = beams.bending_stiffness[b];              // EI/L0
+    const double k_axial = beams.axial_stiffness[b] * inv_l;  // EA/L0
+    const double k_transverse = 12.0 * k * inv_l * inv_l;     // 12EI/L0³
+    const double k_coupling = 6.0 * k * inv_l;                // 6EI/L0²
+    const double ex = beams.dir0_x[b];
+    const double ey = beams.dir0_y[b];
+    // Translational block T = k_a e eᵀ + k_t n nᵀ (K_ii = K_jj = T, K_ij = −T).
+    const double t_xx = std::abs(k_axial * ex * ex + k_transverse * ey * ey);
+    const double t_yy = std::abs(k_axial * ey * ey + k_transverse * ex * ex);
+    const double t_xy = std::abs((k_axial - k_transverse) * ex * ey);
+    // Translation–rotation coupling 6EI/L0² · n (n = (−e_y, e_x)), for every pair of ends.
+    const double c_x = k_coupling * std::abs(ey);
+    const double c_y = k_coupling * std::abs(ex);
+    const double inv_sqrt_mm = 1.0 / std::sqrt(mass[i] * mass[j]);
+    const double inv_sqrt_jj = 1.0 / std::sqrt(inertia[i] * inertia[j]);
+    for (int end = 0; end < 2; ++end) {
+      const std::size_t p = end == 0 ? i : j;  // this row's body
+      const std::size_t q = end == 0 ? j : i;  // the other body
+      const double inv_m = 1.0 / mass[p];
+      const double rot_to =
+          1.0 / std::sqrt(mass[p] * inertia[p]) + 1.0 / std::sqrt(mass[p] * inertia[q]);
+      row_x[p] += (t_xx + t_xy) * (inv_m + inv_sqrt_mm) + c_x * rot_to;
+      row_y[p] += (t_yy + t_xy) * (inv_m + inv_sqrt_mm) + c_y * rot_to;
+      const double trans_to =
+          1.0 / std::sqrt(inertia[p] * mass[p]) + 1.0 / std::sqrt(inertia[p] * mass[q]);
+      row_phi[p] += 4.0 * k / inertia[p] + 2.0 * k * inv_sqrt_jj + (c_x + c_y) * trans_to;
+    }
+  }
+  double lambda_max = 0.0;
+  for (std::size_t k = 0; k < n_bodies; ++k) {
+    lambda_max = std::max({lambda_max, row_x[k], row_y[k], row_phi[k]});
+  }
+  return std::sqrt(lambda_max);
+}
+
+}  // namespace ringfrag::dem
