@@ -99,3 +99,52 @@ TEST(Cli, MeshWritesTheDocumentedOutputs) {
   EXPECT_NE(text.find("thickness = 0.3"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
+
+TEST(Cli, DemBadInputNamesTheKey) {
+  const std::string out = " --out " + temp_dir("dem_bad");
+  expect_bad_input("dem --set load.strain_rate=-1" + out, "load.strain_rate");
+  expect_bad_input("dem --set load.profile=sideways" + out, "load.profile");
+  expect_bad_input("dem --set beam.eps_th=0" + out, "beam.eps_th");
+  expect_bad_input("dem --set beam.theta_th=abc" + out, "beam.theta_th");
+  expect_bad_input("dem --set run.threads=-2" + out, "run.threads");
+  expect_bad_input("dem --set contact.enabled=maybe" + out, "contact.enabled");
+  expect_bad_input("dem --set beam.threshold_distribution=uniform --set beam.threshold_spread=1.5" + out,
+                   "beam.threshold_spread");
+  expect_bad_input("run --set run.dt_safety=2" + out, "run.dt_safety");
+}
+
+TEST(Cli, DemWritesTheDocumentedOutputs) {
+  const std::string dir = temp_dir("dem");
+  const Result r = run("dem --set ring.R=12 --set ring.thickness=0.25 --set load.strain_rate=0.05 "
+                       "--set run.t_max=1.5 --set run.t_min=0 --set run.snapshots=3 --out " + dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("polygon-steps/s"), std::string::npos) << "timing table";
+  for (const char* f : {"run.h5", "run.xdmf", "fragments.xdmf", "fragments.png", "summary.json", "config.toml"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_NE(entry.path().extension(), ".tmp") << "temporary left behind";
+  nlohmann::json s;
+  std::ifstream(dir + "/summary.json") >> s;
+  for (const char* key : {"n_cells", "n_beams", "n_beams_broken", "strain_rate", "strain_rate_normalized",
+                          "wave_speed", "dt", "n_steps", "t_end", "end_reason", "wall_time_s",
+                          "beam_steps_per_s", "polygon_steps_per_s", "fragments", "mass_fraction", "energy"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  for (const char* key : {"total", "spanning", "bulk", "inner_surface", "outer_surface", "powder"})
+    EXPECT_TRUE(s["fragments"].contains(key)) << key;
+  for (const char* key : {"initial", "kinetic", "elastic", "contact", "dissipated", "balance_error"})
+    EXPECT_TRUE(s["energy"].contains(key)) << key;
+  // The raw rate is the normalised one times v_e / R.
+  EXPECT_NEAR(s["strain_rate"].get<double>(), 0.05 * s["wave_speed"].get<double>() / 12.0, 1e-12);
+  EXPECT_LT(s["energy"]["balance_error"].get<double>(), 0.01);
+  // The fragment table in run.h5 agrees with the summary and holds all the mass.
+  ringfrag::Hdf5File h5(dir + "/run.h5", ringfrag::Hdf5File::Mode::read);
+  const auto masses = h5.read_doubles("/fragments/mass");
+  EXPECT_EQ(masses.size(), s["fragments"]["total"].get<std::size_t>());
+  double total = 0, area = 0;
+  for (double m : masses) total += m;
+  for (double a : h5.read_doubles("/mesh/cells/area")) area += a;
+  EXPECT_NEAR(total, area, 1e-9 * area);  // ρ = 1
+  EXPECT_TRUE(h5.exists("/snapshots/0002/vertices"));
+  EXPECT_EQ(h5.read_doubles("/time_series/time").size(), h5.read_doubles("/time_series/kinetic").size());
+  std::filesystem::remove_all(dir);
+}
