@@ -32,3 +32,7 @@ ringfrag_add_test(test_gear unit/test_gear.cpp LIBS ringfrag_dem)
 ringfrag_add_test(test_contact unit/test_contact.cpp LIBS ringfrag_dem CGAL::CGAL)
 ringfrag_add_test(test_dem_physics physics/test_dem_physics.cpp LIBS ringfrag_dem)
 ringfrag_add_test(test_dem_phenomenology physics/test_dem_phenomenology.cpp LIBS ringfrag_dem)
+
+# regression/
+ringfrag_add_test(test_regression regression/test_regression.cpp LIBS ringfrag_common)
+add_dependencies(test_regression ringfrag)
