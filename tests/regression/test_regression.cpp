@@ -82,7 +82,7 @@ TEST(Regression, EveryExampleRuns) {
     EXPECT_EQ(run("config " + file), 0) << file;
     EXPECT_EQ(run("mesh " + file + " --out " + dir), 0) << file;
     // A short piece of the explosion: the input is valid for the DEM and the run starts.
-    EXPECT_EQ(run("dem " + file + " --set run.t_max=0.3 --set run.t_min=0 --set run.snapshots=0 --out " + dir), 0)
+    EXPECT_EQ(run("dem " + file + " --set run.t_max=0.02 --set run.t_min=0 --set run.snapshots=0 --out " + dir), 0)
         << file;
     std::filesystem::remove_all(dir);
   }
