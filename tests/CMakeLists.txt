@@ -9,6 +9,7 @@ function(ringfrag_add_test name source)
   add_executable(${name} ${source})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} ringfrag_warnings GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     RINGFRAG_BINARY="$<TARGET_FILE:ringfrag>"
     RINGFRAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -351,6 +351,19 @@ void DemModel::transform_polygon(std::size_t b, Vec2* out) const {
     out[k] = {cx + c * local_x_[k0 + k] - s * local_y_[k0 + k], cy + s * local_x_[k0 + k] + c * local_y_[k0 + k]};
 }
 
+ContactBody DemModel::contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices, Vec2 centroid,
+                                   const double* r1, double inv_dt) const {
+  ContactBody c;
+  c.vertices = polygon;
+  c.n_vertices = n_vertices;
+  c.centroid = centroid;
+  c.velocity = {r1[body] * inv_dt, r1[n_ + body] * inv_dt};
+  c.angular_velocity = r1[2 * n_ + body] * inv_dt;
+  c.area = area_[body];
+  c.mass = mass_[body];
+  return c;
+}
+
 void DemModel::compute_contact_forces() {
   auto start = Clock::now();
   const double* q = gear_.position();
@@ -401,21 +414,8 @@ void DemModel::compute_contact_forces() {
     for (std::size_t k = 0; k < ni; ++k) max_i = std::max(max_i, dot(poly_i[k] - ci, d));
     for (std::size_t k = 0; k < nj; ++k) min_j = std::min(min_j, dot(poly_j[k] - ci, d));
     if (max_i <= min_j) continue;
-    ContactBody a, b;
-    a.vertices = poly_i;
-    a.n_vertices = ni;
-    a.centroid = ci;
-    a.velocity = {r1[i] * inv_dt, r1[n_ + i] * inv_dt};
-    a.angular_velocity = r1[2 * n_ + i] * inv_dt;
-    a.area = area_[i];
-    a.mass = mass_[i];
-    b.vertices = poly_j;
-    b.n_vertices = nj;
-    b.centroid = cj;
-    b.velocity = {r1[j] * inv_dt, r1[n_ + j] * inv_dt};
-    b.angular_velocity = r1[2 * n_ + j] * inv_dt;
-    b.area = area_[j];
-    b.mass = mass_[j];
+    const ContactBody a = contact_body(i, poly_i, ni, ci, r1, inv_dt);
+    const ContactBody b = contact_body(j, poly_j, nj, cj, r1, inv_dt);
     if (beam < 0) {
       if (contact_force(a, b, parameters_.contact, pair_force_[p])) pair_active_[p] = 1;
       continue;

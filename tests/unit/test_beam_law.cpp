@@ -19,6 +19,7 @@
 #include <omp.h>
 #endif
 
+#include "support/same_bits.hpp"
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/dem/beam_law.hpp"
@@ -32,17 +33,7 @@ using ringfrag::dem::BeamSet;
 
 constexpr double pi = 3.14159265358979323846;
 
-/// True when a and b hold the same doubles bit for bit (so +0 ≠ −0, NaNs compare by payload).
-[[maybe_unused]] bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    std::uint64_t bits_a = 0, bits_b = 0;
-    std::memcpy(&bits_a, &a[k], sizeof bits_a);
-    std::memcpy(&bits_b, &b[k], sizeof bits_b);
-    if (bits_a != bits_b) return false;
-  }
-  return true;
-}
+using ringfrag::testing::same_bits;
 
 /// Body state, one value per body.
 struct State {

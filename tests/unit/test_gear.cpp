@@ -15,6 +15,7 @@
 #include <omp.h>
 #endif
 
+#include "support/same_bits.hpp"
 #include "ringfrag/dem/gear_integrator.hpp"
 
 namespace {
@@ -23,17 +24,7 @@ using ringfrag::dem::GearIntegrator6;
 
 constexpr double pi = 3.14159265358979323846;
 
-/// True when a and b hold the same doubles bit for bit (so +0 ≠ −0, NaNs compare by payload).
-[[maybe_unused]] bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    std::uint64_t bits_a = 0, bits_b = 0;
-    std::memcpy(&bits_a, &a[k], sizeof bits_a);
-    std::memcpy(&bits_b, &b[k], sizeof bits_b);
-    if (bits_a != bits_b) return false;
-  }
-  return true;
-}
+using ringfrag::testing::same_bits;
 
 /// q'' = −ω² q − 2ζω q' (one dof), integrated with n steps of dt.
 void integrate_oscillator(GearIntegrator6& gear, double omega, double zeta, long n_steps) {

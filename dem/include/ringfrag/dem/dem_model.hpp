@@ -110,6 +110,9 @@ class DemModel {
   void rebuild_contact_list();
   void check_finite() const;
   void record_residual_overlaps();
+  /// The contact law's view of a body (r1: scaled velocities of the integrator).
+  ContactBody contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices, Vec2 centroid,
+                           const double* r1, double inv_dt) const;
   double estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   double estimate_contact_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   /// Body b's polygon in world coordinates at the current state.
