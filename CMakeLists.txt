@@ -6,6 +6,7 @@ option(RINGFRAG_FEM "Build the deal.II cohesive FEM solver (needs libdeal.ii-dev
 option(RINGFRAG_WERROR "Treat compiler warnings in ringfrag's own code as errors" ON)
 option(RINGFRAG_TESTS "Build the test suite" ON)
 option(RINGFRAG_BENCH "Build the benchmarks" ON)
+option(RINGFRAG_MPI "Spread sweeps over MPI ranks (needs libopenmpi-dev)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -27,6 +28,9 @@ find_package(fmt REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+if(RINGFRAG_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 
 # Warnings for our own targets only (third-party headers come in as SYSTEM).
 add_library(ringfrag_warnings INTERFACE)
@@ -38,6 +42,7 @@ add_subdirectory(dem)
 if(RINGFRAG_FEM)
   add_subdirectory(fem)
 endif()
+add_subdirectory(compare)
 add_subdirectory(app)
 
 if(RINGFRAG_TESTS)

@@ -26,6 +26,7 @@ void add_run_options(CLI::App& command, RunOptions& options, const std::string& 
 void add_mesh_command(CLI::App& app);
 void add_config_command(CLI::App& app);
 void add_dem_command(CLI::App& app);
+void add_sweep_commands(CLI::App& app);  ///< sweep and analyze
 /// `ringfrag run`: the main job, the embedded default DEM explosion.
 void add_run_command(CLI::App& app);
 

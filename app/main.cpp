@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   ringfrag::app::add_mesh_command(app);
   ringfrag::app::add_config_command(app);
   ringfrag::app::add_dem_command(app);
+  ringfrag::app::add_sweep_commands(app);
   ringfrag::app::add_run_command(app);
   try {
     app.parse(argc, argv);

@@ -1,19 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "app.hpp"
-#include "ringfrag/common/parameters.hpp"
-#include "ringfrag/dem/dem_run.hpp"
+#include "ringfrag/compare/analysis.hpp"
 
 namespace ringfrag::app {
 
-const ParameterRegistry& registry() {
-  static const ParameterRegistry all = [] {
-    ParameterRegistry r;
-    declare_mesh_parameters(r);
-    dem::declare_dem_parameters(r);
-    return r;
-  }();
-  return all;
-}
+const ParameterRegistry& registry() { return compare::full_registry(); }
 
 Config RunOptions::load() const {
   return load_config(registry(),

@@ -6,10 +6,12 @@ add_library(ringfrag_common
   src/ring_mesh.cpp
   src/polygon.cpp
   src/fragments.cpp
+  src/statistics.cpp
   src/hdf5_file.cpp
   src/mesh_io.cpp
   src/picture.cpp
   src/output_dir.cpp
+  src/plot.cpp
 )
 target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ringfrag_common

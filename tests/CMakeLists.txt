@@ -37,3 +37,9 @@ ringfrag_add_test(test_dem_phenomenology physics/test_dem_phenomenology.cpp LIBS
 # regression/
 ringfrag_add_test(test_regression regression/test_regression.cpp LIBS ringfrag_common)
 add_dependencies(test_regression ringfrag)
+ringfrag_add_test(test_plot unit/test_plot.cpp LIBS ringfrag_common PkgConfig::CAIRO)
+ringfrag_add_test(test_statistics unit/test_statistics.cpp LIBS ringfrag_common)
+
+# campaigns (mpi/): the sweep through the executable, also under mpirun -np 2
+ringfrag_add_test(test_sweep mpi/test_sweep.cpp LIBS ringfrag_common)
+add_dependencies(test_sweep ringfrag)

@@ -258,6 +258,12 @@ const std::vector<double>& Config::real_list(const std::string& key) const {
   return std::get<std::vector<double>>(value(key, ParameterType::real_list));
 }
 
+std::string Config::value_text(const std::string& key) const {
+  const auto it = values_.find(key);
+  if (it == values_.end()) throw std::logic_error("parameter not declared: " + key);
+  return format_value(it->second);
+}
+
 std::string Config::to_toml(bool with_docs) const {
   std::string out;
   std::string table;

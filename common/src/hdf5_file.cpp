@@ -131,6 +131,30 @@ std::vector<T> read_dataset(hid_t file, const std::string& name, hid_t type) {
 
 }  // namespace
 
+std::string Hdf5File::read_string_attribute(const std::string& object, const std::string& name) const {
+  hid_t attr = H5Aopen_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  if (attr < 0) throw std::runtime_error("HDF5: no attribute " + object + "@" + name);
+  hid_t type = H5Aget_type(attr);
+  const std::size_t size = H5Tget_size(type);
+  std::string value(size, '\0');
+  const herr_t status = H5Aread(attr, type, value.data());
+  H5Tclose(type);
+  H5Aclose(attr);
+  check(status, "cannot read attribute " + name);
+  const auto end = value.find('\0');
+  if (end != std::string::npos) value.resize(end);
+  return value;
+}
+
+void Hdf5File::write_text(const std::string& name, const std::string& text) {
+  write(name, std::vector<std::uint8_t>(text.begin(), text.end()));
+}
+
+std::string Hdf5File::read_text(const std::string& name) const {
+  const auto bytes = read_dataset<std::uint8_t>(file_, name, H5T_NATIVE_UINT8);
+  return std::string(bytes.begin(), bytes.end());
+}
+
 std::vector<double> Hdf5File::read_doubles(const std::string& name) const {
   return read_dataset<double>(file_, name, H5T_NATIVE_DOUBLE);
 }

@@ -370,6 +370,7 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
   summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   if (options.write_files) write_json_file(out_dir + "/summary.json", summary);
 
+  if (options.fragments_out) *options.fragments_out = fragments;
   if (options.timing_table) {
     const SectionTimes& st = model.section_times();
     double accounted = 0;

@@ -91,6 +91,9 @@ class Config {
   /// (unit, range, default) when `with_docs` is set.
   std::string to_toml(bool with_docs) const;
 
+  /// The value of `key` as TOML text (e.g. "0.1", "\"poisson\"", "[1.0, 2.0]").
+  std::string value_text(const std::string& key) const;
+
   const ParameterRegistry& registry() const { return *registry_; }
 
  private:

@@ -32,6 +32,10 @@ class Hdf5File {
 
   std::vector<double> read_doubles(const std::string& name) const;
   std::vector<std::int64_t> read_integers(const std::string& name) const;
+  std::string read_string_attribute(const std::string& object, const std::string& name) const;
+  /// Text of any length (e.g. JSON) as a uint8 dataset; attributes are limited to 64 KiB.
+  void write_text(const std::string& name, const std::string& text);
+  std::string read_text(const std::string& name) const;
   bool exists(const std::string& name) const;
 
   void close();

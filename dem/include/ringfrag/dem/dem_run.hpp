@@ -8,6 +8,7 @@
 #include <string>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/fragments.hpp"
 #include "ringfrag/dem/dem_model.hpp"
 
 namespace ringfrag::dem {
@@ -22,6 +23,8 @@ struct DemRunOptions {
   bool progress = false;       ///< progress line on stderr (the CLI sets it on a terminal)
   bool timing_table = true;    ///< per-section table on stdout at the end
   bool write_files = true;     ///< run.h5, run.xdmf, fragments.png, summary.json in out_dir
+  /// When set, receives the final fragments (for campaigns: masses and types of every piece).
+  FragmentAnalysis* fragments_out = nullptr;
 };
 
 /// Runs the explosion and returns the summary (also written to out_dir/summary.json).

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `ringfrag sweep [FILE] [--set k=v ...] --out DIR` (also under mpirun) and
+// `ringfrag analyze DIR`.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <iostream>
+
+#include "app.hpp"
+#include "ringfrag/compare/analysis.hpp"
+#include "ringfrag/compare/sweep.hpp"
+
+namespace ringfrag::app {
+
+namespace {
+
+void print_campaign(const nlohmann::json& s, const std::string& dir) {
+  std::cout << fmt::format("ringfrag: campaign in {}: {} of {} runs finished; summary.json, tables/*.csv and plots/*.png written\n",
+                           dir, s.value("n_runs_finished", 0), s.value("n_runs_planned", 0));
+}
+
+}  // namespace
+
+void add_sweep_commands(CLI::App& app) {
+  auto* sweep = app.add_subcommand("sweep", "run a campaign: thicknesses x strain rates x realisations (resumable; MPI)");
+  auto options = std::make_shared<RunOptions>();
+  add_run_options(*sweep, *options, "out/sweep");
+  sweep->callback([options] {
+    const Config config = options->load();
+    const bool progress = isatty(fileno(stderr)) != 0;
+    nlohmann::json s;
+    if (compare::launched_under_mpi()) {
+      s = compare::run_sweep_mpi(config, options->output_dir, progress);
+    } else {
+      s = compare::run_sweep(config, options->output_dir, compare::SweepOptions{progress, 0, 1, {}, {}, {}});
+    }
+    if (!s.empty()) print_campaign(s, options->output_dir);
+  });
+
+  auto* analyze = app.add_subcommand("analyze", "recompute statistics, fits, boundaries and plots of a campaign");
+  auto dir = std::make_shared<std::string>();
+  analyze->add_option("dir", *dir, "campaign directory (from ringfrag sweep)")->required();
+  analyze->callback([dir] { print_campaign(compare::analyze_campaign(*dir), *dir); });
+}
+
+}  // namespace ringfrag::app

@@ -1,0 +1,12 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+add_library(ringfrag_compare
+  src/sweep.cpp
+  src/sweep_mpi.cpp
+  src/analysis.cpp
+)
+target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ringfrag_compare PUBLIC ringfrag_dem ringfrag_common PRIVATE ringfrag_warnings)
+if(RINGFRAG_MPI)
+  target_link_libraries(ringfrag_compare PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(ringfrag_compare PRIVATE RINGFRAG_HAVE_MPI)
+endif()

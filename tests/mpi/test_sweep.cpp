@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Campaigns: a sweep killed part-way and resumed gives the same store and summary as an
+// uninterrupted one; 1 and 2 MPI ranks give identical per-run results; another configuration
+// in an existing directory is refused; analyze works on a partial sweep.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "ringfrag/common/hdf5_file.hpp"
+
+namespace {
+
+const std::string kGrid =
+    " --set ring.R=12 --set sweep.thicknesses=[0.2,0.5] --set sweep.strain_rates=[0.001,0.05,2]"
+    " --set sweep.realizations=2 --set sweep.store_interval=0.2";
+
+int run(const std::string& args) {
+  const std::string command = std::string(RINGFRAG_BINARY) + " " + args + " > /dev/null 2>&1";
+  const int raw = std::system(command.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ringfrag_sweep_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+std::size_t journal_lines(const std::string& dir) {
+  std::size_t n = 0;
+  if (!std::filesystem::exists(dir)) return 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".jsonl") continue;
+    std::ifstream in(e.path());
+    std::string line;
+    while (std::getline(in, line)) n += !line.empty();
+  }
+  return n;
+}
+
+/// The per-run results of a store that must not depend on where or when a run was done.
+void expect_same_store(const std::string& a, const std::string& b) {
+  ringfrag::Hdf5File fa(a + "/store.h5", ringfrag::Hdf5File::Mode::read);
+  ringfrag::Hdf5File fb(b + "/store.h5", ringfrag::Hdf5File::Mode::read);
+  for (const char* name : {"/runs/run_id", "/runs/realization", "/runs/seed", "/runs/n_fragments",
+                           "/runs/n_beams_broken", "/runs/fragment_offset", "/fragments/type", "/fragments/powder"})
+    EXPECT_EQ(fa.read_integers(name), fb.read_integers(name)) << name;
+  for (const char* name : {"/runs/thickness", "/runs/strain_rate_normalized", "/runs/mean_cell_mass", "/fragments/mass"})
+    EXPECT_EQ(fa.read_doubles(name), fb.read_doubles(name)) << name;  // bit for bit
+  EXPECT_EQ(fa.read_text("/runs/summaries"), fb.read_text("/runs/summaries"));
+}
+
+nlohmann::json read_json(const std::string& path) {
+  nlohmann::json j;
+  std::ifstream(path) >> j;
+  return j;
+}
+
+}  // namespace
+
+TEST(Sweep, KilledAndResumedEqualsUninterrupted) {
+  const std::string whole = fresh_dir("whole"), resumed = fresh_dir("resumed");
+  ASSERT_EQ(run("sweep" + kGrid + " --set sweep.workers=2 --out " + whole), 0);
+
+  // Start the same sweep in the background and kill it hard once a few runs are done.
+  const pid_t child = fork();
+  if (child == 0) {
+    execl("/bin/sh", "sh", "-c",
+          (std::string("exec ") + RINGFRAG_BINARY + " sweep" + kGrid + " --set sweep.workers=1 --out " + resumed +
+           " > /dev/null 2>&1").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  while (journal_lines(resumed) < 4 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  const std::size_t done_before = journal_lines(resumed);
+  ASSERT_GE(done_before, 4u);
+  ASSERT_LT(done_before, 12u) << "the sweep finished before it could be killed";
+  // A kill during a write leaves a cut line: the resumed sweep must ignore it.
+  std::ofstream(resumed + "/journal.0.jsonl", std::ios::app) << "{\"run_id\": 3, \"thickn";
+
+  // analyze works on the partial campaign.
+  ASSERT_EQ(run("analyze " + resumed), 0);
+  const auto partial = read_json(resumed + "/summary.json");
+  EXPECT_EQ(partial["n_runs_finished"].get<std::size_t>(), done_before);
+  EXPECT_FALSE(partial["complete"].get<bool>());
+
+  ASSERT_EQ(run("sweep" + kGrid + " --set sweep.workers=2 --out " + resumed), 0);
+  EXPECT_EQ(journal_lines(resumed), 12u + 0u) << "each run exactly once (the cut line does not count)";
+  expect_same_store(whole, resumed);
+  EXPECT_EQ(read_json(whole + "/summary.json"), read_json(resumed + "/summary.json"));
+  for (const char* f : {"tables/points.csv", "tables/characteristic_rates.csv", "plots/phase_diagram.png",
+                        "plots/fractions_vs_rate.png", "plots/mean_mass_vs_rate.png", "plots/mass_distributions.png",
+                        "plots/tau_vs_rate.png", "plots/collapse.png"})
+    EXPECT_TRUE(std::filesystem::exists(whole + "/" + f)) << f;
+  std::filesystem::remove_all(resumed);
+}
+
+TEST(Sweep, OneAndTwoMpiRanksGiveIdenticalRuns) {
+  const std::string serial = fresh_dir("serial"), parallel = fresh_dir("mpi");
+  ASSERT_EQ(run("sweep" + kGrid + " --set sweep.workers=1 --out " + serial), 0);
+  const std::string command = "mpirun --oversubscribe --allow-run-as-root -np 2 " + std::string(RINGFRAG_BINARY) +
+                              " sweep" + kGrid + " --out " + parallel + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  EXPECT_TRUE(std::filesystem::exists(parallel + "/journal.1.jsonl")) << "rank 1 did work";
+  expect_same_store(serial, parallel);
+  EXPECT_EQ(read_json(serial + "/summary.json"), read_json(parallel + "/summary.json"));
+  std::filesystem::remove_all(serial);
+  std::filesystem::remove_all(parallel);
+}
+
+TEST(Sweep, AnotherConfigurationInAnExistingDirectoryIsRefused) {
+  const std::string dir = fresh_dir("refuse");
+  const std::string small = " --set ring.R=12 --set sweep.thicknesses=[0.3] --set sweep.strain_rates=[0.01]"
+                            " --set sweep.realizations=1";
+  ASSERT_EQ(run("sweep" + small + " --out " + dir), 0);
+  EXPECT_EQ(run("sweep" + small + " --set beam.eps_th=0.004 --out " + dir), 2);
+  // Settings that cannot change a result are not a different configuration.
+  EXPECT_EQ(run("sweep" + small + " --set sweep.workers=1 --set run.threads=2 --out " + dir), 0);
+  EXPECT_EQ(run("analyze /nonexistent/campaign"), 2);
+  EXPECT_EQ(run("sweep --set sweep.strain_rates=[0.1,0.01] --out " + fresh_dir("unsorted")), 2);
+  std::filesystem::remove_all(dir);
+}
