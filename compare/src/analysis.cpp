@@ -60,6 +60,22 @@ struct PointResult {
   WeibullFit weibull;
 };
 
+/// Standard error of ln ε̇_s: the error of S where it crosses 1/2 divided by the slope
+/// |dS/d ln ε̇| of the interpolation between the bracketing samples. Floored at the resolution of
+/// the sampling, Δln ε̇/√(12 n) (the crossing is only located within the interval), so that a
+/// grid point whose realisations all agree does not get zero error.
+double log_rate_error(const std::vector<double>& rates, const std::vector<EnsembleStatistics>& points, double crossing) {
+  std::size_t j = 1;
+  while (j + 1 < rates.size() && rates[j] < crossing) ++j;
+  const double dln = std::log(rates[j]) - std::log(rates[j - 1]);
+  const double slope = std::abs(points[j].S.mean - points[j - 1].S.mean) / dln;
+  const double sigma_s = std::sqrt(0.5 * (points[j].S.standard_error * points[j].S.standard_error +
+                                          points[j - 1].S.standard_error * points[j - 1].S.standard_error));
+  const double n = static_cast<double>(std::max<std::size_t>(points[j].realizations, 1));
+  const double floor = dln / std::sqrt(12.0 * n);
+  return slope > 0 ? std::max(sigma_s / slope, floor) : dln;
+}
+
 Series series(const std::string& label, const std::vector<double>& x, const std::vector<double>& y,
               const std::vector<double>& err = {}) {
   Series s;
@@ -117,7 +133,7 @@ nlohmann::json analyze_campaign(const std::string& dir) {
   nlohmann::json per_thickness = nlohmann::json::array();
   std::vector<CharacteristicRates> characteristic(nt);
   std::vector<CollapseCurve> collapse_curves;
-  std::vector<double> shatter_thickness, shatter_rate;
+  std::vector<double> shatter_thickness, shatter_rate, shatter_error;
   for (std::size_t t = 0; t < nt; ++t) {
     std::vector<double> rates;
     std::vector<EnsembleStatistics> points;
@@ -178,6 +194,7 @@ nlohmann::json analyze_campaign(const std::string& dir) {
     if (cr.shattering) {
       shatter_thickness.push_back(plan.thicknesses[t]);
       shatter_rate.push_back(*cr.shattering);
+      shatter_error.push_back(*cr.shattering * log_rate_error(rates, points, *cr.shattering));
     }
   }
 
@@ -185,7 +202,7 @@ nlohmann::json analyze_campaign(const std::string& dir) {
   if (collapse_curves.size() >= 2) collapse = fit_collapse_exponent(collapse_curves);
   double nu_direct = kNaN, nu_direct_error = kNaN;
   if (shatter_thickness.size() >= 2) {
-    const PowerFit fit = fit_power(shatter_thickness, shatter_rate);
+    const PowerFit fit = fit_power(shatter_thickness, shatter_rate, &shatter_error);
     nu_direct = -fit.exponent;
     nu_direct_error = fit.exponent_error;
   }
@@ -299,7 +316,31 @@ nlohmann::json analyze_campaign(const std::string& dir) {
     mean_masses.push_back(m);
     distributions.push_back(d);
   }
+  // Spanning masses rescaled by their mean and standard deviation: the collapse of the Weibull
+  // distributions of different rates (one panel per thickness).
+  std::vector<Chart> spanning_collapse;
+  for (std::size_t t = 0; t < nt; ++t) {
+    Chart c;
+    c.title = fmt::format("spanning masses, rescaled, dR/R = {}", plan.thicknesses[t]);
+    c.x = {"(m - <m>) / sigma_m", false, {}, {}};
+    c.y = {"density", false, 0.0, {}};
+    for (std::size_t q = 0; q < nr; ++q) {
+      const std::vector<double>& m = grid[t][q].stats.masses_spanning;
+      if (m.size() < 10) continue;
+      const std::vector<double> z = rescale_for_collapse(m);
+      const double lo = -3.0, width = 0.5;
+      std::vector<double> centre(14), density(14, 0.0);
+      for (std::size_t b = 0; b < centre.size(); ++b) centre[b] = lo + (static_cast<double>(b) + 0.5) * width;
+      for (double v : z) {
+        const double k = std::floor((v - lo) / width);
+        if (k >= 0 && k < static_cast<double>(density.size())) density[static_cast<std::size_t>(k)] += 1.0 / (static_cast<double>(z.size()) * width);
+      }
+      c.series.push_back(series(fmt::format("rate {} (mu = {:.2f})", plan.rates[q], grid[t][q].weibull.shape), centre, density));
+    }
+    spanning_collapse.push_back(c);
+  }
   const int columns = nt > 1 ? 2 : 1;
+  draw_charts_png(dir + "/plots/spanning_collapse.png", spanning_collapse, columns);
   draw_charts_png(dir + "/plots/fractions_vs_rate.png", fractions, columns);
   draw_charts_png(dir + "/plots/mean_mass_vs_rate.png", mean_masses, columns);
   draw_charts_png(dir + "/plots/mass_distributions.png", distributions, columns);
