@@ -170,6 +170,8 @@ nlohmann::json analyze_campaign(const std::string& dir) {
                      {"tau_error", finite_json(p.tau.valid ? (p.tau.pure_power_law ? p.tau.tau_pure_error : p.tau.tau_error) : kNaN)},
                      {"m0", finite_json(p.tau.valid && !p.tau.pure_power_law ? p.tau.m0 : kNaN)},
                      {"n", p.tau.n},
+                     {"tau_at_bound", p.tau.valid && p.tau.tau_at_bound},
+                     {"pure_power_law", p.tau.valid && p.tau.pure_power_law},
                      {"weibull_mu", value_error(p.weibull.valid ? p.weibull.shape : kNaN, p.weibull.valid ? p.weibull.shape_error : kNaN)},
                      {"weibull_lambda", value_error(p.weibull.valid ? p.weibull.scale : kNaN, p.weibull.valid ? p.weibull.scale_error : kNaN)}});
     }
