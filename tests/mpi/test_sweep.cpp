@@ -19,7 +19,7 @@
 namespace {
 
 const std::string kGrid =
-    " --set ring.R=12 --set sweep.thicknesses=[0.2,0.5] --set sweep.strain_rates=[0.001,0.05,2]"
+    " --set ring.R=12 --set 'sweep.thicknesses=[0.2,0.5]' --set 'sweep.strain_rates=[0.001,0.05,2]'"
     " --set sweep.realizations=2 --set sweep.store_interval=0.2";
 
 int run(const std::string& args) {
@@ -123,13 +123,13 @@ TEST(Sweep, OneAndTwoMpiRanksGiveIdenticalRuns) {
 
 TEST(Sweep, AnotherConfigurationInAnExistingDirectoryIsRefused) {
   const std::string dir = fresh_dir("refuse");
-  const std::string small = " --set ring.R=12 --set sweep.thicknesses=[0.3] --set sweep.strain_rates=[0.01]"
+  const std::string small = " --set ring.R=12 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.01]'"
                             " --set sweep.realizations=1";
   ASSERT_EQ(run("sweep" + small + " --out " + dir), 0);
   EXPECT_EQ(run("sweep" + small + " --set beam.eps_th=0.004 --out " + dir), 2);
   // Settings that cannot change a result are not a different configuration.
   EXPECT_EQ(run("sweep" + small + " --set sweep.workers=1 --set run.threads=2 --out " + dir), 0);
   EXPECT_EQ(run("analyze /nonexistent/campaign"), 2);
-  EXPECT_EQ(run("sweep --set sweep.strain_rates=[0.1,0.01] --out " + fresh_dir("unsorted")), 2);
+  EXPECT_EQ(run("sweep --set 'sweep.strain_rates=[0.1,0.01]' --out " + fresh_dir("unsorted")), 2);
   std::filesystem::remove_all(dir);
 }
