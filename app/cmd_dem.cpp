@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <iostream>
 
 #include "app.hpp"
@@ -13,10 +14,17 @@ namespace ringfrag::app {
 
 namespace {
 
+volatile std::sig_atomic_t stop_requested = 0;
+extern "C" void request_stop(int) { stop_requested = 1; }
+
 void run_dem_command(const RunOptions& options) {
   const Config config = options.load();
   dem::DemRunOptions run;
   run.progress = isatty(fileno(stderr)) != 0;
+  // Ctrl-C / SIGTERM: finish the current step, remove the partial files, exit with status 130.
+  run.stop_requested = &stop_requested;
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
   const nlohmann::json s = dem::run_dem(config, options.output_dir, run);
   std::cout << fmt::format(
       "ringfrag dem: {} cells, {} of {} beams broken, {} fragments ({} spanning, {} powder); "

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app.hpp"
+#include "ringfrag/dem/dem_run.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"ringfrag: explosive fragmentation of brittle rings (DEM and FEM on one Voronoi mesh)"};
@@ -22,6 +23,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "ringfrag: error: " << e.what() << " (ringfrag --help)\n";
     return 2;
+  } catch (const ringfrag::dem::RunInterrupted& e) {
+    std::cerr << "\nringfrag: " << e.what() << "\n";
+    return 130;
   } catch (const ringfrag::ConfigError& e) {
     std::cerr << "ringfrag: error: " << e.what() << "\n";
     return 2;

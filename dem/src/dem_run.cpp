@@ -214,6 +214,9 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
   while (true) {
     model.step();
     const double t = model.time();
+    if (options.stop_requested && *options.stop_requested)
+      throw RunInterrupted(fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written",
+                                       model.n_steps(), t / time_unit));
     if (t >= next_sample) {
       sample();
       next_sample += sample_interval;

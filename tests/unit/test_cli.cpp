@@ -2,7 +2,9 @@
 // The `ringfrag` executable as a user meets it: exit status 2 and the key named on bad input,
 // the documented outputs of `ringfrag mesh`.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -146,5 +148,29 @@ TEST(Cli, DemWritesTheDocumentedOutputs) {
   EXPECT_NEAR(total, area, 1e-9 * area);  // ρ = 1
   EXPECT_TRUE(h5.exists("/snapshots/0002/vertices"));
   EXPECT_EQ(h5.read_doubles("/time_series/time").size(), h5.read_doubles("/time_series/kinetic").size());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, InterruptedRunLeavesNoResults) {
+  // Ctrl-C during a run: status 130, no run.h5 (complete or partial) and no temporary left.
+  const std::string dir = temp_dir("interrupted");
+  const pid_t child = fork();
+  if (child == 0) {
+    execl(RINGFRAG_BINARY, RINGFRAG_BINARY, "dem", "--set", "run.t_max=1000", "--set", "run.t_min=1000",
+          "--out", dir.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the run is under way (its resolved configuration is written before the loop).
+  for (int k = 0; k < 600 && !std::filesystem::exists(dir + "/config.toml"); ++k) usleep(20000);
+  usleep(500000);
+  kill(child, SIGINT);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run.h5"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
   std::filesystem::remove_all(dir);
 }

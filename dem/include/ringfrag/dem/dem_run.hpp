@@ -4,7 +4,9 @@
 // (run.h5, run.xdmf, fragments.png, summary.json).
 #pragma once
 
+#include <csignal>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "ringfrag/common/config.hpp"
@@ -25,6 +27,15 @@ struct DemRunOptions {
   bool write_files = true;     ///< run.h5, run.xdmf, fragments.png, summary.json in out_dir
   /// When set, receives the final fragments (for campaigns: masses and types of every piece).
   FragmentAnalysis* fragments_out = nullptr;
+  /// Polled every step; when it turns true the run stops with RunInterrupted and leaves no
+  /// result files behind (the CLI sets it from SIGINT / SIGTERM).
+  const volatile std::sig_atomic_t* stop_requested = nullptr;
+};
+
+/// The run was stopped on request (Ctrl-C): nothing was written under the final names.
+class RunInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// Runs the explosion and returns the summary (also written to out_dir/summary.json).
