@@ -201,7 +201,14 @@ nlohmann::json analyze_campaign(const std::string& dir) {
   }
 
   CollapseFit collapse;
-  if (collapse_curves.size() >= 2) collapse = fit_collapse_exponent(collapse_curves);
+  if (collapse_curves.size() >= 2) {
+    // ν may come out negative (shattering at lower rates in thinner rings); search both signs.
+    CollapseOptions collapse_options;
+    collapse_options.nu_min = -2.0;
+    collapse_options.nu_max = 2.0;
+    collapse_options.grid_points = 401;
+    collapse = fit_collapse_exponent(collapse_curves, collapse_options);
+  }
   double nu_direct = kNaN, nu_direct_error = kNaN;
   if (shatter_thickness.size() >= 2) {
     const PowerFit fit = fit_power(shatter_thickness, shatter_rate, &shatter_error);
@@ -220,6 +227,7 @@ nlohmann::json analyze_campaign(const std::string& dir) {
       {"tau_min_mass", tau_min_mass},
       {"per_thickness", per_thickness},
       {"nu_collapse", value_error(collapse.valid ? collapse.nu : kNaN, collapse.valid ? collapse.nu_error : kNaN)},
+      {"nu_collapse_at_range_edge", collapse.valid && collapse.at_range_edge},
       {"nu_direct", value_error(nu_direct, nu_direct_error)},
   };
   write_json_file(dir + "/summary.json", summary);
