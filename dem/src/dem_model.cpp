@@ -264,13 +264,8 @@ void DemModel::prescribe_x_velocity(const std::vector<int>& bodies, double speed
 }
 
 void DemModel::rebuild_contact_list() {
+  check_finite_positions();
   const double* q = gear_.position();
-  for (std::size_t b = 0; b < n_; ++b) {
-    if (!std::isfinite(q[b]) || !std::isfinite(q[n_ + b]) || !std::isfinite(q[2 * n_ + b]))
-      throw InstabilityError(fmt::format("NaN/instability at step {} (t = {:.6g}): body {} has a non-finite "
-                                         "position; reduce run.dt_safety or check the parameters",
-                                         steps_ + 1, time_ + dt_, b));
-  }
   const double half_skin = 0.5 * parameters_.contact_skin;
   for (std::size_t b = 0; b < n_; ++b) {
     reference_x_[b] = q[b];
@@ -469,6 +464,16 @@ void DemModel::compute_forces() {
   times_.seconds[SectionTimes::integration] += seconds_since(start);
 }
 
+void DemModel::check_finite_positions() const {
+  const double* q = gear_.position();
+  for (std::size_t b = 0; b < n_; ++b) {
+    if (!std::isfinite(q[b]) || !std::isfinite(q[n_ + b]) || !std::isfinite(q[2 * n_ + b]))
+      throw InstabilityError(fmt::format("NaN/instability at step {} (t = {:.6g}): body {} has a non-finite "
+                                         "position; reduce run.dt_safety or check the parameters",
+                                         steps_ + 1, time_ + dt_, b));
+  }
+}
+
 void DemModel::check_finite() const {
   // NaN or ∞ anywhere in the accelerations propagates into the sum.
   const double* a = acceleration_.data();
@@ -479,13 +484,7 @@ void DemModel::check_finite() const {
   if (std::isfinite(sum)) return;
   // Name the origin: a body whose position is already non-finite, else the first non-finite
   // acceleration.
-  const double* q = gear_.position();
-  for (std::size_t b = 0; b < n_; ++b) {
-    if (!std::isfinite(q[b]) || !std::isfinite(q[n_ + b]) || !std::isfinite(q[2 * n_ + b]))
-      throw InstabilityError(fmt::format("NaN/instability at step {} (t = {:.6g}): body {} has a non-finite "
-                                         "position; reduce run.dt_safety or check the parameters",
-                                         steps_ + 1, time_ + dt_, b));
-  }
+  check_finite_positions();
   for (std::size_t k = 0; k < 3 * n_; ++k) {
     if (!std::isfinite(a[k])) {
       const std::size_t b = k % n_;

@@ -109,6 +109,8 @@ class DemModel {
   void compute_contact_forces();
   void rebuild_contact_list();
   void check_finite() const;
+  /// Throws InstabilityError naming the first body with a non-finite position.
+  void check_finite_positions() const;
   void record_residual_overlaps();
   /// The contact law's view of a body (r1: scaled velocities of the integrator).
   ContactBody contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices, Vec2 centroid,
