@@ -204,9 +204,10 @@ std::filesystem::path cache_file() {
 
 double cached_wave_speed(const ModelParameters& material, const MeshParameters& lattice,
                          bool* from_cache) {
-  // Everything the probe depends on, printed exactly (shortest round-trip form).
+  // Everything the probe depends on, printed exactly (shortest round-trip form). The leading
+  // version is bumped whenever the model's numerics change, so that no stale value is reused.
   const std::string key = fmt::format(
-      "v1 rho={} E={} lattice={} disorder={} min_area={}", material.density,
+      "v2 rho={} E={} lattice={} disorder={} min_area={}", material.density,
       material.beam.young_modulus, lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable",
       lattice.disorder, lattice.min_area);
   const auto path = cache_file();

@@ -6,7 +6,9 @@
 // exactly; energies and rates are compared with a relative tolerance of 1e-6, loose enough for
 // a different libm's last-bit differences in sin/cos to stay invisible, tight enough that any
 // change of the physics shows. To accept an intended change, rerun with
-// RINGFRAG_UPDATE_EXPECTED=1 and commit the new file with the reason.
+// RINGFRAG_UPDATE_EXPECTED=1 and commit the new file with the reason. The wave speed is given
+// (dem.wave_speed) rather than measured, so that the expectation does not hang on the last bits
+// of the probe: fragmentation is chaotic and amplifies a 1e-16 change of the rate to 1e-5.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -51,7 +53,7 @@ void compare(const nlohmann::json& expected, const nlohmann::json& actual, const
 TEST(Regression, SmallExplosionMatchesTheCommittedSummary) {
   const std::string dir = temp_dir("small");
   ASSERT_EQ(run("dem --set ring.R=20 --set ring.thickness=0.2 --set lattice.seed=4 "
-                "--set load.strain_rate=0.02 --set run.snapshots=0 --set run.threads=2 --out " + dir),
+                "--set load.strain_rate=0.02 --set dem.wave_speed=0.925 --set run.snapshots=0 --set run.threads=2 --out " + dir),
             0);
   nlohmann::json actual;
   std::ifstream(dir + "/summary.json") >> actual;
