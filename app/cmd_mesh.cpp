@@ -13,6 +13,8 @@
 
 namespace ringfrag::app {
 
+namespace {
+
 void run_mesh(const RunOptions& options) {
   const Config config = options.load();
   const MeshParameters parameters = MeshParameters::from_config(config);
@@ -67,6 +69,8 @@ void run_mesh(const RunOptions& options) {
       mesh.n_cells(), mesh.n_links(), mesh.area_kept, mesh.area_ring,
       mesh.area_dropped_fraction(), mesh_seconds, options.output_dir);
 }
+
+}  // namespace
 
 void add_mesh_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("mesh", "generate the Voronoi ring mesh (mesh.h5, mesh.xdmf, mesh.png)");

@@ -292,9 +292,8 @@ void write_store(const std::string& path, const SweepPlan& plan, const std::map<
     h5.set_attribute("/", "method", plan.method);
     h5.set_attribute("/", "n_runs_planned", static_cast<std::int64_t>(plan.points.size()));
     h5.set_attribute("/", "n_runs_finished", static_cast<std::int64_t>(runs.size()));
-    std::vector<double> t(plan.thicknesses), q(plan.rates);
-    h5.write("/grid/thicknesses", t);
-    h5.write("/grid/strain_rates", q);
+    h5.write("/grid/thicknesses", plan.thicknesses);
+    h5.write("/grid/strain_rates", plan.rates);
     h5.set_attribute("/grid", "realizations", static_cast<std::int64_t>(plan.realizations));
     h5.set_attribute("/grid", "seed", static_cast<std::int64_t>(plan.base_seed));
   }

@@ -323,10 +323,11 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
     h5->write("/fragments/center_of_mass", f_com, 2);
     h5->write("/fragments/velocity", f_vel, 2);
     h5->set_attribute("/fragments", "type_names", std::string("0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk"));
+    // The final state: positions and velocities as gathered for the fragments above.
     std::vector<double> pos, vel, angle, omega;
     for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
-      pos.insert(pos.end(), {model.x(b), model.y(b)});
-      vel.insert(vel.end(), {model.vx(b), model.vy(b)});
+      pos.insert(pos.end(), {position[b].x, position[b].y});
+      vel.insert(vel.end(), {velocity[b].x, velocity[b].y});
       angle.push_back(model.phi(b));
       omega.push_back(model.omega(b));
     }

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "ringfrag/common/hdf5_file.hpp"
+#include "support/ringfrag_cli.hpp"
 
 namespace {
 
@@ -22,17 +23,8 @@ const std::string kGrid =
     " --set ring.R=12 --set 'sweep.thicknesses=[0.2,0.5]' --set 'sweep.strain_rates=[0.001,0.05,2]'"
     " --set sweep.realizations=2 --set sweep.store_interval=0.2";
 
-int run(const std::string& args) {
-  const std::string command = std::string(RINGFRAG_BINARY) + " " + args + " > /dev/null 2>&1";
-  const int raw = std::system(command.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-std::string fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ringfrag_sweep_" + name);
-  std::filesystem::remove_all(dir);
-  return dir.string();
-}
+int run(const std::string& args) { return ringfrag::testing::run_ringfrag(args); }
+std::string fresh_dir(const std::string& name) { return ringfrag::testing::scratch_dir("sweep", name); }
 
 std::size_t journal_lines(const std::string& dir) {
   std::size_t n = 0;

@@ -18,19 +18,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "support/ringfrag_cli.hpp"
+
 namespace {
 
-int run(const std::string& args) {
-  const std::string command = std::string(RINGFRAG_BINARY) + " " + args + " > /dev/null 2>&1";
-  const int raw = std::system(command.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ringfrag_regression_" + name);
-  std::filesystem::remove_all(dir);
-  return dir.string();
-}
+int run(const std::string& args) { return ringfrag::testing::run_ringfrag(args); }
+std::string temp_dir(const std::string& name) { return ringfrag::testing::scratch_dir("regression", name); }
 
 void compare(const nlohmann::json& expected, const nlohmann::json& actual, const std::string& path) {
   if (expected.is_object()) {

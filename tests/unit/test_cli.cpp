@@ -14,30 +14,14 @@
 #include <string>
 
 #include "ringfrag/common/hdf5_file.hpp"
+#include "support/ringfrag_cli.hpp"
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr together
-};
+using Result = ringfrag::testing::CliResult;
 
-Result run(const std::string& args) {
-  Result r;
-  const std::string command = std::string(RINGFRAG_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ringfrag_cli_" + name);
-  std::filesystem::remove_all(dir);
-  return dir.string();
-}
+Result run(const std::string& args) { return ringfrag::testing::run_ringfrag_captured(args); }
+std::string temp_dir(const std::string& name) { return ringfrag::testing::scratch_dir("cli", name); }
 
 void expect_bad_input(const std::string& args, const std::string& key) {
   const Result r = run(args);
