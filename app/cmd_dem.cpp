@@ -14,8 +14,6 @@ namespace ringfrag::app {
 
 namespace {
 
-volatile std::sig_atomic_t stop_requested = 0;
-extern "C" void request_stop(int) { stop_requested = 1; }
 
 void run_dem_command(const RunOptions& options) {
   const Config config = options.load();
@@ -23,8 +21,7 @@ void run_dem_command(const RunOptions& options) {
   run.progress = isatty(fileno(stderr)) != 0;
   // Ctrl-C / SIGTERM: finish the current step, remove the partial files, exit with status 130.
   run.stop_requested = &stop_requested;
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
+  install_stop_handlers();
   const nlohmann::json s = dem::run_dem(config, options.output_dir, run);
   std::cout << fmt::format(
       "ringfrag dem: {} cells, {} of {} beams broken, {} fragments ({} spanning, {} powder); "

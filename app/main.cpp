@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   ringfrag::app::add_mesh_command(app);
   ringfrag::app::add_config_command(app);
   ringfrag::app::add_dem_command(app);
+  ringfrag::app::add_fem_command(app);
   ringfrag::app::add_sweep_commands(app);
   ringfrag::app::add_run_command(app);
   try {
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "ringfrag: error: " << e.what() << " (ringfrag --help)\n";
     return 2;
-  } catch (const ringfrag::dem::RunInterrupted& e) {
+  } catch (const ringfrag::RunInterrupted& e) {
     std::cerr << "\nringfrag: " << e.what() << "\n";
     return 130;
   } catch (const ringfrag::ConfigError& e) {

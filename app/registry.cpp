@@ -4,6 +4,17 @@
 
 namespace ringfrag::app {
 
+volatile std::sig_atomic_t stop_requested = 0;
+
+namespace {
+extern "C" void request_stop(int) { stop_requested = 1; }
+}  // namespace
+
+void install_stop_handlers() {
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+}
+
 const ParameterRegistry& registry() { return compare::full_registry(); }
 
 Config RunOptions::load() const {

@@ -11,6 +11,7 @@ add_library(ringfrag_common
   src/mesh_io.cpp
   src/picture.cpp
   src/output_dir.cpp
+  src/run_output.cpp
   src/plot.cpp
 )
 target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -19,3 +20,7 @@ target_link_libraries(ringfrag_common
   PRIVATE ringfrag_warnings CGAL::CGAL tomlplusplus::tomlplusplus hdf5::hdf5 PkgConfig::CAIRO)
 target_include_directories(ringfrag_common SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(ringfrag_common PUBLIC ${HDF5_C_LIBRARIES})
+if(HDF5_IS_PARALLEL)
+  # The MPI flavour of hdf5.h includes mpi.h.
+  target_link_libraries(ringfrag_common PUBLIC MPI::MPI_C)
+endif()

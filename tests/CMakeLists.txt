@@ -4,11 +4,17 @@ include(GoogleTest)
 
 # ringfrag_add_test(<name> <source> [LIBS ...]): one GoogleTest executable, every TEST in it
 # registered with CTest.
+# With MPI_MAIN the test gets a main that initialises MPI (tests/support/mpi_gtest_main.cpp).
 function(ringfrag_add_test name source)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
-  add_executable(${name} ${source})
+  cmake_parse_arguments(ARG "MPI_MAIN" "" "LIBS" ${ARGN})
+  if(ARG_MPI_MAIN)
+    add_executable(${name} ${source} support/mpi_gtest_main.cpp)
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} ringfrag_warnings GTest::gtest MPI::MPI_CXX)
+  else()
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} ringfrag_warnings GTest::gtest GTest::gtest_main)
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} ringfrag_warnings GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     RINGFRAG_BINARY="$<TARGET_FILE:ringfrag>"
@@ -43,3 +49,9 @@ ringfrag_add_test(test_statistics unit/test_statistics.cpp LIBS ringfrag_common)
 # campaigns (mpi/): the sweep through the executable, also under mpirun -np 2
 ringfrag_add_test(test_sweep mpi/test_sweep.cpp LIBS ringfrag_common)
 add_dependencies(test_sweep ringfrag)
+
+# fem/
+if(RINGFRAG_FEM)
+  ringfrag_add_test(test_cohesive_law unit/test_cohesive_law.cpp LIBS ringfrag_fem)
+  ringfrag_add_test(test_fem_physics physics/test_fem_physics.cpp LIBS ringfrag_fem MPI_MAIN)
+endif()

@@ -2,6 +2,7 @@
 #include "ringfrag/common/output_dir.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <system_error>
@@ -45,6 +46,49 @@ void write_text_file(const std::string& path, const std::string& text) {
 
 void write_json_file(const std::string& path, const nlohmann::json& document) {
   write_text_file(path, document.dump(2) + "\n");
+}
+
+namespace {
+
+std::filesystem::path cache_file() {
+  if (const char* dir = std::getenv("RINGFRAG_CACHE_DIR")) return std::filesystem::path(dir) / "wave_speed.json";
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::filesystem::path(xdg) / "ringfrag/wave_speed.json";
+  if (const char* home = std::getenv("HOME")) return std::filesystem::path(home) / ".cache/ringfrag/wave_speed.json";
+  return {};
+}
+
+}  // namespace
+
+double cached_value(const std::string& key, const std::function<double()>& measure, bool* from_cache) {
+  const auto path = cache_file();
+  nlohmann::json cache = nlohmann::json::object();
+  if (!path.empty()) {
+    std::ifstream in(path);
+    if (in) {
+      try {
+        in >> cache;
+      } catch (const std::exception&) {
+        cache = nlohmann::json::object();  // unreadable cache: measure again and rewrite it
+      }
+    }
+    if (cache.is_object() && cache.contains(key) && cache[key].is_number()) {
+      if (from_cache) *from_cache = true;
+      return cache[key].get<double>();
+    }
+  }
+  const double v = measure();
+  if (from_cache) *from_cache = false;
+  if (!path.empty()) {
+    try {
+      std::filesystem::create_directories(path.parent_path());
+      if (!cache.is_object()) cache = nlohmann::json::object();
+      cache[key] = v;
+      write_json_file(path.string(), cache);
+    } catch (const std::exception&) {
+      // A read-only home is no reason to fail a run: the value is simply measured next time.
+    }
+  }
+  return v;
 }
 
 }  // namespace ringfrag

@@ -11,6 +11,9 @@
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
+#ifdef RINGFRAG_HAVE_FEM
+#include "ringfrag/fem/fem_run.hpp"
+#endif
 #include "ringfrag/common/plot.hpp"
 #include "ringfrag/common/statistics.hpp"
 #include "ringfrag/compare/sweep.hpp"
@@ -22,7 +25,11 @@ const ParameterRegistry& full_registry() {
   static const ParameterRegistry all = [] {
     ParameterRegistry r;
     declare_mesh_parameters(r);
+    declare_run_parameters(r);
     dem::declare_dem_parameters(r);
+#ifdef RINGFRAG_HAVE_FEM
+    fem::declare_fem_parameters(r);
+#endif
     declare_sweep_parameters(r);
     return r;
   }();

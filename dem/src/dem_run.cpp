@@ -14,7 +14,7 @@
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/mesh_io.hpp"
 #include "ringfrag/common/output_dir.hpp"
-#include "ringfrag/common/picture.hpp"
+#include "ringfrag/common/run_output.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/dem/wave_speed.hpp"
 
@@ -22,7 +22,6 @@ namespace ringfrag::dem {
 
 void declare_dem_parameters(ParameterRegistry& r) {
   const Range positive{0.0, {}, true, false};
-  r.declare_real("material.density", 1.0, "rho", "mass density of the cells (the unit of mass)", positive);
   r.declare_real("beam.young_modulus", 1.0, "E", "Young's modulus of the beams (the unit of stress)", positive);
   r.declare_real("beam.eps_th", 0.003, "1", "axial strain threshold of the breaking rule", positive);
   r.declare_real("beam.theta_th", 0.05, "rad", "end-rotation threshold of the breaking rule", positive);
@@ -41,26 +40,11 @@ void declare_dem_parameters(ParameterRegistry& r) {
   r.declare_real("contact.friction", 0.0, "1", "Coulomb friction coefficient", Range{0.0, 10.0, false, false});
   r.declare_real("contact.skin", 0.3, "l0", "Verlet skin of the contact candidate list",
                  Range{0.0, 5.0, true, false});
-  r.declare_real("load.strain_rate", 0.004, "1",
-                 "normalised loading rate eps_dot * R / v_e (the raw rate is reported)",
-                 Range{0.0, 1000.0, true, false});
-  r.declare_string("load.profile", "uniform",
-                   "initial radial velocity: uniform speed v0 = eps_dot R, or homogeneous v = eps_dot r",
-                   {"uniform", "homogeneous"});
-  r.declare_real("run.t_max", 20.0, "R/v_e", "end of the run at the latest", positive);
-  r.declare_real("run.quiet_time", 1.0, "R/v_e", "end the run when no beam broke for this long", positive);
-  r.declare_real("run.t_min", 6.283185307179586, "R/v_e",
-                 "never end before this (one breathing period 2 pi R/v_e by default)",
-                 Range{0.0, {}, false, false});
   r.declare_real("run.dt_safety", 1.0 / 3.0, "1",
                  "time step as a fraction of the Gear stability limit at the stiffest mode",
                  Range{0.0, 1.0, true, false});
   r.declare_integer("run.threads", 0, "", "OpenMP threads (0 = all cores); results do not depend on it",
                     Range{0.0, 1024.0, false, false});
-  r.declare_real("run.output_interval", 0.05, "R/v_e", "time between samples of the energy time series",
-                 positive);
-  r.declare_integer("run.snapshots", 10, "", "snapshots of the deformed state in run.h5 / run.xdmf",
-                    Range{0.0, 1000.0, false, false});
   r.declare_real("dem.wave_speed", 0.0, "l0/t",
                  "elastic wave speed v_e; 0 = measured on the lattice (cached)",
                  Range{0.0, {}, false, false});
@@ -97,12 +81,6 @@ struct TimeSeries {
   std::vector<double> time, kinetic, elastic, contact, dissipated;
   std::vector<std::int64_t> broken;
 };
-
-std::string format_duration(double s) {
-  if (s < 60) return fmt::format("{:.0f} s", s);
-  if (s < 3600) return fmt::format("{:.0f} min {:02.0f} s", std::floor(s / 60), std::fmod(s, 60));
-  return fmt::format("{:.0f} h {:02.0f} min", std::floor(s / 3600), std::fmod(s / 60, 60));
-}
 
 }  // namespace
 
@@ -301,28 +279,7 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
   for (const auto& [key, value] : fragment_json.items()) summary[key] = value;
 
   if (options.write_files) {
-    const std::size_t nf = fragments.fragments.size();
-    std::vector<std::int64_t> cell_fragment(fragments.fragment_of_cell.begin(), fragments.fragment_of_cell.end());
-    std::vector<double> f_mass(nf), f_com, f_vel;
-    std::vector<std::int64_t> f_cells(nf), f_type(nf);
-    std::vector<std::uint8_t> f_powder(nf);
-    for (std::size_t f = 0; f < nf; ++f) {
-      const Fragment& fr = fragments.fragments[f];
-      f_mass[f] = fr.mass;
-      f_cells[f] = static_cast<std::int64_t>(fr.cells.size());
-      f_type[f] = static_cast<std::int64_t>(fr.type);
-      f_powder[f] = fr.powder;
-      f_com.insert(f_com.end(), {fr.center_of_mass.x, fr.center_of_mass.y});
-      f_vel.insert(f_vel.end(), {fr.velocity.x, fr.velocity.y});
-    }
-    h5->write("/fragments/cell_fragment", cell_fragment);
-    h5->write("/fragments/mass", f_mass);
-    h5->write("/fragments/n_cells", f_cells);
-    h5->write("/fragments/type", f_type);
-    h5->write("/fragments/powder", f_powder);
-    h5->write("/fragments/center_of_mass", f_com, 2);
-    h5->write("/fragments/velocity", f_vel, 2);
-    h5->set_attribute("/fragments", "type_names", std::string("0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk"));
+    write_fragment_table(*h5, fragments);
     // The final state: positions and velocities as gathered for the fragments above.
     std::vector<double> pos, vel, angle, omega;
     for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
@@ -357,18 +314,10 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
     write_xdmf(out_dir + "/run.xdmf", "run.h5", mesh, "/mesh", all.empty() ? std::vector<XdmfGrid>{final_grid} : all);
     write_xdmf(out_dir + "/fragments.xdmf", "run.h5", mesh, "/mesh", {final_grid});
 
-    std::vector<Rgb> fill(mesh.n_cells());
-    const Rgb powder{0.25, 0.25, 0.25};
-    for (std::size_t c = 0; c < mesh.n_cells(); ++c) {
-      const Fragment& fr = fragments.fragments[static_cast<std::size_t>(fragments.fragment_of_cell[c])];
-      fill[c] = fr.powder ? powder : distinct_color(static_cast<std::size_t>(fragments.fragment_of_cell[c]));
-    }
-    PictureOptions picture;
     const auto& s = fragments.summary;
-    picture.title = fmt::format("DEM  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
-                                R, mesh_parameters.thickness, rate_normalized, s.total, s.spanning, s.powder);
-    picture.legend = {{"powder (single cells)", powder}};
-    draw_cells_png(out_dir + "/fragments.png", mesh, fill, picture);
+    draw_fragments_png(out_dir + "/fragments.png", mesh, fragments,
+                       fmt::format("DEM  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
+                                   R, mesh_parameters.thickness, rate_normalized, s.total, s.spanning, s.powder));
   }
   const double output_seconds = std::chrono::duration<double>(Clock::now() - output_start).count();
   summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();

@@ -191,17 +191,6 @@ double measure_static_modulus(const ModelParameters& material, const MeshParamet
   return reaction / width / strain;
 }
 
-namespace {
-
-std::filesystem::path cache_file() {
-  if (const char* dir = std::getenv("RINGFRAG_CACHE_DIR")) return std::filesystem::path(dir) / "wave_speed.json";
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::filesystem::path(xdg) / "ringfrag/wave_speed.json";
-  if (const char* home = std::getenv("HOME")) return std::filesystem::path(home) / ".cache/ringfrag/wave_speed.json";
-  return {};
-}
-
-}  // namespace
-
 double cached_wave_speed(const ModelParameters& material, const MeshParameters& lattice,
                          bool* from_cache) {
   // Everything the probe depends on, printed exactly (shortest round-trip form). The leading
@@ -210,35 +199,7 @@ double cached_wave_speed(const ModelParameters& material, const MeshParameters& 
       "v2 rho={} E={} lattice={} disorder={} min_area={}", material.density,
       material.beam.young_modulus, lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable",
       lattice.disorder, lattice.min_area);
-  const auto path = cache_file();
-  nlohmann::json cache = nlohmann::json::object();
-  if (!path.empty()) {
-    std::ifstream in(path);
-    if (in) {
-      try {
-        in >> cache;
-      } catch (const std::exception&) {
-        cache = nlohmann::json::object();  // unreadable cache: measure again and rewrite it
-      }
-    }
-    if (cache.is_object() && cache.contains(key) && cache[key].is_number()) {
-      if (from_cache) *from_cache = true;
-      return cache[key].get<double>();
-    }
-  }
-  const double v = measure_wave_speed(material, lattice);
-  if (from_cache) *from_cache = false;
-  if (!path.empty()) {
-    try {
-      std::filesystem::create_directories(path.parent_path());
-      if (!cache.is_object()) cache = nlohmann::json::object();
-      cache[key] = v;
-      write_json_file(path.string(), cache);
-    } catch (const std::exception&) {
-      // A read-only home is no reason to fail a run: the value is simply measured next time.
-    }
-  }
-  return v;
+  return cached_value(key, [&] { return measure_wave_speed(material, lattice); }, from_cache);
 }
 
 }  // namespace ringfrag::dem

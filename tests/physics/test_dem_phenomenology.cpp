@@ -22,6 +22,7 @@ struct Outcome {
 Outcome run_rate(double rate) {
   ParameterRegistry registry;
   declare_mesh_parameters(registry);
+  declare_run_parameters(registry);
   dem::declare_dem_parameters(registry);
   Outcome mean;
   const int seeds = 3;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <string>
 
 namespace ringfrag {
@@ -33,5 +34,12 @@ class AtomicFile {
 void write_text_file(const std::string& path, const std::string& text);
 /// Writes a JSON document (indented) atomically.
 void write_json_file(const std::string& path, const nlohmann::json& document);
+
+/// A measured number (such as a wave speed) kept in a small JSON cache under `key`:
+/// $RINGFRAG_CACHE_DIR/wave_speed.json, else $XDG_CACHE_HOME/ringfrag/, else ~/.cache/ringfrag/.
+/// Returns the cached value, or calls `measure` and stores its result. An unreadable cache is
+/// measured again and rewritten; one that cannot be written is silently skipped (the value is
+/// then measured next time). *from_cache tells which happened.
+double cached_value(const std::string& key, const std::function<double()>& measure, bool* from_cache = nullptr);
 
 }  // namespace ringfrag

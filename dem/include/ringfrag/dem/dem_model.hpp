@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/common/run_output.hpp"
 #include "ringfrag/dem/beam_law.hpp"
 #include "ringfrag/dem/cell_list.hpp"
 #include "ringfrag/dem/contact_law.hpp"
@@ -40,10 +41,7 @@ struct SectionTimes {
 };
 
 /// NaN or blow-up, with the step and the body.
-class InstabilityError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using InstabilityError = ringfrag::InstabilityError;
 
 class DemModel {
  public:

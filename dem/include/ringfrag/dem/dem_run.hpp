@@ -11,11 +11,13 @@
 
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/fragments.hpp"
+#include "ringfrag/common/run_output.hpp"
 #include "ringfrag/dem/dem_model.hpp"
 
 namespace ringfrag::dem {
 
-/// material.*, beam.*, contact.*, load.*, run.* and dem.wave_speed.
+/// beam.*, contact.*, run.dt_safety, run.threads and dem.wave_speed (the shared load.* and
+/// run.* keys come from declare_run_parameters).
 void declare_dem_parameters(ParameterRegistry& registry);
 
 /// The model parameters from a resolved configuration (throws ConfigError naming the key).
@@ -33,10 +35,7 @@ struct DemRunOptions {
 };
 
 /// The run was stopped on request (Ctrl-C): nothing was written under the final names.
-class RunInterrupted : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using RunInterrupted = ringfrag::RunInterrupted;
 
 /// Runs the explosion and returns the summary (also written to out_dir/summary.json).
 /// Throws ConfigError for bad input and InstabilityError (with the step) for NaN/blow-up.

@@ -1,0 +1,270 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/fem/fem_mesh.hpp"
+
+#include <fmt/format.h>
+#include <gmsh.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <unordered_map>
+#include <utility>
+
+#include "ringfrag/common/config.hpp"
+
+namespace ringfrag::fem {
+
+namespace {
+
+/// The cell vertices as shared geometric points: vertices of neighbouring cells that coincide
+/// (they are computed bit-identically by the ring cut, but a Voronoi vertex dropped as a
+/// zero-length edge by one cell may survive as a near-copy in another) are merged within
+/// `tolerance`, using a hash grid of that cell size.
+class PointTable {
+ public:
+  explicit PointTable(double tolerance) : tolerance_(tolerance) {}
+
+  int insert(Vec2 p) {
+    const auto ix = static_cast<std::int64_t>(std::floor(p.x / tolerance_));
+    const auto iy = static_cast<std::int64_t>(std::floor(p.y / tolerance_));
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        auto it = grid_.find(key(ix + dx, iy + dy));
+        if (it == grid_.end()) continue;
+        for (int id : it->second)
+          if (std::abs(points_[static_cast<std::size_t>(id)].x - p.x) <= tolerance_ &&
+              std::abs(points_[static_cast<std::size_t>(id)].y - p.y) <= tolerance_)
+            return id;
+      }
+    const int id = static_cast<int>(points_.size());
+    points_.push_back(p);
+    grid_[key(ix, iy)].push_back(id);
+    return id;
+  }
+  const std::vector<Vec2>& points() const { return points_; }
+
+ private:
+  static std::uint64_t key(std::int64_t ix, std::int64_t iy) {
+    return (static_cast<std::uint64_t>(ix) * 0x9E3779B97F4A7C15ull) ^ static_cast<std::uint64_t>(iy);
+  }
+  double tolerance_;
+  std::vector<Vec2> points_;
+  std::unordered_map<std::uint64_t, std::vector<int>> grid_;
+};
+
+/// gmsh is one global instance: one mesh at a time in a process.
+std::mutex gmsh_mutex;
+
+struct GmshSession {
+  GmshSession() {
+    gmsh::initialize(0, nullptr, false);
+    gmsh::option::setNumber("General.Terminal", 0);
+    gmsh::option::setNumber("General.Verbosity", 1);
+    gmsh::option::setNumber("General.NumThreads", 1);
+    gmsh::option::setNumber("Mesh.MaxNumThreads2D", 1);
+    gmsh::option::setNumber("Geometry.AutoCoherence", 0);
+  }
+  ~GmshSession() { gmsh::finalize(); }
+  GmshSession(const GmshSession&) = delete;
+  GmshSession& operator=(const GmshSession&) = delete;
+};
+
+}  // namespace
+
+FemMesh build_fem_mesh(const RingMesh& mesh, int elements_per_edge, double min_edge) {
+  if (elements_per_edge < 1) throw ConfigError("fem.elements_per_edge", "must be at least 1");
+  if (!(min_edge >= 0.0 && min_edge < 0.5)) throw ConfigError("fem.min_edge", "must lie in [0, 0.5)");
+  const double h = 1.0 / elements_per_edge;
+  const std::size_t n_cells = mesh.n_cells();
+
+  // Shared points and lines (a line is an unordered pair of points).
+  PointTable table(std::max(min_edge, 1e-9 * std::max(1.0, mesh.outer_radius)));
+  std::map<std::pair<int, int>, int> line_of;
+  std::vector<std::pair<int, int>> lines;
+  std::vector<std::vector<int>> line_cells;
+  std::vector<std::vector<int>> cell_loop(n_cells);  // signed 1-based line tags
+  for (std::size_t c = 0; c < n_cells; ++c) {
+    const Vec2* v = mesh.cell_vertices(c);
+    const std::size_t n = mesh.vertex_count(c);
+    std::vector<int> ids;
+    for (std::size_t k = 0; k < n; ++k) {
+      const int id = table.insert(v[k]);
+      if (ids.empty() || ids.back() != id) ids.push_back(id);
+    }
+    while (ids.size() > 1 && ids.front() == ids.back()) ids.pop_back();
+    std::vector<int> sorted = ids;
+    std::sort(sorted.begin(), sorted.end());
+    if (ids.size() < 3 || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+      throw ConfigError("fem.min_edge", fmt::format("= {} merges non-adjacent corners of cell {}; choose a smaller value",
+                                                    min_edge, c));
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      const int p = ids[k], q = ids[(k + 1) % ids.size()];
+      const auto key = std::minmax(p, q);
+      auto [it, inserted] = line_of.try_emplace({key.first, key.second}, static_cast<int>(lines.size()));
+      if (inserted) {
+        lines.emplace_back(key.first, key.second);
+        line_cells.emplace_back();
+      }
+      line_cells[static_cast<std::size_t>(it->second)].push_back(static_cast<int>(c));
+      cell_loop[c].push_back(p == key.first ? it->second + 1 : -(it->second + 1));
+    }
+  }
+
+  // Which line each link is: the one line both of its cells use.
+  std::map<std::pair<int, int>, int> link_of_cells;
+  for (std::size_t l = 0; l < mesh.n_links(); ++l)
+    link_of_cells[{mesh.links[l].cell_a, mesh.links[l].cell_b}] = static_cast<int>(l);
+  std::vector<int> line_of_link(mesh.n_links(), -1);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& cells = line_cells[i];
+    if (cells.size() > 2) throw std::runtime_error("fem mesh: an edge is shared by more than two cells");
+    if (cells.size() != 2) continue;
+    auto it = link_of_cells.find({std::min(cells[0], cells[1]), std::max(cells[0], cells[1])});
+    if (it != link_of_cells.end()) line_of_link[static_cast<std::size_t>(it->second)] = static_cast<int>(i);
+  }
+
+  std::lock_guard<std::mutex> lock(gmsh_mutex);
+  GmshSession session;
+  gmsh::model::add("cells");
+  const auto& points = table.points();
+  for (std::size_t i = 0; i < points.size(); ++i)
+    gmsh::model::geo::addPoint(points[i].x, points[i].y, 0.0, h, static_cast<int>(i + 1));
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const int tag = static_cast<int>(i + 1);
+    gmsh::model::geo::addLine(lines[i].first + 1, lines[i].second + 1, tag);
+    const Vec2 d = points[static_cast<std::size_t>(lines[i].second)] - points[static_cast<std::size_t>(lines[i].first)];
+    const int segments = std::max(1, static_cast<int>(std::lround(norm(d) / h)));
+    gmsh::model::geo::mesh::setTransfiniteCurve(tag, segments + 1);
+  }
+  for (std::size_t c = 0; c < n_cells; ++c) {
+    const int tag = static_cast<int>(c + 1);
+    gmsh::model::geo::addCurveLoop(cell_loop[c], tag);
+    gmsh::model::geo::addPlaneSurface({tag}, tag);
+  }
+  gmsh::model::geo::synchronize();
+  gmsh::option::setNumber("Mesh.MeshSizeMax", h);
+  gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay
+  gmsh::model::mesh::generate(2);
+
+  std::vector<std::size_t> node_tags;
+  std::vector<double> coords, parametric;
+  gmsh::model::mesh::getNodes(node_tags, coords, parametric, -1, -1, true, false);
+  std::size_t max_tag = 0;
+  for (std::size_t t : node_tags) max_tag = std::max(max_tag, t);
+  std::vector<double> gx(max_tag + 1), gy(max_tag + 1);
+  for (std::size_t i = 0; i < node_tags.size(); ++i) {
+    gx[node_tags[i]] = coords[3 * i];
+    gy[node_tags[i]] = coords[3 * i + 1];
+  }
+
+  FemMesh fm;
+  fm.element_size = h;
+  fm.cell_node_offset.assign(1, 0);
+  fm.cell_triangle_offset.assign(1, 0);
+  // Per cell: gmsh node tag → our (duplicated) node, sorted for lookup by the interfaces.
+  std::vector<std::vector<std::pair<std::size_t, int>>> copies(n_cells);
+  std::vector<int> stamp(max_tag + 1, -1), local(max_tag + 1, -1);
+  std::vector<int> types;
+  std::vector<std::vector<std::size_t>> element_tags, element_nodes;
+  for (std::size_t c = 0; c < n_cells; ++c) {
+    gmsh::model::mesh::getElements(types, element_tags, element_nodes, 2, static_cast<int>(c + 1));
+    std::size_t n_tri = 0;
+    for (std::size_t k = 0; k < types.size(); ++k) {
+      if (types[k] != 2) throw std::runtime_error("fem mesh: gmsh produced a non-triangle element");
+      const auto& en = element_nodes[k];
+      for (std::size_t e = 0; e + 2 < en.size(); e += 3) {
+        int tri[3];
+        for (int a = 0; a < 3; ++a) {
+          const std::size_t g = en[e + static_cast<std::size_t>(a)];
+          if (stamp[g] != static_cast<int>(c)) {
+            stamp[g] = static_cast<int>(c);
+            local[g] = static_cast<int>(fm.node_cell.size());
+            fm.node_x.push_back(gx[g]);
+            fm.node_y.push_back(gy[g]);
+            fm.node_cell.push_back(static_cast<int>(c));
+            copies[c].emplace_back(g, local[g]);
+          }
+          tri[a] = local[g];
+        }
+        const auto X = [&](int n) { return Vec2{fm.node_x[static_cast<std::size_t>(n)], fm.node_y[static_cast<std::size_t>(n)]}; };
+        if (cross(X(tri[1]) - X(tri[0]), X(tri[2]) - X(tri[0])) < 0) std::swap(tri[1], tri[2]);
+        fm.triangle_nodes.insert(fm.triangle_nodes.end(), {tri[0], tri[1], tri[2]});
+        fm.triangle_cell.push_back(static_cast<int>(c));
+        ++n_tri;
+      }
+    }
+    if (n_tri == 0) throw std::runtime_error(fmt::format("fem mesh: gmsh left cell {} without elements", c));
+    std::sort(copies[c].begin(), copies[c].end());
+    fm.cell_node_offset.push_back(fm.node_cell.size());
+    fm.cell_triangle_offset.push_back(fm.triangle_cell.size());
+  }
+  const auto copy_in = [&](int cell, std::size_t gmsh_node) {
+    const auto& list = copies[static_cast<std::size_t>(cell)];
+    auto it = std::lower_bound(list.begin(), list.end(), std::make_pair(gmsh_node, -1));
+    if (it == list.end() || it->first != gmsh_node)
+      throw std::runtime_error(fmt::format("fem mesh: the mesh of cell {} is not conforming", cell));
+    return it->second;
+  };
+
+  // Cohesive points: walk the segments of each link's line from one end to the other.
+  fm.link_point_offset.assign(1, 0);
+  fm.link_has_interface.assign(mesh.n_links(), 0);
+  for (std::size_t l = 0; l < mesh.n_links(); ++l) {
+    const Link& link = mesh.links[l];
+    if (line_of_link[l] < 0) {  // its edge was shorter than min_edge: the cells touch at a point
+      fm.link_point_offset.push_back(fm.points.size());
+      continue;
+    }
+    fm.link_has_interface[l] = 1;
+    gmsh::model::mesh::getElements(types, element_tags, element_nodes, 1, line_of_link[l] + 1);
+    std::map<std::size_t, std::vector<std::size_t>> adjacent;
+    for (std::size_t k = 0; k < types.size(); ++k)
+      for (std::size_t e = 0; e + 1 < element_nodes[k].size(); e += 2) {
+        adjacent[element_nodes[k][e]].push_back(element_nodes[k][e + 1]);
+        adjacent[element_nodes[k][e + 1]].push_back(element_nodes[k][e]);
+      }
+    std::size_t start = 0;
+    for (const auto& [node, next] : adjacent)
+      if (next.size() == 1) {
+        start = node;
+        break;
+      }
+    std::vector<std::size_t> chain{start};
+    std::size_t previous = SIZE_MAX;
+    while (chain.size() < adjacent.size()) {
+      std::size_t next = SIZE_MAX;
+      for (std::size_t candidate : adjacent[chain.back()])
+        if (candidate != previous) next = candidate;
+      if (next == SIZE_MAX || adjacent[chain.back()].size() > 2)
+        throw std::runtime_error(fmt::format("fem mesh: the edge of link {} is not a chain of segments", l));
+      previous = chain.back();
+      chain.push_back(next);
+    }
+    const Vec2 da = mesh.centroid[static_cast<std::size_t>(link.cell_b)] - mesh.centroid[static_cast<std::size_t>(link.cell_a)];
+    const std::size_t m = chain.size();
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t prev = chain[k > 0 ? k - 1 : k], next = chain[k + 1 < m ? k + 1 : k];
+      CohesivePoint p;
+      p.link = static_cast<int>(l);
+      p.node_a = copy_in(link.cell_a, chain[k]);
+      p.node_b = copy_in(link.cell_b, chain[k]);
+      p.prev_a = copy_in(link.cell_a, prev);
+      p.prev_b = copy_in(link.cell_b, prev);
+      p.next_a = copy_in(link.cell_a, next);
+      p.next_b = copy_in(link.cell_b, next);
+      const auto G = [&](std::size_t g) { return Vec2{gx[g], gy[g]}; };
+      if (k > 0) p.weight += 0.5 * norm(G(chain[k]) - G(chain[k - 1]));
+      if (k + 1 < m) p.weight += 0.5 * norm(G(chain[k + 1]) - G(chain[k]));
+      const Vec2 s = G(next) - G(prev);
+      p.normal_sign = dot(Vec2{-s.y, s.x}, da) >= 0 ? 1.0 : -1.0;
+      fm.points.push_back(p);
+    }
+    fm.link_point_offset.push_back(fm.points.size());
+  }
+  return fm;
+}
+
+}  // namespace ringfrag::fem

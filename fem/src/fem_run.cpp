@@ -1,0 +1,416 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/fem/fem_run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "ringfrag/common/hdf5_file.hpp"
+#include "ringfrag/common/mesh_io.hpp"
+#include "ringfrag/common/output_dir.hpp"
+
+namespace ringfrag::fem {
+
+void declare_fem_parameters(ParameterRegistry& r) {
+  const Range positive{0.0, {}, true, false};
+  r.declare_real("fem.young_modulus", 1.0, "E", "Young's modulus of the bulk (the unit of stress)", positive);
+  r.declare_real("fem.poisson_ratio", 0.2, "1", "Poisson's ratio of the bulk", Range{-1.0, 0.5, true, true});
+  r.declare_string("fem.plane", "stress", "2D idealisation of the bulk", {"stress", "strain"});
+  r.declare_string("fem.strain", "green_lagrange",
+                   "bulk law: St. Venant-Kirchhoff (objective) or small strain (linear checks only)",
+                   {"green_lagrange", "small"});
+  r.declare_integer("fem.elements_per_edge", 2, "1/l0",
+                    "element edges per l0 of cell edge (target size l0/n; every edge gets at least one)",
+                    Range{1.0, 64.0, false, false});
+  r.declare_real("fem.min_edge", 0.1, "l0",
+                 "cell corners closer than this are merged before meshing (shorter edges carry no interface)",
+                 Range{0.0, 0.5, false, true});
+  r.declare_real("fem.dt_safety", 0.8, "1", "time step as a fraction of the central-difference limit 2/omega_max",
+                 Range{0.0, 1.0, true, false});
+  r.declare_real("fem.wave_speed", 0.0, "l0/t", "elastic wave speed v_e; 0 = measured on a strip (cached)",
+                 Range{0.0, {}, false, false});
+  r.declare_boolean("cohesive.enabled", true, "cohesive interfaces can open (false: links welded, unbreakable)");
+  r.declare_real("cohesive.sigma_c", 0.003, "E", "peak traction of the cohesive law", positive);
+  r.declare_real("cohesive.G_c", 4.5e-6, "E l0", "mode-I fracture energy (area under the traction-separation curve)",
+                 positive);
+  r.declare_real("cohesive.beta", 1.0, "1", "weight of the tangential opening in the effective opening", positive);
+  r.declare_real("cohesive.stiffness", 50.0, "E/l0", "initial (elastic) stiffness of the interfaces", positive);
+  r.declare_real("cohesive.contact_stiffness", 50.0, "E/l0", "penalty stiffness against interpenetration",
+                 Range{0.0, {}, false, false});
+}
+
+FemParameters fem_parameters_from_config(const Config& c) {
+  FemParameters p;
+  p.density = c.real("material.density");
+  p.elastic.young_modulus = c.real("fem.young_modulus");
+  p.elastic.poisson_ratio = c.real("fem.poisson_ratio");
+  p.elastic.plane_stress = c.string("fem.plane") == "stress";
+  p.elastic.strain = c.string("fem.strain") == "small" ? StrainMeasure::small : StrainMeasure::green_lagrange;
+  p.elements_per_edge = static_cast<int>(c.integer("fem.elements_per_edge"));
+  p.dt_safety = c.real("fem.dt_safety");
+  p.min_edge = c.real("fem.min_edge");
+  p.cohesive_enabled = c.boolean("cohesive.enabled");
+  p.cohesive.sigma_c = c.real("cohesive.sigma_c");
+  p.cohesive.G_c = c.real("cohesive.G_c");
+  p.cohesive.beta = c.real("cohesive.beta");
+  p.cohesive.stiffness = c.real("cohesive.stiffness");
+  p.cohesive.contact_stiffness = c.real("cohesive.contact_stiffness");
+  CohesiveLaw check(p.cohesive);  // throws ConfigError naming the key for an impossible law
+  return p;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct TimeSeries {
+  std::vector<double> time, kinetic, elastic, cohesive, contact, dissipated;
+  std::vector<std::int64_t> broken;
+};
+
+/// XDMF for the FEM layout: per time step a spatial collection of the triangles (nodal
+/// displacement and velocity, cell id per triangle) and of the interfaces (polylines through
+/// the cohesive points, nodal damage).
+void write_fem_xdmf(const std::string& path, const std::string& h5, const FemMesh& m, std::size_t n_segments,
+                    const std::vector<std::pair<std::string, double>>& steps) {
+  std::ostringstream x;
+  const std::size_t nn = m.n_nodes(), nt = m.n_triangles(), np = m.points.size();
+  const auto item = [&](const std::string& dims, const std::string& type, const std::string& dataset) {
+    return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">{}:{}</DataItem>",
+                       dims, type, h5, dataset);
+  };
+  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n <Domain>\n"
+    << "  <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& [group, time] : steps) {
+    x << fmt::format("   <Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n", group)
+      << fmt::format("    <Time Value=\"{:.9g}\"/>\n", time);
+    x << "    <Grid Name=\"bulk\" GridType=\"Uniform\">\n"
+      << fmt::format("     <Topology TopologyType=\"Triangle\" NumberOfElements=\"{}\">{}</Topology>\n", nt,
+                     item(fmt::format("{} 3", nt), "Int", "/fem/triangles"))
+      << fmt::format("     <Geometry GeometryType=\"XY\">{}</Geometry>\n",
+                     item(fmt::format("{} 2", nn), "Float", group + "/position"))
+      << fmt::format("     <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">{}</Attribute>\n",
+                     item(fmt::format("{} 3", nn), "Float", group + "/displacement"))
+      << fmt::format("     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">{}</Attribute>\n",
+                     item(fmt::format("{} 3", nn), "Float", group + "/velocity"))
+      << fmt::format("     <Attribute Name=\"cell_id\" AttributeType=\"Scalar\" Center=\"Cell\">{}</Attribute>\n",
+                     item(fmt::format("{}", nt), "Int", "/fem/triangle_cell"))
+      << "    </Grid>\n";
+    x << "    <Grid Name=\"interfaces\" GridType=\"Uniform\">\n"
+      << fmt::format("     <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"{}\">{}</Topology>\n",
+                     n_segments, item(fmt::format("{} 2", n_segments), "Int", "/fem/interfaces/segments"))
+      << fmt::format("     <Geometry GeometryType=\"XY\">{}</Geometry>\n",
+                     item(fmt::format("{} 2", np), "Float", group + "/interface_position"))
+      << fmt::format("     <Attribute Name=\"damage\" AttributeType=\"Scalar\" Center=\"Node\">{}</Attribute>\n",
+                     item(fmt::format("{}", np), "Float", group + "/damage"))
+      << "    </Grid>\n   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  write_text_file(path, x.str());
+}
+
+}  // namespace
+
+nlohmann::json run_fem(const Config& config, const std::string& out_dir, const FemRunOptions& options,
+                       MPI_Comm comm) {
+  const auto wall_start = Clock::now();
+  int rank = 0, n_ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &n_ranks);
+  const bool root = rank == 0;
+  const MeshParameters mesh_parameters = MeshParameters::from_config(config);
+  const FemParameters parameters = fem_parameters_from_config(config);
+  const double rate_normalized = config.real("load.strain_rate");
+  const bool homogeneous = config.string("load.profile") == "homogeneous";
+  const bool write = options.write_files;
+
+  if (write && root) {
+    prepare_output_dir(out_dir);
+    write_text_file(out_dir + "/config.toml", config.to_toml(true));
+  }
+
+  const RingMesh mesh = build_ring_mesh(mesh_parameters);
+  double wave_speed = config.real("fem.wave_speed");
+  const bool wave_speed_measured = wave_speed == 0.0;
+  int cached = 0;
+  if (wave_speed_measured) {
+    if (root) {
+      bool from_cache = false;
+      wave_speed = cached_fem_wave_speed(parameters, mesh_parameters, &from_cache);
+      cached = from_cache;
+    }
+    MPI_Bcast(&wave_speed, 1, MPI_DOUBLE, 0, comm);
+    MPI_Bcast(&cached, 1, MPI_INT, 0, comm);
+  }
+
+  const double R = mesh.outer_radius;
+  const double time_unit = R / wave_speed;
+  const double strain_rate = rate_normalized * wave_speed / R;
+  const double t_max = config.real("run.t_max") * time_unit;
+  const double t_min = config.real("run.t_min") * time_unit;
+  const double quiet = config.real("run.quiet_time") * time_unit;
+  const double sample_interval = config.real("run.output_interval") * time_unit;
+  const auto n_snapshots = static_cast<std::size_t>(config.integer("run.snapshots"));
+
+  const auto setup_start = Clock::now();
+  FemModel model(mesh, parameters, comm);
+  if (homogeneous) model.set_radial_velocity_homogeneous(strain_rate);
+  else model.set_radial_velocity_uniform(strain_rate * R);
+  const double setup_seconds = std::chrono::duration<double>(Clock::now() - setup_start).count();
+  const double e_initial = model.kinetic_energy();
+  const FemMesh& fm = model.fem_mesh();
+
+  // Interface polylines for ParaView: consecutive cohesive points of each link.
+  std::vector<std::int64_t> segments;
+  for (std::size_t l = 0; l + 1 < fm.link_point_offset.size(); ++l)
+    for (std::size_t k = fm.link_point_offset[l]; k + 1 < fm.link_point_offset[l + 1]; ++k)
+      segments.insert(segments.end(), {static_cast<std::int64_t>(k), static_cast<std::int64_t>(k + 1)});
+
+  std::unique_ptr<AtomicFile> h5_file;
+  std::unique_ptr<Hdf5File> h5;
+  if (write && root) {
+    h5_file = std::make_unique<AtomicFile>(out_dir + "/run.h5");
+    h5 = std::make_unique<Hdf5File>(h5_file->temporary_path(), Hdf5File::Mode::create);
+    write_mesh(*h5, "/mesh", mesh);
+    std::vector<double> nodes;
+    for (std::size_t n = 0; n < fm.n_nodes(); ++n) nodes.insert(nodes.end(), {fm.node_x[n], fm.node_y[n]});
+    h5->write("/fem/nodes", nodes, 2);
+    h5->write("/fem/node_cell", std::vector<std::int64_t>(fm.node_cell.begin(), fm.node_cell.end()));
+    h5->write("/fem/triangles", std::vector<std::int64_t>(fm.triangle_nodes.begin(), fm.triangle_nodes.end()), 3);
+    h5->write("/fem/triangle_cell", std::vector<std::int64_t>(fm.triangle_cell.begin(), fm.triangle_cell.end()));
+    std::vector<std::int64_t> pair_nodes, link;
+    std::vector<double> weight;
+    for (const CohesivePoint& p : fm.points) {
+      pair_nodes.insert(pair_nodes.end(), {p.node_a, p.node_b});
+      link.push_back(p.link);
+      weight.push_back(p.weight);
+    }
+    h5->write("/fem/interfaces/nodes", pair_nodes, 2);
+    h5->write("/fem/interfaces/link", link);
+    h5->write("/fem/interfaces/weight", weight);
+    h5->write("/fem/interfaces/segments", segments, 2);
+  }
+
+  std::vector<std::pair<std::string, double>> snapshot_groups;
+  auto write_snapshot = [&](std::size_t k) {
+    std::vector<double> u, v;
+    model.gather_nodal_state(u, v);
+    const std::vector<double> damage = model.point_damage();
+    if (!h5) return;
+    const std::size_t nn = fm.n_nodes();
+    std::vector<double> position(2 * nn), u3(3 * nn, 0.0), v3(3 * nn, 0.0), ip(2 * fm.points.size());
+    for (std::size_t n = 0; n < nn; ++n) {
+      position[2 * n] = fm.node_x[n] + u[2 * n];
+      position[2 * n + 1] = fm.node_y[n] + u[2 * n + 1];
+      u3[3 * n] = u[2 * n], u3[3 * n + 1] = u[2 * n + 1];
+      v3[3 * n] = v[2 * n], v3[3 * n + 1] = v[2 * n + 1];
+    }
+    for (std::size_t i = 0; i < fm.points.size(); ++i) {
+      const auto a = static_cast<std::size_t>(fm.points[i].node_a), b = static_cast<std::size_t>(fm.points[i].node_b);
+      ip[2 * i] = 0.5 * (position[2 * a] + position[2 * b]);
+      ip[2 * i + 1] = 0.5 * (position[2 * a + 1] + position[2 * b + 1]);
+    }
+    const std::string g = fmt::format("/snapshots/{:04d}", k);
+    h5->write(g + "/position", position, 2);
+    h5->write(g + "/displacement", u3, 3);
+    h5->write(g + "/velocity", v3, 3);
+    h5->write(g + "/interface_position", ip, 2);
+    h5->write(g + "/damage", damage);
+    h5->set_attribute(g, "time", model.time());
+    snapshot_groups.emplace_back(g, model.time());
+  };
+
+  TimeSeries series;
+  auto sample = [&] {
+    const double kin = model.kinetic_energy(), el = model.elastic_energy();
+    const double coh = model.cohesive_reversible_energy(), con = model.contact_energy();
+    const double dis = model.dissipated_energy();
+    series.time.push_back(model.time());
+    series.kinetic.push_back(kin);
+    series.elastic.push_back(el);
+    series.cohesive.push_back(coh);
+    series.contact.push_back(con);
+    series.dissipated.push_back(dis);
+    series.broken.push_back(static_cast<std::int64_t>(model.n_links_broken()));
+    const long bad = model.first_non_finite_node();
+    const double total = kin + el + coh + dis;
+    // No external work after t = 0: the total energy cannot grow; a large excess is a blow-up.
+    if (bad >= 0 || !(total <= 1.5 * e_initial + 1e-300)) {
+      const auto [speed, node] = model.fastest_node();
+      throw InstabilityError(fmt::format(
+          "instability at step {} (t = {:.6g}): {}; fastest node {} (cell {}) at speed {:.4g}; reduce fem.dt_safety",
+          model.n_steps(), model.time(),
+          bad >= 0 ? fmt::format("non-finite state at node {}", bad)
+                   : fmt::format("total energy {:.4g} exceeds the initial {:.4g}", total, e_initial),
+          node, node >= 0 ? fm.node_cell[static_cast<std::size_t>(node)] : -1, speed));
+    }
+  };
+
+  sample();
+  std::size_t snapshots_written = 0;
+  if (n_snapshots > 0) write_snapshot(snapshots_written++);
+  double next_sample = sample_interval;
+  auto last_progress = Clock::now();
+  const auto loop_start = Clock::now();
+  std::string end_reason;
+  while (true) {
+    model.step();
+    const double t = model.time();
+    if (options.stop_requested && (model.n_steps() & 31) == 0) {
+      int stop = *options.stop_requested ? 1 : 0;
+      MPI_Allreduce(MPI_IN_PLACE, &stop, 1, MPI_INT, MPI_MAX, comm);
+      if (stop)
+        throw RunInterrupted(fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written",
+                                         model.n_steps(), t / time_unit));
+    }
+    if (t >= next_sample) {
+      sample();
+      next_sample += sample_interval;
+    }
+    if (n_snapshots > 1 && snapshots_written < n_snapshots &&
+        t >= static_cast<double>(snapshots_written) * t_max / static_cast<double>(n_snapshots - 1))
+      write_snapshot(snapshots_written++);
+    const double quiet_since = std::max(model.last_break_time(), 0.0);
+    if (t >= t_max) {
+      end_reason = "t_max";
+      break;
+    }
+    if (t >= t_min && t - quiet_since >= quiet) {
+      end_reason = "quiet";
+      break;
+    }
+    if (root && options.progress && (model.n_steps() & 63) == 0 &&
+        std::chrono::duration<double>(Clock::now() - last_progress).count() > 0.5) {
+      last_progress = Clock::now();
+      const double elapsed = std::chrono::duration<double>(last_progress - loop_start).count();
+      const double t_end_bound = std::min(t_max, std::max(t_min, quiet_since + quiet));
+      const double eta = elapsed / t * std::max(0.0, t_end_bound - t);
+      std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  broken %zu/%zu links  ETA <= %s   ",
+                   t / time_unit, t_max / time_unit, static_cast<unsigned long long>(model.n_steps()),
+                   model.n_links_broken(), model.n_links(), format_duration(eta).c_str());
+      std::fflush(stderr);
+    }
+  }
+  if (root && options.progress) std::fprintf(stderr, "\r%100s\r", "");
+  const double loop_seconds = std::chrono::duration<double>(Clock::now() - loop_start).count();
+  if (series.time.back() < model.time()) sample();
+  if (n_snapshots > 0 && snapshots_written < n_snapshots) write_snapshot(snapshots_written++);
+
+  // Fragments from the shared module, in the final state.
+  const auto output_start = Clock::now();
+  std::vector<double> cell_mass;
+  std::vector<Vec2> position, velocity;
+  model.cell_kinematics(cell_mass, position, velocity);
+  const std::vector<std::uint8_t> intact = model.link_intact();
+  const FragmentAnalysis fragments = identify_fragments(mesh, cell_mass, intact, &position, &velocity);
+  std::vector<double> u_final, v_final;
+  model.gather_nodal_state(u_final, v_final);
+  const std::vector<double> damage = model.point_damage();
+
+  const double e_kin = series.kinetic.back(), e_el = series.elastic.back(), e_coh = series.cohesive.back();
+  const double e_con = series.contact.back(), e_dis = series.dissipated.back();
+  const double balance_error = std::abs(e_kin + e_el + e_coh + e_dis - e_initial) / e_initial;
+  const double steps = static_cast<double>(model.n_steps());
+  const auto& times = model.section_times();
+
+  nlohmann::json summary = {
+      {"method", "fem"},
+      {"n_cells", mesh.n_cells()},
+      {"n_links", model.n_links()},
+      {"n_links_broken", model.n_links_broken()},
+      {"n_dofs", model.n_dofs()},
+      {"n_elements", model.n_elements()},
+      {"n_interface_points", fm.points.size()},
+      {"n_links_without_interface",
+       static_cast<std::size_t>(std::count(fm.link_has_interface.begin(), fm.link_has_interface.end(), 0))},
+      {"elements_per_edge", parameters.elements_per_edge},
+      {"ranks", n_ranks},
+      {"strain_rate", strain_rate},
+      {"strain_rate_normalized", rate_normalized},
+      {"load_profile", homogeneous ? "homogeneous" : "uniform"},
+      {"wave_speed", wave_speed},
+      {"wave_speed_source", wave_speed_measured ? (cached ? "cache" : "measured") : "configured"},
+      {"dt", model.dt()},
+      {"omega_max", model.omega_max()},
+      {"n_steps", model.n_steps()},
+      {"t_end", model.time()},
+      {"t_end_normalized", model.time() / time_unit},
+      {"end_reason", end_reason},
+      {"dof_steps_per_s", static_cast<double>(model.n_dofs()) * steps / loop_seconds},
+      {"energy",
+       {{"initial", e_initial},
+        {"kinetic", e_kin},
+        {"elastic", e_el},
+        {"cohesive", e_coh},
+        {"contact", e_con},
+        {"dissipated", e_dis},
+        {"balance_error", balance_error}}},
+  };
+  const nlohmann::json fragment_json = to_json(fragments.summary);
+  for (const auto& [key, value] : fragment_json.items()) summary[key] = value;
+
+  if (write && root) {
+    write_fragment_table(*h5, fragments);
+    std::vector<double> pos, vel;
+    for (std::size_t c = 0; c < mesh.n_cells(); ++c) {
+      pos.insert(pos.end(), {position[c].x, position[c].y});
+      vel.insert(vel.end(), {velocity[c].x, velocity[c].y});
+    }
+    h5->write("/final/position", pos, 2);
+    h5->write("/final/velocity", vel, 2);
+    h5->write("/final/link_intact", intact);
+    h5->write("/final/node_displacement", u_final, 2);
+    h5->write("/final/node_velocity", v_final, 2);
+    h5->write("/final/damage", damage);
+    h5->write("/time_series/time", series.time);
+    h5->write("/time_series/kinetic", series.kinetic);
+    h5->write("/time_series/elastic", series.elastic);
+    h5->write("/time_series/cohesive", series.cohesive);
+    h5->write("/time_series/contact", series.contact);
+    h5->write("/time_series/dissipated", series.dissipated);
+    h5->write("/time_series/broken_links", series.broken);
+    h5->set_attribute("/", "method", std::string("fem"));
+    h5->set_attribute("/", "summary", summary.dump());
+    h5->close();
+    h5_file->commit();
+
+    write_fem_xdmf(out_dir + "/run.xdmf", "run.h5", fm, segments.size() / 2, snapshot_groups);
+    XdmfGrid final_grid;
+    final_grid.name = "fragments";
+    final_grid.time = model.time();
+    final_grid.attributes = {{"fragment", "/fragments/cell_fragment", 1, true, true},
+                             {"cell_id", "/mesh/cells/id", 1, true, true}};
+    write_xdmf(out_dir + "/fragments.xdmf", "run.h5", mesh, "/mesh", {final_grid});
+    const auto& s = fragments.summary;
+    draw_fragments_png(out_dir + "/fragments.png", mesh, fragments,
+                       fmt::format("FEM  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
+                                   R, mesh_parameters.thickness, rate_normalized, s.total, s.spanning, s.powder));
+  }
+  const double output_seconds = std::chrono::duration<double>(Clock::now() - output_start).count();
+  summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  MPI_Bcast(summary["wall_time_s"].get_ptr<double*>(), 1, MPI_DOUBLE, 0, comm);
+  if (write && root) write_json_file(out_dir + "/summary.json", summary);
+  if (options.fragments_out) *options.fragments_out = fragments;
+
+  if (root && options.timing_table) {
+    double accounted = 0;
+    for (double v : times.seconds) accounted += v;
+    const double other = std::max(0.0, loop_seconds - accounted);
+    std::printf("\n  section          time [s]      %%   (rank 0 of %d)\n", n_ranks);
+    std::printf("  %-15s %9.3f\n", "setup", setup_seconds);
+    for (int k = 0; k < FemSectionTimes::n_sections; ++k)
+      std::printf("  %-15s %9.3f  %5.1f\n", FemSectionTimes::name(k), times.seconds[k],
+                  100 * times.seconds[k] / loop_seconds);
+    std::printf("  %-15s %9.3f  %5.1f\n", "observe/other", other, 100 * other / loop_seconds);
+    std::printf("  %-15s %9.3f\n", "output", output_seconds);
+    std::printf("  %.3g DoF-steps/s on %d rank(s)\n\n", summary["dof_steps_per_s"].get<double>(), n_ranks);
+  }
+  return summary;
+}
+
+}  // namespace ringfrag::fem
