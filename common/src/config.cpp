@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -267,7 +268,22 @@ std::string Config::value_text(const std::string& key) const {
 std::string Config::to_toml(bool with_docs) const {
   std::string out;
   std::string table;
-  for (const auto& spec : registry_->specs()) {
+  // One TOML table per section, in the order the sections were first declared (keys of one
+  // section may be declared by different modules, e.g. run.* by common/ and the DEM).
+  const auto table_of = [](const std::string& name) {
+    const auto dot = name.rfind('.');
+    return dot == std::string::npos ? std::string() : name.substr(0, dot);
+  };
+  std::vector<std::string> table_order;
+  for (const auto& spec : registry_->specs())
+    if (std::find(table_order.begin(), table_order.end(), table_of(spec.name)) == table_order.end())
+      table_order.push_back(table_of(spec.name));
+  std::vector<const ParameterSpec*> ordered;
+  for (const auto& t : table_order)
+    for (const auto& spec : registry_->specs())
+      if (table_of(spec.name) == t) ordered.push_back(&spec);
+  for (const ParameterSpec* spec_pointer : ordered) {
+    const ParameterSpec& spec = *spec_pointer;
     const auto dot = spec.name.rfind('.');
     const std::string spec_table = dot == std::string::npos ? "" : spec.name.substr(0, dot);
     const std::string leaf = dot == std::string::npos ? spec.name : spec.name.substr(dot + 1);

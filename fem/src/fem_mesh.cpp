@@ -80,26 +80,48 @@ FemMesh build_fem_mesh(const RingMesh& mesh, int elements_per_edge, double min_e
   const double h = 1.0 / elements_per_edge;
   const std::size_t n_cells = mesh.n_cells();
 
-  // Shared points and lines (a line is an unordered pair of points).
-  PointTable table(std::max(min_edge, 1e-9 * std::max(1.0, mesh.outer_radius)));
+  // Shared points: cell corners that coincide (bit-identical from the ring cut, or within
+  // round-off where a Voronoi vertex dropped as a zero-length edge by one cell survives as a
+  // near-copy in another) become one point; then the end points of every edge shorter than
+  // min_edge are merged (union–find, the lowest id — first inserted — keeps its position).
+  // Only edges are collapsed, never two corners that are merely close, so thin cells survive.
+  PointTable table(1e-9 * std::max(1.0, mesh.outer_radius));
+  std::vector<std::vector<int>> corner_ids(n_cells);
+  for (std::size_t c = 0; c < n_cells; ++c) {
+    const Vec2* v = mesh.cell_vertices(c);
+    for (std::size_t k = 0; k < mesh.vertex_count(c); ++k) corner_ids[c].push_back(table.insert(v[k]));
+  }
+  std::vector<int> parent(table.points().size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  const auto find = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+  };
+  for (std::size_t c = 0; c < n_cells; ++c) {
+    const auto& ids = corner_ids[c];
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      const int p = ids[k], q = ids[(k + 1) % ids.size()];
+      if (norm(table.points()[static_cast<std::size_t>(p)] - table.points()[static_cast<std::size_t>(q)]) >= min_edge) continue;
+      const int rp = find(p), rq = find(q);
+      if (rp != rq) parent[static_cast<std::size_t>(std::max(rp, rq))] = std::min(rp, rq);
+    }
+  }
   std::map<std::pair<int, int>, int> line_of;
   std::vector<std::pair<int, int>> lines;
   std::vector<std::vector<int>> line_cells;
   std::vector<std::vector<int>> cell_loop(n_cells);  // signed 1-based line tags
   for (std::size_t c = 0; c < n_cells; ++c) {
-    const Vec2* v = mesh.cell_vertices(c);
-    const std::size_t n = mesh.vertex_count(c);
     std::vector<int> ids;
-    for (std::size_t k = 0; k < n; ++k) {
-      const int id = table.insert(v[k]);
+    for (int corner : corner_ids[c]) {
+      const int id = find(corner);
       if (ids.empty() || ids.back() != id) ids.push_back(id);
     }
     while (ids.size() > 1 && ids.front() == ids.back()) ids.pop_back();
     std::vector<int> sorted = ids;
     std::sort(sorted.begin(), sorted.end());
     if (ids.size() < 3 || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
-      throw ConfigError("fem.min_edge", fmt::format("= {} merges non-adjacent corners of cell {}; choose a smaller value",
-                                                    min_edge, c));
+      throw ConfigError("fem.min_edge", fmt::format("= {} collapses cell {} (a chain of short edges); choose a "
+                                                    "smaller value", min_edge, c));
     for (std::size_t k = 0; k < ids.size(); ++k) {
       const int p = ids[k], q = ids[(k + 1) % ids.size()];
       const auto key = std::minmax(p, q);

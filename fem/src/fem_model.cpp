@@ -18,6 +18,7 @@
 #include <chrono>
 #include <climits>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 
 #include "ringfrag/common/config.hpp"
@@ -61,6 +62,12 @@ void broadcast_vector(std::vector<T>& v, MPI_Comm comm) {
   if (n > 0) MPI_Bcast(v.data(), static_cast<int>(n * sizeof(T)), MPI_BYTE, 0, comm);
 }
 
+void broadcast_string(std::string& text, MPI_Comm comm) {
+  std::vector<char> chars(text.begin(), text.end());
+  broadcast_vector(chars, comm);
+  text.assign(chars.begin(), chars.end());
+}
+
 void broadcast_mesh(FemMesh& m, MPI_Comm comm) {
   broadcast_vector(m.node_x, comm);
   broadcast_vector(m.node_y, comm);
@@ -76,6 +83,31 @@ void broadcast_mesh(FemMesh& m, MPI_Comm comm) {
 }
 
 }  // namespace
+
+void run_on_root(MPI_Comm comm, const std::function<void()>& work) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  int kind = 0;  // 0 fine, 1 ConfigError, 2 other error
+  std::string key, message;
+  if (rank == 0) {
+    try {
+      work();
+    } catch (const ConfigError& e) {
+      kind = 1;
+      key = e.key();
+      message = std::string(e.what()).substr(key.size() + 2);
+    } catch (const std::exception& e) {
+      kind = 2;
+      message = e.what();
+    }
+  }
+  MPI_Bcast(&kind, 1, MPI_INT, 0, comm);
+  if (kind == 0) return;
+  broadcast_string(key, comm);
+  broadcast_string(message, comm);
+  if (kind == 1) throw ConfigError(key, message);
+  throw std::runtime_error(message);
+}
 
 struct FemModel::DealII {
   dealii::Triangulation<2> triangulation;
@@ -98,7 +130,7 @@ FemModel::FemModel(const RingMesh& mesh, const FemParameters& parameters, MPI_Co
   if (!(p_.dt_safety > 0 && p_.dt_safety <= 1)) throw ConfigError("fem.dt_safety", "must lie in (0, 1]");
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &n_ranks_);
-  if (rank_ == 0) mesh_ = build_fem_mesh(mesh, p_.elements_per_edge, p_.min_edge);
+  run_on_root(comm_, [&] { mesh_ = build_fem_mesh(mesh, p_.elements_per_edge, p_.min_edge); });
   broadcast_mesh(mesh_, comm_);
 
   // Contiguous ranges of cells with about equal numbers of nodes.
@@ -388,6 +420,14 @@ inline Opening opening(const double* X, const double* u, int a, int b, int pa, i
 
 }  // namespace
 
+bool FemModel::separated_far(std::size_t k, const double* u) const {
+  if (delta_max_[k] < law_.delta_c()) return false;
+  const LocalPoint& q = points_[k];
+  const double* X = X_.data();
+  const double dx = X[q.b] + u[q.b] - X[q.a] - u[q.a], dy = X[q.b + 1] + u[q.b + 1] - X[q.a + 1] - u[q.a + 1];
+  return dx * dx + dy * dy > mesh_.element_size * mesh_.element_size;
+}
+
 void FemModel::interface_forces(double* f, const double* u) {
   if (!p_.cohesive_enabled) {
     // Welded links: the two copies of each interface node are tied by the (undamageable)
@@ -404,9 +444,14 @@ void FemModel::interface_forces(double* f, const double* u) {
     return;
   }
   const double h = mesh_.element_size;
+  const double* X = X_.data();
   for (std::size_t k = 0; k < points_.size(); ++k) {
     const LocalPoint& q = points_[k];
-    const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
+    // A fully separated pair farther apart than an element acts neither as cohesive interface
+    // nor as contact: skip it (its frame is not even defined once the faces have turned).
+    if (separated_far(k, u)) continue;
+    const Opening o = opening(X, u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
+    if (!std::isfinite(o.tx)) continue;  // degenerate frame (faces turned on each other): no force
     double tn, tt;
     // Faces that slid past each other by more than an element no longer face each other:
     // no contact through this pair.
@@ -537,6 +582,7 @@ double FemModel::cohesive_reversible_energy() const {
       e += q.weight * 0.5 * K * (o.dn * o.dn + b2 * o.dt * o.dt);
       continue;
     }
+    if (!std::isfinite(o.tx) || separated_far(k, u)) continue;
     const double dn = o.dn < 0.0 && std::abs(o.dt) > mesh_.element_size ? 0.0 : o.dn;
     e += q.weight * law_.reversible_energy(dn, o.dt, delta_max_[k]);
   }
@@ -547,10 +593,11 @@ double FemModel::contact_energy() const {
   const double* u = u_ptr();
   double e = 0;
   if (p_.cohesive_enabled)
-    for (const LocalPoint& q : points_) {
-      if (!q.own_a) continue;
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      const LocalPoint& q = points_[k];
+      if (!q.own_a || separated_far(k, u)) continue;
       const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
-      if (std::abs(o.dt) <= mesh_.element_size) e += q.weight * law_.contact_energy(o.dn);
+      if (std::isfinite(o.tx) && std::abs(o.dt) <= mesh_.element_size) e += q.weight * law_.contact_energy(o.dn);
     }
   return local_sum(e);
 }

@@ -129,21 +129,22 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
   const bool homogeneous = config.string("load.profile") == "homogeneous";
   const bool write = options.write_files;
 
-  if (write && root) {
-    prepare_output_dir(out_dir);
-    write_text_file(out_dir + "/config.toml", config.to_toml(true));
-  }
+  if (write)
+    run_on_root(comm, [&] {
+      prepare_output_dir(out_dir);
+      write_text_file(out_dir + "/config.toml", config.to_toml(true));
+    });
 
   const RingMesh mesh = build_ring_mesh(mesh_parameters);
   double wave_speed = config.real("fem.wave_speed");
   const bool wave_speed_measured = wave_speed == 0.0;
   int cached = 0;
   if (wave_speed_measured) {
-    if (root) {
+    run_on_root(comm, [&] {
       bool from_cache = false;
       wave_speed = cached_fem_wave_speed(parameters, mesh_parameters, &from_cache);
       cached = from_cache;
-    }
+    });
     MPI_Bcast(&wave_speed, 1, MPI_DOUBLE, 0, comm);
     MPI_Bcast(&cached, 1, MPI_INT, 0, comm);
   }

@@ -36,7 +36,11 @@ double measure_fem_wave_speed(const FemParameters& parameters, const MeshParamet
     const double t_limit = 3.0 * length;
     while (arrival[1] < 0) {
       model.step();
-      if (model.time() > t_limit) throw std::runtime_error("fem wave probe: the front never reached the far station");
+      if (model.time() > t_limit)
+        throw std::runtime_error(fmt::format(
+            "fem wave probe (strip seed {}): the front never reached the far station (mean x-velocities {:.3g}, {:.3g} "
+            "of the piston's {:.3g}; dt {:.3g})",
+            mp.seed, previous[0], previous[1], piston, model.dt()));
       for (int k = 0; k < 2; ++k) {
         if (arrival[k] >= 0) continue;
         const double v = station_speed(stations[k]);

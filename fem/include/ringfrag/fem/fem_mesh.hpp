@@ -25,7 +25,8 @@ struct CohesivePoint {
   int prev_a = -1, prev_b = -1;
   int next_a = -1, next_b = -1;
   double weight = 0.0;       ///< tributary length [l0] (trapezoidal rule: the weights of a link
-                             ///< sum to its length)
+                             ///< sum to the length of its meshed edge, which differs from
+                             ///< Link::length where a neighbouring short edge collapsed)
   double normal_sign = 1.0;  ///< n = normal_sign · (−s_y, s_x) points from cell_a into cell_b
 };
 
@@ -56,10 +57,10 @@ struct FemMesh {
 };
 
 /// Meshes the cells of `mesh` with gmsh: each edge of length L gets max(1, round(L·n)) element
-/// edges, n = elements_per_edge (≥ 1), and the interior a target size 1/n. Cell corners closer
-/// than `min_edge` [l0] are merged first: the Voronoi tessellation has edges of any length, and
-/// a short one would force elements of its size and a time step as small (an edge of 10⁻³ l0
-/// costs a factor 100). Deterministic (one gmsh thread); throws ConfigError naming
+/// edges, n = elements_per_edge (≥ 1), and the interior a target size 1/n. Cell edges shorter
+/// than `min_edge` [l0] are collapsed first (their end points merged): the Voronoi tessellation
+/// has edges of any length, and a short one would force elements of its size and a time step
+/// as small (one edge of 10⁻³ l0 set dt = 10⁻³ instead of 1.6·10⁻²). Deterministic (one gmsh thread); throws ConfigError naming
 /// fem.elements_per_edge / fem.min_edge for bad values and std::runtime_error when gmsh fails.
 FemMesh build_fem_mesh(const RingMesh& mesh, int elements_per_edge, double min_edge = 0.1);
 

@@ -22,6 +22,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,6 +51,11 @@ struct FemSectionTimes {
   std::array<double, n_sections> seconds{};
   static const char* name(int s);
 };
+
+/// Runs `work` on rank 0 of `comm`; an exception there is re-thrown on every rank (the same
+/// ConfigError, or a runtime_error with its message), so that a bad input ends all ranks with
+/// one line instead of leaving the others waiting in a collective. Collective.
+void run_on_root(MPI_Comm comm, const std::function<void()>& work);
 
 class FemModel {
  public:
@@ -138,6 +144,8 @@ class FemModel {
   void compute_time_step();
   void bulk_forces(double* f, const double* u) const;
   void interface_forces(double* f, const double* u);
+  /// A fully separated pair whose faces are more than an element size apart: no interaction.
+  bool separated_far(std::size_t k, const double* u) const;
   void update_links();
   double local_sum(double value) const;
 

@@ -31,7 +31,7 @@ struct FemRunOptions {
   bool timing_table = true;   ///< per-section table on stdout at the end (rank 0)
   bool write_files = true;    ///< run.h5, run.xdmf, fragments.xdmf, fragments.png, summary.json
   FragmentAnalysis* fragments_out = nullptr;  ///< receives the final fragments (every rank)
-  /// Polled every step (and combined over the ranks every 32 steps); when it turns true the
+  /// Polled (and combined over the ranks) every 32 steps; when it turns true the
   /// run stops with RunInterrupted and leaves no result files behind.
   const volatile std::sig_atomic_t* stop_requested = nullptr;
 };
@@ -44,7 +44,7 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
 
 /// The measurement protocol of the FEM wave speed — the DEM's (docs/dem.md): a piston drives
 /// the left end of a 60 × 10 strip of the same lattice at 10⁻⁴ l0/t; the front's arrival at
-/// x = 15 and x = 45 (mass-weighted mean x-velocity of the nodes within 1 l0 reaching half
+/// x = 15 and x = 45 (mass-weighted mean x-velocity of the cells whose centroid lies within 1 l0 reaching half
 /// the piston speed) gives v_e = 30 / (t₂ − t₁). Interfaces welded (elastic branch only).
 /// Averaged over strips with seeds 1001, 1002, 1003. Serial (MPI_COMM_SELF).
 double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice, int n_strips = 3);

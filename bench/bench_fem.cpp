@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Whole-step FEM throughput in DoF-steps/s — update, ghost exchange, bulk forces, cohesive
+// interfaces (damage update included), link bookkeeping — for the ring R = 60, ΔR/R = 0.1 at
+// the default resolution, loaded at the default normalised rate (interfaces open during the
+// measurement). Run it on 1 and on 2 ranks:
+//   build/bench/bench_fem [steps]
+//   mpirun --oversubscribe -np 2 build/bench/bench_fem [steps]
+#include <mpi.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/fem/fem_model.hpp"
+
+using namespace ringfrag;
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  const int steps = argc > 1 ? std::atoi(argv[1]) : 4000;
+  MeshParameters mp;
+  mp.outer_radius = 60;
+  mp.thickness = 0.1;
+  const RingMesh mesh = build_ring_mesh(mp);
+  fem::FemParameters p;
+  const auto setup_start = std::chrono::steady_clock::now();
+  fem::FemModel model(mesh, p, MPI_COMM_WORLD);
+  // Default rate 0.004 R⁻¹ v_e with v_e ≈ 1: v0 = 0.004.
+  model.set_radial_velocity_uniform(0.004);
+  const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
+  for (int k = 0; k < steps / 10; ++k) model.step();  // warm-up
+  MPI_Barrier(MPI_COMM_WORLD);
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) model.step();
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (rank == 0) {
+    const double dof_steps = static_cast<double>(model.n_dofs()) * steps / seconds;
+    std::printf("bench_fem R=60 dR/R=0.1 elements_per_edge=%d: %zu cells, %zu elements, %zu DoFs, %zu interface "
+                "points, %d rank(s)\n",
+                p.elements_per_edge, mesh.n_cells(), model.n_elements(), model.n_dofs(),
+                model.fem_mesh().points.size(), ranks);
+    std::printf("  setup %.2f s; %d steps in %.3f s (dt %.4g); %zu links broken\n", setup, steps, seconds, model.dt(),
+                model.n_links_broken());
+    std::printf("  %.3g DoF-steps/s  (%.3g element-steps/s)\n", dof_steps,
+                static_cast<double>(model.n_elements()) * steps / seconds);
+    const auto& t = model.section_times();
+    for (int s = 0; s < fem::FemSectionTimes::n_sections; ++s)
+      std::printf("    %-9s %7.3f s (rank 0)\n", fem::FemSectionTimes::name(s), t.seconds[s]);
+  }
+  MPI_Finalize();
+  return 0;
+}

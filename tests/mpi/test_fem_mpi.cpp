@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `ringfrag fem` on 1 and 2 MPI ranks: the same fragments — and, since every node force is
+// summed in the same order on any number of ranks, bit-identical final states.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "ringfrag/common/hdf5_file.hpp"
+#include "support/ringfrag_cli.hpp"
+
+using namespace ringfrag;
+using ringfrag::testing::scratch_dir;
+
+namespace {
+
+// A small ring, fast enough to fragment (segments and some non-spanning pieces).
+const std::string kCase = " --set ring.R=16 --set ring.thickness=0.2 --set load.strain_rate=0.05 --set run.snapshots=2";
+
+int mpirun(int ranks, const std::string& args) {
+  const std::string command = "mpirun --oversubscribe --allow-run-as-root -np " + std::to_string(ranks) + " " +
+                              std::string(RINGFRAG_BINARY) + " " + args + " > /dev/null 2>&1";
+  const int raw = std::system(command.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST(FemMpi, OneAndTwoRanksGiveTheSameFragments) {
+  const std::string one = scratch_dir("fem_mpi", "one"), two = scratch_dir("fem_mpi", "two");
+  ASSERT_EQ(mpirun(1, "fem" + kCase + " --out " + one), 0);
+  ASSERT_EQ(mpirun(2, "fem" + kCase + " --out " + two), 0);
+  const nlohmann::json s1 = read_json(one + "/summary.json"), s2 = read_json(two + "/summary.json");
+  EXPECT_EQ(s1["ranks"], 1);
+  EXPECT_EQ(s2["ranks"], 2);
+  EXPECT_GT(s1["n_links_broken"].get<int>(), 0);
+  EXPECT_EQ(s1["fragments"], s2["fragments"]);
+  EXPECT_EQ(s1["n_links_broken"], s2["n_links_broken"]);
+  EXPECT_EQ(s1["n_steps"], s2["n_steps"]);
+  const Hdf5File a(one + "/run.h5", Hdf5File::Mode::read), b(two + "/run.h5", Hdf5File::Mode::read);
+  EXPECT_EQ(a.read_integers("/fragments/cell_fragment"), b.read_integers("/fragments/cell_fragment"));
+  EXPECT_EQ(a.read_integers("/final/link_intact"), b.read_integers("/final/link_intact"));
+  // Bit-identical trajectories (the energies are MPI sums and may differ in the last bits).
+  EXPECT_EQ(a.read_doubles("/final/node_displacement"), b.read_doubles("/final/node_displacement"));
+  EXPECT_EQ(a.read_doubles("/final/node_velocity"), b.read_doubles("/final/node_velocity"));
+  EXPECT_EQ(a.read_doubles("/final/damage"), b.read_doubles("/final/damage"));
+  std::printf("fem on 1 and 2 ranks: %d fragments, %d links broken, identical final states\n",
+              s1["fragments"]["total"].get<int>(), s1["n_links_broken"].get<int>());
+  std::filesystem::remove_all(one);
+  std::filesystem::remove_all(two);
+}
+
+TEST(FemCli, BadInputIsOneLineNamingTheParameter) {
+  const auto r = ringfrag::testing::run_ringfrag_captured("fem --set cohesive.G_c=1e-9 --out " +
+                                                         scratch_dir("fem_cli", "bad"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("cohesive.G_c"), std::string::npos) << r.output;
+  EXPECT_EQ(ringfrag::testing::run_ringfrag("fem --set fem.elements_per_edge=0 --out /tmp/ringfrag_fem_cli_x"), 2);
+  EXPECT_EQ(ringfrag::testing::run_ringfrag("fem --set fem.poisson_ratio=0.7 --out /tmp/ringfrag_fem_cli_x"), 2);
+}
