@@ -11,6 +11,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <unordered_map>
+#include <tuple>
 #include <utility>
 
 #include "ringfrag/common/config.hpp"
@@ -97,31 +98,66 @@ FemMesh build_fem_mesh(const RingMesh& mesh, int elements_per_edge, double min_e
     while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
     return i;
   };
+  // The corners of a cell under a point map, consecutive repeats removed; a valid cell keeps
+  // at least three distinct corners and no corner twice.
+  const auto loop_of = [&](std::size_t c, const auto& representative) {
+    std::vector<int> ids;
+    for (int corner : corner_ids[c]) {
+      const int id = representative(corner);
+      if (ids.empty() || ids.back() != id) ids.push_back(id);
+    }
+    while (ids.size() > 1 && ids.front() == ids.back()) ids.pop_back();
+    return ids;
+  };
+  const auto valid = [](std::vector<int> ids) {
+    if (ids.size() < 3) return false;
+    std::sort(ids.begin(), ids.end());
+    return std::adjacent_find(ids.begin(), ids.end()) == ids.end();
+  };
+  // Short edges, shortest first; an edge is collapsed only if every cell at its two points
+  // stays valid (two corners of one cell never merge through a chain of other cells' edges).
+  struct ShortEdge {
+    double length;
+    int p, q;
+  };
+  std::vector<ShortEdge> short_edges;
+  std::vector<std::vector<int>> point_cells(table.points().size());
   for (std::size_t c = 0; c < n_cells; ++c) {
     const auto& ids = corner_ids[c];
     for (std::size_t k = 0; k < ids.size(); ++k) {
+      point_cells[static_cast<std::size_t>(ids[k])].push_back(static_cast<int>(c));
       const int p = ids[k], q = ids[(k + 1) % ids.size()];
-      if (norm(table.points()[static_cast<std::size_t>(p)] - table.points()[static_cast<std::size_t>(q)]) >= min_edge) continue;
-      const int rp = find(p), rq = find(q);
-      if (rp != rq) parent[static_cast<std::size_t>(std::max(rp, rq))] = std::min(rp, rq);
+      const double length = norm(table.points()[static_cast<std::size_t>(p)] - table.points()[static_cast<std::size_t>(q)]);
+      if (p != q && length < min_edge) short_edges.push_back({length, std::min(p, q), std::max(p, q)});
     }
+  }
+  std::sort(short_edges.begin(), short_edges.end(), [](const ShortEdge& x, const ShortEdge& y) {
+    return std::tie(x.length, x.p, x.q) < std::tie(y.length, y.p, y.q);
+  });
+  std::vector<std::vector<int>> class_cells = point_cells;  // cells touching each class
+  for (const ShortEdge& e : short_edges) {
+    const int rp = find(e.p), rq = find(e.q);
+    if (rp == rq) continue;
+    const int keep = std::min(rp, rq), drop = std::max(rp, rq);
+    const auto merged = [&](int i) {
+      const int r = find(i);
+      return r == drop ? keep : r;
+    };
+    bool ok = true;
+    for (const auto* list : {&class_cells[static_cast<std::size_t>(keep)], &class_cells[static_cast<std::size_t>(drop)]})
+      for (int c : *list) ok = ok && valid(loop_of(static_cast<std::size_t>(c), merged));
+    if (!ok) continue;
+    parent[static_cast<std::size_t>(drop)] = keep;
+    auto& cells = class_cells[static_cast<std::size_t>(keep)];
+    cells.insert(cells.end(), class_cells[static_cast<std::size_t>(drop)].begin(), class_cells[static_cast<std::size_t>(drop)].end());
   }
   std::map<std::pair<int, int>, int> line_of;
   std::vector<std::pair<int, int>> lines;
   std::vector<std::vector<int>> line_cells;
   std::vector<std::vector<int>> cell_loop(n_cells);  // signed 1-based line tags
   for (std::size_t c = 0; c < n_cells; ++c) {
-    std::vector<int> ids;
-    for (int corner : corner_ids[c]) {
-      const int id = find(corner);
-      if (ids.empty() || ids.back() != id) ids.push_back(id);
-    }
-    while (ids.size() > 1 && ids.front() == ids.back()) ids.pop_back();
-    std::vector<int> sorted = ids;
-    std::sort(sorted.begin(), sorted.end());
-    if (ids.size() < 3 || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
-      throw ConfigError("fem.min_edge", fmt::format("= {} collapses cell {} (a chain of short edges); choose a "
-                                                    "smaller value", min_edge, c));
+    const std::vector<int> ids = loop_of(c, find);
+    if (!valid(ids)) throw std::logic_error(fmt::format("fem mesh: cell {} degenerated", c));
     for (std::size_t k = 0; k < ids.size(); ++k) {
       const int p = ids[k], q = ids[(k + 1) % ids.size()];
       const auto key = std::minmax(p, q);
@@ -236,11 +272,27 @@ FemMesh build_fem_mesh(const RingMesh& mesh, int elements_per_edge, double min_e
   fm.link_has_interface.assign(mesh.n_links(), 0);
   for (std::size_t l = 0; l < mesh.n_links(); ++l) {
     const Link& link = mesh.links[l];
-    if (line_of_link[l] < 0) {  // its edge was shorter than min_edge: the cells touch at a point
+    fm.link_has_interface[l] = 1;
+    if (line_of_link[l] < 0) {
+      // Its edge was shorter than min_edge and collapsed: the two cells share one corner. The
+      // link becomes a point link — one cohesive point pairing the two copies of that corner,
+      // weighted by the original edge length (as weak as the DEM's beam of that width).
+      const int p = find(table.insert(link.edge_begin)), q = find(table.insert(link.edge_end));
+      if (p != q) throw std::runtime_error(fmt::format("fem mesh: link {} lost its shared edge", l));
+      std::vector<std::size_t> corner;
+      std::vector<double> xyz, parametric_coords;
+      gmsh::model::mesh::getNodes(corner, xyz, parametric_coords, 0, p + 1);
+      if (corner.size() != 1) throw std::runtime_error(fmt::format("fem mesh: no node at the corner of link {}", l));
+      CohesivePoint point;
+      point.link = static_cast<int>(l);
+      point.node_a = point.prev_a = point.next_a = copy_in(link.cell_a, corner[0]);
+      point.node_b = point.prev_b = point.next_b = copy_in(link.cell_b, corner[0]);
+      point.weight = link.length;
+      point.normal_sign = 0.0;  // marks a point link: no interface frame
+      fm.points.push_back(point);
       fm.link_point_offset.push_back(fm.points.size());
       continue;
     }
-    fm.link_has_interface[l] = 1;
     gmsh::model::mesh::getElements(types, element_tags, element_nodes, 1, line_of_link[l] + 1);
     std::map<std::size_t, std::vector<std::size_t>> adjacent;
     for (std::size_t k = 0; k < types.size(); ++k)

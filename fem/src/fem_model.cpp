@@ -281,6 +281,7 @@ void FemModel::setup_interfaces() {
                        p.link, i});
   }
   delta_max_.assign(points_.size(), 0.0);
+  contact_armed_.assign(points_.size(), 1);
   // The links this rank decides: those whose cell_a it owns (it then holds all their points).
   for (std::size_t k = 0; k < points_.size();) {
     const int link = points_[k].link;
@@ -309,6 +310,12 @@ void FemModel::compute_time_step() {
   std::vector<std::array<double, 3>> spring(node_end_ - node_begin_, {0.0, 0.0, 0.0});
   // (Welded interfaces have the same elastic stiffness.)
   for (const LocalPoint& q : points_) {
+      if (q.sign == 0.0) {  // point link: isotropic, bounded by the stiffer of the two directions
+        const double k = 2.0 * q.weight * std::max(k_normal, k_tangent);
+        for (const auto& [own, dof] : {std::pair{q.own_a, q.a}, std::pair{q.own_b, q.b}})
+          if (own) spring[static_cast<std::size_t>(dof / 2)][0] += k, spring[static_cast<std::size_t>(dof / 2)][2] += k;
+        continue;
+      }
       const double sx = X_[q.na] - X_[q.pa], sy = X_[q.na + 1] - X_[q.pa + 1];
       const double l = std::hypot(sx, sy);
       const double tx = sx / l, ty = sy / l, nx = -ty, ny = tx;
@@ -400,14 +407,28 @@ namespace {
 /// Δ = x_b − x_a split into (δn, δt).
 struct Opening {
   double nx, ny, tx, ty, dn, dt;
+  double span = 0.0;  ///< |s|, length of the mid-line segment that gives the frame [l0]; 0 = no frame
 };
 
 inline Opening opening(const double* X, const double* u, int a, int b, int pa, int pb, int na, int nb, double sign) {
   const auto x = [&](int i) { return X[i] + u[i]; };
+  if (sign == 0.0) {
+    // Point link (a collapsed edge): no frame; the opening is isotropic, δn = |Δ| along Δ.
+    const double dx = x(b) - x(a), dy = x(b + 1) - x(a + 1), d = std::sqrt(dx * dx + dy * dy);
+    Opening o;
+    o.nx = d > 0 ? dx / d : 1.0;
+    o.ny = d > 0 ? dy / d : 0.0;
+    o.tx = -o.ny;
+    o.ty = o.nx;
+    o.dn = d;
+    o.dt = 0.0;
+    return o;
+  }
   const double sx = 0.5 * (x(na) + x(nb) - x(pa) - x(pb));
   const double sy = 0.5 * (x(na + 1) + x(nb + 1) - x(pa + 1) - x(pb + 1));
-  const double inv = 1.0 / std::sqrt(sx * sx + sy * sy);
+  const double span = std::sqrt(sx * sx + sy * sy), inv = 1.0 / span;
   Opening o;
+  o.span = span;
   o.tx = sx * inv;
   o.ty = sy * inv;
   o.nx = -sign * o.ty;
@@ -418,7 +439,33 @@ inline Opening opening(const double* X, const double* u, int a, int b, int pa, i
   return o;
 }
 
+/// Adds the force of one interface point (tractions t_n, t_t [E] in its frame) to the owned
+/// nodes of `q` (a FemModel::LocalPoint).
+template <class Point>
+void apply_interface_force(double* f, const Point& q, const Opening& o, double t_n, double t_t) {
+  const double fx = q.weight * (t_n * o.nx + t_t * o.tx);
+  const double fy = q.weight * (t_n * o.ny + t_t * o.ty);
+  if (q.own_a) f[q.a] += fx, f[q.a + 1] += fy;
+  if (q.own_b) f[q.b] -= fx, f[q.b + 1] -= fy;
+  if (o.span == 0.0) return;  // point link: the force is already the exact gradient
+  // The frame turns with the edge's mid-line s = ½(x_na + x_nb − x_pa − x_pb): with
+  // ∂δn/∂s = −δt n/|s| and ∂δt/∂s = δn n/|s|, the neighbours carry −∂(w φ)/∂x = ∓c n,
+  // c = w (t_t δn − t_n δt)/(2|s|). This makes the interface forces the exact gradient of
+  // Σ w φ(δn, δt) at fixed δmax, so that sliding and turning faces conserve energy (without it
+  // a sliding contact gained 1.5 % of the total energy in the default case).
+  const double c = q.weight * (t_t * o.dn - t_n * o.dt) / (2.0 * o.span);
+  const double cx = c * o.nx, cy = c * o.ny;
+  if (q.own_a) f[q.na] -= cx, f[q.na + 1] -= cy, f[q.pa] += cx, f[q.pa + 1] += cy;
+  if (q.own_b) f[q.nb] -= cx, f[q.nb + 1] -= cy, f[q.pb] += cx, f[q.pb + 1] += cy;
+}
+
+
 }  // namespace
+
+double FemModel::contact_dn(std::size_t k, double dn) {
+  if (dn >= 0.0) contact_armed_[k] = 1;
+  return dn < 0.0 && !contact_armed_[k] ? 0.0 : dn;
+}
 
 bool FemModel::separated_far(std::size_t k, const double* u) const {
   if (delta_max_[k] < law_.delta_c()) return false;
@@ -436,31 +483,26 @@ void FemModel::interface_forces(double* f, const double* u) {
       const LocalPoint& q = points_[k];
       const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
       const double K = p_.cohesive.stiffness, Kt = K * p_.cohesive.beta * p_.cohesive.beta;
-      const double fx = q.weight * (K * o.dn * o.nx + Kt * o.dt * o.tx);
-      const double fy = q.weight * (K * o.dn * o.ny + Kt * o.dt * o.ty);
-      if (q.own_a) f[q.a] += fx, f[q.a + 1] += fy;
-      if (q.own_b) f[q.b] -= fx, f[q.b + 1] -= fy;
+      apply_interface_force(f, q, o, K * o.dn, Kt * o.dt);
     }
     return;
   }
-  const double h = mesh_.element_size;
   const double* X = X_.data();
   for (std::size_t k = 0; k < points_.size(); ++k) {
     const LocalPoint& q = points_[k];
     // A fully separated pair farther apart than an element acts neither as cohesive interface
-    // nor as contact: skip it (its frame is not even defined once the faces have turned).
-    if (separated_far(k, u)) continue;
+    // nor as contact: skip it (its frame is not even defined once the faces have turned), and
+    // disarm its contact until the faces meet again from the open side.
+    if (separated_far(k, u)) {
+      contact_armed_[k] = 0;
+      continue;
+    }
     const Opening o = opening(X, u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
     if (!std::isfinite(o.tx)) continue;  // degenerate frame (faces turned on each other): no force
     double tn, tt;
-    // Faces that slid past each other by more than an element no longer face each other:
-    // no contact through this pair.
-    const double dn = o.dn < 0.0 && std::abs(o.dt) > h ? 0.0 : o.dn;
+    const double dn = contact_dn(k, o.dn);
     law_.traction(dn, o.dt, delta_max_[k], tn, tt);
-    const double fx = q.weight * (tn * o.nx + tt * o.tx);
-    const double fy = q.weight * (tn * o.ny + tt * o.ty);
-    if (q.own_a) f[q.a] += fx, f[q.a + 1] += fy;
-    if (q.own_b) f[q.b] -= fx, f[q.b + 1] -= fy;
+    apply_interface_force(f, q, o, tn, tt);
   }
 }
 
@@ -583,10 +625,24 @@ double FemModel::cohesive_reversible_energy() const {
       continue;
     }
     if (!std::isfinite(o.tx) || separated_far(k, u)) continue;
-    const double dn = o.dn < 0.0 && std::abs(o.dt) > mesh_.element_size ? 0.0 : o.dn;
+    const double dn = o.dn < 0.0 && !contact_armed_[k] ? 0.0 : o.dn;
     e += q.weight * law_.reversible_energy(dn, o.dt, delta_max_[k]);
   }
   return local_sum(e);
+}
+
+std::vector<FemModel::PointState> FemModel::point_states() const {
+  std::vector<PointState> out;
+  const double* u = u_ptr();
+  for (std::size_t k = 0; k < points_.size(); ++k) {
+    const LocalPoint& q = points_[k];
+    const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
+    const bool far = separated_far(k, u);
+    const double dn = o.dn < 0.0 && !contact_armed_[k] ? 0.0 : o.dn;
+    const double e = far || !std::isfinite(o.tx) ? 0.0 : q.weight * law_.reversible_energy(dn, o.dt, delta_max_[k]);
+    out.push_back({q.global, e, o.dn, o.dt, delta_max_[k], contact_armed_[k] != 0, far, q.sign == 0.0});
+  }
+  return out;
 }
 
 double FemModel::contact_energy() const {
@@ -597,7 +653,7 @@ double FemModel::contact_energy() const {
       const LocalPoint& q = points_[k];
       if (!q.own_a || separated_far(k, u)) continue;
       const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
-      if (std::isfinite(o.tx) && std::abs(o.dt) <= mesh_.element_size) e += q.weight * law_.contact_energy(o.dn);
+      if (std::isfinite(o.tx) && contact_armed_[k]) e += q.weight * law_.contact_energy(o.dn);
     }
   return local_sum(e);
 }

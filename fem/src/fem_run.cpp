@@ -28,7 +28,7 @@ void declare_fem_parameters(ParameterRegistry& r) {
                     "element edges per l0 of cell edge (target size l0/n; every edge gets at least one)",
                     Range{1.0, 64.0, false, false});
   r.declare_real("fem.min_edge", 0.1, "l0",
-                 "cell corners closer than this are merged before meshing (shorter edges carry no interface)",
+                 "cell edges shorter than this collapse to a corner before meshing (their links become point links)",
                  Range{0.0, 0.5, false, true});
   r.declare_real("fem.dt_safety", 0.8, "1", "time step as a fraction of the central-difference limit 2/omega_max",
                  Range{0.0, 1.0, true, false});
@@ -327,8 +327,8 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
       {"n_dofs", model.n_dofs()},
       {"n_elements", model.n_elements()},
       {"n_interface_points", fm.points.size()},
-      {"n_links_without_interface",
-       static_cast<std::size_t>(std::count(fm.link_has_interface.begin(), fm.link_has_interface.end(), 0))},
+      {"n_point_links", static_cast<std::size_t>(std::count_if(fm.points.begin(), fm.points.end(),
+                                                               [](const CohesivePoint& q) { return q.normal_sign == 0.0; }))},
       {"elements_per_edge", parameters.elements_per_edge},
       {"ranks", n_ranks},
       {"strain_rate", strain_rate},

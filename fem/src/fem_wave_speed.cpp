@@ -61,7 +61,7 @@ double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& latti
   // Everything the probe depends on, printed exactly; the leading tag is bumped whenever the
   // model's numerics change.
   const std::string key = fmt::format(
-      "fem-v1 rho={} E={} nu={} plane={} strain={} K={} beta={} epe={} min_edge={} lattice={} disorder={} min_area={}",
+      "fem-v2 rho={} E={} nu={} plane={} strain={} K={} beta={} epe={} min_edge={} lattice={} disorder={} min_area={}",
       p.density, p.elastic.young_modulus, p.elastic.poisson_ratio, p.elastic.plane_stress ? "stress" : "strain",
       p.elastic.strain == StrainMeasure::small ? "small" : "green_lagrange", p.cohesive.stiffness, p.cohesive.beta,
       p.elements_per_edge, p.min_edge, lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable", lattice.disorder,

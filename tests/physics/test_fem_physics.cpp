@@ -288,3 +288,62 @@ TEST(FemFragments, StretchedBarCountsAndMasses) {
   EXPECT_EQ(f.fragments.size(), model.n_links_broken() + 1);
   EXPECT_NEAR(fragment_mass / (p.density * bar.area_kept), 1.0, 1e-12);
 }
+
+// The node forces are the exact negative gradient of the stored energy (bulk + interfaces at
+// fixed δmax) — including the terms from the interface frame turning with the edge — which is
+// what makes the scheme conserve energy when faces slide and turn. Checked by central
+// differences on a ring rotated by 30° with random openings and closings below δ0 (the elastic
+// branch, so nothing is damaged while probing). Tolerance 1e-6 of the largest force: the
+// difference step 1e-9 l0 leaves a truncation error ~1e-10 and round-off ~1e-9 relative.
+TEST(FemEnergy, ForcesAreTheExactGradientOfTheEnergy) {
+  const RingMesh ring = small_ring(8.0, 0.4);
+  FemParameters p;
+  p.cohesive.stiffness = 20.0;
+  p.cohesive.contact_stiffness = 35.0;  // K_p ≠ K and β ≠ 1: the frame terms do not cancel
+  p.cohesive.beta = 0.7;
+  FemModel model(ring, p, MPI_COMM_SELF);
+  const double theta = 30.0 * M_PI / 180.0, c = std::cos(theta), sn = std::sin(theta);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> noise(-1.0, 1.0);
+  const double amplitude = 0.2 * p.cohesive.sigma_c / p.cohesive.stiffness;
+  const std::size_t n = model.fem_mesh().n_nodes();
+  std::vector<double> u0(2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = model.fem_mesh().node_x[i], y = model.fem_mesh().node_y[i];
+    u0[2 * i] = (c - 1) * x - sn * y + amplitude * noise(rng);
+    u0[2 * i + 1] = sn * x + (c - 1) * y + amplitude * noise(rng);
+  }
+  const auto set = [&](const std::vector<double>& u) {
+    std::size_t node = 0;
+    model.set_state([&](double, double, double* du, double* dv) {
+      du[0] = u[2 * node], du[1] = u[2 * node + 1];
+      dv[0] = dv[1] = 0.0;
+      ++node;
+    });
+  };
+  const auto energy = [&](const std::vector<double>& u) {
+    set(u);
+    return model.elastic_energy() + model.cohesive_reversible_energy();
+  };
+  set(u0);
+  std::vector<double> f(2 * n);
+  double f_max = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 2; ++k) {
+      f[2 * i + static_cast<std::size_t>(k)] = model.nodal_force(i, k);
+      f_max = std::max(f_max, std::abs(model.nodal_force(i, k)));
+    }
+  const double h = 1e-9;
+  double worst = 0;
+  std::uniform_int_distribution<std::size_t> pick(0, 2 * n - 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    const std::size_t i = pick(rng);
+    std::vector<double> up = u0, down = u0;
+    up[i] += h, down[i] -= h;
+    const double derivative = (energy(up) - energy(down)) / (2 * h);
+    worst = std::max(worst, std::abs(-derivative - f[i]));
+  }
+  std::printf("forces vs -dE/du by central differences (40 DoFs): worst difference %.2e of max force %.2e\n", worst,
+              f_max);
+  EXPECT_LT(worst, 1e-6 * f_max);
+}

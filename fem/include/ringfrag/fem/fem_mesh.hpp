@@ -27,7 +27,8 @@ struct CohesivePoint {
   double weight = 0.0;       ///< tributary length [l0] (trapezoidal rule: the weights of a link
                              ///< sum to the length of its meshed edge, which differs from
                              ///< Link::length where a neighbouring short edge collapsed)
-  double normal_sign = 1.0;  ///< n = normal_sign · (−s_y, s_x) points from cell_a into cell_b
+  double normal_sign = 1.0;  ///< n = normal_sign · (−s_y, s_x) points from cell_a into cell_b;
+                             ///< 0 for the single point of a point link (see link_has_interface)
 };
 
 struct FemMesh {
@@ -45,9 +46,10 @@ struct FemMesh {
   // [link_point_offset[l], link_point_offset[l+1]).
   std::vector<CohesivePoint> points;
   std::vector<std::size_t> link_point_offset;
-  /// 0 for a link whose shared edge is shorter than min_edge: its end points were merged, the
-  /// two cells touch at a point and nothing holds them together (the link counts as broken
-  /// from the start; a DEM beam that narrow is as weak).
+  /// 1 for every link (kept for layouts that may drop links). A link whose shared edge was
+  /// shorter than min_edge collapsed to a shared corner and is a *point link*: one cohesive
+  /// point (normal_sign = 0) pairing the two copies of that corner, weight = the original edge
+  /// length, evaluated with an isotropic opening |x_b − x_a| (there is no edge to give a frame).
   std::vector<std::uint8_t> link_has_interface;
   double element_size = 0.0;  ///< target element size h = l0 / elements_per_edge [l0]
 

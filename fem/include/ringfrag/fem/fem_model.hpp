@@ -117,6 +117,14 @@ class FemModel {
   std::size_t n_elements_local() const { return element_area_.size(); }
   /// Cauchy stress σ = P Fᵀ / det F (row-major) of local element e.
   std::array<double, 4> element_cauchy_stress(std::size_t e) const;
+  /// Per local cohesive point: global index, reversible energy [E·l0²/l0 = E·l0 × weight],
+  /// δn, δt, δmax, contact armed (diagnostics and tests).
+  struct PointState {
+    std::size_t global;
+    double energy, dn, dt, delta_max;
+    bool armed, far, point_link;
+  };
+  std::vector<PointState> point_states() const;
   /// Internal + interface force on DoF 2·node + component (global node id, owned).
   double nodal_force(std::size_t node, int component) const;
 
@@ -146,6 +154,11 @@ class FemModel {
   void interface_forces(double* f, const double* u);
   /// A fully separated pair whose faces are more than an element size apart: no interaction.
   bool separated_far(std::size_t k, const double* u) const;
+  /// The normal opening the law sees: a pair whose contact is disarmed (it came back within an
+  /// element size already overlapping, i.e. the faces passed through each other) gets no
+  /// penalty; contact re-arms once δn ≥ 0. Without this, a pair re-entering deep in overlap
+  /// would switch on a penalty energy ½K_p δn² at once (seen: +1.5 % total energy).
+  double contact_dn(std::size_t k, double dn);
   void update_links();
   double local_sum(double value) const;
 
@@ -178,6 +191,7 @@ class FemModel {
   };
   std::vector<LocalPoint> points_;
   std::vector<double> delta_max_;  ///< per local point [l0]
+  std::vector<std::uint8_t> contact_armed_;  ///< per local point: penalty contact may act
   // Links decided here (cell_a owned): points_ range and state.
   std::vector<int> own_links_;
   std::vector<std::size_t> own_link_first_, own_link_last_;
