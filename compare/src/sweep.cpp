@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ringfrag/compare/sweep.hpp"
 
+#ifdef RINGFRAG_HAVE_FEM
+#include "ringfrag/fem/fem_run.hpp"
+#endif
+
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <omp.h>
@@ -26,7 +30,12 @@
 namespace ringfrag::compare {
 
 void declare_sweep_parameters(ParameterRegistry& r) {
-  r.declare_string("sweep.method", "dem", "solver of every run of the campaign", {"dem"});
+#ifdef RINGFRAG_HAVE_FEM
+  r.declare_string("sweep.method", "dem", "solver of every run of the campaign", {"dem", "fem"});
+#else
+  r.declare_string("sweep.method", "dem", "solver of every run of the campaign (fem: build with RINGFRAG_FEM)",
+                   {"dem"});
+#endif
   r.declare_real_list("sweep.thicknesses", {0.1, 0.3}, "1", "relative thicknesses dR/R of the grid",
                       Range{0.0, 1.0, true, false});
   r.declare_real_list("sweep.strain_rates", {0.002, 0.005, 0.02, 0.1, 0.5, 2.0}, "1",
@@ -88,6 +97,23 @@ Config SweepPlan::run_config(const Config& campaign, const SweepPoint& p) const 
   return c;
 }
 
+namespace {
+
+/// The fragment list of a run, as the store keeps it.
+RunRecord with_fragments(RunRecord record, const FragmentAnalysis& fragments) {
+  double total = 0;
+  for (const Fragment& f : fragments.fragments) {
+    record.fragment_mass.push_back(f.mass);
+    record.fragment_type.push_back(static_cast<std::int8_t>(f.type));
+    record.fragment_powder.push_back(f.powder);
+    total += f.mass;
+  }
+  record.mean_cell_mass = total / static_cast<double>(fragments.fragment_of_cell.size());
+  return record;
+}
+
+}  // namespace
+
 RunMethod method_by_name(const std::string& name) {
   if (name == "dem") {
     return [](const Config& config, const SweepPoint& point) {
@@ -104,17 +130,27 @@ RunMethod method_by_name(const std::string& name) {
       record.wall_time_s = record.summary.value("wall_time_s", 0.0);
       for (const char* key : {"wall_time_s", "beam_steps_per_s", "polygon_steps_per_s", "threads", "wave_speed_source"})
         record.summary.erase(key);
-      double total = 0;
-      for (const Fragment& f : fragments.fragments) {
-        record.fragment_mass.push_back(f.mass);
-        record.fragment_type.push_back(static_cast<std::int8_t>(f.type));
-        record.fragment_powder.push_back(f.powder);
-        total += f.mass;
-      }
-      record.mean_cell_mass = total / static_cast<double>(fragments.fragment_of_cell.size());
-      return record;
+      return with_fragments(std::move(record), fragments);
     };
   }
+#ifdef RINGFRAG_HAVE_FEM
+  if (name == "fem") {
+    // One FEM run per worker, each on MPI_COMM_SELF (the campaign spreads runs, not cells).
+    return [](const Config& config, const SweepPoint& point) {
+      FragmentAnalysis fragments;
+      fem::FemRunOptions options;
+      options.write_files = false;
+      options.timing_table = false;
+      options.fragments_out = &fragments;
+      RunRecord record;
+      record.point = point;
+      record.summary = fem::run_fem(config, "", options, MPI_COMM_SELF);
+      record.wall_time_s = record.summary.value("wall_time_s", 0.0);
+      for (const char* key : {"wall_time_s", "dof_steps_per_s", "ranks", "wave_speed_source"}) record.summary.erase(key);
+      return with_fragments(std::move(record), fragments);
+    };
+  }
+#endif
   throw ConfigError("sweep.method", "unknown method '" + name + "'");
 }
 
@@ -348,11 +384,21 @@ nlohmann::json run_sweep(const Config& campaign_config, const std::string& dir, 
   // The lattice's wave speed, measured (or read from the cache) once for the whole campaign and
   // handed to every run, so no run repeats the probe.
   Config config = campaign_config;
-  if (config.real("dem.wave_speed") == 0.0) {
+  if (plan.method == "dem" && config.real("dem.wave_speed") == 0.0) {
     const double v_e = dem::cached_wave_speed(dem::model_parameters_from_config(config),
                                               MeshParameters::from_config(config));
     config.set("dem.wave_speed", v_e);
   }
+#ifdef RINGFRAG_HAVE_FEM
+  if (plan.method == "fem") {
+    fem::ensure_mpi_initialized();
+    if (config.real("fem.wave_speed") == 0.0) {
+      const double v_e = fem::cached_fem_wave_speed(fem::fem_parameters_from_config(config),
+                                                    MeshParameters::from_config(config));
+      config.set("fem.wave_speed", v_e);
+    }
+  }
+#endif
 
   // What is left to do; every rank computes the same list before anyone appends.
   const std::map<std::size_t, RunRecord> finished = read_journals(dir);

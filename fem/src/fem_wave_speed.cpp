@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "ringfrag/common/output_dir.hpp"
@@ -55,6 +56,20 @@ double measure_fem_wave_speed(const FemParameters& parameters, const MeshParamet
     sum += (station_2 - station_1) / (arrival[1] - arrival[0]);
   }
   return sum / n_strips;
+}
+
+void ensure_mpi_initialized() {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (initialized) return;
+  int provided = 0;
+  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_MULTIPLE, &provided);
+  if (provided < MPI_THREAD_MULTIPLE) throw std::runtime_error("the MPI library does not support MPI_THREAD_MULTIPLE");
+  std::atexit([] {
+    int finalized = 0;
+    MPI_Finalized(&finalized);
+    if (!finalized) MPI_Finalize();
+  });
 }
 
 double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& lattice, bool* from_cache) {

@@ -65,3 +65,19 @@ TEST(FemCli, BadInputIsOneLineNamingTheParameter) {
   EXPECT_EQ(ringfrag::testing::run_ringfrag("fem --set fem.elements_per_edge=0 --out /tmp/ringfrag_fem_cli_x"), 2);
   EXPECT_EQ(ringfrag::testing::run_ringfrag("fem --set fem.poisson_ratio=0.7 --out /tmp/ringfrag_fem_cli_x"), 2);
 }
+
+// A campaign of FEM runs (sweep.method = fem): each run on MPI_COMM_SELF, spread over two
+// threads or over two MPI ranks — the same results either way.
+TEST(FemSweep, ThreadsAndMpiRanksGiveTheSameCampaign) {
+  const std::string grid = " --set sweep.method=fem --set ring.R=12 --set 'sweep.thicknesses=[0.3]'"
+                           " --set 'sweep.strain_rates=[0.003,0.03,0.3]' --set sweep.realizations=2";
+  const std::string threads = scratch_dir("fem_sweep", "threads"), ranks = scratch_dir("fem_sweep", "ranks");
+  ASSERT_EQ(ringfrag::testing::run_ringfrag("sweep" + grid + " --set sweep.workers=2 --out " + threads), 0);
+  ASSERT_EQ(mpirun(2, "sweep" + grid + " --out " + ranks), 0);
+  const nlohmann::json a = read_json(threads + "/summary.json"), b = read_json(ranks + "/summary.json");
+  EXPECT_EQ(a["method"], "fem");
+  EXPECT_EQ(a["n_runs_finished"], 6);
+  EXPECT_EQ(a, b);
+  std::filesystem::remove_all(threads);
+  std::filesystem::remove_all(ranks);
+}

@@ -49,6 +49,11 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
 /// Averaged over strips with seeds 1001, 1002, 1003. Serial (MPI_COMM_SELF).
 double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice, int n_strips = 3);
 
+/// Initialises MPI (thread support: multiple, so that several threads may each run a model on
+/// MPI_COMM_SELF) unless it already is; it is finalised at exit. For callers such as a threaded
+/// campaign that are not MPI programs themselves.
+void ensure_mpi_initialized();
+
 /// measure_fem_wave_speed through the wave-speed cache (common/output_dir.hpp).
 double cached_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice,
                              bool* from_cache = nullptr);
