@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The regimes of SPEC §1 with the FEM on the small thin ring (R = 30, ΔR/R = 0.1, two seeds):
+// no breakup below a threshold rate, spanning segments whose number grows with the rate,
+// non-spanning pieces and powder, then shattering. Rates from the scan in docs/fem.md
+// ("Phenomenology").
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <map>
+
+#include "ringfrag/common/parameters.hpp"
+#include "ringfrag/fem/fem_run.hpp"
+
+using namespace ringfrag;
+
+namespace {
+
+struct Outcome {
+  double fragments = 0, spanning = 0, fraction_spanning = 0, fraction_powder = 0;
+};
+
+/// Means over two lattice seeds at one normalised rate.
+Outcome run_rate(double rate) {
+  ParameterRegistry registry;
+  declare_mesh_parameters(registry);
+  declare_run_parameters(registry);
+  fem::declare_fem_parameters(registry);
+  Outcome mean;
+  const int seeds = 2;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const Config config = load_config(registry, std::nullopt,
+                                      {"ring.R=30", "ring.thickness=0.1", "lattice.seed=" + std::to_string(seed),
+                                       "load.strain_rate=" + std::to_string(rate), "run.snapshots=0"});
+    fem::FemRunOptions options;
+    options.write_files = false;
+    options.timing_table = false;
+    const nlohmann::json s = fem::run_fem(config, "", options, MPI_COMM_SELF);
+    // Fragmenting runs keep their energy to a few 1e-3 (seen: ≤ 1.6e-3).
+    EXPECT_LT(s["energy"]["balance_error"].get<double>(), 0.01) << "rate " << rate;
+    mean.fragments += s["fragments"]["total"].get<double>() / seeds;
+    mean.spanning += s["fragments"]["spanning"].get<double>() / seeds;
+    mean.fraction_spanning += s["mass_fraction"]["spanning"].get<double>() / seeds;
+    mean.fraction_powder += s["mass_fraction"]["powder"].get<double>() / seeds;
+  }
+  std::cout << "rate " << rate << ": fragments " << mean.fragments << ", spanning " << mean.spanning
+            << ", spanning mass " << mean.fraction_spanning << ", powder mass " << mean.fraction_powder << "\n";
+  return mean;
+}
+
+}  // namespace
+
+TEST(FemPhenomenology, ThinRingGoesThroughTheRegimes) {
+  std::map<double, Outcome> r;
+  for (double rate : {0.0015, 0.003, 0.01, 0.05, 0.3}) r[rate] = run_rate(rate);
+  // Below the threshold (between 0.0015 and 0.002 on these lattices) the ring only oscillates.
+  EXPECT_EQ(r[0.0015].fragments, 1.0);
+  // Segmentation: spanning pieces hold most of the mass, more of them at a higher rate.
+  EXPECT_GE(r[0.003].spanning, 10.0);
+  EXPECT_GT(r[0.003].fraction_spanning, 0.8);
+  EXPECT_GT(r[0.01].spanning, r[0.003].spanning);
+  // Non-spanning pieces and powder appear; spanning segments get fewer again.
+  EXPECT_GT(r[0.01].fragments - r[0.01].spanning, 20.0);
+  EXPECT_LT(r[0.05].spanning, r[0.01].spanning);
+  EXPECT_GT(r[0.05].fraction_powder, 0.2);
+  // Shattered: nothing spans, nearly everything is powder.
+  EXPECT_EQ(r[0.3].spanning, 0.0);
+  EXPECT_GT(r[0.3].fraction_powder, 0.95);
+}
