@@ -253,8 +253,10 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
   };
 
   sample();
-  std::size_t snapshots_written = 0;
-  if (n_snapshots > 0) write_snapshot(snapshots_written++);
+  // The initial state is always written (so that run.xdmf opens even with run.snapshots = 0),
+  // as by the DEM; it counts as the first of run.snapshots.
+  write_snapshot(0);
+  std::size_t snapshots_written = n_snapshots > 0 ? 1 : 0;
   double next_sample = sample_interval;
   auto last_progress = Clock::now();
   const auto loop_start = Clock::now();

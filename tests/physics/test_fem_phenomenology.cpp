@@ -10,41 +10,26 @@
 
 #include "ringfrag/common/parameters.hpp"
 #include "ringfrag/fem/fem_run.hpp"
+#include "support/regime_outcome.hpp"
 
 using namespace ringfrag;
 
 namespace {
 
-struct Outcome {
-  double fragments = 0, spanning = 0, fraction_spanning = 0, fraction_powder = 0;
-};
+using Outcome = ringfrag::testing::RegimeOutcome;
 
-/// Means over two lattice seeds at one normalised rate.
+/// Means over 2 lattice seeds at one normalised rate.
 Outcome run_rate(double rate) {
   ParameterRegistry registry;
   declare_mesh_parameters(registry);
   declare_run_parameters(registry);
   fem::declare_fem_parameters(registry);
-  Outcome mean;
-  const int seeds = 2;
-  for (int seed = 1; seed <= seeds; ++seed) {
-    const Config config = load_config(registry, std::nullopt,
-                                      {"ring.R=30", "ring.thickness=0.1", "lattice.seed=" + std::to_string(seed),
-                                       "load.strain_rate=" + std::to_string(rate), "run.snapshots=0"});
+  return ringfrag::testing::mean_outcome(registry, rate, 2, [](const Config& config) {
     fem::FemRunOptions options;
     options.write_files = false;
     options.timing_table = false;
-    const nlohmann::json s = fem::run_fem(config, "", options, MPI_COMM_SELF);
-    // Fragmenting runs keep their energy to a few 1e-3 (seen: ≤ 1.6e-3).
-    EXPECT_LT(s["energy"]["balance_error"].get<double>(), 0.01) << "rate " << rate;
-    mean.fragments += s["fragments"]["total"].get<double>() / seeds;
-    mean.spanning += s["fragments"]["spanning"].get<double>() / seeds;
-    mean.fraction_spanning += s["mass_fraction"]["spanning"].get<double>() / seeds;
-    mean.fraction_powder += s["mass_fraction"]["powder"].get<double>() / seeds;
-  }
-  std::cout << "rate " << rate << ": fragments " << mean.fragments << ", spanning " << mean.spanning
-            << ", spanning mass " << mean.fraction_spanning << ", powder mass " << mean.fraction_powder << "\n";
-  return mean;
+    return fem::run_fem(config, "", options, MPI_COMM_SELF);
+  });
 }
 
 }  // namespace
