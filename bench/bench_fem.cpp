@@ -3,9 +3,12 @@
 // interfaces (damage update included), link bookkeeping — for the ring R = 60, ΔR/R = 0.1 at
 // the default resolution, loaded at the default normalised rate (interfaces open during the
 // measurement). Run it on 1 and on 2 ranks:
-//   build/bench/bench_fem [steps]
-//   mpirun --oversubscribe -np 2 build/bench/bench_fem [steps]
+//   build/bench/bench_fem [steps] [R] [thickness]
+//   mpirun --oversubscribe -np 2 build/bench/bench_fem [steps] [R] [thickness]
+// (defaults 4000, 60, 0.1; e.g. `bench_fem 200 120 1` for the reference disc).
 #include <mpi.h>
+
+#include <malloc.h>
 
 #include <chrono>
 #include <cstdio>
@@ -23,8 +26,8 @@ int main(int argc, char** argv) {
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   const int steps = argc > 1 ? std::atoi(argv[1]) : 4000;
   MeshParameters mp;
-  mp.outer_radius = 60;
-  mp.thickness = 0.1;
+  mp.outer_radius = argc > 2 ? std::atof(argv[2]) : 60.0;
+  mp.thickness = argc > 3 ? std::atof(argv[3]) : 0.1;
   const RingMesh mesh = build_ring_mesh(mp);
   fem::FemParameters p;
   const auto setup_start = std::chrono::steady_clock::now();
@@ -40,14 +43,17 @@ int main(int argc, char** argv) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (rank == 0) {
     const double dof_steps = static_cast<double>(model.n_dofs()) * steps / seconds;
-    std::printf("bench_fem R=60 dR/R=0.1 elements_per_edge=%d: %zu cells, %zu elements, %zu DoFs, %zu interface "
+    std::printf("bench_fem R=%g dR/R=%g elements_per_edge=%d: %zu cells, %zu elements, %zu DoFs, %zu interface "
                 "points, %d rank(s)\n",
-                p.elements_per_edge, mesh.n_cells(), model.n_elements(), model.n_dofs(),
+                mp.outer_radius, mp.thickness, p.elements_per_edge, mesh.n_cells(), model.n_elements(), model.n_dofs(),
                 model.fem_mesh().points.size(), ranks);
     std::printf("  setup %.2f s; %d steps in %.3f s (dt %.4g); %zu links broken\n", setup, steps, seconds, model.dt(),
                 model.n_links_broken());
     std::printf("  %.3g DoF-steps/s  (%.3g element-steps/s)\n", dof_steps,
                 static_cast<double>(model.n_elements()) * steps / seconds);
+    const struct mallinfo2 heap = mallinfo2();
+    std::printf("  heap in use on rank 0: %.1f MB (%.2f KB per DoF)\n", static_cast<double>(heap.uordblks + heap.hblkhd) / 1e6,
+                static_cast<double>(heap.uordblks + heap.hblkhd) / 1e3 / static_cast<double>(model.n_dofs()));
     const auto& t = model.section_times();
     for (int s = 0; s < fem::FemSectionTimes::n_sections; ++s)
       std::printf("    %-9s %7.3f s (rank 0)\n", fem::FemSectionTimes::name(s), t.seconds[s]);
