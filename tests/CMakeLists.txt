@@ -32,6 +32,9 @@ ringfrag_add_test(test_ring_mesh unit/test_ring_mesh.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_fragments unit/test_fragments.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_cli unit/test_cli.cpp LIBS ringfrag_common)
 add_dependencies(test_cli ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_cli PRIVATE RINGFRAG_HAVE_FEM)
+endif()
 
 # dem/
 ringfrag_add_test(test_beam_law unit/test_beam_law.cpp LIBS ringfrag_dem)

@@ -135,12 +135,15 @@ TEST(Cli, DemWritesTheDocumentedOutputs) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Cli, InterruptedRunLeavesNoResults) {
-  // Ctrl-C during a run: status 130, no run.h5 (complete or partial) and no temporary left.
-  const std::string dir = temp_dir("interrupted");
+namespace {
+
+/// Ctrl-C during a run of `method`: status 130, no run.h5 (complete or partial), no
+/// summary.json and no temporary left.
+void expect_interrupt_leaves_no_results(const std::string& method) {
+  const std::string dir = temp_dir("interrupted_" + method);
   const pid_t child = fork();
   if (child == 0) {
-    execl(RINGFRAG_BINARY, RINGFRAG_BINARY, "dem", "--set", "run.t_max=1000", "--set", "run.t_min=1000",
+    execl(RINGFRAG_BINARY, RINGFRAG_BINARY, method.c_str(), "--set", "run.t_max=1000", "--set", "run.t_min=1000",
           "--out", dir.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -158,3 +161,11 @@ TEST(Cli, InterruptedRunLeavesNoResults) {
     EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
   std::filesystem::remove_all(dir);
 }
+
+}  // namespace
+
+TEST(Cli, InterruptedRunLeavesNoResults) { expect_interrupt_leaves_no_results("dem"); }
+
+#ifdef RINGFRAG_HAVE_FEM
+TEST(Cli, InterruptedFemRunLeavesNoResults) { expect_interrupt_leaves_no_results("fem"); }
+#endif
