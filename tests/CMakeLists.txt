@@ -46,6 +46,9 @@ ringfrag_add_test(test_dem_phenomenology physics/test_dem_phenomenology.cpp LIBS
 # regression/
 ringfrag_add_test(test_regression regression/test_regression.cpp LIBS ringfrag_common)
 add_dependencies(test_regression ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_regression PRIVATE RINGFRAG_HAVE_FEM)
+endif()
 ringfrag_add_test(test_plot unit/test_plot.cpp LIBS ringfrag_common PkgConfig::CAIRO)
 ringfrag_add_test(test_statistics unit/test_statistics.cpp LIBS ringfrag_common)
 

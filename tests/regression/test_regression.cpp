@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Regression: a small DEM explosion against its committed summary (tests/regression/expected/),
-// and every example input file runs.
+// Regression: a small DEM and a small FEM explosion against their committed summaries
+// (tests/regression/expected/), and every example input file runs.
 //
 // The run is deterministic (any thread count, same compiler and libm), so counts must match
 // exactly; energies and rates are compared with a relative tolerance of 1e-6, loose enough for
@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "support/ringfrag_cli.hpp"
 
@@ -41,20 +43,16 @@ void compare(const nlohmann::json& expected, const nlohmann::json& actual, const
   }
 }
 
-}  // namespace
-
-TEST(Regression, SmallExplosionMatchesTheCommittedSummary) {
-  const std::string dir = temp_dir("small");
-  ASSERT_EQ(run("dem --set ring.R=20 --set ring.thickness=0.2 --set lattice.seed=4 "
-                "--set load.strain_rate=0.02 --set dem.wave_speed=0.925 --set run.snapshots=0 --set run.threads=2 --out " + dir),
-            0);
+/// Runs `ringfrag ARGS --out DIR` and compares its summary.json, less the machine-dependent
+/// `volatile_keys`, with tests/regression/expected/NAME.json.
+void expect_summary_matches(const std::string& args, const std::string& name,
+                            const std::vector<std::string>& volatile_keys) {
+  const std::string dir = temp_dir(name);
+  ASSERT_EQ(run(args + " --out " + dir), 0);
   nlohmann::json actual;
   std::ifstream(dir + "/summary.json") >> actual;
-  // Machine-dependent entries are not part of the expectation.
-  for (const char* key : {"wall_time_s", "beam_steps_per_s", "polygon_steps_per_s", "threads",
-                          "wave_speed_source"})
-    actual.erase(key);
-  const std::string expected_file = std::string(RINGFRAG_SOURCE_DIR) + "/tests/regression/expected/small_explosion.json";
+  for (const auto& key : volatile_keys) actual.erase(key);
+  const std::string expected_file = std::string(RINGFRAG_SOURCE_DIR) + "/tests/regression/expected/" + name + ".json";
   if (std::getenv("RINGFRAG_UPDATE_EXPECTED")) {
     std::ofstream(expected_file) << actual.dump(2) << "\n";
     GTEST_SKIP() << "expected output rewritten: " << expected_file;
@@ -66,6 +64,24 @@ TEST(Regression, SmallExplosionMatchesTheCommittedSummary) {
   compare(expected, actual, "");
   std::filesystem::remove_all(dir);
 }
+
+}  // namespace
+
+TEST(Regression, SmallExplosionMatchesTheCommittedSummary) {
+  expect_summary_matches("dem --set ring.R=20 --set ring.thickness=0.2 --set lattice.seed=4 "
+                         "--set load.strain_rate=0.02 --set dem.wave_speed=0.925 --set run.snapshots=0 --set run.threads=2",
+                         "small_explosion",
+                         {"wall_time_s", "beam_steps_per_s", "polygon_steps_per_s", "threads", "wave_speed_source"});
+}
+
+#ifdef RINGFRAG_HAVE_FEM
+// The same ring with the FEM (v_e given, as for the DEM).
+TEST(Regression, SmallFemExplosionMatchesTheCommittedSummary) {
+  expect_summary_matches("fem --set ring.R=20 --set ring.thickness=0.2 --set lattice.seed=4 "
+                         "--set load.strain_rate=0.02 --set fem.wave_speed=0.9975 --set run.snapshots=0",
+                         "small_explosion_fem", {"wall_time_s", "dof_steps_per_s", "ranks", "wave_speed_source"});
+}
+#endif
 
 TEST(Regression, EveryExampleRuns) {
   std::size_t n = 0;
@@ -79,6 +95,13 @@ TEST(Regression, EveryExampleRuns) {
     // A short piece of the explosion: the input is valid for the DEM and the run starts.
     EXPECT_EQ(run("dem " + file + " --set run.t_max=0.02 --set run.t_min=0 --set run.snapshots=0 --out " + dir), 0)
         << file;
+#ifdef RINGFRAG_HAVE_FEM
+    // The FEM examples (fem_*.toml) start an FEM run as well.
+    if (entry.path().stem().string().rfind("fem_", 0) == 0) {
+      EXPECT_EQ(run("fem " + file + " --set run.t_max=0.02 --set run.t_min=0 --set run.snapshots=0 --out " + dir), 0)
+          << file;
+    }
+#endif
     std::filesystem::remove_all(dir);
   }
   EXPECT_GE(n, 3u);
