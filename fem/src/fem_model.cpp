@@ -631,20 +631,6 @@ double FemModel::cohesive_reversible_energy() const {
   return local_sum(e);
 }
 
-std::vector<FemModel::PointState> FemModel::point_states() const {
-  std::vector<PointState> out;
-  const double* u = u_ptr();
-  for (std::size_t k = 0; k < points_.size(); ++k) {
-    const LocalPoint& q = points_[k];
-    const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
-    const bool far = separated_far(k, u);
-    const double dn = o.dn < 0.0 && !contact_armed_[k] ? 0.0 : o.dn;
-    const double e = far || !std::isfinite(o.tx) ? 0.0 : q.weight * law_.reversible_energy(dn, o.dt, delta_max_[k]);
-    out.push_back({q.global, e, o.dn, o.dt, delta_max_[k], contact_armed_[k] != 0, far, q.sign == 0.0});
-  }
-  return out;
-}
-
 double FemModel::contact_energy() const {
   const double* u = u_ptr();
   double e = 0;

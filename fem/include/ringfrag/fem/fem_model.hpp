@@ -117,14 +117,6 @@ class FemModel {
   std::size_t n_elements_local() const { return element_area_.size(); }
   /// Cauchy stress σ = P Fᵀ / det F (row-major) of local element e.
   std::array<double, 4> element_cauchy_stress(std::size_t e) const;
-  /// Per local cohesive point: global index, reversible energy [E·l0²/l0 = E·l0 × weight],
-  /// δn, δt, δmax, contact armed (diagnostics and tests).
-  struct PointState {
-    std::size_t global;
-    double energy, dn, dt, delta_max;
-    bool armed, far, point_link;
-  };
-  std::vector<PointState> point_states() const;
   /// Internal + interface force on DoF 2·node + component (global node id, owned).
   double nodal_force(std::size_t node, int component) const;
 
