@@ -548,7 +548,14 @@ void FemModel::step() {
   times_.seconds[FemSectionTimes::cohesive] += seconds_since(t0);
 
   t0 = Clock::now();
-  for (std::size_t i = 0; i < n; ++i) v[i] += half * f[i] * inv_m[i];
+  // The sum of v² is a cheap per-step NaN/overflow probe (a non-finite value anywhere makes it
+  // non-finite); combined over the ranks with the new breaks below.
+  double v2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    v[i] += half * f[i] * inv_m[i];
+    v2 += v[i] * v[i];
+  }
+  local_state_finite_ = std::isfinite(v2);
   const double power_old = reaction_power_;
   reaction_power_ = 0.0;
   for (const auto& [i, vp] : prescribed_) reaction_power_ -= f[i] * v[i];
@@ -563,23 +570,25 @@ void FemModel::step() {
 }
 
 void FemModel::update_links() {
-  if (!p_.cohesive_enabled) return;
-  const double delta_c = law_.delta_c();
-  unsigned long long newly = 0;
-  for (std::size_t l = 0; l < own_links_.size(); ++l) {
-    if (own_link_broken_[l]) continue;
-    bool all = true;
-    for (std::size_t k = own_link_first_[l]; k < own_link_last_[l] && all; ++k) all = delta_max_[k] >= delta_c;
-    if (all) {
-      own_link_broken_[l] = 1;
-      ++newly;
+  unsigned long long counts[2] = {0, local_state_finite_ ? 0ull : 1ull};  // new breaks, ranks not finite
+  if (p_.cohesive_enabled) {
+    const double delta_c = law_.delta_c();
+    for (std::size_t l = 0; l < own_links_.size(); ++l) {
+      if (own_link_broken_[l]) continue;
+      bool all = true;
+      for (std::size_t k = own_link_first_[l]; k < own_link_last_[l] && all; ++k) all = delta_max_[k] >= delta_c;
+      if (all) {
+        own_link_broken_[l] = 1;
+        ++counts[0];
+      }
     }
   }
-  if (n_ranks_ > 1) MPI_Allreduce(MPI_IN_PLACE, &newly, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
-  if (newly > 0) {
-    n_links_broken_ += newly;
+  if (n_ranks_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
+  if (counts[0] > 0) {
+    n_links_broken_ += counts[0];
     last_break_time_ = time_;
   }
+  state_finite_ = counts[1] == 0;
 }
 
 double FemModel::local_sum(double value) const {

@@ -264,6 +264,15 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
   while (true) {
     model.step();
     const double t = model.time();
+    if (!model.state_finite()) {
+      const long bad = model.first_non_finite_node();
+      const auto [speed, fastest] = model.fastest_node();
+      const long node = bad >= 0 ? bad : fastest;
+      throw InstabilityError(fmt::format(
+          "instability at step {} (t = {:.6g}): {} at node {} (cell {}); reduce fem.dt_safety", model.n_steps(), t,
+          bad >= 0 ? std::string("non-finite state") : fmt::format("overflowing speed {:.3g}", speed), node,
+          node >= 0 ? fm.node_cell[static_cast<std::size_t>(node)] : -1));
+    }
     if (options.stop_requested && (model.n_steps() & 31) == 0) {
       int stop = *options.stop_requested ? 1 : 0;
       MPI_Allreduce(MPI_IN_PLACE, &stop, 1, MPI_INT, MPI_MAX, comm);

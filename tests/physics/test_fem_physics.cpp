@@ -347,3 +347,22 @@ TEST(FemEnergy, ForcesAreTheExactGradientOfTheEnergy) {
               f_max);
   EXPECT_LT(worst, 1e-6 * f_max);
 }
+
+// A step beyond the stability limit is detected in the step where the velocities stop being
+// finite or overflow (Σv² = ∞), on its own (every step, not only at the samples). dt = 3 × 2/ω_max is far beyond the
+// limit of the stiffest mode, whatever the margin of the bound (at most a factor √2).
+TEST(FemStability, StepBeyondTheLimitIsDetected) {
+  const RingMesh ring = small_ring();
+  FemParameters p;
+  FemModel model(ring, p, MPI_COMM_SELF);
+  model.set_radial_velocity_uniform(1e-3);
+  model.set_dt(3.0 * 2.0 / model.omega_max());
+  std::uint64_t steps = 0;
+  while (model.state_finite() && steps < 5000) model.step(), ++steps;
+  EXPECT_FALSE(model.state_finite());
+  const auto [speed, node] = model.fastest_node();
+  EXPECT_TRUE(model.first_non_finite_node() >= 0 || speed > 1e100);
+  EXPECT_GE(node, 0);
+  std::printf("dt = 3 x 2/omega_max: flagged after %llu steps (fastest node %ld at %.2g)\n",
+              static_cast<unsigned long long>(steps), node, speed);
+}

@@ -88,6 +88,10 @@ class FemModel {
   void set_dt(double dt) { dt_ = dt; }
   std::uint64_t n_steps() const { return n_steps_; }
   double omega_max() const { return omega_max_; }
+  /// False once the last step produced a non-finite (or overflowing: Σv² = ∞) velocity on any
+  /// rank (checked every step; the same on all ranks). The run driver then stops and names the
+  /// step and the node.
+  bool state_finite() const { return state_finite_; }
 
   // --- observation (collective calls: every rank must call them) --------------------------
   double kinetic_energy() const;
@@ -189,6 +193,7 @@ class FemModel {
   std::vector<std::size_t> own_link_first_, own_link_last_;
   std::vector<std::uint8_t> own_link_broken_;
   std::size_t n_links_broken_ = 0;
+  bool local_state_finite_ = true, state_finite_ = true;
   double last_break_time_ = -1.0;
 
   // Prescribed DoFs (owned local index, velocity) and the work done on them.
