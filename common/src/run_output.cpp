@@ -3,7 +3,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <vector>
 
@@ -15,6 +17,63 @@ std::string format_duration(double s) {
   if (s < 60) return fmt::format("{:.0f} s", s);
   if (s < 3600) return fmt::format("{:.0f} min {:02.0f} s", std::floor(s / 60), std::fmod(s, 60));
   return fmt::format("{:.0f} h {:02.0f} min", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+RunSchedule::RunSchedule(const Config& config, double time_unit)
+    : time_unit_(time_unit),
+      t_max_(config.real("run.t_max") * time_unit),
+      t_min_(config.real("run.t_min") * time_unit),
+      quiet_(config.real("run.quiet_time") * time_unit),
+      sample_interval_(config.real("run.output_interval") * time_unit),
+      next_sample_(sample_interval_),
+      n_snapshots_(static_cast<std::size_t>(config.integer("run.snapshots"))),
+      written_(n_snapshots_ > 0 ? 1 : 0) {}
+
+bool RunSchedule::sample_due(double t) {
+  if (t < next_sample_) return false;
+  next_sample_ += sample_interval_;
+  return true;
+}
+
+bool RunSchedule::snapshot_due(double t) const {
+  return n_snapshots_ > 1 && written_ < n_snapshots_ &&
+         t >= static_cast<double>(written_) * t_max_ / static_cast<double>(n_snapshots_ - 1);
+}
+
+std::string RunSchedule::end_reason(double t, double last_break_time) const {
+  if (t >= t_max_) return "t_max";
+  if (t >= t_min_ && t - std::max(last_break_time, 0.0) >= quiet_) return "quiet";
+  return {};
+}
+
+double RunSchedule::end_bound(double last_break_time) const {
+  return std::min(t_max_, std::max(t_min_, std::max(last_break_time, 0.0) + quiet_));
+}
+
+ProgressLine::ProgressLine(bool enabled)
+    : enabled_(enabled), start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+bool ProgressLine::due(std::uint64_t step) {
+  if (!enabled_ || (step & 63) != 0) return false;
+  const auto now = std::chrono::steady_clock::now();
+  if (std::chrono::duration<double>(now - last_).count() <= 0.5) return false;
+  last_ = now;
+  return true;
+}
+
+void ProgressLine::show(std::uint64_t step, double t, const RunSchedule& schedule, double last_break_time,
+                        const std::string& detail) {
+  const double elapsed = std::chrono::duration<double>(last_ - start_).count();
+  // The run ends by t_max at the latest, or after the quiet time: bound the ETA by both.
+  const double eta = elapsed / t * std::max(0.0, schedule.end_bound(last_break_time) - t);
+  std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  %s  ETA <= %s   ", t / schedule.time_unit(),
+               schedule.t_max() / schedule.time_unit(), static_cast<unsigned long long>(step), detail.c_str(),
+               format_duration(eta).c_str());
+  std::fflush(stderr);
+}
+
+void ProgressLine::finish() {
+  if (enabled_) std::fprintf(stderr, "\r%100s\r", "");
 }
 
 void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <initializer_list>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -99,8 +100,16 @@ Config SweepPlan::run_config(const Config& campaign, const SweepPoint& p) const 
 
 namespace {
 
-/// The fragment list of a run, as the store keeps it.
-RunRecord with_fragments(RunRecord record, const FragmentAnalysis& fragments) {
+/// A finished run as the campaign keeps it: its summary without the machine-dependent
+/// `volatile_keys` (so that the store does not depend on where or how often a campaign was
+/// resumed; the wall time is kept apart) and its fragment list.
+RunRecord make_record(const SweepPoint& point, nlohmann::json summary, const FragmentAnalysis& fragments,
+                      std::initializer_list<const char*> volatile_keys) {
+  RunRecord record;
+  record.point = point;
+  record.wall_time_s = summary.value("wall_time_s", 0.0);
+  for (const char* key : volatile_keys) summary.erase(key);
+  record.summary = std::move(summary);
   double total = 0;
   for (const Fragment& f : fragments.fragments) {
     record.fragment_mass.push_back(f.mass);
@@ -122,15 +131,8 @@ RunMethod method_by_name(const std::string& name) {
       options.write_files = false;
       options.timing_table = false;
       options.fragments_out = &fragments;
-      RunRecord record;
-      record.point = point;
-      record.summary = dem::run_dem(config, "", options);
-      // Machine-dependent figures stay out of the summary, so that the store of a campaign does
-      // not depend on where or how often it was resumed.
-      record.wall_time_s = record.summary.value("wall_time_s", 0.0);
-      for (const char* key : {"wall_time_s", "beam_steps_per_s", "polygon_steps_per_s", "threads", "wave_speed_source"})
-        record.summary.erase(key);
-      return with_fragments(std::move(record), fragments);
+      return make_record(point, dem::run_dem(config, "", options), fragments,
+                         {"wall_time_s", "beam_steps_per_s", "polygon_steps_per_s", "threads", "wave_speed_source"});
     };
   }
 #ifdef RINGFRAG_HAVE_FEM
@@ -142,12 +144,8 @@ RunMethod method_by_name(const std::string& name) {
       options.write_files = false;
       options.timing_table = false;
       options.fragments_out = &fragments;
-      RunRecord record;
-      record.point = point;
-      record.summary = fem::run_fem(config, "", options, MPI_COMM_SELF);
-      record.wall_time_s = record.summary.value("wall_time_s", 0.0);
-      for (const char* key : {"wall_time_s", "dof_steps_per_s", "ranks", "wave_speed_source"}) record.summary.erase(key);
-      return with_fragments(std::move(record), fragments);
+      return make_record(point, fem::run_fem(config, "", options, MPI_COMM_SELF), fragments,
+                         {"wall_time_s", "dof_steps_per_s", "ranks", "wave_speed_source"});
     };
   }
 #endif

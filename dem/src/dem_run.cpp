@@ -108,11 +108,7 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
   const double R = mesh.outer_radius;
   const double time_unit = R / wave_speed;  // R / v_e
   const double strain_rate = rate_normalized * wave_speed / R;
-  const double t_max = config.real("run.t_max") * time_unit;
-  const double t_min = config.real("run.t_min") * time_unit;
-  const double quiet = config.real("run.quiet_time") * time_unit;
-  const double sample_interval = config.real("run.output_interval") * time_unit;
-  const auto n_snapshots = static_cast<std::size_t>(config.integer("run.snapshots"));
+  RunSchedule schedule(config, time_unit);
 
   DemModel model(mesh, model_parameters);
   if (homogeneous) model.set_radial_velocity_homogeneous(strain_rate);
@@ -183,10 +179,7 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
 
   sample();
   write_snapshot(0);
-  std::size_t snapshots_written = n_snapshots > 0 ? 1 : 0;
-  double next_sample = sample_interval;
-  const bool show_progress = options.progress;
-  auto last_progress = Clock::now();
+  ProgressLine progress(options.progress);
   const auto loop_start = Clock::now();
   std::string end_reason;
   while (true) {
@@ -195,40 +188,18 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
     if (options.stop_requested && *options.stop_requested)
       throw RunInterrupted(fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written",
                                        model.n_steps(), t / time_unit));
-    if (t >= next_sample) {
-      sample();
-      next_sample += sample_interval;
-    }
-    if (n_snapshots > 1 && snapshots_written < n_snapshots &&
-        t >= static_cast<double>(snapshots_written) * t_max / static_cast<double>(n_snapshots - 1)) {
-      write_snapshot(snapshots_written++);
-    }
-    const double quiet_since = std::max(model.last_break_time(), 0.0);
-    if (t >= t_max) {
-      end_reason = "t_max";
-      break;
-    }
-    if (t >= t_min && t - quiet_since >= quiet) {
-      end_reason = "quiet";
-      break;
-    }
-    if (show_progress && (model.n_steps() & 63) == 0 &&
-        std::chrono::duration<double>(Clock::now() - last_progress).count() > 0.5) {
-      last_progress = Clock::now();
-      const double elapsed = std::chrono::duration<double>(last_progress - loop_start).count();
-      // The run ends by t_max at the latest, or after the quiet time: bound the ETA by both.
-      const double t_end_bound = std::min(t_max, std::max(t_min, quiet_since + quiet));
-      const double eta = elapsed / t * std::max(0.0, t_end_bound - t);
-      std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  broken %zu/%zu  ETA <= %s   ",
-                   t / time_unit, t_max / time_unit, static_cast<unsigned long long>(model.n_steps()),
-                   model.n_beams_broken(), model.beams().size(), format_duration(eta).c_str());
-      std::fflush(stderr);
-    }
+    if (schedule.sample_due(t)) sample();
+    if (schedule.snapshot_due(t)) write_snapshot(schedule.next_snapshot());
+    end_reason = schedule.end_reason(t, model.last_break_time());
+    if (!end_reason.empty()) break;
+    if (progress.due(model.n_steps()))
+      progress.show(model.n_steps(), t, schedule, model.last_break_time(),
+                    fmt::format("broken {}/{}", model.n_beams_broken(), model.beams().size()));
   }
-  if (show_progress) std::fprintf(stderr, "\r%100s\r", "");
+  progress.finish();
   const double loop_seconds = std::chrono::duration<double>(Clock::now() - loop_start).count();
   if (series.time.back() < model.time()) sample();
-  if (n_snapshots > 0 && snapshots_written < n_snapshots) write_snapshot(snapshots_written++);
+  if (schedule.final_snapshot_due()) write_snapshot(schedule.next_snapshot());
 
   // Fragments from the shared module, in the final state.
   const auto output_start = Clock::now();

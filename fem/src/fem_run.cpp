@@ -152,11 +152,7 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
   const double R = mesh.outer_radius;
   const double time_unit = R / wave_speed;
   const double strain_rate = rate_normalized * wave_speed / R;
-  const double t_max = config.real("run.t_max") * time_unit;
-  const double t_min = config.real("run.t_min") * time_unit;
-  const double quiet = config.real("run.quiet_time") * time_unit;
-  const double sample_interval = config.real("run.output_interval") * time_unit;
-  const auto n_snapshots = static_cast<std::size_t>(config.integer("run.snapshots"));
+  RunSchedule schedule(config, time_unit);
 
   const auto setup_start = Clock::now();
   FemModel model(mesh, parameters, comm);
@@ -256,9 +252,7 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
   // The initial state is always written (so that run.xdmf opens even with run.snapshots = 0),
   // as by the DEM; it counts as the first of run.snapshots.
   write_snapshot(0);
-  std::size_t snapshots_written = n_snapshots > 0 ? 1 : 0;
-  double next_sample = sample_interval;
-  auto last_progress = Clock::now();
+  ProgressLine progress(root && options.progress);
   const auto loop_start = Clock::now();
   std::string end_reason;
   while (true) {
@@ -280,38 +274,18 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
         throw RunInterrupted(fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written",
                                          model.n_steps(), t / time_unit));
     }
-    if (t >= next_sample) {
-      sample();
-      next_sample += sample_interval;
-    }
-    if (n_snapshots > 1 && snapshots_written < n_snapshots &&
-        t >= static_cast<double>(snapshots_written) * t_max / static_cast<double>(n_snapshots - 1))
-      write_snapshot(snapshots_written++);
-    const double quiet_since = std::max(model.last_break_time(), 0.0);
-    if (t >= t_max) {
-      end_reason = "t_max";
-      break;
-    }
-    if (t >= t_min && t - quiet_since >= quiet) {
-      end_reason = "quiet";
-      break;
-    }
-    if (root && options.progress && (model.n_steps() & 63) == 0 &&
-        std::chrono::duration<double>(Clock::now() - last_progress).count() > 0.5) {
-      last_progress = Clock::now();
-      const double elapsed = std::chrono::duration<double>(last_progress - loop_start).count();
-      const double t_end_bound = std::min(t_max, std::max(t_min, quiet_since + quiet));
-      const double eta = elapsed / t * std::max(0.0, t_end_bound - t);
-      std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  broken %zu/%zu links  ETA <= %s   ",
-                   t / time_unit, t_max / time_unit, static_cast<unsigned long long>(model.n_steps()),
-                   model.n_links_broken(), model.n_links(), format_duration(eta).c_str());
-      std::fflush(stderr);
-    }
+    if (schedule.sample_due(t)) sample();
+    if (schedule.snapshot_due(t)) write_snapshot(schedule.next_snapshot());
+    end_reason = schedule.end_reason(t, model.last_break_time());
+    if (!end_reason.empty()) break;
+    if (progress.due(model.n_steps()))
+      progress.show(model.n_steps(), t, schedule, model.last_break_time(),
+                    fmt::format("broken {}/{} links", model.n_links_broken(), model.n_links()));
   }
-  if (root && options.progress) std::fprintf(stderr, "\r%100s\r", "");
+  progress.finish();
   const double loop_seconds = std::chrono::duration<double>(Clock::now() - loop_start).count();
   if (series.time.back() < model.time()) sample();
-  if (n_snapshots > 0 && snapshots_written < n_snapshots) write_snapshot(snapshots_written++);
+  if (schedule.final_snapshot_due()) write_snapshot(schedule.next_snapshot());
 
   // Fragments from the shared module, in the final state.
   const auto output_start = Clock::now();
