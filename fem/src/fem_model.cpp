@@ -524,8 +524,6 @@ void FemModel::step() {
   const std::size_t n = n_owned_dofs();
   const double dt = dt_, half = 0.5 * dt_;
   const double* inv_m = inv_mass_.data();
-  if (!prescribed_.empty() && inv_mass_[static_cast<std::size_t>(prescribed_.front().first)] != 0.0)
-    for (const auto& [i, vp] : prescribed_) inv_mass_[static_cast<std::size_t>(i)] = 0.0;
 
   auto t0 = Clock::now();
   for (std::size_t i = 0; i < n; ++i) {

@@ -21,11 +21,11 @@ double measure_fem_wave_speed(const FemParameters& parameters, const MeshParamet
     const RingMesh strip = build_strip_mesh(mp, length, width);
     FemModel model(strip, p, MPI_COMM_SELF);
     model.prescribe_velocity([](double x, double) { return x < 1e-6; }, 0, piston);
-    // Mass-weighted mean x-velocity of the nodes near each station.
+    // Mass-weighted mean x-velocity of the cells whose centroid lies within 1 l0 of a station,
+    // from the cell kinematics gathered once per step.
     std::vector<double> mass;
     std::vector<Vec2> position, velocity;
     const auto station_speed = [&](double xs) {
-      model.cell_kinematics(mass, position, velocity);
       double m = 0, mv = 0;
       for (std::size_t c = 0; c < strip.n_cells(); ++c)
         if (std::abs(strip.centroid[c].x - xs) < 1.0) m += mass[c], mv += mass[c] * velocity[c].x;
@@ -42,6 +42,7 @@ double measure_fem_wave_speed(const FemParameters& parameters, const MeshParamet
             "fem wave probe (strip seed {}): the front never reached the far station (mean x-velocities {:.3g}, {:.3g} "
             "of the piston's {:.3g}; dt {:.3g})",
             mp.seed, previous[0], previous[1], piston, model.dt()));
+      model.cell_kinematics(mass, position, velocity);
       for (int k = 0; k < 2; ++k) {
         if (arrival[k] >= 0) continue;
         const double v = station_speed(stations[k]);

@@ -233,6 +233,7 @@ void FemModel::prescribe_velocity(Select&& select, int component, double velocit
     if (select(X_[i], X_[i + 1])) {
       prescribed_.emplace_back(static_cast<int>(i) + component, velocity);
       v[i + static_cast<std::size_t>(component)] = velocity;
+      inv_mass_[i + static_cast<std::size_t>(component)] = 0.0;  // the kicks leave it alone
     }
 }
 
