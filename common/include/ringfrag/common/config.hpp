@@ -12,19 +12,9 @@
 #include <variant>
 #include <vector>
 
+#include "ringfrag/common/errors.hpp"
+
 namespace ringfrag {
-
-/// A user error in the input: `key()` names the parameter (or the file), `what()` is the one
-/// line printed to the user, "key: reason".
-class ConfigError : public std::runtime_error {
- public:
-  ConfigError(const std::string& key, const std::string& reason)
-      : std::runtime_error(key + ": " + reason), key_(key) {}
-  const std::string& key() const { return key_; }
-
- private:
-  std::string key_;
-};
 
 enum class ParameterType { boolean, integer, real, string, real_list };
 

@@ -11,23 +11,12 @@
 #include <string>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 
 namespace ringfrag {
-
-/// The run was stopped on request (Ctrl-C): nothing was written under the final names.
-class RunInterrupted : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// NaN or blow-up, with the step and the body or node.
-class InstabilityError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// "42 s", "3 min 07 s", "2 h 05 min".
 std::string format_duration(double seconds);

@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The errors a run or a command ends with, one vocabulary for every layer: the CLI maps each to
+// its exit status (ConfigError 2, RunInterrupted 130, anything else 1).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace ringfrag {
+
+/// A user error in the input: `key()` names the parameter (or the file), `what()` is the one
+/// line printed to the user, "key: reason".
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(const std::string& key, const std::string& reason)
+      : std::runtime_error(key + ": " + reason), key_(key) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
+/// The run was stopped on request (Ctrl-C, SIGTERM): nothing was written under the final names.
+class RunInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// NaN or blow-up of a solver, with the step and the body or node where it showed.
+class InstabilityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace ringfrag
