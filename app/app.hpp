@@ -9,11 +9,26 @@
 #include <vector>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/method.hpp"
 
 namespace ringfrag::app {
 
-/// Every parameter of every module, declared once.
+/// The methods of this build, each registered once (methods.cpp).
+const MethodRegistry& methods();
+
+/// Every parameter of every module and method, declared once.
 const ParameterRegistry& registry();
+
+/// MPI for the life of the program, initialised once in main (MPI_THREAD_MULTIPLE) when the
+/// build has MPI; a process started without mpirun is a world of one.
+struct MpiSession {
+  MpiSession();
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+/// This process's rank in MPI_COMM_WORLD (0 without MPI).
+int world_rank();
 
 /// The options shared by the run-like sub-commands: [FILE] [--set k=v ...] --out DIR.
 struct RunOptions {
@@ -31,11 +46,9 @@ void install_stop_handlers();
 
 void add_mesh_command(CLI::App& app);
 void add_config_command(CLI::App& app);
-void add_dem_command(CLI::App& app);
-/// `ringfrag fem` (without the FEM built in: a command that says so and exits with status 2).
-void add_fem_command(CLI::App& app);
+/// One sub-command per registered method (`ringfrag dem`, `ringfrag fem`, …), `ringfrag fem` that
+/// says it is missing in a build without the FEM (status 2), and `ringfrag run`, the main job.
+void add_method_commands(CLI::App& app);
 void add_sweep_commands(CLI::App& app);  ///< sweep and analyze
-/// `ringfrag run`: the main job, the embedded default DEM explosion.
-void add_run_command(CLI::App& app);
 
 }  // namespace ringfrag::app

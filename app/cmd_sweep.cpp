@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// `ringfrag sweep [FILE] [--set k=v ...] --out DIR` (also under mpirun) and
-// `ringfrag analyze DIR`.
+// `ringfrag sweep [FILE] [--set k=v ...] --out DIR` (also under mpirun): runs the campaign, then
+// analyses it; `ringfrag analyze DIR`: the analysis alone.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -14,9 +14,11 @@ namespace ringfrag::app {
 
 namespace {
 
-void print_campaign(const nlohmann::json& s, const std::string& dir) {
-  std::cout << fmt::format("ringfrag: campaign in {}: {} of {} runs finished; summary.json, tables/*.csv and plots/*.png written\n",
-                           dir, s.value("n_runs_finished", 0), s.value("n_runs_planned", 0));
+void analyze_and_print(const std::string& dir) {
+  const nlohmann::json s = compare::analyze_campaign(dir, registry());
+  std::cout << fmt::format(
+      "ringfrag: campaign in {}: {} of {} runs finished; summary.json, tables/*.csv and plots/*.png written\n", dir,
+      s.value("n_runs_finished", 0), s.value("n_runs_planned", 0));
 }
 
 }  // namespace
@@ -28,19 +30,18 @@ void add_sweep_commands(CLI::App& app) {
   sweep->callback([options] {
     const Config config = options->load();
     const bool progress = isatty(fileno(stderr)) != 0;
-    nlohmann::json s;
     if (compare::launched_under_mpi()) {
-      s = compare::run_sweep_mpi(config, options->output_dir, progress);
+      if (compare::run_sweep_mpi(config, options->output_dir, methods(), progress) != 0) return;
     } else {
-      s = compare::run_sweep(config, options->output_dir, compare::SweepOptions{progress, 0, 1, {}, {}, {}});
+      compare::run_sweep(config, options->output_dir, methods(), compare::SweepOptions{progress, 0, 1, {}, {}, {}});
     }
-    if (!s.empty()) print_campaign(s, options->output_dir);
+    analyze_and_print(options->output_dir);
   });
 
   auto* analyze = app.add_subcommand("analyze", "recompute statistics, fits, boundaries and plots of a campaign");
   auto dir = std::make_shared<std::string>();
   analyze->add_option("dir", *dir, "campaign directory (from ringfrag sweep)")->required();
-  analyze->callback([dir] { print_campaign(compare::analyze_campaign(*dir), *dir); });
+  analyze->callback([dir] { analyze_and_print(*dir); });
 }
 
 }  // namespace ringfrag::app

@@ -4,17 +4,15 @@
 #include <iostream>
 
 #include "app.hpp"
-#include "ringfrag/dem/dem_run.hpp"
 
 int main(int argc, char** argv) {
+  const ringfrag::app::MpiSession mpi;
   CLI::App app{"ringfrag: explosive fragmentation of brittle rings (DEM and FEM on one Voronoi mesh)"};
   app.require_subcommand(1);
   ringfrag::app::add_mesh_command(app);
   ringfrag::app::add_config_command(app);
-  ringfrag::app::add_dem_command(app);
-  ringfrag::app::add_fem_command(app);
+  ringfrag::app::add_method_commands(app);
   ringfrag::app::add_sweep_commands(app);
-  ringfrag::app::add_run_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "app.hpp"
-#include "ringfrag/compare/analysis.hpp"
+
+#ifdef RINGFRAG_HAVE_MPI
+#include <mpi.h>
+#endif
+
+#include "ringfrag/compare/sweep.hpp"
 
 namespace ringfrag::app {
 
@@ -15,7 +20,33 @@ void install_stop_handlers() {
   std::signal(SIGTERM, request_stop);
 }
 
-const ParameterRegistry& registry() { return compare::full_registry(); }
+const ParameterRegistry& registry() {
+  static const ParameterRegistry all = compare::campaign_parameter_registry(methods());
+  return all;
+}
+
+#ifdef RINGFRAG_HAVE_MPI
+MpiSession::MpiSession() {
+  int provided = 0;
+  // Multiple: a threaded campaign runs one MPI_COMM_SELF model per thread, and the MPI sweep's
+  // coordinator thread talks while its own run goes on.
+  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_MULTIPLE, &provided);
+}
+MpiSession::~MpiSession() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (!finalized) MPI_Finalize();
+}
+int world_rank() {
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  return rank;
+}
+#else
+MpiSession::MpiSession() = default;
+MpiSession::~MpiSession() = default;
+int world_rank() { return 0; }
+#endif
 
 Config RunOptions::load() const {
   return load_config(registry(),

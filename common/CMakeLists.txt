@@ -12,6 +12,10 @@ add_library(ringfrag_common
   src/picture.cpp
   src/output_dir.cpp
   src/run_output.cpp
+  src/run_result.cpp
+  src/run_files.cpp
+  src/method.cpp
+  src/wave_probe.cpp
   src/plot.cpp
 )
 target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 add_library(ringfrag_compare
   src/sweep.cpp
+  src/journal.cpp
+  src/store.cpp
   src/sweep_mpi.cpp
   src/analysis.cpp
 )

@@ -8,6 +8,7 @@ add_library(ringfrag_dem
   src/dem_model.cpp
   src/wave_speed.cpp
   src/dem_run.cpp
+  src/dem_method.cpp
 )
 target_include_directories(ringfrag_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ringfrag_dem PUBLIC ringfrag_common OpenMP::OpenMP_CXX PRIVATE ringfrag_warnings Eigen3::Eigen)

@@ -6,6 +6,7 @@ add_library(ringfrag_fem
   src/fem_model.cpp
   src/fem_wave_speed.cpp
   src/fem_run.cpp
+  src/fem_method.cpp
 )
 target_include_directories(ringfrag_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # deal.II's include list names /usr/include itself, which must not become a SYSTEM directory

@@ -55,6 +55,7 @@ ringfrag_add_test(test_statistics unit/test_statistics.cpp LIBS ringfrag_common)
 # campaigns (mpi/): the sweep through the executable, also under mpirun -np 2
 ringfrag_add_test(test_sweep mpi/test_sweep.cpp LIBS ringfrag_common)
 add_dependencies(test_sweep ringfrag)
+ringfrag_add_test(test_method_registry unit/test_method_registry.cpp LIBS ringfrag_compare ringfrag_dem)
 
 # fem/
 if(RINGFRAG_FEM)

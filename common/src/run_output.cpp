@@ -13,10 +13,31 @@
 
 namespace ringfrag {
 
+std::string interrupted_message(std::uint64_t step, double t_normalized) {
+  return fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written", step, t_normalized);
+}
+
 std::string format_duration(double s) {
   if (s < 60) return fmt::format("{:.0f} s", s);
   if (s < 3600) return fmt::format("{:.0f} min {:02.0f} s", std::floor(s / 60), std::fmod(s, 60));
   return fmt::format("{:.0f} h {:02.0f} min", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+RunLoading::RunLoading(const Config& config, double outer_radius, double wave_speed)
+    : rate_normalized(config.real("load.strain_rate")),
+      strain_rate(rate_normalized * wave_speed / outer_radius),
+      time_unit(outer_radius / wave_speed),
+      radius(outer_radius),
+      homogeneous(config.string("load.profile") == "homogeneous") {}
+
+void RunLoading::describe(RunSummary& s, std::uint64_t n_steps, double t_end, const std::string& end_reason) const {
+  s.strain_rate = strain_rate;
+  s.strain_rate_normalized = rate_normalized;
+  s.load_profile = homogeneous ? "homogeneous" : "uniform";
+  s.n_steps = n_steps;
+  s.t_end = t_end;
+  s.t_end_normalized = t_end / time_unit;
+  s.end_reason = end_reason;
 }
 
 RunSchedule::RunSchedule(const Config& config, double time_unit)

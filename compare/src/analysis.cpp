@@ -11,30 +11,11 @@
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
-#ifdef RINGFRAG_HAVE_FEM
-#include "ringfrag/fem/fem_run.hpp"
-#endif
 #include "ringfrag/common/plot.hpp"
 #include "ringfrag/common/statistics.hpp"
 #include "ringfrag/compare/sweep.hpp"
-#include "ringfrag/dem/dem_run.hpp"
 
 namespace ringfrag::compare {
-
-const ParameterRegistry& full_registry() {
-  static const ParameterRegistry all = [] {
-    ParameterRegistry r;
-    declare_mesh_parameters(r);
-    declare_run_parameters(r);
-    dem::declare_dem_parameters(r);
-#ifdef RINGFRAG_HAVE_FEM
-    fem::declare_fem_parameters(r);
-#endif
-    declare_sweep_parameters(r);
-    return r;
-  }();
-  return all;
-}
 
 namespace {
 
@@ -95,11 +76,11 @@ Series series(const std::string& label, const std::vector<double>& x, const std:
 
 }  // namespace
 
-nlohmann::json analyze_campaign(const std::string& dir) {
+nlohmann::json analyze_campaign(const std::string& dir, const ParameterRegistry& parameters) {
   const std::string sweep_file = dir + "/sweep.toml";
   if (!std::filesystem::exists(sweep_file))
     throw ConfigError(dir, "no campaign here (sweep.toml missing); run ringfrag sweep --out " + dir + " first");
-  const Config config = load_config(full_registry(), sweep_file, {});
+  const Config config = load_config(parameters, sweep_file, {});
   const SweepPlan plan = SweepPlan::from_config(config);
   const double tau_min_mass = config.real("analysis.tau_min_mass");
 

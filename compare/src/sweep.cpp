@@ -1,42 +1,26 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ringfrag/compare/sweep.hpp"
 
-#ifdef RINGFRAG_HAVE_FEM
-#include "ringfrag/fem/fem_run.hpp"
-#endif
-
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <omp.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <initializer_list>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <thread>
 
-#include "ringfrag/common/fragments.hpp"
-#include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
-#include "ringfrag/compare/analysis.hpp"
-#include "ringfrag/dem/dem_run.hpp"
-#include "ringfrag/dem/wave_speed.hpp"
 
 namespace ringfrag::compare {
 
-void declare_sweep_parameters(ParameterRegistry& r) {
-#ifdef RINGFRAG_HAVE_FEM
-  r.declare_string("sweep.method", "dem", "solver of every run of the campaign", {"dem", "fem"});
-#else
-  r.declare_string("sweep.method", "dem", "solver of every run of the campaign (fem: build with RINGFRAG_FEM)",
-                   {"dem"});
-#endif
+void declare_sweep_parameters(ParameterRegistry& r, const std::vector<std::string>& method_names) {
+  const bool has_dem = std::find(method_names.begin(), method_names.end(), "dem") != method_names.end();
+  r.declare_string("sweep.method", has_dem || method_names.empty() ? "dem" : method_names.front(),
+                   "solver of every run of the campaign", method_names);
   r.declare_real_list("sweep.thicknesses", {0.1, 0.3}, "1", "relative thicknesses dR/R of the grid",
                       Range{0.0, 1.0, true, false});
   r.declare_real_list("sweep.strain_rates", {0.002, 0.005, 0.02, 0.1, 0.5, 2.0}, "1",
@@ -51,6 +35,16 @@ void declare_sweep_parameters(ParameterRegistry& r) {
   r.declare_real("analysis.tau_min_mass", 2.0, "cells",
                  "lower cutoff of the tau fit of the non-spanning masses (in mean cell masses)",
                  Range{0.0, {}, true, false});
+}
+
+ParameterRegistry campaign_parameter_registry(const MethodRegistry& methods) {
+  ParameterRegistry r;
+  declare_mesh_parameters(r);
+  declare_run_parameters(r);
+  for (const Method& m : methods.all())
+    if (m.declare_parameters) m.declare_parameters(r);
+  declare_sweep_parameters(r, methods.names());
+  return r;
 }
 
 namespace {
@@ -100,138 +94,15 @@ Config SweepPlan::run_config(const Config& campaign, const SweepPoint& p) const 
 
 namespace {
 
-/// A finished run as the campaign keeps it: its summary without the machine-dependent
-/// `volatile_keys` (so that the store does not depend on where or how often a campaign was
-/// resumed; the wall time is kept apart) and its fragment list.
-RunRecord make_record(const SweepPoint& point, nlohmann::json summary, const FragmentAnalysis& fragments,
-                      std::initializer_list<const char*> volatile_keys) {
-  RunRecord record;
-  record.point = point;
-  record.wall_time_s = summary.value("wall_time_s", 0.0);
-  for (const char* key : volatile_keys) summary.erase(key);
-  record.summary = std::move(summary);
-  double total = 0;
-  for (const Fragment& f : fragments.fragments) {
-    record.fragment_mass.push_back(f.mass);
-    record.fragment_type.push_back(static_cast<std::int8_t>(f.type));
-    record.fragment_powder.push_back(f.powder);
-    total += f.mass;
-  }
-  record.mean_cell_mass = total / static_cast<double>(fragments.fragment_of_cell.size());
-  return record;
+/// Every parameter except those that cannot change a result: the method's (e.g. threads), the
+/// campaign's workers and store interval, and the analysis's (it can be redone with other choices).
+bool affects_results(const std::string& key, const Method& method) {
+  for (const std::string& k : method.keys_without_effect)
+    if (key == k) return false;
+  return key != "sweep.workers" && key != "sweep.store_interval" && key.rfind("analysis.", 0) != 0;
 }
 
-}  // namespace
-
-RunMethod method_by_name(const std::string& name) {
-  if (name == "dem") {
-    return [](const Config& config, const SweepPoint& point) {
-      FragmentAnalysis fragments;
-      dem::DemRunOptions options;
-      options.write_files = false;
-      options.timing_table = false;
-      options.fragments_out = &fragments;
-      return make_record(point, dem::run_dem(config, "", options), fragments,
-                         {"wall_time_s", "beam_steps_per_s", "polygon_steps_per_s", "threads", "wave_speed_source"});
-    };
-  }
-#ifdef RINGFRAG_HAVE_FEM
-  if (name == "fem") {
-    // One FEM run per worker, each on MPI_COMM_SELF (the campaign spreads runs, not cells).
-    return [](const Config& config, const SweepPoint& point) {
-      FragmentAnalysis fragments;
-      fem::FemRunOptions options;
-      options.write_files = false;
-      options.timing_table = false;
-      options.fragments_out = &fragments;
-      return make_record(point, fem::run_fem(config, "", options, MPI_COMM_SELF), fragments,
-                         {"wall_time_s", "dof_steps_per_s", "ranks", "wave_speed_source"});
-    };
-  }
-#endif
-  throw ConfigError("sweep.method", "unknown method '" + name + "'");
-}
-
-namespace {
-
-nlohmann::json to_journal(const RunRecord& r) {
-  return {{"run_id", r.point.run_id},
-          {"thickness", r.point.thickness},
-          {"rate", r.point.rate},
-          {"realization", r.point.realization},
-          {"seed", r.point.seed},
-          {"mean_cell_mass", r.mean_cell_mass},
-          {"wall_time_s", r.wall_time_s},
-          {"summary", r.summary},
-          {"fragment_mass", r.fragment_mass},
-          {"fragment_type", r.fragment_type},
-          {"fragment_powder", r.fragment_powder}};
-}
-
-RunRecord from_journal(const nlohmann::json& j) {
-  RunRecord r;
-  r.point.run_id = j.at("run_id").get<std::size_t>();
-  r.point.thickness = j.at("thickness").get<double>();
-  r.point.rate = j.at("rate").get<double>();
-  r.point.realization = j.at("realization").get<std::size_t>();
-  r.point.seed = j.at("seed").get<std::uint64_t>();
-  r.mean_cell_mass = j.at("mean_cell_mass").get<double>();
-  r.wall_time_s = j.value("wall_time_s", 0.0);
-  r.summary = j.at("summary");
-  r.fragment_mass = j.at("fragment_mass").get<std::vector<double>>();
-  r.fragment_type = j.at("fragment_type").get<std::vector<std::int8_t>>();
-  r.fragment_powder = j.at("fragment_powder").get<std::vector<std::uint8_t>>();
-  return r;
-}
-
-/// Append-only journal of one rank: each finished run is one JSON line, written with a single
-/// write() and fsync'ed, so a kill leaves at most one incomplete last line (cut off on open).
-class Journal {
- public:
-  Journal(const std::string& path) : path_(path) {
-    // Drop a partial last line left by a kill.
-    if (std::filesystem::exists(path)) {
-      std::ifstream in(path, std::ios::binary);
-      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      const auto last = text.rfind('\n');
-      const std::size_t keep = last == std::string::npos ? 0 : last + 1;
-      if (keep != text.size()) std::filesystem::resize_file(path, keep);
-    }
-    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd_ < 0) throw std::runtime_error("cannot open the sweep journal " + path);
-  }
-  ~Journal() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  Journal(const Journal&) = delete;
-  Journal& operator=(const Journal&) = delete;
-  void append(const RunRecord& record) {
-    const std::string line = to_journal(record).dump() + "\n";
-    std::lock_guard<std::mutex> lock(mutex_);
-    const char* p = line.data();
-    std::size_t left = line.size();
-    while (left > 0) {
-      const ssize_t n = ::write(fd_, p, left);
-      if (n < 0) throw std::runtime_error("cannot write the sweep journal " + path_);
-      p += n;
-      left -= static_cast<std::size_t>(n);
-    }
-    ::fsync(fd_);
-  }
-
- private:
-  std::string path_;
-  int fd_ = -1;
-  std::mutex mutex_;
-};
-
-/// Every parameter except those that cannot change a result (threads, workers, intervals).
-bool affects_results(const std::string& key) {
-  return key != "run.threads" && key != "sweep.workers" && key != "sweep.store_interval" &&
-         key.rfind("analysis.", 0) != 0;  // the analysis can be redone with other choices
-}
-
-void check_or_record_configuration(const Config& config, const std::string& dir) {
+void check_or_record_configuration(const Config& config, const std::string& dir, const Method& method) {
   const std::string path = dir + "/sweep.toml";
   if (!std::filesystem::exists(path)) {
     write_text_file(path, config.to_toml(true));
@@ -239,7 +110,7 @@ void check_or_record_configuration(const Config& config, const std::string& dir)
   }
   const Config previous = load_config(config.registry(), path, {});
   for (const auto& spec : config.registry().specs()) {
-    if (!affects_results(spec.name)) continue;
+    if (!affects_results(spec.name, method)) continue;
     if (previous.value_text(spec.name) != config.value_text(spec.name))
       throw ConfigError("--out", fmt::format("{} holds a sweep with another configuration ({} = {} there, {} here); "
                                              "use another --out directory or the same configuration",
@@ -257,146 +128,18 @@ std::string format_eta(double s) {
 
 }  // namespace
 
-std::map<std::size_t, RunRecord> read_journals(const std::string& dir) {
-  std::map<std::size_t, RunRecord> runs;
-  if (!std::filesystem::is_directory(dir)) return runs;
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("journal.", 0) == 0 && e.path().extension() == ".jsonl") files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  for (const auto& file : files) {
-    std::ifstream in(file);
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty()) continue;
-      try {
-        RunRecord r = from_journal(nlohmann::json::parse(line));
-        runs.emplace(r.point.run_id, std::move(r));
-      } catch (const std::exception&) {
-        // A line cut short by a kill: that run is simply not finished.
-      }
-    }
-  }
-  return runs;
-}
-
-void write_store(const std::string& path, const SweepPlan& plan, const std::map<std::size_t, RunRecord>& runs) {
-  AtomicFile file(path);
-  {
-    Hdf5File h5(file.temporary_path(), Hdf5File::Mode::create);
-    std::vector<std::int64_t> run_id, realization, seed, offset{0}, n_fragments, n_beams_broken;
-    std::vector<double> thickness, rate, mean_cell_mass, mass, wall;
-    std::vector<std::int32_t> type;
-    std::vector<std::uint8_t> powder;
-    std::string summaries = "[";
-    for (const auto& [id, r] : runs) {
-      run_id.push_back(static_cast<std::int64_t>(id));
-      realization.push_back(static_cast<std::int64_t>(r.point.realization));
-      seed.push_back(static_cast<std::int64_t>(r.point.seed));
-      thickness.push_back(r.point.thickness);
-      rate.push_back(r.point.rate);
-      mean_cell_mass.push_back(r.mean_cell_mass);
-      wall.push_back(r.wall_time_s);
-      n_fragments.push_back(static_cast<std::int64_t>(r.fragment_mass.size()));
-      n_beams_broken.push_back(r.summary.value("n_beams_broken", std::int64_t{0}));
-      mass.insert(mass.end(), r.fragment_mass.begin(), r.fragment_mass.end());
-      for (auto t : r.fragment_type) type.push_back(t);
-      powder.insert(powder.end(), r.fragment_powder.begin(), r.fragment_powder.end());
-      offset.push_back(static_cast<std::int64_t>(mass.size()));
-      nlohmann::json s = r.summary;
-      summaries += (summaries.size() > 1 ? "," : "") + s.dump();
-    }
-    summaries += "]";
-    h5.write("/runs/run_id", run_id);
-    h5.write("/runs/thickness", thickness);
-    h5.write("/runs/strain_rate_normalized", rate);
-    h5.write("/runs/realization", realization);
-    h5.write("/runs/seed", seed);
-    h5.write("/runs/mean_cell_mass", mean_cell_mass);
-    h5.write("/runs/wall_time_s", wall);
-    h5.write("/runs/n_fragments", n_fragments);
-    h5.write("/runs/n_beams_broken", n_beams_broken);
-    h5.write("/runs/fragment_offset", offset);
-    h5.write("/fragments/mass", mass);
-    h5.write("/fragments/type", type);
-    h5.write("/fragments/powder", powder);
-    h5.write_text("/runs/summaries", summaries);
-    h5.set_attribute("/", "method", plan.method);
-    h5.set_attribute("/", "n_runs_planned", static_cast<std::int64_t>(plan.points.size()));
-    h5.set_attribute("/", "n_runs_finished", static_cast<std::int64_t>(runs.size()));
-    h5.write("/grid/thicknesses", plan.thicknesses);
-    h5.write("/grid/strain_rates", plan.rates);
-    h5.set_attribute("/grid", "realizations", static_cast<std::int64_t>(plan.realizations));
-    h5.set_attribute("/grid", "seed", static_cast<std::int64_t>(plan.base_seed));
-  }
-  file.commit();
-}
-
-std::map<std::size_t, RunRecord> read_store(const std::string& path) {
-  Hdf5File h5(path, Hdf5File::Mode::read);
-  std::map<std::size_t, RunRecord> runs;
-  const auto run_id = h5.read_integers("/runs/run_id");
-  if (run_id.empty()) return runs;
-  const auto thickness = h5.read_doubles("/runs/thickness");
-  const auto rate = h5.read_doubles("/runs/strain_rate_normalized");
-  const auto realization = h5.read_integers("/runs/realization");
-  const auto seed = h5.read_integers("/runs/seed");
-  const auto mean_cell_mass = h5.read_doubles("/runs/mean_cell_mass");
-  const auto wall = h5.read_doubles("/runs/wall_time_s");
-  const auto offset = h5.read_integers("/runs/fragment_offset");
-  const auto mass = h5.read_doubles("/fragments/mass");
-  const auto type = h5.read_integers("/fragments/type");
-  const auto powder = h5.read_integers("/fragments/powder");
-  const auto summaries = nlohmann::json::parse(h5.read_text("/runs/summaries"));
-  for (std::size_t k = 0; k < run_id.size(); ++k) {
-    RunRecord r;
-    r.point.run_id = static_cast<std::size_t>(run_id[k]);
-    r.point.thickness = thickness[k];
-    r.point.rate = rate[k];
-    r.point.realization = static_cast<std::size_t>(realization[k]);
-    r.point.seed = static_cast<std::uint64_t>(seed[k]);
-    r.mean_cell_mass = mean_cell_mass[k];
-    r.wall_time_s = wall[k];
-    r.summary = summaries.at(k);
-    for (auto i = offset[k]; i < offset[k + 1]; ++i) {
-      r.fragment_mass.push_back(mass[static_cast<std::size_t>(i)]);
-      r.fragment_type.push_back(static_cast<std::int8_t>(type[static_cast<std::size_t>(i)]));
-      r.fragment_powder.push_back(static_cast<std::uint8_t>(powder[static_cast<std::size_t>(i)]));
-    }
-    runs.emplace(r.point.run_id, std::move(r));
-  }
-  return runs;
-}
-
-nlohmann::json run_sweep(const Config& campaign_config, const std::string& dir, SweepOptions options) {
+SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir, const MethodRegistry& methods,
+                       SweepOptions options) {
   const SweepPlan plan = SweepPlan::from_config(campaign_config);
-  const RunMethod method = method_by_name(plan.method);
+  const Method& method = methods.find(plan.method);
   if (options.rank == 0) {
     prepare_output_dir(dir);
-    check_or_record_configuration(campaign_config, dir);
+    check_or_record_configuration(campaign_config, dir, method);
   }
   if (options.barrier) options.barrier();  // the directory and sweep.toml exist for everyone
 
-  // The lattice's wave speed, measured (or read from the cache) once for the whole campaign and
-  // handed to every run, so no run repeats the probe.
-  Config config = campaign_config;
-  if (plan.method == "dem" && config.real("dem.wave_speed") == 0.0) {
-    const double v_e = dem::cached_wave_speed(dem::model_parameters_from_config(config),
-                                              MeshParameters::from_config(config));
-    config.set("dem.wave_speed", v_e);
-  }
-#ifdef RINGFRAG_HAVE_FEM
-  if (plan.method == "fem") {
-    fem::ensure_mpi_initialized();
-    if (config.real("fem.wave_speed") == 0.0) {
-      const double v_e = fem::cached_fem_wave_speed(fem::fem_parameters_from_config(config),
-                                                    MeshParameters::from_config(config));
-      config.set("fem.wave_speed", v_e);
-    }
-  }
-#endif
+  // Whatever every run would otherwise redo (the wave-speed probe), done once for the campaign.
+  const Config config = method.prepare_campaign ? method.prepare_campaign(campaign_config) : campaign_config;
 
   // What is left to do; every rank computes the same list before anyone appends.
   const std::map<std::size_t, RunRecord> finished = read_journals(dir);
@@ -434,8 +177,10 @@ nlohmann::json run_sweep(const Config& campaign_config, const std::string& dir, 
       if (index < 0 || index >= n_pending) return;
       const SweepPoint& point = pending[static_cast<std::size_t>(index)];
       try {
-        RunRecord record = method(plan.run_config(config, point), point);
-        journal.append(record);
+        RunControl control;
+        control.keep_outputs = false;
+        control.communicator = Communicator::self;  // a campaign spreads runs, not cells
+        journal.append(make_record(point, method.run(plan.run_config(config, point), control)));
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
         if (!failure) failure = std::current_exception();
@@ -476,7 +221,11 @@ nlohmann::json run_sweep(const Config& campaign_config, const std::string& dir, 
   if (failure) std::rethrow_exception(failure);
   if (options.barrier) options.barrier();  // every journal is complete
 
-  if (options.rank != 0) return nlohmann::json::object();
+  SweepOutcome outcome;
+  outcome.runs_planned = plan.points.size();
+  outcome.runs_finished_before = finished.size();
+  outcome.runs_this_session = pending.size();
+  if (options.rank != 0) return outcome;
   const auto runs = read_journals(dir);
   write_store(dir + "/store.h5", plan, runs);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -484,7 +233,7 @@ nlohmann::json run_sweep(const Config& campaign_config, const std::string& dir, 
                                          {"runs_this_session", n_pending},
                                          {"ranks", options.n_ranks},
                                          {"workers_per_rank", n_workers}});
-  return analyze_campaign(dir);
+  return outcome;
 }
 
 }  // namespace ringfrag::compare

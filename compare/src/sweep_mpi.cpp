@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The MPI layer of the sweep: rank 0 answers work requests from a coordinator thread that
+// The MPI layer of the sweep (MPI itself is initialised once, by the program's main): rank 0 answers work requests from a coordinator thread that
 // polls (MPI_Iprobe + a short sleep) instead of blocking in MPI_Recv, because a blocking
 // receive spins and would steal a core from the runs.
 #include <atomic>
@@ -31,22 +31,13 @@ namespace {
 constexpr int kRequest = 11;
 constexpr int kReply = 12;
 
-struct MpiSession {
-  MpiSession() {
-    int provided = 0;
-    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_MULTIPLE, &provided);
-    if (provided < MPI_THREAD_MULTIPLE) {
-      MPI_Finalize();
-      throw std::runtime_error("the MPI library does not support MPI_THREAD_MULTIPLE, which the sweep needs");
-    }
-  }
-  ~MpiSession() { MPI_Finalize(); }
-};
-
 }  // namespace
 
-nlohmann::json run_sweep_mpi(const Config& config, const std::string& dir, bool progress) {
-  MpiSession session;
+int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods, bool progress) {
+  int provided = 0;
+  MPI_Query_thread(&provided);
+  if (provided < MPI_THREAD_MULTIPLE)
+    throw std::runtime_error("the MPI library does not support MPI_THREAD_MULTIPLE, which the sweep needs");
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -114,20 +105,19 @@ nlohmann::json run_sweep_mpi(const Config& config, const std::string& dir, bool 
       return k;
     };
   }
-  nlohmann::json result;
   try {
-    result = run_sweep(config, dir, options);
+    run_sweep(config, dir, methods, options);
   } catch (...) {
     if (coordinator.joinable()) coordinator.detach();
     MPI_Abort(MPI_COMM_WORLD, 1);
     throw;
   }
-  return result;
+  return rank;
 }
 
 #else
 
-nlohmann::json run_sweep_mpi(const Config&, const std::string&, bool) {
+int run_sweep_mpi(const Config&, const std::string&, const MethodRegistry&, bool) {
   throw std::runtime_error("ringfrag was built without MPI (RINGFRAG_MPI=OFF)");
 }
 

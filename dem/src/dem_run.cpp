@@ -14,6 +14,7 @@
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/mesh_io.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/run_result.hpp"
 #include "ringfrag/common/run_output.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/dem/wave_speed.hpp"
@@ -77,238 +78,202 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct TimeSeries {
-  std::vector<double> time, kinetic, elastic, contact, dissipated;
-  std::vector<std::int64_t> broken;
+/// One state of the polygons for run.h5 / run.xdmf.
+struct DemSnapshot {
+  double time = 0;
+  std::vector<double> vertices, velocity, angle;
 };
 
-}  // namespace
+/// The DEM's part of the run files: snapshots of the polygons, the final rotations.
+class DemOutput : public MethodOutput {
+ public:
+  std::vector<DemSnapshot> snapshots;
+  std::vector<double> final_angle, final_angular_velocity;
 
-nlohmann::json run_dem(const Config& config, const std::string& out_dir, const DemRunOptions& options) {
-  const auto wall_start = Clock::now();
-  const MeshParameters mesh_parameters = MeshParameters::from_config(config);
-  const ModelParameters model_parameters = model_parameters_from_config(config);
-  const double rate_normalized = config.real("load.strain_rate");
-  const bool homogeneous = config.string("load.profile") == "homogeneous";
-  const auto threads = config.integer("run.threads");
-  if (threads > 0) omp_set_num_threads(static_cast<int>(threads));
-  const int n_threads = omp_get_max_threads();
-
-  if (options.write_files) {
-    prepare_output_dir(out_dir);
-    write_text_file(out_dir + "/config.toml", config.to_toml(true));
-  }
-
-  const RingMesh mesh = build_ring_mesh(mesh_parameters);
-  bool wave_speed_cached = false;
-  double wave_speed = config.real("dem.wave_speed");
-  const bool wave_speed_measured = wave_speed == 0.0;
-  if (wave_speed_measured) wave_speed = cached_wave_speed(model_parameters, mesh_parameters, &wave_speed_cached);
-
-  const double R = mesh.outer_radius;
-  const double time_unit = R / wave_speed;  // R / v_e
-  const double strain_rate = rate_normalized * wave_speed / R;
-  RunSchedule schedule(config, time_unit);
-
-  DemModel model(mesh, model_parameters);
-  if (homogeneous) model.set_radial_velocity_homogeneous(strain_rate);
-  else model.set_radial_velocity_uniform(strain_rate * R);
-  const double e_initial = model.kinetic_energy();
-  const double dt = model.time_step();
-
-  // run.h5 is written to a temporary and renamed into place at the end: an interrupted run
-  // leaves no run.h5 behind.
-  std::unique_ptr<AtomicFile> h5_file;
-  std::unique_ptr<Hdf5File> h5;
-  if (options.write_files) {
-    h5_file = std::make_unique<AtomicFile>(out_dir + "/run.h5");
-    h5 = std::make_unique<Hdf5File>(h5_file->temporary_path(), Hdf5File::Mode::create);
-    write_mesh(*h5, "/mesh", mesh);
-  }
-  std::vector<XdmfGrid> grids;
-  std::vector<Vec2> polygon;
-  auto write_snapshot = [&](std::size_t k) {
-    if (!h5) return;
-    std::vector<double> vertices, velocity, angle;
-    vertices.reserve(2 * mesh.vertices.size());
-    velocity.reserve(3 * mesh.n_cells());
-    for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
-      model.world_polygon(b, polygon);
-      for (const Vec2& p : polygon) vertices.insert(vertices.end(), {p.x, p.y});
-      velocity.insert(velocity.end(), {model.vx(b), model.vy(b), 0.0});
-      angle.push_back(model.phi(b));
+  void write_h5(Hdf5File& h5) const override {
+    for (std::size_t k = 0; k < snapshots.size(); ++k) {
+      const DemSnapshot& s = snapshots[k];
+      const std::string g = group(k);
+      h5.write(g + "/vertices", s.vertices, 2);
+      h5.write(g + "/velocity", s.velocity, 3);
+      h5.write(g + "/angle", s.angle);
+      h5.set_attribute(g, "time", s.time);
     }
-    const std::string g = fmt::format("/snapshots/{:04d}/", k);
-    h5->write(g + "vertices", vertices, 2);
-    h5->write(g + "velocity", velocity, 3);
-    h5->write(g + "angle", angle);
-    h5->set_attribute(g.substr(0, g.size() - 1), "time", model.time());
-    XdmfGrid grid;
-    grid.name = fmt::format("snapshot_{:04d}", k);
-    grid.time = model.time();
-    grid.geometry_dataset = g + "vertices";
-    grid.attributes = {{"velocity", g + "velocity", 3, true, false}, {"angle", g + "angle", 1, true, false},
-                       {"cell_id", "/mesh/cells/id", 1, true, true}};
-    grids.push_back(grid);
-  };
+    h5.write("/final/angle", final_angle);
+    h5.write("/final/angular_velocity", final_angular_velocity);
+  }
 
-  TimeSeries series;
-  auto sample = [&] {
-    series.time.push_back(model.time());
-    series.kinetic.push_back(model.kinetic_energy());
-    series.elastic.push_back(model.elastic_energy());
-    series.contact.push_back(model.contact_energy());
-    series.dissipated.push_back(model.dissipated_energy());
-    series.broken.push_back(static_cast<std::int64_t>(model.n_beams_broken()));
-    const double total = series.kinetic.back() + series.elastic.back();
+  void write_xdmf(const std::string& dir, const RingMesh& mesh) const override {
+    std::vector<XdmfGrid> grids;
+    for (std::size_t k = 0; k < snapshots.size(); ++k) {
+      XdmfGrid grid;
+      grid.name = fmt::format("snapshot_{:04d}", k);
+      grid.time = snapshots[k].time;
+      grid.geometry_dataset = group(k) + "/vertices";
+      grid.attributes = {{"velocity", group(k) + "/velocity", 3, true, false},
+                         {"angle", group(k) + "/angle", 1, true, false},
+                         {"cell_id", "/mesh/cells/id", 1, true, true}};
+      grids.push_back(grid);
+    }
+    write_xdmf_file(dir, mesh, grids);
+  }
+
+ private:
+  static std::string group(std::size_t k) { return fmt::format("/snapshots/{:04d}", k); }
+  static void write_xdmf_file(const std::string& dir, const RingMesh& mesh, const std::vector<XdmfGrid>& grids) {
+    ringfrag::write_xdmf(dir + "/run.xdmf", "run.h5", mesh, "/mesh", grids);
+  }
+};
+
+/// The DEM model as the shared time loop drives it (run_output.hpp: run_time_loop).
+class DemStepper {
+ public:
+  DemStepper(DemModel& model, const RingMesh& mesh, RunTimeSeries& series, DemOutput* output, double e_initial)
+      : model_(model), mesh_(mesh), series_(series), output_(output), e_initial_(e_initial) {
+    // E₀ = K + U + C + D: no external work after t = 0.
+    series_.energies = {{"kinetic", {}, true}, {"elastic", {}, true}, {"contact", {}, true}, {"dissipated", {}, true}};
+  }
+
+  void step() { model_.step(); }
+  double time() const { return model_.time(); }
+  std::uint64_t n_steps() const { return model_.n_steps(); }
+  double last_break_time() const { return model_.last_break_time(); }
+  bool stop_agreed(bool requested) const { return requested; }
+  double last_sample_time() const { return series_.time.back(); }
+  std::string progress_detail() const {
+    return fmt::format("broken {}/{}", model_.n_beams_broken(), model_.beams().size());
+  }
+
+  void sample() {
+    const double kinetic = model_.kinetic_energy(), elastic = model_.elastic_energy();
+    series_.time.push_back(model_.time());
+    series_.energies[0].values.push_back(kinetic);
+    series_.energies[1].values.push_back(elastic);
+    series_.energies[2].values.push_back(model_.contact_energy());
+    series_.energies[3].values.push_back(model_.dissipated_energy());
+    series_.links_broken.push_back(static_cast<std::int64_t>(model_.n_beams_broken()));
     // No external work is done after t = 0, so the mechanical energy cannot grow: a large
     // excess means the integration went unstable.
-    if (!(total <= 1.5 * e_initial + 1e-300)) {
+    const double total = kinetic + elastic;
+    if (!(total <= 1.5 * e_initial_ + 1e-300)) {
       std::size_t fastest = 0;
       double vmax = 0;
-      for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
-        const double v = std::hypot(model.vx(b), model.vy(b));
+      for (std::size_t b = 0; b < mesh_.n_cells(); ++b) {
+        const double v = std::hypot(model_.vx(b), model_.vy(b));
         if (v > vmax) vmax = v, fastest = b;
       }
       throw InstabilityError(fmt::format(
           "instability at step {} (t = {:.6g}): kinetic + elastic energy {:.4g} exceeds the initial "
           "{:.4g}; fastest body {} at speed {:.4g}; reduce run.dt_safety",
-          model.n_steps(), model.time(), total, e_initial, fastest, vmax));
+          model_.n_steps(), model_.time(), total, e_initial_, fastest, vmax));
     }
-  };
-
-  sample();
-  write_snapshot(0);
-  ProgressLine progress(options.progress);
-  const auto loop_start = Clock::now();
-  std::string end_reason;
-  while (true) {
-    model.step();
-    const double t = model.time();
-    if (options.stop_requested && *options.stop_requested)
-      throw RunInterrupted(fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written",
-                                       model.n_steps(), t / time_unit));
-    if (schedule.sample_due(t)) sample();
-    if (schedule.snapshot_due(t)) write_snapshot(schedule.next_snapshot());
-    end_reason = schedule.end_reason(t, model.last_break_time());
-    if (!end_reason.empty()) break;
-    if (progress.due(model.n_steps()))
-      progress.show(model.n_steps(), t, schedule, model.last_break_time(),
-                    fmt::format("broken {}/{}", model.n_beams_broken(), model.beams().size()));
   }
-  progress.finish();
-  const double loop_seconds = std::chrono::duration<double>(Clock::now() - loop_start).count();
-  if (series.time.back() < model.time()) sample();
-  if (schedule.final_snapshot_due()) write_snapshot(schedule.next_snapshot());
+
+  void snapshot(std::size_t) {
+    if (!output_) return;
+    DemSnapshot s;
+    s.time = model_.time();
+    s.vertices.reserve(2 * mesh_.vertices.size());
+    s.velocity.reserve(3 * mesh_.n_cells());
+    for (std::size_t b = 0; b < mesh_.n_cells(); ++b) {
+      model_.world_polygon(b, polygon_);
+      for (const Vec2& p : polygon_) s.vertices.insert(s.vertices.end(), {p.x, p.y});
+      s.velocity.insert(s.velocity.end(), {model_.vx(b), model_.vy(b), 0.0});
+      s.angle.push_back(model_.phi(b));
+    }
+    output_->snapshots.push_back(std::move(s));
+  }
+
+ private:
+  DemModel& model_;
+  const RingMesh& mesh_;
+  RunTimeSeries& series_;
+  DemOutput* output_;
+  double e_initial_;
+  std::vector<Vec2> polygon_;
+};
+
+// TODO(merge): DemModel::section_times() becomes a ringfrag::SectionTimes.
+ringfrag::SectionTimes section_table(const dem::SectionTimes& old) {
+  std::vector<std::string> names;
+  for (int k = 0; k < dem::SectionTimes::n_sections; ++k) names.push_back(dem::SectionTimes::name(k));
+  ringfrag::SectionTimes t(names);
+  for (int k = 0; k < dem::SectionTimes::n_sections; ++k) t.add(static_cast<std::size_t>(k), old.seconds[k]);
+  return t;
+}
+
+}  // namespace
+
+RunResult run_dem(const Config& config, const RunControl& control) {
+  const auto wall_start = Clock::now();
+  const MeshParameters mesh_parameters = MeshParameters::from_config(config);
+  const ModelParameters model_parameters = model_parameters_from_config(config);
+  const auto threads = config.integer("run.threads");
+  if (threads > 0) omp_set_num_threads(static_cast<int>(threads));
+  const int n_threads = omp_get_max_threads();
+
+  RunResult result;
+  const auto setup_start = Clock::now();
+  result.mesh = std::make_shared<const RingMesh>(build_ring_mesh(mesh_parameters));
+  const RingMesh& mesh = *result.mesh;
+  RunSummary& summary = result.summary;
+  summary.wave_speed = config.real("dem.wave_speed");
+  if (summary.wave_speed == 0.0) {
+    bool cached = false;
+    summary.wave_speed = cached_wave_speed(model_parameters, mesh_parameters, &cached);
+    summary.wave_speed_source = cached ? WaveSpeedSource::cache : WaveSpeedSource::measured;
+  }
+
+  const RunLoading loading(config, mesh.outer_radius, summary.wave_speed);
+  RunSchedule schedule(config, loading.time_unit);
+
+  DemModel model(mesh, model_parameters);
+  loading.apply(model);
+  const double e_initial = model.kinetic_energy();
+  result.timing.setup_s = std::chrono::duration<double>(Clock::now() - setup_start).count();
+
+  std::shared_ptr<DemOutput> output = control.keep_outputs ? std::make_shared<DemOutput>() : nullptr;
+  DemStepper stepper(model, mesh, result.time_series, output.get(), e_initial);
+  const LoopOutcome outcome = run_time_loop(stepper, schedule, control);
 
   // Fragments from the shared module, in the final state.
-  const auto output_start = Clock::now();
-  std::vector<Vec2> position(mesh.n_cells()), velocity(mesh.n_cells());
+  result.cell_position.resize(mesh.n_cells());
+  result.cell_velocity.resize(mesh.n_cells());
   for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
-    position[b] = {model.x(b), model.y(b)};
-    velocity[b] = {model.vx(b), model.vy(b)};
+    result.cell_position[b] = {model.x(b), model.y(b)};
+    result.cell_velocity[b] = {model.vx(b), model.vy(b)};
   }
-  const std::vector<std::uint8_t> intact = model.link_intact();
-  const FragmentAnalysis fragments = identify_fragments(mesh, model.mass(), intact, &position, &velocity);
-
-  const double e_kin = series.kinetic.back(), e_el = series.elastic.back();
-  const double e_con = series.contact.back(), e_dis = series.dissipated.back();
-  const double balance_error = std::abs(e_kin + e_el + e_con + e_dis - e_initial) / e_initial;
-  const double steps = static_cast<double>(model.n_steps());
-
-  nlohmann::json summary = {
-      {"method", "dem"},
-      {"n_cells", mesh.n_cells()},
-      {"n_beams", model.beams().size()},
-      {"n_beams_broken", model.n_beams_broken()},
-      {"strain_rate", strain_rate},
-      {"strain_rate_normalized", rate_normalized},
-      {"load_profile", homogeneous ? "homogeneous" : "uniform"},
-      {"wave_speed", wave_speed},
-      {"wave_speed_source", wave_speed_measured ? (wave_speed_cached ? "cache" : "measured") : "configured"},
-      {"dt", dt},
-      {"omega_max", model.omega_max()},
-      {"omega_max_beams", model.omega_max_beams()},
-      {"omega_max_contact", model.omega_max_contact()},
-      {"n_steps", model.n_steps()},
-      {"t_end", model.time()},
-      {"t_end_normalized", model.time() / time_unit},
-      {"end_reason", end_reason},
-      {"threads", n_threads},
-      {"beam_steps_per_s", static_cast<double>(model.beams().size()) * steps / loop_seconds},
-      {"polygon_steps_per_s", static_cast<double>(mesh.n_cells()) * steps / loop_seconds},
-      {"energy",
-       {{"initial", e_initial},
-        {"kinetic", e_kin},
-        {"elastic", e_el},
-        {"contact", e_con},
-        {"dissipated", e_dis},
-        {"dissipated_breaking", model.dissipated_by_breaking()},
-        {"balance_error", balance_error}}},
-  };
-  const nlohmann::json fragment_json = to_json(fragments.summary);
-  for (const auto& [key, value] : fragment_json.items()) summary[key] = value;
-
-  if (options.write_files) {
-    write_fragment_table(*h5, fragments);
-    // The final state: positions and velocities as gathered for the fragments above.
-    std::vector<double> pos, vel, angle, omega;
+  result.link_intact = model.link_intact();
+  result.fragments =
+      identify_fragments(mesh, model.mass(), result.link_intact, &result.cell_position, &result.cell_velocity);
+  if (output) {
     for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
-      pos.insert(pos.end(), {position[b].x, position[b].y});
-      vel.insert(vel.end(), {velocity[b].x, velocity[b].y});
-      angle.push_back(model.phi(b));
-      omega.push_back(model.omega(b));
+      output->final_angle.push_back(model.phi(b));
+      output->final_angular_velocity.push_back(model.omega(b));
     }
-    h5->write("/final/position", pos, 2);
-    h5->write("/final/velocity", vel, 2);
-    h5->write("/final/angle", angle);
-    h5->write("/final/angular_velocity", omega);
-    h5->write("/final/link_intact", intact);
-    h5->write("/time_series/time", series.time);
-    h5->write("/time_series/kinetic", series.kinetic);
-    h5->write("/time_series/elastic", series.elastic);
-    h5->write("/time_series/contact", series.contact);
-    h5->write("/time_series/dissipated", series.dissipated);
-    h5->write("/time_series/broken_beams", series.broken);
-    h5->set_attribute("/", "method", std::string("dem"));
-    h5->set_attribute("/", "summary", summary.dump());
-    h5->close();
-    h5_file->commit();
-
-    // The final state in ParaView: original positions coloured by fragment.
-    XdmfGrid final_grid;
-    final_grid.name = "fragments";
-    final_grid.time = model.time();
-    final_grid.attributes = {{"fragment", "/fragments/cell_fragment", 1, true, true},
-                             {"cell_id", "/mesh/cells/id", 1, true, true}};
-    std::vector<XdmfGrid> all = grids;
-    write_xdmf(out_dir + "/run.xdmf", "run.h5", mesh, "/mesh", all.empty() ? std::vector<XdmfGrid>{final_grid} : all);
-    write_xdmf(out_dir + "/fragments.xdmf", "run.h5", mesh, "/mesh", {final_grid});
-
-    const auto& s = fragments.summary;
-    draw_fragments_png(out_dir + "/fragments.png", mesh, fragments,
-                       fmt::format("DEM  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
-                                   R, mesh_parameters.thickness, rate_normalized, s.total, s.spanning, s.powder));
   }
-  const double output_seconds = std::chrono::duration<double>(Clock::now() - output_start).count();
-  summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  if (options.write_files) write_json_file(out_dir + "/summary.json", summary);
 
-  if (options.fragments_out) *options.fragments_out = fragments;
-  if (options.timing_table) {
-    const SectionTimes& st = model.section_times();
-    double accounted = 0;
-    for (double v : st.seconds) accounted += v;
-    const double other = std::max(0.0, loop_seconds - accounted);
-    std::printf("\n  section          time [s]      %%\n");
-    for (int k = 0; k < SectionTimes::n_sections; ++k)
-      std::printf("  %-15s %9.3f  %5.1f\n", SectionTimes::name(k), st.seconds[k], 100 * st.seconds[k] / loop_seconds);
-    std::printf("  %-15s %9.3f  %5.1f\n", "observe/other", other, 100 * other / loop_seconds);
-    std::printf("  %-15s %9.3f\n", "output", output_seconds);
-    std::printf("  %.3g polygon-steps/s, %.3g beam-steps/s on %d thread(s)\n\n",
-                summary["polygon_steps_per_s"].get<double>(), summary["beam_steps_per_s"].get<double>(), n_threads);
-  }
-  return summary;
+  summary.set_network("dem", mesh.n_cells(), model.beams().size(), model.n_beams_broken());
+  loading.describe(summary, model.n_steps(), model.time(), outcome.end_reason);
+  summary.dt = model.time_step();
+  summary.omega_max = model.omega_max();
+  summary.energy = final_energies(result.time_series, e_initial);
+  summary.energy.dissipated_breaking = model.dissipated_by_breaking();
+  summary.fragments = result.fragments.summary;
+  summary.details = {{"omega_max_beams", model.omega_max_beams(), false},
+                     {"omega_max_contact", model.omega_max_contact(), false}};
+  const double steps = static_cast<double>(model.n_steps());
+  summary.performance.threads = n_threads;
+  summary.performance.throughput = {
+      {"polygon_steps_per_s", static_cast<double>(mesh.n_cells()) * steps / outcome.loop_seconds, false},
+      {"beam_steps_per_s", static_cast<double>(model.beams().size()) * steps / outcome.loop_seconds, false}};
+
+  result.timing.loop_s = outcome.loop_seconds;
+  result.timing.sections = section_table(model.section_times());
+  result.timing.scope = fmt::format("{} thread(s)", n_threads);
+  result.method_output = output;
+  summary.performance.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return result;
 }
 
 }  // namespace ringfrag::dem

@@ -26,19 +26,26 @@ ModelParameters probe_material(const ModelParameters& material) {
   return m;
 }
 
-/// First time the station signal reaches `level`, interpolated between samples.
-struct ArrivalDetector {
-  double level = 0;
-  double previous_time = 0, previous_value = 0;
-  double arrival = -1;
-  void sample(double time, double value) {
-    if (arrival < 0 && value >= level) {
-      const double f = value > previous_value ? (level - previous_value) / (value - previous_value) : 1.0;
-      arrival = previous_time + f * (time - previous_time);
-    }
-    previous_time = time;
-    previous_value = value;
+/// The DEM on a probe strip: the piston moves the cells of the strip's left end.
+class DemProbeStrip : public ProbeStrip {
+ public:
+  DemProbeStrip(const RingMesh& strip, const ModelParameters& material, double piston_speed)
+      : model_(strip, material) {
+    std::vector<int> piston;
+    for (std::size_t c = 0; c < strip.n_cells(); ++c)
+      if (strip.on_inner_surface[c]) piston.push_back(static_cast<int>(c));
+    model_.prescribe_x_velocity(piston, piston_speed);
   }
+  void step() override { model_.step(); }
+  double time() const override { return model_.time(); }
+  void cell_mass_and_x_velocity(std::vector<double>& mass, std::vector<double>& vx) override {
+    mass = model_.mass();
+    vx.resize(model_.n_bodies());
+    for (std::size_t b = 0; b < model_.n_bodies(); ++b) vx[b] = model_.vx(b);
+  }
+
+ private:
+  DemModel model_;
 };
 
 }  // namespace
@@ -46,40 +53,10 @@ struct ArrivalDetector {
 double measure_wave_speed(const ModelParameters& material, const MeshParameters& lattice,
                           const WaveProbe& probe) {
   const ModelParameters m = probe_material(material);
-  double sum = 0;
-  for (int s = 0; s < probe.n_strips; ++s) {
-    MeshParameters p = lattice;
-    p.seed = 1001 + static_cast<std::uint64_t>(s);
-    const RingMesh strip = build_strip_mesh(p, probe.length, probe.width);
-    DemModel model(strip, m);
-    std::vector<int> piston, station[2];
-    for (std::size_t c = 0; c < strip.n_cells(); ++c) {
-      if (strip.on_inner_surface[c]) piston.push_back(static_cast<int>(c));
-      const double x = strip.centroid[c].x;
-      if (std::abs(x - probe.station_1) <= 1.0) station[0].push_back(static_cast<int>(c));
-      if (std::abs(x - probe.station_2) <= 1.0) station[1].push_back(static_cast<int>(c));
-    }
-    model.prescribe_x_velocity(piston, probe.piston_speed);
-    ArrivalDetector detector[2];
-    for (auto& d : detector) d.level = 0.5 * probe.piston_speed;
-    // Generous bound: a front slower than 0.05 l0/t would mean a broken model.
-    const double t_limit = probe.station_2 / 0.05;
-    while (detector[1].arrival < 0) {
-      model.step();
-      for (int k = 0; k < 2; ++k) {
-        double v = 0, mass = 0;
-        for (int c : station[k]) {
-          v += model.mass()[c] * model.vx(c);
-          mass += model.mass()[c];
-        }
-        detector[k].sample(model.time(), v / mass);
-      }
-      if (model.time() > t_limit)
-        throw std::runtime_error("wave-speed probe: no front arrived; the beam network is too soft");
-    }
-    sum += (probe.station_2 - probe.station_1) / (detector[1].arrival - detector[0].arrival);
-  }
-  return sum / probe.n_strips;
+  return ringfrag::measure_wave_speed(
+      probe, lattice,
+      [&m](const RingMesh& strip, double piston_speed) { return std::make_unique<DemProbeStrip>(strip, m, piston_speed); },
+      "dem");
 }
 
 double measure_static_modulus(const ModelParameters& material, const MeshParameters& lattice,

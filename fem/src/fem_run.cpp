@@ -68,18 +68,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct TimeSeries {
-  std::vector<double> time, kinetic, elastic, cohesive, contact, dissipated;
-  std::vector<std::int64_t> broken;
-};
-
 /// XDMF for the FEM layout: per time step a spatial collection of the triangles (nodal
 /// displacement and velocity, cell id per triangle) and of the interfaces (polylines through
 /// the cohesive points, nodal damage).
-void write_fem_xdmf(const std::string& path, const std::string& h5, const FemMesh& m, std::size_t n_segments,
-                    const std::vector<std::pair<std::string, double>>& steps) {
+void write_fem_xdmf(const std::string& path, const std::string& h5, std::size_t nn, std::size_t nt, std::size_t np,
+                    std::size_t n_segments, const std::vector<std::pair<std::string, double>>& steps) {
   std::ostringstream x;
-  const std::size_t nn = m.n_nodes(), nt = m.n_triangles(), np = m.points.size();
   const auto item = [&](const std::string& dims, const std::string& type, const std::string& dataset) {
     return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">{}:{}</DataItem>",
                        dims, type, h5, dataset);
@@ -114,289 +108,278 @@ void write_fem_xdmf(const std::string& path, const std::string& h5, const FemMes
   write_text_file(path, x.str());
 }
 
+/// One state of the nodes and interfaces for run.h5 / run.xdmf.
+struct FemSnapshot {
+  double time = 0;
+  std::vector<double> position, displacement, velocity, interface_position, damage;
+};
+
+/// The FEM's part of the run files (rank 0): its triangle mesh and interfaces, the snapshots,
+/// the final nodal state and damage.
+class FemOutput : public MethodOutput {
+ public:
+  std::vector<double> nodes;
+  std::vector<std::int64_t> node_cell, triangles, triangle_cell, pair_nodes, point_link, segments;
+  std::vector<double> point_weight;
+  std::vector<FemSnapshot> snapshots;
+  std::vector<double> final_displacement, final_velocity, final_damage;
+
+  void write_h5(Hdf5File& h5) const override {
+    h5.write("/fem/nodes", nodes, 2);
+    h5.write("/fem/node_cell", node_cell);
+    h5.write("/fem/triangles", triangles, 3);
+    h5.write("/fem/triangle_cell", triangle_cell);
+    h5.write("/fem/interfaces/nodes", pair_nodes, 2);
+    h5.write("/fem/interfaces/link", point_link);
+    h5.write("/fem/interfaces/weight", point_weight);
+    h5.write("/fem/interfaces/segments", segments, 2);
+    for (std::size_t k = 0; k < snapshots.size(); ++k) {
+      const FemSnapshot& s = snapshots[k];
+      const std::string g = group(k);
+      h5.write(g + "/position", s.position, 2);
+      h5.write(g + "/displacement", s.displacement, 3);
+      h5.write(g + "/velocity", s.velocity, 3);
+      h5.write(g + "/interface_position", s.interface_position, 2);
+      h5.write(g + "/damage", s.damage);
+      h5.set_attribute(g, "time", s.time);
+    }
+    h5.write("/final/node_displacement", final_displacement, 2);
+    h5.write("/final/node_velocity", final_velocity, 2);
+    h5.write("/final/damage", final_damage);
+  }
+
+  void write_xdmf(const std::string& dir, const RingMesh&) const override {
+    std::vector<std::pair<std::string, double>> steps;
+    for (std::size_t k = 0; k < snapshots.size(); ++k) steps.emplace_back(group(k), snapshots[k].time);
+    write_fem_xdmf(dir + "/run.xdmf", "run.h5", n_nodes, n_triangles, point_weight.size(), segments.size() / 2, steps);
+  }
+
+  std::size_t n_nodes = 0, n_triangles = 0;
+
+ private:
+  static std::string group(std::size_t k) { return fmt::format("/snapshots/{:04d}", k); }
+};
+
+/// The FEM model as the shared time loop drives it (run_output.hpp: run_time_loop). Collective:
+/// every rank steps, samples and snapshots alike; only rank 0 keeps the snapshots.
+// TODO(merge): FemModel::section_times() becomes a ringfrag::SectionTimes.
+ringfrag::SectionTimes section_table(const FemSectionTimes& old) {
+  std::vector<std::string> names;
+  for (int k = 0; k < FemSectionTimes::n_sections; ++k) names.push_back(FemSectionTimes::name(k));
+  ringfrag::SectionTimes t(names);
+  for (int k = 0; k < FemSectionTimes::n_sections; ++k) t.add(static_cast<std::size_t>(k), old.seconds[k]);
+  return t;
+}
+
+class FemStepper {
+ public:
+  FemStepper(FemModel& model, MPI_Comm comm, RunTimeSeries& series, FemOutput* output, double e_initial)
+      : model_(model), fm_(model.fem_mesh()), comm_(comm), series_(series), output_(output), e_initial_(e_initial) {
+    // E₀ = K + U + I + D, I the reversible interface energy, which holds the contact penalty's.
+    series_.energies = {{"kinetic", {}, true},
+                        {"elastic", {}, true},
+                        {"cohesive", {}, true},
+                        {"contact", {}, false},
+                        {"dissipated", {}, true}};
+  }
+
+  void step() {
+    model_.step();
+    if (model_.state_finite()) return;
+    const long bad = model_.first_non_finite_node();
+    const auto [speed, fastest] = model_.fastest_node();
+    const long node = bad >= 0 ? bad : fastest;
+    throw InstabilityError(fmt::format(
+        "instability at step {} (t = {:.6g}): {} at node {} (cell {}); reduce fem.dt_safety", model_.n_steps(),
+        model_.time(), bad >= 0 ? std::string("non-finite state") : fmt::format("overflowing speed {:.3g}", speed),
+        node, cell_of(node)));
+  }
+  double time() const { return model_.time(); }
+  std::uint64_t n_steps() const { return model_.n_steps(); }
+  double last_break_time() const { return model_.last_break_time(); }
+  /// Combined over the ranks every 32 steps, so that every rank stops at the same step.
+  bool stop_agreed(bool requested) const {
+    if ((model_.n_steps() & 31) != 0) return false;
+    int stop = requested ? 1 : 0;
+    MPI_Allreduce(MPI_IN_PLACE, &stop, 1, MPI_INT, MPI_MAX, comm_);
+    return stop != 0;
+  }
+  double last_sample_time() const { return series_.time.back(); }
+  std::string progress_detail() const {
+    return fmt::format("broken {}/{} links", model_.n_links_broken(), model_.n_links());
+  }
+
+  void sample() {
+    const double kin = model_.kinetic_energy(), el = model_.elastic_energy();
+    const double coh = model_.cohesive_reversible_energy(), con = model_.contact_energy();
+    const double dis = model_.dissipated_energy();
+    series_.time.push_back(model_.time());
+    series_.energies[0].values.push_back(kin);
+    series_.energies[1].values.push_back(el);
+    series_.energies[2].values.push_back(coh);
+    series_.energies[3].values.push_back(con);
+    series_.energies[4].values.push_back(dis);
+    series_.links_broken.push_back(static_cast<std::int64_t>(model_.n_links_broken()));
+    const long bad = model_.first_non_finite_node();
+    const double total = kin + el + coh + dis;
+    // No external work after t = 0: the total energy cannot grow; a large excess is a blow-up.
+    if (bad >= 0 || !(total <= 1.5 * e_initial_ + 1e-300)) {
+      const auto [speed, node] = model_.fastest_node();
+      throw InstabilityError(fmt::format(
+          "instability at step {} (t = {:.6g}): {}; fastest node {} (cell {}) at speed {:.4g}; reduce fem.dt_safety",
+          model_.n_steps(), model_.time(),
+          bad >= 0 ? fmt::format("non-finite state at node {}", bad)
+                   : fmt::format("total energy {:.4g} exceeds the initial {:.4g}", total, e_initial_),
+          node, cell_of(node), speed));
+    }
+  }
+
+  void snapshot(std::size_t) {
+    if (!output_) return;  // the same on every rank: nothing collective is skipped on one only
+    std::vector<double> u, v;
+    model_.gather_nodal_state(u, v);
+    std::vector<double> damage = model_.point_damage();
+    if (!keeps_snapshots()) return;
+    const std::size_t nn = fm_.n_nodes();
+    FemSnapshot s;
+    s.time = model_.time();
+    s.position.resize(2 * nn);
+    s.displacement.assign(3 * nn, 0.0);
+    s.velocity.assign(3 * nn, 0.0);
+    s.interface_position.resize(2 * fm_.points.size());
+    for (std::size_t n = 0; n < nn; ++n) {
+      s.position[2 * n] = fm_.node_x[n] + u[2 * n];
+      s.position[2 * n + 1] = fm_.node_y[n] + u[2 * n + 1];
+      s.displacement[3 * n] = u[2 * n], s.displacement[3 * n + 1] = u[2 * n + 1];
+      s.velocity[3 * n] = v[2 * n], s.velocity[3 * n + 1] = v[2 * n + 1];
+    }
+    for (std::size_t i = 0; i < fm_.points.size(); ++i) {
+      const auto a = static_cast<std::size_t>(fm_.points[i].node_a), b = static_cast<std::size_t>(fm_.points[i].node_b);
+      s.interface_position[2 * i] = 0.5 * (s.position[2 * a] + s.position[2 * b]);
+      s.interface_position[2 * i + 1] = 0.5 * (s.position[2 * a + 1] + s.position[2 * b + 1]);
+    }
+    s.damage = std::move(damage);
+    output_->snapshots.push_back(std::move(s));
+  }
+
+ private:
+  bool keeps_snapshots() const {
+    int rank = 0;
+    MPI_Comm_rank(comm_, &rank);
+    return rank == 0;
+  }
+  long cell_of(long node) const { return node >= 0 ? fm_.node_cell[static_cast<std::size_t>(node)] : -1; }
+
+  FemModel& model_;
+  const FemMesh& fm_;
+  MPI_Comm comm_;
+  RunTimeSeries& series_;
+  FemOutput* output_;
+  double e_initial_;
+};
+
+/// The static part of the FEM run files: nodes, triangles, interface points and the polylines
+/// through consecutive cohesive points of each link (for ParaView).
+void describe_fem_mesh(const FemMesh& fm, FemOutput& out) {
+  for (std::size_t n = 0; n < fm.n_nodes(); ++n) out.nodes.insert(out.nodes.end(), {fm.node_x[n], fm.node_y[n]});
+  out.node_cell.assign(fm.node_cell.begin(), fm.node_cell.end());
+  out.triangles.assign(fm.triangle_nodes.begin(), fm.triangle_nodes.end());
+  out.triangle_cell.assign(fm.triangle_cell.begin(), fm.triangle_cell.end());
+  for (const CohesivePoint& p : fm.points) {
+    out.pair_nodes.insert(out.pair_nodes.end(), {p.node_a, p.node_b});
+    out.point_link.push_back(p.link);
+    out.point_weight.push_back(p.weight);
+  }
+  for (std::size_t l = 0; l + 1 < fm.link_point_offset.size(); ++l)
+    for (std::size_t k = fm.link_point_offset[l]; k + 1 < fm.link_point_offset[l + 1]; ++k)
+      out.segments.insert(out.segments.end(), {static_cast<std::int64_t>(k), static_cast<std::int64_t>(k + 1)});
+  out.n_nodes = fm.n_nodes();
+  out.n_triangles = fm.n_triangles();
+}
+
 }  // namespace
 
-nlohmann::json run_fem(const Config& config, const std::string& out_dir, const FemRunOptions& options,
-                       MPI_Comm comm) {
+RunResult run_fem(const Config& config, const RunControl& control) {
   const auto wall_start = Clock::now();
+  const MPI_Comm comm = control.communicator == Communicator::self ? MPI_COMM_SELF : MPI_COMM_WORLD;
   int rank = 0, n_ranks = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &n_ranks);
   const bool root = rank == 0;
   const MeshParameters mesh_parameters = MeshParameters::from_config(config);
   const FemParameters parameters = fem_parameters_from_config(config);
-  const double rate_normalized = config.real("load.strain_rate");
-  const bool homogeneous = config.string("load.profile") == "homogeneous";
-  const bool write = options.write_files;
 
-  if (write)
-    run_on_root(comm, [&] {
-      prepare_output_dir(out_dir);
-      write_text_file(out_dir + "/config.toml", config.to_toml(true));
-    });
-
-  const RingMesh mesh = build_ring_mesh(mesh_parameters);
-  double wave_speed = config.real("fem.wave_speed");
-  const bool wave_speed_measured = wave_speed == 0.0;
-  int cached = 0;
-  if (wave_speed_measured) {
+  RunResult result;
+  RunSummary& summary = result.summary;
+  result.mesh = std::make_shared<const RingMesh>(build_ring_mesh(mesh_parameters));
+  const RingMesh& mesh = *result.mesh;
+  summary.wave_speed = config.real("fem.wave_speed");
+  if (summary.wave_speed == 0.0) {
+    int cached = 0;
     run_on_root(comm, [&] {
       bool from_cache = false;
-      wave_speed = cached_fem_wave_speed(parameters, mesh_parameters, &from_cache);
+      summary.wave_speed = cached_fem_wave_speed(parameters, mesh_parameters, &from_cache);
       cached = from_cache;
     });
-    MPI_Bcast(&wave_speed, 1, MPI_DOUBLE, 0, comm);
+    MPI_Bcast(&summary.wave_speed, 1, MPI_DOUBLE, 0, comm);
     MPI_Bcast(&cached, 1, MPI_INT, 0, comm);
+    summary.wave_speed_source = cached ? WaveSpeedSource::cache : WaveSpeedSource::measured;
   }
 
-  const double R = mesh.outer_radius;
-  const double time_unit = R / wave_speed;
-  const double strain_rate = rate_normalized * wave_speed / R;
-  RunSchedule schedule(config, time_unit);
+  const RunLoading loading(config, mesh.outer_radius, summary.wave_speed);
+  RunSchedule schedule(config, loading.time_unit);
 
   const auto setup_start = Clock::now();
   FemModel model(mesh, parameters, comm);
-  if (homogeneous) model.set_radial_velocity_homogeneous(strain_rate);
-  else model.set_radial_velocity_uniform(strain_rate * R);
-  const double setup_seconds = std::chrono::duration<double>(Clock::now() - setup_start).count();
+  loading.apply(model);
+  result.timing.setup_s = std::chrono::duration<double>(Clock::now() - setup_start).count();
   const double e_initial = model.kinetic_energy();
   const FemMesh& fm = model.fem_mesh();
 
-  // Interface polylines for ParaView: consecutive cohesive points of each link.
-  std::vector<std::int64_t> segments;
-  for (std::size_t l = 0; l + 1 < fm.link_point_offset.size(); ++l)
-    for (std::size_t k = fm.link_point_offset[l]; k + 1 < fm.link_point_offset[l + 1]; ++k)
-      segments.insert(segments.end(), {static_cast<std::int64_t>(k), static_cast<std::int64_t>(k + 1)});
-
-  std::unique_ptr<AtomicFile> h5_file;
-  std::unique_ptr<Hdf5File> h5;
-  if (write && root) {
-    h5_file = std::make_unique<AtomicFile>(out_dir + "/run.h5");
-    h5 = std::make_unique<Hdf5File>(h5_file->temporary_path(), Hdf5File::Mode::create);
-    write_mesh(*h5, "/mesh", mesh);
-    std::vector<double> nodes;
-    for (std::size_t n = 0; n < fm.n_nodes(); ++n) nodes.insert(nodes.end(), {fm.node_x[n], fm.node_y[n]});
-    h5->write("/fem/nodes", nodes, 2);
-    h5->write("/fem/node_cell", std::vector<std::int64_t>(fm.node_cell.begin(), fm.node_cell.end()));
-    h5->write("/fem/triangles", std::vector<std::int64_t>(fm.triangle_nodes.begin(), fm.triangle_nodes.end()), 3);
-    h5->write("/fem/triangle_cell", std::vector<std::int64_t>(fm.triangle_cell.begin(), fm.triangle_cell.end()));
-    std::vector<std::int64_t> pair_nodes, link;
-    std::vector<double> weight;
-    for (const CohesivePoint& p : fm.points) {
-      pair_nodes.insert(pair_nodes.end(), {p.node_a, p.node_b});
-      link.push_back(p.link);
-      weight.push_back(p.weight);
-    }
-    h5->write("/fem/interfaces/nodes", pair_nodes, 2);
-    h5->write("/fem/interfaces/link", link);
-    h5->write("/fem/interfaces/weight", weight);
-    h5->write("/fem/interfaces/segments", segments, 2);
-  }
-
-  std::vector<std::pair<std::string, double>> snapshot_groups;
-  auto write_snapshot = [&](std::size_t k) {
-    std::vector<double> u, v;
-    model.gather_nodal_state(u, v);
-    const std::vector<double> damage = model.point_damage();
-    if (!h5) return;
-    const std::size_t nn = fm.n_nodes();
-    std::vector<double> position(2 * nn), u3(3 * nn, 0.0), v3(3 * nn, 0.0), ip(2 * fm.points.size());
-    for (std::size_t n = 0; n < nn; ++n) {
-      position[2 * n] = fm.node_x[n] + u[2 * n];
-      position[2 * n + 1] = fm.node_y[n] + u[2 * n + 1];
-      u3[3 * n] = u[2 * n], u3[3 * n + 1] = u[2 * n + 1];
-      v3[3 * n] = v[2 * n], v3[3 * n + 1] = v[2 * n + 1];
-    }
-    for (std::size_t i = 0; i < fm.points.size(); ++i) {
-      const auto a = static_cast<std::size_t>(fm.points[i].node_a), b = static_cast<std::size_t>(fm.points[i].node_b);
-      ip[2 * i] = 0.5 * (position[2 * a] + position[2 * b]);
-      ip[2 * i + 1] = 0.5 * (position[2 * a + 1] + position[2 * b + 1]);
-    }
-    const std::string g = fmt::format("/snapshots/{:04d}", k);
-    h5->write(g + "/position", position, 2);
-    h5->write(g + "/displacement", u3, 3);
-    h5->write(g + "/velocity", v3, 3);
-    h5->write(g + "/interface_position", ip, 2);
-    h5->write(g + "/damage", damage);
-    h5->set_attribute(g, "time", model.time());
-    snapshot_groups.emplace_back(g, model.time());
-  };
-
-  TimeSeries series;
-  auto sample = [&] {
-    const double kin = model.kinetic_energy(), el = model.elastic_energy();
-    const double coh = model.cohesive_reversible_energy(), con = model.contact_energy();
-    const double dis = model.dissipated_energy();
-    series.time.push_back(model.time());
-    series.kinetic.push_back(kin);
-    series.elastic.push_back(el);
-    series.cohesive.push_back(coh);
-    series.contact.push_back(con);
-    series.dissipated.push_back(dis);
-    series.broken.push_back(static_cast<std::int64_t>(model.n_links_broken()));
-    const long bad = model.first_non_finite_node();
-    const double total = kin + el + coh + dis;
-    // No external work after t = 0: the total energy cannot grow; a large excess is a blow-up.
-    if (bad >= 0 || !(total <= 1.5 * e_initial + 1e-300)) {
-      const auto [speed, node] = model.fastest_node();
-      throw InstabilityError(fmt::format(
-          "instability at step {} (t = {:.6g}): {}; fastest node {} (cell {}) at speed {:.4g}; reduce fem.dt_safety",
-          model.n_steps(), model.time(),
-          bad >= 0 ? fmt::format("non-finite state at node {}", bad)
-                   : fmt::format("total energy {:.4g} exceeds the initial {:.4g}", total, e_initial),
-          node, node >= 0 ? fm.node_cell[static_cast<std::size_t>(node)] : -1, speed));
-    }
-  };
-
-  sample();
-  // The initial state is always written (so that run.xdmf opens even with run.snapshots = 0),
-  // as by the DEM; it counts as the first of run.snapshots.
-  write_snapshot(0);
-  ProgressLine progress(root && options.progress);
-  const auto loop_start = Clock::now();
-  std::string end_reason;
-  while (true) {
-    model.step();
-    const double t = model.time();
-    if (!model.state_finite()) {
-      const long bad = model.first_non_finite_node();
-      const auto [speed, fastest] = model.fastest_node();
-      const long node = bad >= 0 ? bad : fastest;
-      throw InstabilityError(fmt::format(
-          "instability at step {} (t = {:.6g}): {} at node {} (cell {}); reduce fem.dt_safety", model.n_steps(), t,
-          bad >= 0 ? std::string("non-finite state") : fmt::format("overflowing speed {:.3g}", speed), node,
-          node >= 0 ? fm.node_cell[static_cast<std::size_t>(node)] : -1));
-    }
-    if (options.stop_requested && (model.n_steps() & 31) == 0) {
-      int stop = *options.stop_requested ? 1 : 0;
-      MPI_Allreduce(MPI_IN_PLACE, &stop, 1, MPI_INT, MPI_MAX, comm);
-      if (stop)
-        throw RunInterrupted(fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written",
-                                         model.n_steps(), t / time_unit));
-    }
-    if (schedule.sample_due(t)) sample();
-    if (schedule.snapshot_due(t)) write_snapshot(schedule.next_snapshot());
-    end_reason = schedule.end_reason(t, model.last_break_time());
-    if (!end_reason.empty()) break;
-    if (progress.due(model.n_steps()))
-      progress.show(model.n_steps(), t, schedule, model.last_break_time(),
-                    fmt::format("broken {}/{} links", model.n_links_broken(), model.n_links()));
-  }
-  progress.finish();
-  const double loop_seconds = std::chrono::duration<double>(Clock::now() - loop_start).count();
-  if (series.time.back() < model.time()) sample();
-  if (schedule.final_snapshot_due()) write_snapshot(schedule.next_snapshot());
+  std::shared_ptr<FemOutput> output = control.keep_outputs ? std::make_shared<FemOutput>() : nullptr;
+  if (output && root) describe_fem_mesh(fm, *output);
+  FemStepper stepper(model, comm, result.time_series, output.get(), e_initial);
+  RunControl loop_control = control;
+  loop_control.show_progress_here = root;
+  const LoopOutcome outcome = run_time_loop(stepper, schedule, loop_control);
 
   // Fragments from the shared module, in the final state.
-  const auto output_start = Clock::now();
   std::vector<double> cell_mass;
-  std::vector<Vec2> position, velocity;
-  model.cell_kinematics(cell_mass, position, velocity);
-  const std::vector<std::uint8_t> intact = model.link_intact();
-  const FragmentAnalysis fragments = identify_fragments(mesh, cell_mass, intact, &position, &velocity);
-  std::vector<double> u_final, v_final;
-  model.gather_nodal_state(u_final, v_final);
-  const std::vector<double> damage = model.point_damage();
+  model.cell_kinematics(cell_mass, result.cell_position, result.cell_velocity);
+  result.link_intact = model.link_intact();
+  result.fragments = identify_fragments(mesh, cell_mass, result.link_intact, &result.cell_position,
+                                        &result.cell_velocity);
+  if (output) {
+    model.gather_nodal_state(output->final_displacement, output->final_velocity);
+    output->final_damage = model.point_damage();
+  }
 
-  const double e_kin = series.kinetic.back(), e_el = series.elastic.back(), e_coh = series.cohesive.back();
-  const double e_con = series.contact.back(), e_dis = series.dissipated.back();
-  const double balance_error = std::abs(e_kin + e_el + e_coh + e_dis - e_initial) / e_initial;
+  summary.set_network("fem", mesh.n_cells(), model.n_links(), model.n_links_broken());
+  loading.describe(summary, model.n_steps(), model.time(), outcome.end_reason);
+  summary.dt = model.dt();
+  summary.omega_max = model.omega_max();
+  summary.energy = final_energies(result.time_series, e_initial);
+  summary.fragments = result.fragments.summary;
+  const auto n_point_links = std::count_if(fm.points.begin(), fm.points.end(),
+                                           [](const CohesivePoint& q) { return q.normal_sign == 0.0; });
+  summary.details = {{"n_dofs", static_cast<double>(model.n_dofs()), true},
+                     {"n_elements", static_cast<double>(model.n_elements()), true},
+                     {"n_interface_points", static_cast<double>(fm.points.size()), true},
+                     {"n_point_links", static_cast<double>(n_point_links), true},
+                     {"elements_per_edge", static_cast<double>(parameters.elements_per_edge), true}};
   const double steps = static_cast<double>(model.n_steps());
-  const auto& times = model.section_times();
+  summary.performance.ranks = n_ranks;
+  summary.performance.throughput = {
+      {"dof_steps_per_s", static_cast<double>(model.n_dofs()) * steps / outcome.loop_seconds, false}};
 
-  nlohmann::json summary = {
-      {"method", "fem"},
-      {"n_cells", mesh.n_cells()},
-      {"n_links", model.n_links()},
-      {"n_links_broken", model.n_links_broken()},
-      {"n_dofs", model.n_dofs()},
-      {"n_elements", model.n_elements()},
-      {"n_interface_points", fm.points.size()},
-      {"n_point_links", static_cast<std::size_t>(std::count_if(fm.points.begin(), fm.points.end(),
-                                                               [](const CohesivePoint& q) { return q.normal_sign == 0.0; }))},
-      {"elements_per_edge", parameters.elements_per_edge},
-      {"ranks", n_ranks},
-      {"strain_rate", strain_rate},
-      {"strain_rate_normalized", rate_normalized},
-      {"load_profile", homogeneous ? "homogeneous" : "uniform"},
-      {"wave_speed", wave_speed},
-      {"wave_speed_source", wave_speed_measured ? (cached ? "cache" : "measured") : "configured"},
-      {"dt", model.dt()},
-      {"omega_max", model.omega_max()},
-      {"n_steps", model.n_steps()},
-      {"t_end", model.time()},
-      {"t_end_normalized", model.time() / time_unit},
-      {"end_reason", end_reason},
-      {"dof_steps_per_s", static_cast<double>(model.n_dofs()) * steps / loop_seconds},
-      {"energy",
-       {{"initial", e_initial},
-        {"kinetic", e_kin},
-        {"elastic", e_el},
-        {"cohesive", e_coh},
-        {"contact", e_con},
-        {"dissipated", e_dis},
-        {"balance_error", balance_error}}},
-  };
-  const nlohmann::json fragment_json = to_json(fragments.summary);
-  for (const auto& [key, value] : fragment_json.items()) summary[key] = value;
-
-  if (write && root) {
-    write_fragment_table(*h5, fragments);
-    std::vector<double> pos, vel;
-    for (std::size_t c = 0; c < mesh.n_cells(); ++c) {
-      pos.insert(pos.end(), {position[c].x, position[c].y});
-      vel.insert(vel.end(), {velocity[c].x, velocity[c].y});
-    }
-    h5->write("/final/position", pos, 2);
-    h5->write("/final/velocity", vel, 2);
-    h5->write("/final/link_intact", intact);
-    h5->write("/final/node_displacement", u_final, 2);
-    h5->write("/final/node_velocity", v_final, 2);
-    h5->write("/final/damage", damage);
-    h5->write("/time_series/time", series.time);
-    h5->write("/time_series/kinetic", series.kinetic);
-    h5->write("/time_series/elastic", series.elastic);
-    h5->write("/time_series/cohesive", series.cohesive);
-    h5->write("/time_series/contact", series.contact);
-    h5->write("/time_series/dissipated", series.dissipated);
-    h5->write("/time_series/broken_links", series.broken);
-    h5->set_attribute("/", "method", std::string("fem"));
-    h5->set_attribute("/", "summary", summary.dump());
-    h5->close();
-    h5_file->commit();
-
-    write_fem_xdmf(out_dir + "/run.xdmf", "run.h5", fm, segments.size() / 2, snapshot_groups);
-    XdmfGrid final_grid;
-    final_grid.name = "fragments";
-    final_grid.time = model.time();
-    final_grid.attributes = {{"fragment", "/fragments/cell_fragment", 1, true, true},
-                             {"cell_id", "/mesh/cells/id", 1, true, true}};
-    write_xdmf(out_dir + "/fragments.xdmf", "run.h5", mesh, "/mesh", {final_grid});
-    const auto& s = fragments.summary;
-    draw_fragments_png(out_dir + "/fragments.png", mesh, fragments,
-                       fmt::format("FEM  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
-                                   R, mesh_parameters.thickness, rate_normalized, s.total, s.spanning, s.powder));
-  }
-  const double output_seconds = std::chrono::duration<double>(Clock::now() - output_start).count();
-  summary["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  MPI_Bcast(summary["wall_time_s"].get_ptr<double*>(), 1, MPI_DOUBLE, 0, comm);
-  if (write && root) write_json_file(out_dir + "/summary.json", summary);
-  if (options.fragments_out) *options.fragments_out = fragments;
-
-  if (root && options.timing_table) {
-    double accounted = 0;
-    for (double v : times.seconds) accounted += v;
-    const double other = std::max(0.0, loop_seconds - accounted);
-    std::printf("\n  section          time [s]      %%   (rank 0 of %d)\n", n_ranks);
-    std::printf("  %-15s %9.3f\n", "setup", setup_seconds);
-    for (int k = 0; k < FemSectionTimes::n_sections; ++k)
-      std::printf("  %-15s %9.3f  %5.1f\n", FemSectionTimes::name(k), times.seconds[k],
-                  100 * times.seconds[k] / loop_seconds);
-    std::printf("  %-15s %9.3f  %5.1f\n", "observe/other", other, 100 * other / loop_seconds);
-    std::printf("  %-15s %9.3f\n", "output", output_seconds);
-    std::printf("  %.3g DoF-steps/s on %d rank(s)\n\n", summary["dof_steps_per_s"].get<double>(), n_ranks);
-  }
-  return summary;
+  result.timing.loop_s = outcome.loop_seconds;
+  result.timing.sections = section_table(model.section_times());
+  result.timing.scope = fmt::format("rank 0 of {}", n_ranks);
+  result.method_output = root ? output : nullptr;
+  summary.performance.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  // Every rank reports rank 0's wall time, so that the summaries agree.
+  MPI_Bcast(&summary.performance.wall_time_s, 1, MPI_DOUBLE, 0, comm);
+  return result;
 }
 
 }  // namespace ringfrag::fem

@@ -6,57 +6,47 @@
 #include <stdexcept>
 
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/wave_probe.hpp"
 #include "ringfrag/fem/fem_run.hpp"
 
 namespace ringfrag::fem {
 
-double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice, int n_strips) {
-  const double length = 60.0, width = 10.0, station_1 = 15.0, station_2 = 45.0, piston = 1e-4;
-  FemParameters p = parameters;
-  p.cohesive_enabled = false;
-  double sum = 0.0;
-  for (int s = 0; s < n_strips; ++s) {
-    MeshParameters mp = lattice;
-    mp.seed = 1001 + static_cast<std::uint64_t>(s);
-    const RingMesh strip = build_strip_mesh(mp, length, width);
-    FemModel model(strip, p, MPI_COMM_SELF);
-    model.prescribe_velocity([](double x, double) { return x < 1e-6; }, 0, piston);
-    // Mass-weighted mean x-velocity of the cells whose centroid lies within 1 l0 of a station,
-    // from the cell kinematics gathered once per step.
-    std::vector<double> mass;
-    std::vector<Vec2> position, velocity;
-    const auto station_speed = [&](double xs) {
-      double m = 0, mv = 0;
-      for (std::size_t c = 0; c < strip.n_cells(); ++c)
-        if (std::abs(strip.centroid[c].x - xs) < 1.0) m += mass[c], mv += mass[c] * velocity[c].x;
-      return mv / m;
-    };
-    double arrival[2] = {-1, -1};
-    double previous[2] = {0, 0};
-    const double stations[2] = {station_1, station_2};
-    const double t_limit = 3.0 * length;
-    while (arrival[1] < 0) {
-      model.step();
-      if (model.time() > t_limit)
-        throw std::runtime_error(fmt::format(
-            "fem wave probe (strip seed {}): the front never reached the far station (mean x-velocities {:.3g}, {:.3g} "
-            "of the piston's {:.3g}; dt {:.3g})",
-            mp.seed, previous[0], previous[1], piston, model.dt()));
-      model.cell_kinematics(mass, position, velocity);
-      for (int k = 0; k < 2; ++k) {
-        if (arrival[k] >= 0) continue;
-        const double v = station_speed(stations[k]);
-        if (v >= 0.5 * piston) {
-          // Linear interpolation between the last two steps.
-          const double frac = (0.5 * piston - previous[k]) / (v - previous[k]);
-          arrival[k] = model.time() - model.dt() + frac * model.dt();
-        }
-        previous[k] = v;
-      }
-    }
-    sum += (station_2 - station_1) / (arrival[1] - arrival[0]);
+namespace {
+
+/// The FEM on a probe strip (welded interfaces, serial): the piston moves the x-DoFs of the nodes
+/// on the strip's left edge; the cell kinematics are gathered once per step.
+class FemProbeStrip : public ProbeStrip {
+ public:
+  FemProbeStrip(const RingMesh& strip, const FemParameters& welded, double piston_speed)
+      : model_(strip, welded, MPI_COMM_SELF) {
+    model_.prescribe_velocity([](double x, double) { return x < 1e-6; }, 0, piston_speed);
   }
-  return sum / n_strips;
+  void step() override { model_.step(); }
+  double time() const override { return model_.time(); }
+  void cell_mass_and_x_velocity(std::vector<double>& mass, std::vector<double>& vx) override {
+    model_.cell_kinematics(mass, position_, velocity_);
+    vx.resize(velocity_.size());
+    for (std::size_t c = 0; c < velocity_.size(); ++c) vx[c] = velocity_[c].x;
+  }
+
+ private:
+  FemModel model_;
+  std::vector<Vec2> position_, velocity_;
+};
+
+}  // namespace
+
+double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice, int n_strips) {
+  FemParameters welded = parameters;
+  welded.cohesive_enabled = false;
+  WaveProbe probe;
+  probe.n_strips = n_strips;
+  return measure_wave_speed(
+      probe, lattice,
+      [&welded](const RingMesh& strip, double piston_speed) {
+        return std::make_unique<FemProbeStrip>(strip, welded, piston_speed);
+      },
+      "fem");
 }
 
 void ensure_mpi_initialized() {
@@ -77,7 +67,7 @@ double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& latti
   // Everything the probe depends on, printed exactly; the leading tag is bumped whenever the
   // model's numerics change.
   const std::string key = fmt::format(
-      "fem-v2 rho={} E={} nu={} plane={} strain={} K={} beta={} epe={} min_edge={} lattice={} disorder={} min_area={}",
+      "fem-v3 rho={} E={} nu={} plane={} strain={} K={} beta={} epe={} min_edge={} lattice={} disorder={} min_area={}",
       p.density, p.elastic.young_modulus, p.elastic.poisson_ratio, p.elastic.plane_stress ? "stress" : "strain",
       p.elastic.strain == StrainMeasure::small ? "small" : "green_lagrange", p.cohesive.stiffness, p.cohesive.beta,
       p.elements_per_edge, p.min_edge, lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable", lattice.disorder,

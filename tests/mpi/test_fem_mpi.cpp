@@ -3,6 +3,8 @@
 // summed in the same order on any number of ranks, bit-identical final states.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -78,6 +80,15 @@ TEST(FemSweep, ThreadsAndMpiRanksGiveTheSameCampaign) {
   EXPECT_EQ(a["method"], "fem");
   EXPECT_EQ(a["n_runs_finished"], 6);
   EXPECT_EQ(a, b);
+  // The store's links-broken column holds the FEM's broken links, run by run as in the runs'
+  // summaries (it was all zeros while the store read the DEM's key), and the rings do break.
+  const Hdf5File store(threads + "/store.h5", Hdf5File::Mode::read);
+  const std::vector<std::int64_t> broken = store.read_integers("/runs/n_links_broken");
+  const nlohmann::json summaries = nlohmann::json::parse(store.read_text("/runs/summaries"));
+  ASSERT_EQ(broken.size(), 6u);
+  ASSERT_EQ(summaries.size(), 6u);
+  for (std::size_t k = 0; k < broken.size(); ++k) EXPECT_EQ(broken[k], summaries[k]["n_links_broken"].get<std::int64_t>());
+  EXPECT_GT(*std::max_element(broken.begin(), broken.end()), 0);
   std::filesystem::remove_all(threads);
   std::filesystem::remove_all(ranks);
 }

@@ -43,7 +43,7 @@ void expect_same_store(const std::string& a, const std::string& b) {
   ringfrag::Hdf5File fa(a + "/store.h5", ringfrag::Hdf5File::Mode::read);
   ringfrag::Hdf5File fb(b + "/store.h5", ringfrag::Hdf5File::Mode::read);
   for (const char* name : {"/runs/run_id", "/runs/realization", "/runs/seed", "/runs/n_fragments",
-                           "/runs/n_beams_broken", "/runs/fragment_offset", "/fragments/type", "/fragments/powder"})
+                           "/runs/n_links_broken", "/runs/fragment_offset", "/fragments/type", "/fragments/powder"})
     EXPECT_EQ(fa.read_integers(name), fb.read_integers(name)) << name;
   for (const char* name : {"/runs/thickness", "/runs/strain_rate_normalized", "/runs/mean_cell_mass", "/fragments/mass"})
     EXPECT_EQ(fa.read_doubles(name), fb.read_doubles(name)) << name;  // bit for bit

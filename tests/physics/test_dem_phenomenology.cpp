@@ -24,10 +24,9 @@ Outcome run_rate(double rate) {
   declare_run_parameters(registry);
   dem::declare_dem_parameters(registry);
   return ringfrag::testing::mean_outcome(registry, rate, 3, [](const Config& config) {
-    dem::DemRunOptions options;
-    options.write_files = false;
-    options.timing_table = false;
-    return dem::run_dem(config, "", options);
+    RunControl control;
+    control.keep_outputs = false;
+    return dem::run_dem(config, control);
   });
 }
 

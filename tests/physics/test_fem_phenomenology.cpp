@@ -25,10 +25,10 @@ Outcome run_rate(double rate) {
   declare_run_parameters(registry);
   fem::declare_fem_parameters(registry);
   return ringfrag::testing::mean_outcome(registry, rate, 2, [](const Config& config) {
-    fem::FemRunOptions options;
-    options.write_files = false;
-    options.timing_table = false;
-    return fem::run_fem(config, "", options, MPI_COMM_SELF);
+    RunControl control;
+    control.keep_outputs = false;
+    control.communicator = Communicator::self;
+    return fem::run_fem(config, control);
   });
 }
 

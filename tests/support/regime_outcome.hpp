@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // For the phenomenology tests of both solvers: the mean fragment numbers and mass fractions of a
-// few runs at one rate, from their summary.json documents (the keys both methods share).
+// few runs at one rate, from their typed run summaries (the fields both methods share).
 #pragma once
 
 #include <gtest/gtest.h>
 
 #include <functional>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/parameters.hpp"
+#include "ringfrag/common/run_result.hpp"
 
 namespace ringfrag::testing {
 
@@ -20,21 +20,21 @@ struct RegimeOutcome {
 };
 
 /// Runs the ring R = 30, ΔR/R = 0.1 at normalised `rate` for lattice seeds 1..seeds with
-/// `run(config)` (which returns the run's summary) and averages. Every run must keep its
+/// `run(config)` and averages. Every run must keep its
 /// energy balance below 1 % (fragmenting runs of both methods stay below a few 1e-3).
 inline RegimeOutcome mean_outcome(const ParameterRegistry& registry, double rate, int seeds,
-                                  const std::function<nlohmann::json(const Config&)>& run) {
+                                  const std::function<RunResult(const Config&)>& run) {
   RegimeOutcome mean;
   for (int seed = 1; seed <= seeds; ++seed) {
     const Config config = load_config(registry, std::nullopt,
                                       {"ring.R=30", "ring.thickness=0.1", "lattice.seed=" + std::to_string(seed),
                                        "load.strain_rate=" + std::to_string(rate), "run.snapshots=0"});
-    const nlohmann::json s = run(config);
-    EXPECT_LT(s["energy"]["balance_error"].get<double>(), 0.01) << "rate " << rate;
-    mean.fragments += s["fragments"]["total"].get<double>() / seeds;
-    mean.spanning += s["fragments"]["spanning"].get<double>() / seeds;
-    mean.fraction_spanning += s["mass_fraction"]["spanning"].get<double>() / seeds;
-    mean.fraction_powder += s["mass_fraction"]["powder"].get<double>() / seeds;
+    const RunSummary s = run(config).summary;
+    EXPECT_LT(s.energy.balance_error, 0.01) << "rate " << rate;
+    mean.fragments += static_cast<double>(s.fragments.total) / seeds;
+    mean.spanning += static_cast<double>(s.fragments.spanning) / seeds;
+    mean.fraction_spanning += s.fragments.fraction_spanning / seeds;
+    mean.fraction_powder += s.fragments.fraction_powder / seeds;
   }
   std::cout << "rate " << rate << ": fragments " << mean.fragments << ", spanning " << mean.spanning
             << ", spanning mass " << mean.fraction_spanning << ", powder mass " << mean.fraction_powder << "\n";

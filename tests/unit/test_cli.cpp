@@ -111,7 +111,7 @@ TEST(Cli, DemWritesTheDocumentedOutputs) {
     EXPECT_NE(entry.path().extension(), ".tmp") << "temporary left behind";
   nlohmann::json s;
   std::ifstream(dir + "/summary.json") >> s;
-  for (const char* key : {"n_cells", "n_beams", "n_beams_broken", "strain_rate", "strain_rate_normalized",
+  for (const char* key : {"n_cells", "n_links", "n_links_broken", "strain_rate", "strain_rate_normalized",
                           "wave_speed", "dt", "n_steps", "t_end", "end_reason", "wall_time_s",
                           "beam_steps_per_s", "polygon_steps_per_s", "fragments", "mass_fraction", "energy"})
     EXPECT_TRUE(s.contains(key)) << key;

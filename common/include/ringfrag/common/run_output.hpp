@@ -5,6 +5,7 @@
 #pragma once
 
 #include <chrono>
+#include <csignal>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -15,8 +16,12 @@
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/common/run_result.hpp"
 
 namespace ringfrag {
+
+/// "interrupted at step N (t = T R/v_e); no results written".
+std::string interrupted_message(std::uint64_t step, double t_normalized);
 
 /// "42 s", "3 min 07 s", "2 h 05 min".
 std::string format_duration(double seconds);
@@ -69,6 +74,84 @@ class ProgressLine {
   bool enabled_;
   std::chrono::steady_clock::time_point start_, last_;
 };
+
+/// Which processes a run spans: every rank of the launch (`ringfrag fem` under mpirun), or this
+/// process alone (a campaign spreads runs, not cells). Methods that are not MPI-parallel ignore it.
+enum class Communicator { world, self };
+
+/// How a run is driven, the same for every method.
+struct RunControl {
+  bool progress = false;      ///< progress line on stderr (the CLI sets it on a terminal)
+  bool keep_outputs = true;   ///< keep snapshots and the method's final-state arrays for the run files
+  /// Polled while the run goes; when it turns true the run stops with RunInterrupted.
+  const volatile std::sig_atomic_t* stop_requested = nullptr;
+  Communicator communicator = Communicator::world;
+  bool show_progress_here = true;  ///< false on the ranks that do not print (set by the method)
+};
+
+/// How the time loop ended and what it cost.
+struct LoopOutcome {
+  std::string end_reason;
+  double loop_seconds = 0;
+};
+
+/// The loading of a run (load.strain_rate, load.profile; SPEC §3) once v_e is known: every
+/// element gets an outward radial velocity, of uniform speed ε̇R or homogeneous ε̇r.
+struct RunLoading {
+  RunLoading(const Config& config, double outer_radius, double wave_speed);
+  double rate_normalized = 0;  ///< ε̇R/v_e [1]
+  double strain_rate = 0;      ///< ε̇ [1/t]
+  double time_unit = 0;        ///< R/v_e [t]
+  double radius = 0;           ///< R [l0]
+  bool homogeneous = false;
+
+  /// Sets the initial velocities of a model with set_radial_velocity_uniform(speed) and
+  /// set_radial_velocity_homogeneous(rate).
+  template <class Model>
+  void apply(Model& model) const {
+    if (homogeneous) model.set_radial_velocity_homogeneous(strain_rate);
+    else model.set_radial_velocity_uniform(strain_rate * radius);
+  }
+  /// The rates, the load profile and how the run ended, into its summary.
+  void describe(RunSummary& summary, std::uint64_t n_steps, double t_end, const std::string& end_reason) const;
+};
+
+/// The time line of every run, DEM and FEM alike: the initial state is sampled and written as
+/// snapshot 0; then step until the schedule ends the run, polling the stop request, sampling and
+/// writing snapshots when due, showing progress; finally the last state is sampled (if it was not
+/// just sampled) and written as the last snapshot. The solver's adaptor `S` provides
+///   void step();  double time() const;  std::uint64_t n_steps() const;
+///   double last_break_time() const;     // < 0: no break yet
+///   bool stop_agreed(bool requested);   // the request as every rank sees it (may be collective)
+///   void sample();                      // one row of the time series; throws InstabilityError
+///   double last_sample_time() const;
+///   void snapshot(std::size_t index);
+///   std::string progress_detail() const;  // e.g. "broken 12/1658 links"
+template <class S>
+LoopOutcome run_time_loop(S& solver, RunSchedule& schedule, const RunControl& control) {
+  solver.sample();
+  solver.snapshot(0);
+  ProgressLine progress(control.progress && control.show_progress_here);
+  const auto start = std::chrono::steady_clock::now();
+  LoopOutcome outcome;
+  while (true) {
+    solver.step();
+    const double t = solver.time();
+    if (solver.stop_agreed(control.stop_requested && *control.stop_requested))
+      throw RunInterrupted(interrupted_message(solver.n_steps(), t / schedule.time_unit()));
+    if (schedule.sample_due(t)) solver.sample();
+    if (schedule.snapshot_due(t)) solver.snapshot(schedule.next_snapshot());
+    outcome.end_reason = schedule.end_reason(t, solver.last_break_time());
+    if (!outcome.end_reason.empty()) break;
+    if (progress.due(solver.n_steps()))
+      progress.show(solver.n_steps(), t, schedule, solver.last_break_time(), solver.progress_detail());
+  }
+  progress.finish();
+  outcome.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (solver.last_sample_time() < solver.time()) solver.sample();
+  if (schedule.final_snapshot_due()) solver.snapshot(schedule.next_snapshot());
+  return outcome;
+}
 
 /// The fragment table under /fragments: cell_fragment, mass, n_cells, type, powder,
 /// center_of_mass, velocity (layout in docs/output.md).

@@ -14,6 +14,7 @@ namespace ringfrag {
 /// Seconds spent in each named section, summed over a run, in the order the sections were named.
 class SectionTimes {
  public:
+  SectionTimes() = default;
   explicit SectionTimes(std::vector<std::string> names) : names_(std::move(names)), seconds_(names_.size(), 0.0) {}
 
   std::size_t size() const { return names_.size(); }

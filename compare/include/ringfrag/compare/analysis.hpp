@@ -11,13 +11,9 @@
 
 namespace ringfrag::compare {
 
-/// Every parameter of every module (mesh, DEM, sweep, analysis), declared once; the CLI and
-/// the analysis read campaign files with it.
-const ParameterRegistry& full_registry();
-
-/// Reads DIR/sweep.toml and the finished runs (journals and store.h5), writes DIR/summary.json,
+/// Reads DIR/sweep.toml (with `parameters`, the registry of the program that ran the campaign) and the finished runs (journals and store.h5), writes DIR/summary.json,
 /// DIR/tables/*.csv and DIR/plots/*.png, and returns the summary. Throws ConfigError("dir", …)
 /// when DIR holds no campaign.
-nlohmann::json analyze_campaign(const std::string& dir);
+nlohmann::json analyze_campaign(const std::string& dir, const ParameterRegistry& parameters);
 
 }  // namespace ringfrag::compare

@@ -1,42 +1,28 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Campaigns (SPEC §6): the grid thickness × normalised rate × realisation, run by one method
-// through one run interface, spread over threads or MPI ranks with dynamic load balancing,
-// resumable, with results in one HDF5 store. Layout of the store: docs/campaigns.md.
+// Campaigns (SPEC §6): the grid thickness × normalised rate × realisation, run by one registered
+// method (common/method.hpp) through its one run interface, spread over threads or MPI ranks with
+// dynamic load balancing, resumable, with results in one HDF5 store (campaign_store.hpp). The
+// campaign knows no method by name, and does not analyse (the command does: analysis.hpp).
 #pragma once
 
 #include <cstdint>
 #include <functional>
-#include <map>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/method.hpp"
+#include "ringfrag/compare/campaign_store.hpp"
 
 namespace ringfrag::compare {
 
-/// sweep.method, sweep.thicknesses, sweep.strain_rates, sweep.realizations, sweep.seed,
-/// sweep.workers, sweep.store_interval.
-void declare_sweep_parameters(ParameterRegistry& registry);
+/// sweep.method (one of `method_names`), sweep.thicknesses, sweep.strain_rates,
+/// sweep.realizations, sweep.seed, sweep.workers, sweep.store_interval, analysis.tau_min_mass.
+void declare_sweep_parameters(ParameterRegistry& registry, const std::vector<std::string>& method_names);
 
-/// One run of the grid.
-struct SweepPoint {
-  std::size_t run_id = 0;
-  std::size_t thickness_index = 0, rate_index = 0, realization = 0;
-  double thickness = 0, rate = 0;  ///< ΔR/R and the normalised rate ε̇R/v_e
-  std::uint64_t seed = 0;          ///< lattice.seed and beam.threshold_seed of the run
-};
-
-/// What a run hands back to the campaign.
-struct RunRecord {
-  SweepPoint point;
-  nlohmann::json summary;                  ///< the method's per-run summary
-  std::vector<double> fragment_mass;       ///< every fragment's mass
-  std::vector<std::int8_t> fragment_type;  ///< FragmentType as an integer (0 spanning … 3 bulk)
-  std::vector<std::uint8_t> fragment_powder;
-  double mean_cell_mass = 0;               ///< total mass / number of cells
-  double wall_time_s = 0;                  ///< of the run (kept out of `summary`: machine-dependent)
-};
+/// Every parameter a program with these methods reads: the shared mesh, load and run keys, each
+/// method's own, the campaign's and the analysis's — each declared once.
+ParameterRegistry campaign_parameter_registry(const MethodRegistry& methods);
 
 struct SweepPlan {
   std::string method;
@@ -51,20 +37,6 @@ struct SweepPlan {
   /// grid point: common random numbers), one thread, no snapshots.
   Config run_config(const Config& campaign, const SweepPoint& point) const;
 };
-
-/// A method's run function (SPEC §6: one interface for DEM and FEM).
-using RunMethod = std::function<RunRecord(const Config& run_config, const SweepPoint& point)>;
-/// "dem" (and, once it exists, "fem"); throws ConfigError("sweep.method", …) otherwise.
-RunMethod method_by_name(const std::string& name);
-
-/// Every finished run found in DIR: the journals journal.<rank>.jsonl (each line one run,
-/// appended and fsync'ed when the run ends; a line cut short by a kill is ignored).
-std::map<std::size_t, RunRecord> read_journals(const std::string& dir);
-
-/// Writes DIR/store.h5 atomically from the finished runs, in run_id order.
-void write_store(const std::string& path, const SweepPlan& plan, const std::map<std::size_t, RunRecord>& runs);
-/// Reads the runs back from a store.
-std::map<std::size_t, RunRecord> read_store(const std::string& path);
 
 /// How the sweep is spread. Without MPI: `workers` threads on this process. With MPI
 /// (run_sweep_mpi) one worker per rank, fed by rank 0.
@@ -81,17 +53,25 @@ struct SweepOptions {
   std::function<void(void)> barrier;
 };
 
-/// Runs what is missing in DIR (creating it, or refusing it if it holds a sweep with another
-/// configuration), then — on rank 0 — writes store.h5 and the analysis products. Returns the
-/// campaign summary (rank 0) or an empty object.
-nlohmann::json run_sweep(const Config& config, const std::string& dir, SweepOptions options);
+/// What a sweep did (rank 0; the other ranks see only their own share).
+struct SweepOutcome {
+  std::size_t runs_planned = 0;
+  std::size_t runs_finished_before = 0;
+  std::size_t runs_this_session = 0;
+};
+
+/// Runs what is missing in DIR with the method sweep.method of `methods` (creating DIR, or
+/// refusing it if it holds a sweep with another configuration); on rank 0 then writes store.h5
+/// and timing.json.
+SweepOutcome run_sweep(const Config& config, const std::string& dir, const MethodRegistry& methods,
+                       SweepOptions options);
 
 /// True when this process was started by mpirun with more than one rank and ringfrag was
 /// built with MPI.
 bool launched_under_mpi();
-/// run_sweep over MPI_COMM_WORLD: MPI initialised here (thread support: multiple), rank 0 hands
-/// out the runs one at a time to whoever asks (dynamic load balancing) and works itself; each
-/// rank appends to its own journal; rank 0 writes the store and the analysis.
-nlohmann::json run_sweep_mpi(const Config& config, const std::string& dir, bool progress);
+/// run_sweep over MPI_COMM_WORLD (MPI initialised by the program, with MPI_THREAD_MULTIPLE):
+/// rank 0 hands out the runs one at a time to whoever asks (dynamic load balancing) and works
+/// itself; each rank appends to its own journal; rank 0 writes the store. Returns the rank.
+int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods, bool progress);
 
 }  // namespace ringfrag::compare

@@ -8,27 +8,17 @@
 #include <string>
 
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/common/wave_probe.hpp"
 #include "ringfrag/dem/dem_model.hpp"
 
 namespace ringfrag::dem {
 
-/// The measurement protocol, fixed so that results can be cached per material and lattice.
-struct WaveProbe {
-  double length = 60.0;    ///< strip length [l0]
-  double width = 10.0;     ///< strip width [l0]
-  double station_1 = 15.0; ///< x of the first and second recording stations [l0]
-  double station_2 = 45.0;
-  double piston_speed = 1e-4;  ///< [l0/t]; strains ~1e-4: linear response
-  int n_strips = 3;            ///< independent lattices (seeds 1001, 1002, …), averaged
-};
+/// The protocol shared with the FEM (common/wave_probe.hpp).
+using WaveProbe = ringfrag::WaveProbe;
 
-/// Bar wave speed [l0/t] measured by time of flight: the piston drives the left end of the
-/// strip at constant speed; at each station the mean x-velocity of the cells within 1 l0 is
-/// recorded and the front's arrival is the first time it reaches half the piston speed
-/// (linearly interpolated between steps); v_e = (station_2 − station_1)/(t_2 − t_1), so the
-/// start-up of the front cancels. Beams unbreakable and contacts off during the probe.
-/// `lattice` gives the lattice type, disorder and sliver threshold (its seed and radius are
-/// not used).
+/// Bar wave speed [l0/t] by the shared time-of-flight protocol (common/wave_probe.hpp) on strips
+/// of the DEM: the piston drives the x coordinate of the cells on the strip's left end; beams
+/// unbreakable and contacts off during the probe.
 double measure_wave_speed(const ModelParameters& material, const MeshParameters& lattice,
                           const WaveProbe& probe = {});
 

@@ -1,20 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// One FEM explosion from a resolved configuration: mesh, wave speed, loading, the time loop
-// with the end-of-run rule shared with the DEM, progress, observation, and the outputs of
-// docs/output.md (run.h5, run.xdmf, fragments.xdmf, fragments.png, summary.json).
-// Collective over `communicator`: every rank calls it; rank 0 writes the files.
+// One FEM explosion from a resolved configuration: mesh, wave speed, loading, the shared time
+// loop with the end-of-run rule, observation, fragments. Returns a RunResult; writing the files
+// is the caller's, on rank 0 (common/run_files.hpp).
 #pragma once
 
 #include <mpi.h>
 
-#include <csignal>
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_output.hpp"
+#include "ringfrag/common/run_result.hpp"
 #include "ringfrag/fem/fem_model.hpp"
 
 namespace ringfrag::fem {
@@ -26,27 +24,16 @@ void declare_fem_parameters(ParameterRegistry& registry);
 /// The model parameters from a resolved configuration (throws ConfigError naming the key).
 FemParameters fem_parameters_from_config(const Config& config);
 
-struct FemRunOptions {
-  bool progress = false;      ///< progress line on stderr (rank 0; the CLI sets it on a terminal)
-  bool timing_table = true;   ///< per-section table on stdout at the end (rank 0)
-  bool write_files = true;    ///< run.h5, run.xdmf, fragments.xdmf, fragments.png, summary.json
-  FragmentAnalysis* fragments_out = nullptr;  ///< receives the final fragments (every rank)
-  /// Polled (and combined over the ranks) every 32 steps; when it turns true the
-  /// run stops with RunInterrupted and leaves no result files behind.
-  const volatile std::sig_atomic_t* stop_requested = nullptr;
-};
+/// Runs the explosion, collective over control.communicator (world: every rank of the launch;
+/// self: this process alone, as in a campaign). Returns the same summary and fragments on every
+/// rank; only rank 0's result holds the outputs for the run files. Throws ConfigError for bad
+/// input, InstabilityError (with the step and node) for NaN/blow-up, RunInterrupted when stopped
+/// (the request is combined over the ranks every 32 steps). MPI must be initialised.
+RunResult run_fem(const Config& config, const RunControl& control = {});
 
-/// Runs the explosion and returns the summary (the same on every rank; written by rank 0 to
-/// out_dir/summary.json). Throws ConfigError for bad input, InstabilityError (with the step
-/// and node) for NaN/blow-up, RunInterrupted when stopped.
-nlohmann::json run_fem(const Config& config, const std::string& out_dir, const FemRunOptions& options = {},
-                       MPI_Comm communicator = MPI_COMM_WORLD);
-
-/// The measurement protocol of the FEM wave speed — the DEM's (docs/dem.md): a piston drives
-/// the left end of a 60 × 10 strip of the same lattice at 10⁻⁴ l0/t; the front's arrival at
-/// x = 15 and x = 45 (mass-weighted mean x-velocity of the cells whose centroid lies within 1 l0 reaching half
-/// the piston speed) gives v_e = 30 / (t₂ − t₁). Interfaces welded (elastic branch only).
-/// Averaged over strips with seeds 1001, 1002, 1003. Serial (MPI_COMM_SELF).
+/// The FEM wave speed by the protocol shared with the DEM (common/wave_probe.hpp), on welded
+/// strips (elastic branch only): the piston drives the x-DoFs of the left edge's nodes. Serial
+/// (MPI_COMM_SELF).
 double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice, int n_strips = 3);
 
 /// Initialises MPI (thread support: multiple, so that several threads may each run a model on

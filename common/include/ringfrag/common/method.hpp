@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A simulation method as the layers above the solvers see it (SPEC §6): a name, its parameters,
+// what a campaign does once before its runs, and the run itself, which returns a typed RunResult.
+// Each solver describes itself in one Method (dem/dem_method.cpp, fem/fem_method.cpp); the program
+// registers each with one line (app/methods.cpp). A variant of a method (the DEM with another
+// contact law, say) is one more Method built from the base one, in one new file, plus one line.
+// The campaign and the CLI know methods only through this interface, never by name.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ringfrag/common/config.hpp"
+#include "ringfrag/common/run_output.hpp"
+#include "ringfrag/common/run_result.hpp"
+
+namespace ringfrag {
+
+struct Method {
+  std::string name;         ///< the value of sweep.method and the CLI sub-command, e.g. "dem"
+  std::string description;  ///< one line for --help
+  /// Declares the method's own parameters (the shared mesh, load and run keys are declared once
+  /// by common/). Empty for a variant that adds none to its base method's.
+  std::function<void(ParameterRegistry&)> declare_parameters;
+  /// Once per campaign, before any run: returns the campaign configuration with whatever every
+  /// run would otherwise redo (e.g. the measured wave speed) filled in. Empty: nothing to do.
+  std::function<Config(const Config&)> prepare_campaign;
+  /// One run from a resolved configuration. Collective over control.communicator for an MPI
+  /// method. Throws ConfigError, InstabilityError, RunInterrupted.
+  std::function<RunResult(const Config&, const RunControl&)> run;
+  /// Keys of the method that cannot change a result (e.g. run.threads): a campaign may be
+  /// resumed with other values of these.
+  std::vector<std::string> keys_without_effect;
+};
+
+/// A campaign preparation for a value that every run would otherwise measure: when `key` is 0
+/// (its "measure it" value), `measure(config)` is called once and the campaign runs with the
+/// result set; a configured value is kept.
+std::function<Config(const Config&)> measure_once(const std::string& key,
+                                                  std::function<double(const Config&)> measure);
+
+/// The methods a program offers, in registration order.
+class MethodRegistry {
+ public:
+  /// Adds a method; throws std::logic_error if its name is taken.
+  void add(Method method);
+  /// The method called `name`; throws ConfigError(key, …) naming the known ones otherwise.
+  const Method& find(const std::string& name, const std::string& key = "sweep.method") const;
+  bool contains(const std::string& name) const;
+  std::vector<std::string> names() const;
+  const std::vector<Method>& all() const { return methods_; }
+
+ private:
+  std::vector<Method> methods_;
+};
+
+}  // namespace ringfrag

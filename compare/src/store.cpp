@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// store.h5: every finished run of a campaign in one HDF5 file (layout in docs/campaigns.md).
+#include <cstdint>
+
+#include "ringfrag/common/hdf5_file.hpp"
+#include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/compare/campaign_store.hpp"
+#include "ringfrag/compare/sweep.hpp"
+
+namespace ringfrag::compare {
+
+namespace {
+
+/// 1: the DEM's column /runs/n_beams_broken (all zeros for the FEM); 2: /runs/n_links_broken for
+/// both methods. Version 1 stores are read (their summaries carry the DEM key names).
+constexpr std::int64_t kStoreFormatVersion = 2;
+
+}  // namespace
+
+void write_store(const std::string& path, const SweepPlan& plan, const std::map<std::size_t, RunRecord>& runs) {
+  AtomicFile file(path);
+  {
+    Hdf5File h5(file.temporary_path(), Hdf5File::Mode::create);
+    std::vector<std::int64_t> run_id, realization, seed, offset{0}, n_fragments, n_links_broken;
+    std::vector<double> thickness, rate, mean_cell_mass, mass, wall;
+    std::vector<std::int32_t> type;
+    std::vector<std::uint8_t> powder;
+    std::string summaries = "[";
+    for (const auto& [id, r] : runs) {
+      run_id.push_back(static_cast<std::int64_t>(id));
+      realization.push_back(static_cast<std::int64_t>(r.point.realization));
+      seed.push_back(static_cast<std::int64_t>(r.point.seed));
+      thickness.push_back(r.point.thickness);
+      rate.push_back(r.point.rate);
+      mean_cell_mass.push_back(r.mean_cell_mass);
+      wall.push_back(r.wall_time_s);
+      n_fragments.push_back(static_cast<std::int64_t>(r.fragment_mass.size()));
+      n_links_broken.push_back(static_cast<std::int64_t>(r.summary.n_links_broken));
+      mass.insert(mass.end(), r.fragment_mass.begin(), r.fragment_mass.end());
+      for (auto t : r.fragment_type) type.push_back(t);
+      powder.insert(powder.end(), r.fragment_powder.begin(), r.fragment_powder.end());
+      offset.push_back(static_cast<std::int64_t>(mass.size()));
+      summaries += (summaries.size() > 1 ? "," : "") + to_json(r.summary, false).dump();
+    }
+    summaries += "]";
+    h5.write("/runs/run_id", run_id);
+    h5.write("/runs/thickness", thickness);
+    h5.write("/runs/strain_rate_normalized", rate);
+    h5.write("/runs/realization", realization);
+    h5.write("/runs/seed", seed);
+    h5.write("/runs/mean_cell_mass", mean_cell_mass);
+    h5.write("/runs/wall_time_s", wall);
+    h5.write("/runs/n_fragments", n_fragments);
+    h5.write("/runs/n_links_broken", n_links_broken);
+    h5.write("/runs/fragment_offset", offset);
+    h5.write("/fragments/mass", mass);
+    h5.write("/fragments/type", type);
+    h5.write("/fragments/powder", powder);
+    h5.write_text("/runs/summaries", summaries);
+    h5.set_attribute("/", "format_version", kStoreFormatVersion);
+    h5.set_attribute("/", "method", plan.method);
+    h5.set_attribute("/", "n_runs_planned", static_cast<std::int64_t>(plan.points.size()));
+    h5.set_attribute("/", "n_runs_finished", static_cast<std::int64_t>(runs.size()));
+    h5.write("/grid/thicknesses", plan.thicknesses);
+    h5.write("/grid/strain_rates", plan.rates);
+    h5.set_attribute("/grid", "realizations", static_cast<std::int64_t>(plan.realizations));
+    h5.set_attribute("/grid", "seed", static_cast<std::int64_t>(plan.base_seed));
+  }
+  file.commit();
+}
+
+std::map<std::size_t, RunRecord> read_store(const std::string& path) {
+  Hdf5File h5(path, Hdf5File::Mode::read);
+  std::map<std::size_t, RunRecord> runs;
+  const auto run_id = h5.read_integers("/runs/run_id");
+  if (run_id.empty()) return runs;
+  const auto thickness = h5.read_doubles("/runs/thickness");
+  const auto rate = h5.read_doubles("/runs/strain_rate_normalized");
+  const auto realization = h5.read_integers("/runs/realization");
+  const auto seed = h5.read_integers("/runs/seed");
+  const auto mean_cell_mass = h5.read_doubles("/runs/mean_cell_mass");
+  const auto wall = h5.read_doubles("/runs/wall_time_s");
+  const auto offset = h5.read_integers("/runs/fragment_offset");
+  const auto mass = h5.read_doubles("/fragments/mass");
+  const auto type = h5.read_integers("/fragments/type");
+  const auto powder = h5.read_integers("/fragments/powder");
+  const auto summaries = nlohmann::json::parse(h5.read_text("/runs/summaries"));
+  for (std::size_t k = 0; k < run_id.size(); ++k) {
+    RunRecord r;
+    r.point.run_id = static_cast<std::size_t>(run_id[k]);
+    r.point.thickness = thickness[k];
+    r.point.rate = rate[k];
+    r.point.realization = static_cast<std::size_t>(realization[k]);
+    r.point.seed = static_cast<std::uint64_t>(seed[k]);
+    r.mean_cell_mass = mean_cell_mass[k];
+    r.wall_time_s = wall[k];
+    for (auto i = offset[k]; i < offset[k + 1]; ++i) {
+      r.fragment_mass.push_back(mass[static_cast<std::size_t>(i)]);
+      r.fragment_type.push_back(static_cast<std::int8_t>(type[static_cast<std::size_t>(i)]));
+      r.fragment_powder.push_back(static_cast<std::uint8_t>(powder[static_cast<std::size_t>(i)]));
+    }
+    r.summary = run_summary_from_json(summaries.at(k));
+    r.summary.fragments = summarize_record(r);
+    runs.emplace(r.point.run_id, std::move(r));
+  }
+  return runs;
+}
+
+}  // namespace ringfrag::compare
