@@ -12,9 +12,9 @@ add_library(ringfrag_common
   src/picture.cpp
   src/output_dir.cpp
   src/run_output.cpp
-  src/plot.cpp
 )
 target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# cairo: picture.cpp (the per-run pictures); the campaign charts are compare/'s.
 target_link_libraries(ringfrag_common
   PUBLIC nlohmann_json::nlohmann_json fmt::fmt
   PRIVATE ringfrag_warnings CGAL::CGAL tomlplusplus::tomlplusplus hdf5::hdf5 PkgConfig::CAIRO)

@@ -3,9 +3,10 @@ add_library(ringfrag_compare
   src/sweep.cpp
   src/sweep_mpi.cpp
   src/analysis.cpp
+  src/plot.cpp
 )
 target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ringfrag_compare PUBLIC ringfrag_dem ringfrag_common PRIVATE ringfrag_warnings)
+target_link_libraries(ringfrag_compare PUBLIC ringfrag_dem ringfrag_common PRIVATE ringfrag_warnings PkgConfig::CAIRO)
 if(RINGFRAG_MPI)
   target_link_libraries(ringfrag_compare PRIVATE MPI::MPI_CXX)
   target_compile_definitions(ringfrag_compare PRIVATE RINGFRAG_HAVE_MPI)

@@ -49,7 +49,7 @@ add_dependencies(test_regression ringfrag)
 if(RINGFRAG_FEM)
   target_compile_definitions(test_regression PRIVATE RINGFRAG_HAVE_FEM)
 endif()
-ringfrag_add_test(test_plot unit/test_plot.cpp LIBS ringfrag_common PkgConfig::CAIRO)
+ringfrag_add_test(test_plot unit/test_plot.cpp LIBS ringfrag_compare PkgConfig::CAIRO)
 ringfrag_add_test(test_statistics unit/test_statistics.cpp LIBS ringfrag_common)
 
 # campaigns (mpi/): the sweep through the executable, also under mpirun -np 2

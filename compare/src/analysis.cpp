@@ -14,7 +14,7 @@
 #ifdef RINGFRAG_HAVE_FEM
 #include "ringfrag/fem/fem_run.hpp"
 #endif
-#include "ringfrag/common/plot.hpp"
+#include "ringfrag/compare/plot.hpp"
 #include "ringfrag/common/statistics.hpp"
 #include "ringfrag/compare/sweep.hpp"
 #include "ringfrag/dem/dem_run.hpp"

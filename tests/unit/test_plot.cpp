@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "ringfrag/common/plot.hpp"
+#include "ringfrag/compare/plot.hpp"
 
 namespace {
 

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "ringfrag/common/plot.hpp"
+// The XY charts of plot.hpp drawn with cairo: layout (ranges, ticks, legend placement), series
+// with markers and error bars, panels, and the atomic PNG output.
+#include "ringfrag/compare/plot.hpp"
 
 #include <cairo.h>
 #include <fmt/format.h>

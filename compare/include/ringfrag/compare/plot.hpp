@@ -11,6 +11,9 @@
 // skipped point by point (a line is broken there), never an error. Inconsistent input that is
 // a programmer error (x, y and y_error of different sizes, an impossible fixed axis range, an
 // unknown legend position, a non-positive picture size) throws std::invalid_argument.
+//
+// Used only by the campaign analysis, hence in compare/; the namespace is plain `ringfrag`
+// because nothing here knows about campaigns (it draws any XY data).
 #pragma once
 
 #include <optional>
