@@ -6,7 +6,9 @@ add_library(ringfrag_common
   src/ring_mesh.cpp
   src/polygon.cpp
   src/fragments.cpp
-  src/statistics.cpp
+  src/ensemble_statistics.cpp
+  src/fits.cpp
+  src/characteristic_rates.cpp
   src/hdf5_file.cpp
   src/mesh_io.cpp
   src/picture.cpp

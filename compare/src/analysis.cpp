@@ -15,7 +15,9 @@
 #include "ringfrag/fem/fem_run.hpp"
 #endif
 #include "ringfrag/compare/plot.hpp"
-#include "ringfrag/common/statistics.hpp"
+#include "ringfrag/common/characteristic_rates.hpp"
+#include "ringfrag/common/ensemble_statistics.hpp"
+#include "ringfrag/common/fits.hpp"
 #include "ringfrag/compare/sweep.hpp"
 #include "ringfrag/dem/dem_run.hpp"
 

@@ -4,8 +4,6 @@
 // the tolerances are statistical (multiples of the reported or of the expected standard error)
 // and each says where it comes from. Draws use std::mt19937_64 (fully specified by the standard)
 // with our own conversion to doubles, so the numbers are the same with every standard library.
-#include "ringfrag/common/statistics.hpp"
-
 #include <gtest/gtest.h>
 
 #include <boost/math/special_functions/expint.hpp>
@@ -19,6 +17,10 @@
 #include <random>
 #include <stdexcept>
 #include <vector>
+
+#include "ringfrag/common/characteristic_rates.hpp"
+#include "ringfrag/common/ensemble_statistics.hpp"
+#include "ringfrag/common/fits.hpp"
 
 namespace {
 

@@ -1,15 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Ensemble statistics and fits of fragment data (SPEC §5, second part). Pure computation: no
-// I/O, no plotting, no global state; every function may be called from several threads at once.
-//
-// What is here, in the order of SPEC §5:
-//  - means with standard errors over realizations (`mean_and_error`, `ensemble_statistics`);
-//  - logarithmically binned, normalised mass histograms (`log_histogram`);
-//  - maximum-likelihood fits with uncertainties: power law with exponential cutoff
-//    (`fit_power_law_cutoff`, τ and m0), Weibull (`fit_weibull`, μ and λ) with the collapse
-//    rescaling, power laws y = A x^a by least squares (`fit_power`, for α and ν_direct), and the
-//    exponent ν of the data collapse of S(ε̇, ΔR) (`fit_collapse_exponent`);
-//  - the characteristic strain rates of one thickness (`first_crossing`, `characteristic_rates`).
+// Fits of fragment data (SPEC §5), each with an uncertainty: maximum-likelihood power law with
+// exponential cutoff (`fit_power_law_cutoff`, τ and m0), Weibull (`fit_weibull`, μ and λ) with
+// the collapse rescaling, power laws y = A x^a by least squares (`fit_power`, for α and
+// ν_direct), and the exponent ν of the data collapse of S(ε̇, ΔR) (`fit_collapse_exponent`).
+// Pure computation: no I/O, no global state; every function may be called from several threads
+// at once.
 //
 // Error handling: arguments a caller can get wrong (sizes that do not match, masses that are
 // not positive and finite, rates that are not ascending) throw std::invalid_argument with a
@@ -20,120 +15,9 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <vector>
 
-#include "ringfrag/common/fragments.hpp"
-
 namespace ringfrag {
-
-// --- Means ------------------------------------------------------------------------------------
-
-/// Sample mean of n values with its standard error.
-struct MeanError {
-  double mean = 0.0;            ///< (1/n) Σ v_i; NaN when n = 0
-  double standard_error = 0.0;  ///< sample standard deviation (n − 1 in the denominator) / √n
-  std::size_t n = 0;            ///< number of values
-};
-
-/// Mean and standard error of `values`.
-///
-/// n = 0: mean and standard_error are NaN. n = 1: mean = the value and standard_error = 0 —
-/// one realization carries no estimate of its scatter; 0 (not NaN) keeps such a point usable in
-/// tables and unweighted fits, and `n == 1` tells a caller who needs to know. NaN values are
-/// not filtered: they propagate into the mean.
-MeanError mean_and_error(const std::vector<double>& values);
-
-// --- Histograms -------------------------------------------------------------------------------
-
-/// A histogram with logarithmic bins, normalised as a probability density.
-///
-/// Bin i is the half-open interval [edges[i], edges[i+1]). The edges lie on a fixed grid,
-/// edges[i] = 10^((k0 + i) / bins_per_decade) for an integer k0 (so on the decades when
-/// bins_per_decade is an integer), and histograms of different ensemble points with the same
-/// `bins_per_decade` share their edges. The bins run from the one
-/// holding the smallest mass to the one holding the largest; bins in between that hold nothing
-/// are kept, with count and density 0 (a log-scale plot should skip them).
-struct LogHistogram {
-  std::vector<double> edges;        ///< n_bins + 1 bin edges, ascending [unit mass]
-  std::vector<double> centers;      ///< geometric bin centres √(edges[i]·edges[i+1]) [unit mass]
-  std::vector<double> widths;       ///< edges[i+1] − edges[i] [unit mass]
-  std::vector<double> density;      ///< p(m) = counts[i] / (n · widths[i]) [1 / unit mass],
-                                    ///< so Σ density·widths = 1
-  std::vector<std::size_t> counts;  ///< masses in each bin; Σ counts = n
-  std::size_t n = 0;                ///< number of masses histogrammed
-  double bins_per_decade = 0.0;
-};
-
-/// Histogram of `masses` [solver mass unit] in units of `unit_mass` (normally the mean cell
-/// mass): every mass is divided by `unit_mass` before binning. Empty `masses` give an empty
-/// histogram (no edges, n = 0). Throws std::invalid_argument when `unit_mass` or
-/// `bins_per_decade` is not positive and finite or a mass is not positive and finite.
-LogHistogram log_histogram(const std::vector<double>& masses, double unit_mass,
-                           double bins_per_decade = 5.0);
-
-// --- Ensemble statistics of one grid point ----------------------------------------------------
-
-/// The fragment masses of one realization [solver mass unit], split as in SPEC §5.
-struct RealizationMasses {
-  std::vector<double> spanning;      ///< masses of the spanning fragments
-  std::vector<double> non_spanning;  ///< masses of all other fragments (bulk, inner, outer)
-};
-
-struct EnsembleOptions {
-  /// Mass unit of the mean fragment masses and of the histograms [solver mass unit], normally
-  /// the mean cell mass of each realization: empty = 1 for every realization, one value = the
-  /// same unit for all, or one value per realization.
-  std::vector<double> unit_mass;
-  double bins_per_decade = 5.0;  ///< of the two histograms
-};
-
-/// Means and standard errors over the realizations of one (thickness, rate) point (SPEC §5).
-/// Every `MeanError` is `mean_and_error` of one per-realization number, so `n` is the number
-/// of realizations that have that number.
-struct EnsembleStatistics {
-  std::size_t realizations = 0;
-
-  // Numbers of fragments per realization (N_t, N_s, N_b, N_in, N_out, N_powder, N_t − N_s).
-  MeanError total, spanning, bulk, inner_surface, outer_surface, powder, non_spanning;
-
-  // Mass fractions per realization: the FragmentSummary fractions; fraction_non_spanning is
-  // fraction_bulk + fraction_inner_surface + fraction_outer_surface (= 1 − fraction_spanning
-  // whenever the realization has mass).
-  MeanError fraction_spanning, fraction_non_spanning, fraction_bulk, fraction_inner_surface,
-      fraction_outer_surface, fraction_powder;
-
-  MeanError shattering_degree;  ///< s
-  MeanError S;                  ///< S = 1 − s
-
-  /// Fraction of realizations that end in ≥ 2 fragments (mean of the indicator N_t ≥ 2; its
-  /// standard error is that of the indicator, √(p(1−p)/(n−1))).
-  MeanError fraction_broken;
-
-  // Mean fragment mass per type [unit mass]: for each realization that has at least one
-  // fragment of the type, (mass of the type) / (number of the type) / unit; then the mean over
-  // those realizations (so n counts only them, and is 0 — mean NaN — when none has one).
-  // `mean_mass` is over all fragments (mass_total / N_t), the ⟨m⟩ of SPEC §5.
-  MeanError mean_mass, mean_mass_spanning, mean_mass_non_spanning, mean_mass_bulk,
-      mean_mass_inner_surface, mean_mass_outer_surface, mean_mass_powder;
-
-  // Only when fragment masses were given: every realization's masses divided by its unit and
-  // pooled, in realization order, and their histograms.
-  std::vector<double> masses_spanning, masses_non_spanning;  ///< [unit mass]
-  LogHistogram histogram_spanning, histogram_non_spanning;
-};
-
-/// Statistics of the realizations `runs` of one grid point.
-///
-/// `masses` (optional): the fragment masses of each realization, in the same order as `runs`;
-/// realization r must have `runs[r].spanning` spanning and `runs[r].total − runs[r].spanning`
-/// non-spanning masses (checked, to catch misaligned inputs). Throws std::invalid_argument on
-/// a size mismatch, a summary with more spanning fragments than fragments, a unit that is not
-/// positive and finite, or a bad mass (see log_histogram).
-/// An empty `runs` gives realizations = 0 and NaN means.
-EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
-                                       const std::vector<RealizationMasses>* masses = nullptr,
-                                       const EnsembleOptions& options = {});
 
 // --- Power law with exponential cutoff --------------------------------------------------------
 
@@ -303,45 +187,5 @@ double collapse_quality(const std::vector<CollapseCurve>& curves, double nu);
 /// differ, or errors given for some curves only.
 CollapseFit fit_collapse_exponent(const std::vector<CollapseCurve>& curves,
                                   const CollapseOptions& options = {});
-
-// --- Characteristic strain rates ---------------------------------------------------------------
-
-/// The rate at which `values` first reaches `level`, interpolated linearly in ln(rate).
-///
-/// Rising: the first sample j with values[j] ≥ level; falling: the first with values[j] ≤
-/// level. The crossing is then placed where the straight line through (ln r[j−1], v[j−1]) and
-/// (ln r[j], v[j]) takes the value `level`. std::nullopt when it is not bracketed: no sample
-/// reaches the level, or the first sample already does (the crossing lies below the sampled
-/// rates). Throws std::invalid_argument when the sizes differ or a rate is not positive and
-/// finite, rates are not strictly ascending, or a value is not finite.
-std::optional<double> first_crossing(const std::vector<double>& rates,
-                                     const std::vector<double>& values, double level, bool rising);
-
-/// The four characteristic rates of one thickness (SPEC §5); each nullopt when not bracketed.
-struct CharacteristicRates {
-  /// ε̇_c, onset of breakup: fraction_broken.mean rises to 1/2.
-  std::optional<double> breakup;
-  /// ε̇_sc, start of the crossover: fraction_non_spanning.mean (1 − spanning mass fraction)
-  /// rises to 1/2 — non-spanning pieces hold most of the mass.
-  std::optional<double> crossover_start;
-  /// ε̇_f, end of the crossover: the mean number of spanning fragments falls to 1/2 — the
-  /// first rate at which most realizations have none left ("reaches zero" on a discrete count
-  /// averaged over few realizations). N_s rises from 1 (the intact ring spans) before it falls,
-  /// so this is the first crossing from above.
-  std::optional<double> crossover_end;
-  /// ε̇_s, shattering: S.mean falls to 1/2 — powder mass reaches non-powder mass.
-  std::optional<double> shattering;
-};
-
-inline constexpr double kBreakupLevel = 0.5;         ///< of fraction_broken
-inline constexpr double kCrossoverStartLevel = 0.5;  ///< of fraction_non_spanning
-inline constexpr double kCrossoverEndLevel = 0.5;    ///< of the mean spanning count
-inline constexpr double kShatteringLevel = 0.5;      ///< of S
-
-/// Characteristic rates from the ensemble statistics `points[k]` at `rates[k]` (ascending) of
-/// one thickness, by first_crossing with the levels above. Throws as first_crossing, or when
-/// the sizes differ.
-CharacteristicRates characteristic_rates(const std::vector<double>& rates,
-                                         const std::vector<EnsembleStatistics>& points);
 
 }  // namespace ringfrag

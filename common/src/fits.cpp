@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Ensemble statistics and fits of fragment data. The numerical work (quadrature, Brent's
-// minimiser, TOMS 748 root finding) is Boost.Math's; what is here is the statistics around it.
-// The rules each function applies are documented in statistics.hpp; the comments below say why
-// the computation is arranged the way it is.
-#include "ringfrag/common/statistics.hpp"
+// Fits of fragment data: power law with cutoff, Weibull, power laws by least squares, the
+// collapse exponent. The numerical work (quadrature, Brent's minimiser, TOMS 748 root finding)
+// is Boost.Math's; what is here is the statistics around it. The rules each function applies
+// are documented in fits.hpp; the comments below say why the computation is arranged the way
+// it is.
+#include "ringfrag/common/fits.hpp"
 
 #include <algorithm>
 #include <boost/math/quadrature/gauss_kronrod.hpp>
@@ -11,70 +12,20 @@
 #include <boost/math/tools/roots.hpp>
 #include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
-#include <limits>
 #include <random>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 #include <utility>
 
+#include "argument_checks.hpp"
+#include "ringfrag/common/ensemble_statistics.hpp"  // mean_and_error
+
 namespace ringfrag {
+
+using namespace statistics_detail;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTwoPi = 6.283185307179586476925286766559;
-
-[[noreturn]] void fail(const std::string& message) {
-  throw std::invalid_argument(message);
-}
-
-std::string index_message(const char* function, const char* argument, std::size_t i,
-                          const char* what, double value) {
-  std::ostringstream s;
-  s << function << ": " << argument << "[" << i << "] = " << value << " " << what;
-  return s.str();
-}
-
-void require_positive_finite(const char* function, const char* argument,
-                             const std::vector<double>& v) {
-  for (std::size_t i = 0; i < v.size(); ++i)
-    if (!(std::isfinite(v[i]) && v[i] > 0.0))
-      fail(index_message(function, argument, i, "is not positive and finite", v[i]));
-}
-
-void require_positive_finite(const char* function, const char* argument, double value) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    std::ostringstream s;
-    s << function << ": " << argument << " = " << value << " is not positive and finite";
-    fail(s.str());
-  }
-}
-
-void require_same_size(const char* function, const char* a, std::size_t na, const char* b,
-                       std::size_t nb) {
-  if (na != nb) {
-    std::ostringstream s;
-    s << function << ": " << a << " has " << na << " entries but " << b << " has " << nb;
-    fail(s.str());
-  }
-}
-
-void require_ascending_rates(const char* function, const char* argument,
-                             const std::vector<double>& rates) {
-  require_positive_finite(function, argument, rates);
-  for (std::size_t i = 1; i < rates.size(); ++i)
-    if (!(rates[i] > rates[i - 1]))
-      fail(index_message(function, argument, i,
-                         "is not above the previous rate (rates must be "
-                         "strictly ascending)",
-                         rates[i]));
-}
-
-double to_double(std::size_t n) {
-  return static_cast<double>(n);
-}
 
 /// Uniform double in (0, 1) from the top 53 bits of one 64-bit draw — the same on every
 /// platform, unlike std::uniform_real_distribution.
@@ -379,177 +330,6 @@ std::vector<std::vector<double>> values_of(const std::vector<CollapseCurve>& cur
 
 }  // namespace
 
-// --- Means ------------------------------------------------------------------------------------
-
-MeanError mean_and_error(const std::vector<double>& values) {
-  MeanError r;
-  r.n = values.size();
-  if (r.n == 0) {
-    r.mean = r.standard_error = kNaN;
-    return r;
-  }
-  double sum = 0.0;
-  for (const double v : values) sum += v;
-  r.mean = sum / to_double(r.n);
-  if (r.n == 1) {
-    r.standard_error = 0.0;
-    return r;
-  }
-  double squares = 0.0;  // two-pass: no cancellation for values with a large common offset
-  for (const double v : values) squares += (v - r.mean) * (v - r.mean);
-  r.standard_error = std::sqrt(squares / to_double(r.n - 1) / to_double(r.n));
-  return r;
-}
-
-// --- Histograms -------------------------------------------------------------------------------
-
-LogHistogram log_histogram(const std::vector<double>& masses, double unit_mass,
-                           double bins_per_decade) {
-  constexpr const char* fn = "log_histogram";
-  require_positive_finite(fn, "unit_mass", unit_mass);
-  require_positive_finite(fn, "bins_per_decade", bins_per_decade);
-  require_positive_finite(fn, "masses", masses);
-  LogHistogram h;
-  h.bins_per_decade = bins_per_decade;
-  h.n = masses.size();
-  if (masses.empty()) return h;
-
-  std::vector<double> x(masses.size());
-  std::transform(masses.begin(), masses.end(), x.begin(),
-                 [unit_mass](double m) { return m / unit_mass; });
-  const auto [min_it, max_it] = std::minmax_element(x.begin(), x.end());
-  const double x_min = *min_it, x_max = *max_it;
-  auto edge = [bins_per_decade](double k) { return std::pow(10.0, k / bins_per_decade); };
-  // Integer edge indices, first from the logarithms, then corrected against the edges as they
-  // will be computed, so that every mass falls inside [edge(k_low), edge(k_high)).
-  double k_low = std::floor(std::log10(x_min) * bins_per_decade);
-  double k_high = std::floor(std::log10(x_max) * bins_per_decade) + 1.0;
-  while (edge(k_low) > x_min) k_low -= 1.0;
-  while (edge(k_low + 1.0) <= x_min) k_low += 1.0;
-  while (edge(k_high) <= x_max) k_high += 1.0;
-  while (k_high - 1.0 > k_low && edge(k_high - 1.0) > x_max) k_high -= 1.0;
-  const double n_bins_real = k_high - k_low;
-  if (n_bins_real > 1e6) fail("log_histogram: more than 10^6 bins (bins_per_decade too large?)");
-  const auto n_bins = static_cast<std::size_t>(n_bins_real);
-
-  h.edges.resize(n_bins + 1);
-  for (std::size_t i = 0; i <= n_bins; ++i) h.edges[i] = edge(k_low + to_double(i));
-  h.counts.assign(n_bins, 0);
-  for (const double v : x) {
-    const auto it = std::upper_bound(h.edges.begin(), h.edges.end(), v);
-    ++h.counts[static_cast<std::size_t>(it - h.edges.begin()) - 1];
-  }
-  h.centers.resize(n_bins);
-  h.widths.resize(n_bins);
-  h.density.resize(n_bins);
-  for (std::size_t i = 0; i < n_bins; ++i) {
-    h.centers[i] = std::sqrt(h.edges[i] * h.edges[i + 1]);
-    h.widths[i] = h.edges[i + 1] - h.edges[i];
-    h.density[i] = to_double(h.counts[i]) / (to_double(h.n) * h.widths[i]);
-  }
-  return h;
-}
-
-// --- Ensemble statistics ----------------------------------------------------------------------
-
-EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
-                                       const std::vector<RealizationMasses>* masses,
-                                       const EnsembleOptions& options) {
-  constexpr const char* fn = "ensemble_statistics";
-  const std::size_t n = runs.size();
-  const std::vector<double>& units = options.unit_mass;
-  if (units.size() > 1) require_same_size(fn, "runs", n, "options.unit_mass", units.size());
-  require_positive_finite(fn, "options.unit_mass", units);
-  auto unit_of = [&](std::size_t r) {
-    return units.empty() ? 1.0 : units.size() == 1 ? units[0] : units[r];
-  };
-  if (masses) require_same_size(fn, "runs", n, "masses", masses->size());
-
-  EnsembleStatistics e;
-  e.realizations = n;
-
-  // One column of per-realization numbers per statistic.
-  std::vector<double> total, spanning, bulk, inner, outer, powder, non_spanning;
-  std::vector<double> f_spanning, f_non_spanning, f_bulk, f_inner, f_outer, f_powder, s, big_s;
-  std::vector<double> broken;
-  std::vector<double> m_all, m_spanning, m_non_spanning, m_bulk, m_inner, m_outer, m_powder;
-  auto mean_mass = [](std::vector<double>& column, double mass, std::size_t count, double unit) {
-    if (count > 0) column.push_back(mass / to_double(count) / unit);
-  };
-  for (std::size_t r = 0; r < n; ++r) {
-    const FragmentSummary& f = runs[r];
-    const double unit = unit_of(r);
-    if (f.spanning > f.total)
-      fail("ensemble_statistics: runs[" + std::to_string(r) + "] has more spanning fragments (" +
-           std::to_string(f.spanning) + ") than fragments (" + std::to_string(f.total) + ")");
-    total.push_back(to_double(f.total));
-    spanning.push_back(to_double(f.spanning));
-    bulk.push_back(to_double(f.bulk));
-    inner.push_back(to_double(f.inner_surface));
-    outer.push_back(to_double(f.outer_surface));
-    powder.push_back(to_double(f.powder));
-    non_spanning.push_back(to_double(f.total - f.spanning));
-    f_spanning.push_back(f.fraction_spanning);
-    f_non_spanning.push_back(f.fraction_bulk + f.fraction_inner_surface + f.fraction_outer_surface);
-    f_bulk.push_back(f.fraction_bulk);
-    f_inner.push_back(f.fraction_inner_surface);
-    f_outer.push_back(f.fraction_outer_surface);
-    f_powder.push_back(f.fraction_powder);
-    s.push_back(f.shattering_degree);
-    big_s.push_back(f.S);
-    broken.push_back(f.total >= 2 ? 1.0 : 0.0);
-    mean_mass(m_all, f.mass_total, f.total, unit);
-    mean_mass(m_spanning, f.mass_spanning, f.spanning, unit);
-    mean_mass(m_non_spanning, f.mass_bulk + f.mass_inner_surface + f.mass_outer_surface,
-              f.total - f.spanning, unit);
-    mean_mass(m_bulk, f.mass_bulk, f.bulk, unit);
-    mean_mass(m_inner, f.mass_inner_surface, f.inner_surface, unit);
-    mean_mass(m_outer, f.mass_outer_surface, f.outer_surface, unit);
-    mean_mass(m_powder, f.mass_powder, f.powder, unit);
-
-    if (masses) {
-      const RealizationMasses& rm = (*masses)[r];
-      const std::string name = "masses[" + std::to_string(r) + "]";
-      require_same_size(fn, (name + ".spanning").c_str(), rm.spanning.size(),
-                        "its summary's spanning count", f.spanning);
-      require_same_size(fn, (name + ".non_spanning").c_str(), rm.non_spanning.size(),
-                        "its summary's total − spanning count", f.total - f.spanning);
-      require_positive_finite(fn, (name + ".spanning").c_str(), rm.spanning);
-      require_positive_finite(fn, (name + ".non_spanning").c_str(), rm.non_spanning);
-      for (const double m : rm.spanning) e.masses_spanning.push_back(m / unit);
-      for (const double m : rm.non_spanning) e.masses_non_spanning.push_back(m / unit);
-    }
-  }
-  e.total = mean_and_error(total);
-  e.spanning = mean_and_error(spanning);
-  e.bulk = mean_and_error(bulk);
-  e.inner_surface = mean_and_error(inner);
-  e.outer_surface = mean_and_error(outer);
-  e.powder = mean_and_error(powder);
-  e.non_spanning = mean_and_error(non_spanning);
-  e.fraction_spanning = mean_and_error(f_spanning);
-  e.fraction_non_spanning = mean_and_error(f_non_spanning);
-  e.fraction_bulk = mean_and_error(f_bulk);
-  e.fraction_inner_surface = mean_and_error(f_inner);
-  e.fraction_outer_surface = mean_and_error(f_outer);
-  e.fraction_powder = mean_and_error(f_powder);
-  e.shattering_degree = mean_and_error(s);
-  e.S = mean_and_error(big_s);
-  e.fraction_broken = mean_and_error(broken);
-  e.mean_mass = mean_and_error(m_all);
-  e.mean_mass_spanning = mean_and_error(m_spanning);
-  e.mean_mass_non_spanning = mean_and_error(m_non_spanning);
-  e.mean_mass_bulk = mean_and_error(m_bulk);
-  e.mean_mass_inner_surface = mean_and_error(m_inner);
-  e.mean_mass_outer_surface = mean_and_error(m_outer);
-  e.mean_mass_powder = mean_and_error(m_powder);
-  if (masses) {
-    e.histogram_spanning = log_histogram(e.masses_spanning, 1.0, options.bins_per_decade);
-    e.histogram_non_spanning = log_histogram(e.masses_non_spanning, 1.0, options.bins_per_decade);
-  }
-  return e;
-}
-
 // --- Power law with cutoff --------------------------------------------------------------------
 
 double power_law_cutoff_log_likelihood(const std::vector<double>& masses, double m_min, double tau,
@@ -817,46 +597,6 @@ CollapseFit fit_collapse_exponent(const std::vector<CollapseCurve>& curves,
   }
   fit.nu_error = 0.5 * (fit.nu_high - fit.nu_low);
   return fit;
-}
-
-// --- Characteristic strain rates ---------------------------------------------------------------
-
-std::optional<double> first_crossing(const std::vector<double>& rates,
-                                     const std::vector<double>& values, double level, bool rising) {
-  constexpr const char* fn = "first_crossing";
-  require_same_size(fn, "rates", rates.size(), "values", values.size());
-  require_ascending_rates(fn, "rates", rates);
-  for (std::size_t i = 0; i < values.size(); ++i)
-    if (!std::isfinite(values[i])) fail(index_message(fn, "values", i, "is not finite", values[i]));
-  if (!std::isfinite(level)) fail("first_crossing: level is not finite");
-  for (std::size_t j = 0; j < values.size(); ++j) {
-    const bool reached = rising ? values[j] >= level : values[j] <= level;
-    if (!reached) continue;
-    if (j == 0) return std::nullopt;  // already there at the lowest rate: not bracketed
-    const double t = (level - values[j - 1]) / (values[j] - values[j - 1]);
-    const double log_rate =
-        std::log(rates[j - 1]) + t * (std::log(rates[j]) - std::log(rates[j - 1]));
-    return std::exp(log_rate);
-  }
-  return std::nullopt;
-}
-
-CharacteristicRates characteristic_rates(const std::vector<double>& rates,
-                                         const std::vector<EnsembleStatistics>& points) {
-  require_same_size("characteristic_rates", "rates", rates.size(), "points", points.size());
-  std::vector<double> broken, non_spanning, spanning_count, big_s;
-  for (const EnsembleStatistics& p : points) {
-    broken.push_back(p.fraction_broken.mean);
-    non_spanning.push_back(p.fraction_non_spanning.mean);
-    spanning_count.push_back(p.spanning.mean);
-    big_s.push_back(p.S.mean);
-  }
-  CharacteristicRates c;
-  c.breakup = first_crossing(rates, broken, kBreakupLevel, true);
-  c.crossover_start = first_crossing(rates, non_spanning, kCrossoverStartLevel, true);
-  c.crossover_end = first_crossing(rates, spanning_count, kCrossoverEndLevel, false);
-  c.shattering = first_crossing(rates, big_s, kShatteringLevel, false);
-  return c;
 }
 
 }  // namespace ringfrag

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The characteristic strain rates of one thickness (SPEC §5: ε̇_c, ε̇_sc, ε̇_f, ε̇_s), each the
+// first crossing of a level by an ensemble mean, interpolated in ln ε̇ between sampled rates
+// (`first_crossing`, `characteristic_rates`). Pure computation, thread-safe.
+//
+// Error handling: arguments a caller can get wrong (sizes that do not match, rates that are not
+// positive, finite and ascending) throw std::invalid_argument with a one-line message naming
+// the argument; a crossing that the sampled rates do not bracket is std::nullopt, not an error.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "ringfrag/common/ensemble_statistics.hpp"
+
+namespace ringfrag {
+
+// --- Characteristic strain rates ---------------------------------------------------------------
+
+/// The rate at which `values` first reaches `level`, interpolated linearly in ln(rate).
+///
+/// Rising: the first sample j with values[j] ≥ level; falling: the first with values[j] ≤
+/// level. The crossing is then placed where the straight line through (ln r[j−1], v[j−1]) and
+/// (ln r[j], v[j]) takes the value `level`. std::nullopt when it is not bracketed: no sample
+/// reaches the level, or the first sample already does (the crossing lies below the sampled
+/// rates). Throws std::invalid_argument when the sizes differ or a rate is not positive and
+/// finite, rates are not strictly ascending, or a value is not finite.
+std::optional<double> first_crossing(const std::vector<double>& rates,
+                                     const std::vector<double>& values, double level, bool rising);
+
+/// The four characteristic rates of one thickness (SPEC §5); each nullopt when not bracketed.
+struct CharacteristicRates {
+  /// ε̇_c, onset of breakup: fraction_broken.mean rises to 1/2.
+  std::optional<double> breakup;
+  /// ε̇_sc, start of the crossover: fraction_non_spanning.mean (1 − spanning mass fraction)
+  /// rises to 1/2 — non-spanning pieces hold most of the mass.
+  std::optional<double> crossover_start;
+  /// ε̇_f, end of the crossover: the mean number of spanning fragments falls to 1/2 — the
+  /// first rate at which most realizations have none left ("reaches zero" on a discrete count
+  /// averaged over few realizations). N_s rises from 1 (the intact ring spans) before it falls,
+  /// so this is the first crossing from above.
+  std::optional<double> crossover_end;
+  /// ε̇_s, shattering: S.mean falls to 1/2 — powder mass reaches non-powder mass.
+  std::optional<double> shattering;
+};
+
+inline constexpr double kBreakupLevel = 0.5;         ///< of fraction_broken
+inline constexpr double kCrossoverStartLevel = 0.5;  ///< of fraction_non_spanning
+inline constexpr double kCrossoverEndLevel = 0.5;    ///< of the mean spanning count
+inline constexpr double kShatteringLevel = 0.5;      ///< of S
+
+/// Characteristic rates from the ensemble statistics `points[k]` at `rates[k]` (ascending) of
+/// one thickness, by first_crossing with the levels above. Throws as first_crossing, or when
+/// the sizes differ.
+CharacteristicRates characteristic_rates(const std::vector<double>& rates,
+                                         const std::vector<EnsembleStatistics>& points);
+
+}  // namespace ringfrag

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Ensemble statistics of fragment data: means with standard errors, logarithmic histograms,
+// the statistics of one grid point. The rules each function applies are documented in
+// ensemble_statistics.hpp; the comments below say why the computation is arranged the way it is.
+#include "ringfrag/common/ensemble_statistics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "argument_checks.hpp"
+
+namespace ringfrag {
+
+using namespace statistics_detail;
+
+// --- Means ------------------------------------------------------------------------------------
+
+MeanError mean_and_error(const std::vector<double>& values) {
+  MeanError r;
+  r.n = values.size();
+  if (r.n == 0) {
+    r.mean = r.standard_error = kNaN;
+    return r;
+  }
+  double sum = 0.0;
+  for (const double v : values) sum += v;
+  r.mean = sum / to_double(r.n);
+  if (r.n == 1) {
+    r.standard_error = 0.0;
+    return r;
+  }
+  double squares = 0.0;  // two-pass: no cancellation for values with a large common offset
+  for (const double v : values) squares += (v - r.mean) * (v - r.mean);
+  r.standard_error = std::sqrt(squares / to_double(r.n - 1) / to_double(r.n));
+  return r;
+}
+
+// --- Histograms -------------------------------------------------------------------------------
+
+LogHistogram log_histogram(const std::vector<double>& masses, double unit_mass,
+                           double bins_per_decade) {
+  constexpr const char* fn = "log_histogram";
+  require_positive_finite(fn, "unit_mass", unit_mass);
+  require_positive_finite(fn, "bins_per_decade", bins_per_decade);
+  require_positive_finite(fn, "masses", masses);
+  LogHistogram h;
+  h.bins_per_decade = bins_per_decade;
+  h.n = masses.size();
+  if (masses.empty()) return h;
+
+  std::vector<double> x(masses.size());
+  std::transform(masses.begin(), masses.end(), x.begin(),
+                 [unit_mass](double m) { return m / unit_mass; });
+  const auto [min_it, max_it] = std::minmax_element(x.begin(), x.end());
+  const double x_min = *min_it, x_max = *max_it;
+  auto edge = [bins_per_decade](double k) { return std::pow(10.0, k / bins_per_decade); };
+  // Integer edge indices, first from the logarithms, then corrected against the edges as they
+  // will be computed, so that every mass falls inside [edge(k_low), edge(k_high)).
+  double k_low = std::floor(std::log10(x_min) * bins_per_decade);
+  double k_high = std::floor(std::log10(x_max) * bins_per_decade) + 1.0;
+  while (edge(k_low) > x_min) k_low -= 1.0;
+  while (edge(k_low + 1.0) <= x_min) k_low += 1.0;
+  while (edge(k_high) <= x_max) k_high += 1.0;
+  while (k_high - 1.0 > k_low && edge(k_high - 1.0) > x_max) k_high -= 1.0;
+  const double n_bins_real = k_high - k_low;
+  if (n_bins_real > 1e6) fail("log_histogram: more than 10^6 bins (bins_per_decade too large?)");
+  const auto n_bins = static_cast<std::size_t>(n_bins_real);
+
+  h.edges.resize(n_bins + 1);
+  for (std::size_t i = 0; i <= n_bins; ++i) h.edges[i] = edge(k_low + to_double(i));
+  h.counts.assign(n_bins, 0);
+  for (const double v : x) {
+    const auto it = std::upper_bound(h.edges.begin(), h.edges.end(), v);
+    ++h.counts[static_cast<std::size_t>(it - h.edges.begin()) - 1];
+  }
+  h.centers.resize(n_bins);
+  h.widths.resize(n_bins);
+  h.density.resize(n_bins);
+  for (std::size_t i = 0; i < n_bins; ++i) {
+    h.centers[i] = std::sqrt(h.edges[i] * h.edges[i + 1]);
+    h.widths[i] = h.edges[i + 1] - h.edges[i];
+    h.density[i] = to_double(h.counts[i]) / (to_double(h.n) * h.widths[i]);
+  }
+  return h;
+}
+
+// --- Ensemble statistics ----------------------------------------------------------------------
+
+EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
+                                       const std::vector<RealizationMasses>* masses,
+                                       const EnsembleOptions& options) {
+  constexpr const char* fn = "ensemble_statistics";
+  const std::size_t n = runs.size();
+  const std::vector<double>& units = options.unit_mass;
+  if (units.size() > 1) require_same_size(fn, "runs", n, "options.unit_mass", units.size());
+  require_positive_finite(fn, "options.unit_mass", units);
+  auto unit_of = [&](std::size_t r) {
+    return units.empty() ? 1.0 : units.size() == 1 ? units[0] : units[r];
+  };
+  if (masses) require_same_size(fn, "runs", n, "masses", masses->size());
+
+  EnsembleStatistics e;
+  e.realizations = n;
+
+  // One column of per-realization numbers per statistic.
+  std::vector<double> total, spanning, bulk, inner, outer, powder, non_spanning;
+  std::vector<double> f_spanning, f_non_spanning, f_bulk, f_inner, f_outer, f_powder, s, big_s;
+  std::vector<double> broken;
+  std::vector<double> m_all, m_spanning, m_non_spanning, m_bulk, m_inner, m_outer, m_powder;
+  auto mean_mass = [](std::vector<double>& column, double mass, std::size_t count, double unit) {
+    if (count > 0) column.push_back(mass / to_double(count) / unit);
+  };
+  for (std::size_t r = 0; r < n; ++r) {
+    const FragmentSummary& f = runs[r];
+    const double unit = unit_of(r);
+    if (f.spanning > f.total)
+      fail("ensemble_statistics: runs[" + std::to_string(r) + "] has more spanning fragments (" +
+           std::to_string(f.spanning) + ") than fragments (" + std::to_string(f.total) + ")");
+    total.push_back(to_double(f.total));
+    spanning.push_back(to_double(f.spanning));
+    bulk.push_back(to_double(f.bulk));
+    inner.push_back(to_double(f.inner_surface));
+    outer.push_back(to_double(f.outer_surface));
+    powder.push_back(to_double(f.powder));
+    non_spanning.push_back(to_double(f.total - f.spanning));
+    f_spanning.push_back(f.fraction_spanning);
+    f_non_spanning.push_back(f.fraction_bulk + f.fraction_inner_surface + f.fraction_outer_surface);
+    f_bulk.push_back(f.fraction_bulk);
+    f_inner.push_back(f.fraction_inner_surface);
+    f_outer.push_back(f.fraction_outer_surface);
+    f_powder.push_back(f.fraction_powder);
+    s.push_back(f.shattering_degree);
+    big_s.push_back(f.S);
+    broken.push_back(f.total >= 2 ? 1.0 : 0.0);
+    mean_mass(m_all, f.mass_total, f.total, unit);
+    mean_mass(m_spanning, f.mass_spanning, f.spanning, unit);
+    mean_mass(m_non_spanning, f.mass_bulk + f.mass_inner_surface + f.mass_outer_surface,
+              f.total - f.spanning, unit);
+    mean_mass(m_bulk, f.mass_bulk, f.bulk, unit);
+    mean_mass(m_inner, f.mass_inner_surface, f.inner_surface, unit);
+    mean_mass(m_outer, f.mass_outer_surface, f.outer_surface, unit);
+    mean_mass(m_powder, f.mass_powder, f.powder, unit);
+
+    if (masses) {
+      const RealizationMasses& rm = (*masses)[r];
+      const std::string name = "masses[" + std::to_string(r) + "]";
+      require_same_size(fn, (name + ".spanning").c_str(), rm.spanning.size(),
+                        "its summary's spanning count", f.spanning);
+      require_same_size(fn, (name + ".non_spanning").c_str(), rm.non_spanning.size(),
+                        "its summary's total − spanning count", f.total - f.spanning);
+      require_positive_finite(fn, (name + ".spanning").c_str(), rm.spanning);
+      require_positive_finite(fn, (name + ".non_spanning").c_str(), rm.non_spanning);
+      for (const double m : rm.spanning) e.masses_spanning.push_back(m / unit);
+      for (const double m : rm.non_spanning) e.masses_non_spanning.push_back(m / unit);
+    }
+  }
+  e.total = mean_and_error(total);
+  e.spanning = mean_and_error(spanning);
+  e.bulk = mean_and_error(bulk);
+  e.inner_surface = mean_and_error(inner);
+  e.outer_surface = mean_and_error(outer);
+  e.powder = mean_and_error(powder);
+  e.non_spanning = mean_and_error(non_spanning);
+  e.fraction_spanning = mean_and_error(f_spanning);
+  e.fraction_non_spanning = mean_and_error(f_non_spanning);
+  e.fraction_bulk = mean_and_error(f_bulk);
+  e.fraction_inner_surface = mean_and_error(f_inner);
+  e.fraction_outer_surface = mean_and_error(f_outer);
+  e.fraction_powder = mean_and_error(f_powder);
+  e.shattering_degree = mean_and_error(s);
+  e.S = mean_and_error(big_s);
+  e.fraction_broken = mean_and_error(broken);
+  e.mean_mass = mean_and_error(m_all);
+  e.mean_mass_spanning = mean_and_error(m_spanning);
+  e.mean_mass_non_spanning = mean_and_error(m_non_spanning);
+  e.mean_mass_bulk = mean_and_error(m_bulk);
+  e.mean_mass_inner_surface = mean_and_error(m_inner);
+  e.mean_mass_outer_surface = mean_and_error(m_outer);
+  e.mean_mass_powder = mean_and_error(m_powder);
+  if (masses) {
+    e.histogram_spanning = log_histogram(e.masses_spanning, 1.0, options.bins_per_decade);
+    e.histogram_non_spanning = log_histogram(e.masses_non_spanning, 1.0, options.bins_per_decade);
+  }
+  return e;
+}
+
+}  // namespace ringfrag
