@@ -40,7 +40,7 @@ void add_sweep_commands(CLI::App& app) {
   auto* analyze = app.add_subcommand("analyze", "recompute statistics, fits, boundaries and plots of a campaign");
   auto dir = std::make_shared<std::string>();
   analyze->add_option("dir", *dir, "campaign directory (from ringfrag sweep)")->required();
-  analyze->callback([dir] { print_campaign(compare::analyze_campaign(*dir), *dir); });
+  analyze->callback([dir] { print_campaign(compare::analyze_campaign(*dir, registry()), *dir); });
 }
 
 }  // namespace ringfrag::app

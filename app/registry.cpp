@@ -1,6 +1,34 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "app.hpp"
-#include "ringfrag/compare/analysis.hpp"
+#include "ringfrag/common/parameters.hpp"
+#ifdef RINGFRAG_HAVE_FEM
+#include "ringfrag/fem/fem_run.hpp"
+#endif
+#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/dem/dem_run.hpp"
+
+// Temporarily here, moved verbatim from compare/src/analysis.cpp (which no longer includes dem/
+// or fem/): the analysis now takes the registry as an argument.
+namespace ringfrag::compare {
+namespace {
+
+const ParameterRegistry& full_registry() {
+  static const ParameterRegistry all = [] {
+    ParameterRegistry r;
+    declare_mesh_parameters(r);
+    declare_run_parameters(r);
+    dem::declare_dem_parameters(r);
+#ifdef RINGFRAG_HAVE_FEM
+    fem::declare_fem_parameters(r);
+#endif
+    declare_sweep_parameters(r);
+    return r;
+  }();
+  return all;
+}
+
+}  // namespace
+}  // namespace ringfrag::compare
 
 namespace ringfrag::app {
 

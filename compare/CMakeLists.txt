@@ -3,6 +3,7 @@ add_library(ringfrag_compare
   src/sweep.cpp
   src/sweep_mpi.cpp
   src/analysis.cpp
+  src/analysis_output.cpp
   src/plot.cpp
 )
 target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -484,7 +484,7 @@ nlohmann::json run_sweep(const Config& campaign_config, const std::string& dir, 
                                          {"runs_this_session", n_pending},
                                          {"ranks", options.n_ranks},
                                          {"workers_per_rank", n_workers}});
-  return analyze_campaign(dir);
+  return analyze_campaign(dir, campaign_config.registry());
 }
 
 }  // namespace ringfrag::compare

@@ -2,22 +2,88 @@
 // Campaign analysis (SPEC §5): statistics per grid point, fits, characteristic rates, the
 // phase diagram, tables and plots — recomputed from the finished runs of a sweep directory
 // without simulating anything (also for a sweep that is only partly done).
+//
+// Three steps with typed results, so that each can be used and tested on its own:
+//   collect_campaign  finished runs of DIR → CampaignStatistics (ensemble statistics per point)
+//   fit_campaign      CampaignStatistics → CampaignFits (τ, Weibull per point; characteristic
+//                     rates and α per thickness; ν over thicknesses)
+//   write_campaign    both → DIR/summary.json, DIR/tables/*.csv, DIR/plots/*.png
+// analyze_campaign runs the three.
 #pragma once
 
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "ringfrag/common/characteristic_rates.hpp"
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/ensemble_statistics.hpp"
+#include "ringfrag/common/fits.hpp"
+#include "ringfrag/compare/sweep.hpp"
 
 namespace ringfrag::compare {
 
-/// Every parameter of every module (mesh, DEM, sweep, analysis), declared once; the CLI and
-/// the analysis read campaign files with it.
-const ParameterRegistry& full_registry();
+// --- collect ----------------------------------------------------------------------------------
 
-/// Reads DIR/sweep.toml and the finished runs (journals and store.h5), writes DIR/summary.json,
+/// The ensemble statistics of one grid point over its finished realizations (realizations = 0
+/// when none has finished).
+struct PointStatistics {
+  double thickness = 0, rate = 0;  ///< ΔR/R and the normalised rate ε̇R/v_e
+  EnsembleStatistics stats;
+};
+
+/// What the collect step hands on.
+struct CampaignStatistics {
+  SweepPlan plan;                                    ///< from DIR/sweep.toml
+  double tau_min_mass = 0;                           ///< analysis.tau_min_mass [cells]
+  std::size_t runs_finished = 0;                     ///< runs found in the journals and the store
+  std::vector<std::vector<PointStatistics>> points;  ///< [thickness index][rate index]
+};
+
+/// Reads DIR/sweep.toml with `parameters` and the finished runs (journals and store.h5) and
+/// computes the statistics of every grid point. Throws ConfigError("dir", …) when DIR holds no
+/// campaign.
+CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegistry& parameters);
+
+// --- fit --------------------------------------------------------------------------------------
+
+/// The fits of the fragment masses of one grid point.
+struct PointFits {
+  PowerLawCutoffFit tau;  ///< non-spanning masses ≥ tau_min_mass [mean cell mass]
+  WeibullFit weibull;     ///< spanning masses (valid from 2 of them)
+};
+
+/// The fits of one thickness.
+struct ThicknessFits {
+  double thickness = 0;
+  std::vector<PointFits> points;       ///< one per rate of the grid
+  CharacteristicRates characteristic;  ///< over the rates with finished runs (from 2 of them)
+  double alpha = 0, alpha_error = 0;   ///< ⟨m⟩ ∝ ε̇^−α; NaN from fewer than 3 points
+  std::size_t alpha_points = 0;        ///< rates of the segmentation range that entered α
+};
+
+/// What the fit step hands on.
+struct CampaignFits {
+  std::vector<ThicknessFits> per_thickness;
+  std::vector<CollapseCurve> collapse_curves;  ///< S against rate, one per thickness with ≥ 2 rates
+  CollapseFit collapse;                        ///< ν of the collapse (from 2 curves)
+  double nu_direct = 0, nu_direct_error = 0;  ///< ε̇_s ∝ ΔR^−ν; NaN from fewer than 2 ε̇_s
+};
+
+/// Fits every grid point and thickness, then ν over the thicknesses. Pure computation.
+CampaignFits fit_campaign(const CampaignStatistics& statistics);
+
+// --- write ------------------------------------------------------------------------------------
+
+/// Writes DIR/summary.json, DIR/tables/*.csv and DIR/plots/*.png; returns the summary.
+nlohmann::json write_campaign(const std::string& dir, const CampaignStatistics& statistics,
+                              const CampaignFits& fits);
+
+/// collect, fit, write: reads DIR/sweep.toml (with `parameters`, the registry that declares
+/// every key of a campaign file) and the finished runs, writes DIR/summary.json,
 /// DIR/tables/*.csv and DIR/plots/*.png, and returns the summary. Throws ConfigError("dir", …)
 /// when DIR holds no campaign.
-nlohmann::json analyze_campaign(const std::string& dir);
+nlohmann::json analyze_campaign(const std::string& dir, const ParameterRegistry& parameters);
 
 }  // namespace ringfrag::compare

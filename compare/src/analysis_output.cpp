@@ -1,0 +1,382 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Campaign analysis, the write step: DIR/summary.json, the tables DIR/tables/*.csv (each
+// generated from one list of columns) and the plots DIR/plots/*.png. Nothing is computed here
+// that a later step could need: every number comes from CampaignStatistics or CampaignFits.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/compare/analysis.hpp"
+#include "ringfrag/compare/plot.hpp"
+
+namespace ringfrag::compare {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// --- JSON and CSV cells -------------------------------------------------------------------------
+
+nlohmann::json optional_json(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+nlohmann::json finite_json(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+nlohmann::json value_error(double v, double e) {
+  return {{"value", finite_json(v)}, {"error", finite_json(e)}};
+}
+/// A number in a table: 10 significant digits; empty for NaN and ±∞.
+std::string csv(double v) {
+  return std::isfinite(v) ? fmt::format("{:.10g}", v) : "";
+}
+std::string csv(const std::optional<double>& v) {
+  return v ? csv(*v) : "";
+}
+
+// --- summary.json -------------------------------------------------------------------------------
+
+nlohmann::json summary_json(const CampaignStatistics& statistics, const CampaignFits& fits) {
+  const SweepPlan& plan = statistics.plan;
+  nlohmann::json per_thickness = nlohmann::json::array();
+  for (std::size_t t = 0; t < fits.per_thickness.size(); ++t) {
+    const ThicknessFits& fit = fits.per_thickness[t];
+    const CharacteristicRates& cr = fit.characteristic;
+    nlohmann::json tau = nlohmann::json::array();
+    for (std::size_t q = 0; q < fit.points.size(); ++q) {
+      const PowerLawCutoffFit& f = fit.points[q].tau;
+      const WeibullFit& w = fit.points[q].weibull;
+      tau.push_back(
+          {{"strain_rate", statistics.points[t][q].rate},
+           {"tau", finite_json(f.valid ? (f.pure_power_law ? f.tau_pure : f.tau) : kNaN)},
+           {"tau_error",
+            finite_json(f.valid ? (f.pure_power_law ? f.tau_pure_error : f.tau_error) : kNaN)},
+           {"m0", finite_json(f.valid && !f.pure_power_law ? f.m0 : kNaN)},
+           {"n", f.n},
+           {"tau_at_bound", f.valid && f.tau_at_bound},
+           {"pure_power_law", f.valid && f.pure_power_law},
+           {"weibull_mu", value_error(w.valid ? w.shape : kNaN, w.valid ? w.shape_error : kNaN)},
+           {"weibull_lambda",
+            value_error(w.valid ? w.scale : kNaN, w.valid ? w.scale_error : kNaN)}});
+    }
+    per_thickness.push_back({{"thickness", fit.thickness},
+                             {"rate_c", optional_json(cr.breakup)},
+                             {"rate_sc", optional_json(cr.crossover_start)},
+                             {"rate_f", optional_json(cr.crossover_end)},
+                             {"rate_s", optional_json(cr.shattering)},
+                             {"alpha", value_error(fit.alpha, fit.alpha_error)},
+                             {"alpha_points", fit.alpha_points},
+                             {"points", tau}});
+  }
+  const CollapseFit& collapse = fits.collapse;
+  return {
+      {"method", plan.method},
+      {"n_runs_planned", plan.points.size()},
+      {"n_runs_finished", statistics.runs_finished},
+      {"complete", statistics.runs_finished == plan.points.size()},
+      {"thicknesses", plan.thicknesses},
+      {"strain_rates", plan.rates},
+      {"realizations", plan.realizations},
+      {"tau_min_mass", statistics.tau_min_mass},
+      {"per_thickness", per_thickness},
+      {"nu_collapse",
+       value_error(collapse.valid ? collapse.nu : kNaN, collapse.valid ? collapse.nu_error : kNaN)},
+      {"nu_collapse_at_range_edge", collapse.valid && collapse.at_range_edge},
+      {"nu_direct", value_error(fits.nu_direct, fits.nu_direct_error)},
+  };
+}
+
+// --- Tables -------------------------------------------------------------------------------------
+//
+// A table is a list of columns, each its header and the function that gives its cell in a row:
+// the header line and every row come from the same list, so a column is added in one line.
+
+template <class Row>
+struct Column {
+  const char* header;
+  std::function<std::string(const Row&)> cell;
+};
+
+template <class Row>
+std::string csv_table(const std::vector<Column<Row>>& columns, const std::vector<Row>& rows) {
+  std::string text;
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    text += (c ? "," : "") + std::string(columns[c].header);
+  text += '\n';
+  for (const Row& row : rows) {
+    for (std::size_t c = 0; c < columns.size(); ++c) text += (c ? "," : "") + columns[c].cell(row);
+    text += '\n';
+  }
+  return text;
+}
+
+/// One row of tables/points.csv: a grid point and its fits.
+struct PointRow {
+  const PointStatistics* point;
+  const PointFits* fits;
+};
+
+/// The mean and the standard error of one ensemble statistic as columns.
+Column<PointRow> mean_of(const char* header, MeanError EnsembleStatistics::*statistic) {
+  return {header, [statistic](const PointRow& r) { return csv((r.point->stats.*statistic).mean); }};
+}
+Column<PointRow> error_of(const char* header, MeanError EnsembleStatistics::*statistic) {
+  return {header, [statistic](const PointRow& r) {
+            return csv((r.point->stats.*statistic).standard_error);
+          }};
+}
+/// A number of a fit as a column: empty when the fit is not valid.
+template <class Fit>
+Column<PointRow> fitted(const char* header, Fit PointFits::*fit, double Fit::*number) {
+  return {header, [fit, number](const PointRow& r) {
+            const Fit& f = r.fits->*fit;
+            return csv(f.valid ? f.*number : kNaN);
+          }};
+}
+
+using Ensemble = EnsembleStatistics;
+
+std::vector<Column<PointRow>> point_columns() {
+  return {
+      {"thickness", [](const PointRow& r) { return csv(r.point->thickness); }},
+      {"strain_rate", [](const PointRow& r) { return csv(r.point->rate); }},
+      {"realizations",
+       [](const PointRow& r) { return std::to_string(r.point->stats.realizations); }},
+      mean_of("n_total", &Ensemble::total),
+      error_of("n_total_se", &Ensemble::total),
+      mean_of("n_spanning", &Ensemble::spanning),
+      error_of("n_spanning_se", &Ensemble::spanning),
+      mean_of("n_non_spanning", &Ensemble::non_spanning),
+      mean_of("n_powder", &Ensemble::powder),
+      mean_of("fraction_broken", &Ensemble::fraction_broken),
+      mean_of("fraction_spanning", &Ensemble::fraction_spanning),
+      error_of("fraction_spanning_se", &Ensemble::fraction_spanning),
+      mean_of("fraction_non_spanning", &Ensemble::fraction_non_spanning),
+      mean_of("fraction_powder", &Ensemble::fraction_powder),
+      error_of("fraction_powder_se", &Ensemble::fraction_powder),
+      mean_of("S", &Ensemble::S),
+      error_of("S_se", &Ensemble::S),
+      mean_of("mean_mass", &Ensemble::mean_mass),
+      error_of("mean_mass_se", &Ensemble::mean_mass),
+      mean_of("mean_mass_spanning", &Ensemble::mean_mass_spanning),
+      mean_of("mean_mass_non_spanning", &Ensemble::mean_mass_non_spanning),
+      fitted("tau", &PointFits::tau, &PowerLawCutoffFit::tau),
+      fitted("tau_se", &PointFits::tau, &PowerLawCutoffFit::tau_error),
+      fitted("m0", &PointFits::tau, &PowerLawCutoffFit::m0),
+      {"pure_power_law",
+       [](const PointRow& r) {
+         const PowerLawCutoffFit& f = r.fits->tau;
+         return std::string(f.valid ? (f.pure_power_law ? "1" : "0") : "");
+       }},
+      fitted("weibull_mu", &PointFits::weibull, &WeibullFit::shape),
+      fitted("weibull_mu_se", &PointFits::weibull, &WeibullFit::shape_error),
+      fitted("weibull_lambda", &PointFits::weibull, &WeibullFit::scale),
+  };
+}
+
+std::vector<Column<ThicknessFits>> characteristic_rate_columns() {
+  return {
+      {"thickness", [](const ThicknessFits& t) { return csv(t.thickness); }},
+      {"rate_c", [](const ThicknessFits& t) { return csv(t.characteristic.breakup); }},
+      {"rate_sc", [](const ThicknessFits& t) { return csv(t.characteristic.crossover_start); }},
+      {"rate_f", [](const ThicknessFits& t) { return csv(t.characteristic.crossover_end); }},
+      {"rate_s", [](const ThicknessFits& t) { return csv(t.characteristic.shattering); }},
+  };
+}
+
+void write_tables(const std::string& dir, const CampaignStatistics& statistics,
+                  const CampaignFits& fits) {
+  std::filesystem::create_directories(dir + "/tables");
+  std::vector<PointRow> rows;  // thickness-major, as the grid
+  for (std::size_t t = 0; t < statistics.points.size(); ++t)
+    for (std::size_t q = 0; q < statistics.points[t].size(); ++q)
+      rows.push_back({&statistics.points[t][q], &fits.per_thickness[t].points[q]});
+  write_text_file(dir + "/tables/points.csv", csv_table(point_columns(), rows));
+  write_text_file(dir + "/tables/characteristic_rates.csv",
+                  csv_table(characteristic_rate_columns(), fits.per_thickness));
+}
+
+// --- Plots --------------------------------------------------------------------------------------
+
+Series series(const std::string& label, const std::vector<double>& x, const std::vector<double>& y,
+              const std::vector<double>& err = {}) {
+  Series s;
+  s.label = label;
+  s.x = x;
+  s.y = y;
+  s.y_error = err;
+  return s;
+}
+
+/// The four characteristic rates against the thickness.
+void plot_phase_diagram(const std::string& path, const CampaignFits& fits) {
+  Chart c;
+  c.title = "Phase diagram: characteristic strain rates";
+  c.x = {"relative thickness dR/R", true, {}, {}};
+  c.y = {"normalised strain rate", true, {}, {}};
+  const char* names[4] = {"breakup (rate_c)", "crossover start (rate_sc)", "crossover end (rate_f)",
+                          "shattering (rate_s)"};
+  for (int k = 0; k < 4; ++k) {
+    std::vector<double> x, y;
+    for (const ThicknessFits& fit : fits.per_thickness) {
+      const CharacteristicRates& cr = fit.characteristic;
+      const std::optional<double> v = k == 0   ? cr.breakup
+                                      : k == 1 ? cr.crossover_start
+                                      : k == 2 ? cr.crossover_end
+                                               : cr.shattering;
+      if (v) {
+        x.push_back(fit.thickness);
+        y.push_back(*v);
+      }
+    }
+    c.series.push_back(series(names[k], x, y));
+  }
+  draw_chart_png(path, c);
+}
+
+/// The panels (one per thickness) of fractions_vs_rate, mean_mass_vs_rate, mass_distributions
+/// and spanning_collapse.
+void plot_per_thickness(const std::string& dir, const CampaignStatistics& statistics,
+                        const CampaignFits& fits) {
+  const SweepPlan& plan = statistics.plan;
+  const std::size_t nt = plan.thicknesses.size(), nr = plan.rates.size();
+  std::vector<Chart> fractions, mean_masses, distributions;
+  for (std::size_t t = 0; t < nt; ++t) {
+    Chart f, m, d;
+    f.title = fmt::format("mass fractions, dR/R = {}", plan.thicknesses[t]);
+    f.x = {"normalised strain rate", true, {}, {}};
+    f.y = {"mass fraction", false, 0.0, 1.0};
+    m.title = fmt::format("mean fragment mass, dR/R = {}", plan.thicknesses[t]);
+    m.x = {"normalised strain rate", true, {}, {}};
+    m.y = {"mean mass [cells]", true, {}, {}};
+    d.title = fmt::format("non-spanning mass distributions, dR/R = {}", plan.thicknesses[t]);
+    d.x = {"m [mean cell mass]", true, {}, {}};
+    d.y = {"p(m)", true, {}, {}};
+    std::vector<double> rates, fs, fs_e, fn, fn_e, fp, fp_e, mm, mm_e, ms, mn;
+    for (std::size_t q = 0; q < nr; ++q) {
+      const EnsembleStatistics& s = statistics.points[t][q].stats;
+      if (s.realizations == 0) continue;
+      rates.push_back(plan.rates[q]);
+      fs.push_back(s.fraction_spanning.mean);
+      fs_e.push_back(s.fraction_spanning.standard_error);
+      fn.push_back(s.fraction_non_spanning.mean);
+      fn_e.push_back(s.fraction_non_spanning.standard_error);
+      fp.push_back(s.fraction_powder.mean);
+      fp_e.push_back(s.fraction_powder.standard_error);
+      mm.push_back(s.mean_mass.mean);
+      mm_e.push_back(s.mean_mass.standard_error);
+      ms.push_back(s.mean_mass_spanning.mean);
+      mn.push_back(s.mean_mass_non_spanning.mean);
+      const LogHistogram& h = s.histogram_non_spanning;
+      std::vector<double> x, y;
+      for (std::size_t b = 0; b < h.centers.size(); ++b)
+        if (h.density[b] > 0) x.push_back(h.centers[b]), y.push_back(h.density[b]);
+      d.series.push_back(series(fmt::format("rate {}", plan.rates[q]), x, y));
+    }
+    f.series = {series("spanning", rates, fs, fs_e), series("non-spanning", rates, fn, fn_e),
+                series("powder", rates, fp, fp_e)};
+    m.series = {series("all fragments", rates, mm, mm_e), series("spanning", rates, ms),
+                series("non-spanning", rates, mn)};
+    fractions.push_back(f);
+    mean_masses.push_back(m);
+    distributions.push_back(d);
+  }
+  // Spanning masses rescaled by their mean and standard deviation: the collapse of the Weibull
+  // distributions of different rates (one panel per thickness).
+  std::vector<Chart> spanning_collapse;
+  for (std::size_t t = 0; t < nt; ++t) {
+    Chart c;
+    c.title = fmt::format("spanning masses, rescaled, dR/R = {}", plan.thicknesses[t]);
+    c.x = {"(m - <m>) / sigma_m", false, {}, {}};
+    c.y = {"density", false, 0.0, {}};
+    for (std::size_t q = 0; q < nr; ++q) {
+      const std::vector<double>& m = statistics.points[t][q].stats.masses_spanning;
+      if (m.size() < 10) continue;
+      const std::vector<double> z = rescale_for_collapse(m);
+      const double lo = -3.0, width = 0.5;
+      std::vector<double> centre(14), density(14, 0.0);
+      for (std::size_t b = 0; b < centre.size(); ++b)
+        centre[b] = lo + (static_cast<double>(b) + 0.5) * width;
+      for (double v : z) {
+        const double k = std::floor((v - lo) / width);
+        if (k >= 0 && k < static_cast<double>(density.size()))
+          density[static_cast<std::size_t>(k)] += 1.0 / (static_cast<double>(z.size()) * width);
+      }
+      c.series.push_back(series(fmt::format("rate {} (mu = {:.2f})", plan.rates[q],
+                                            fits.per_thickness[t].points[q].weibull.shape),
+                                centre, density));
+    }
+    spanning_collapse.push_back(c);
+  }
+  const int columns = nt > 1 ? 2 : 1;
+  draw_charts_png(dir + "/plots/spanning_collapse.png", spanning_collapse, columns);
+  draw_charts_png(dir + "/plots/fractions_vs_rate.png", fractions, columns);
+  draw_charts_png(dir + "/plots/mean_mass_vs_rate.png", mean_masses, columns);
+  draw_charts_png(dir + "/plots/mass_distributions.png", distributions, columns);
+}
+
+/// τ against the rate, one series per thickness.
+void plot_tau(const std::string& path, const CampaignStatistics& statistics,
+              const CampaignFits& fits) {
+  const SweepPlan& plan = statistics.plan;
+  Chart c;
+  c.title = fmt::format("exponent tau of the non-spanning masses (m >= {} cells)",
+                        statistics.tau_min_mass);
+  c.x = {"normalised strain rate", true, {}, {}};
+  c.y = {"tau", false, {}, {}};
+  for (std::size_t t = 0; t < plan.thicknesses.size(); ++t) {
+    std::vector<double> x, y, e;
+    for (std::size_t q = 0; q < plan.rates.size(); ++q) {
+      const PowerLawCutoffFit& fit = fits.per_thickness[t].points[q].tau;
+      if (!fit.valid) continue;
+      x.push_back(plan.rates[q]);
+      y.push_back(fit.pure_power_law ? fit.tau_pure : fit.tau);
+      e.push_back(fit.pure_power_law ? fit.tau_pure_error : fit.tau_error);
+    }
+    c.series.push_back(series(fmt::format("dR/R = {}", plan.thicknesses[t]), x, y, e));
+  }
+  draw_chart_png(path, c);
+}
+
+/// S against ε̇·ΔR^ν with the fitted ν (against ε̇ when none was fitted).
+void plot_collapse(const std::string& path, const CampaignFits& fits) {
+  const CollapseFit& collapse = fits.collapse;
+  Chart c;
+  const double nu = collapse.valid ? collapse.nu : 0.0;
+  c.title = collapse.valid ? fmt::format("collapse of S: nu = {:.3f} +- {:.3f}", collapse.nu,
+                                         collapse.nu_error)
+                           : std::string("S = 1 - powder fraction (no collapse fitted)");
+  c.x = {collapse.valid ? "rate * (dR/R)^nu" : "normalised strain rate", true, {}, {}};
+  c.y = {"S", false, 0.0, 1.05};
+  for (const CollapseCurve& curve : fits.collapse_curves) {
+    std::vector<double> x;
+    for (double r : curve.rates) x.push_back(r * std::pow(curve.thickness, nu));
+    c.series.push_back(
+        series(fmt::format("dR/R = {}", curve.thickness), x, curve.values, curve.errors));
+  }
+  draw_chart_png(path, c);
+}
+
+}  // namespace
+
+nlohmann::json write_campaign(const std::string& dir, const CampaignStatistics& statistics,
+                              const CampaignFits& fits) {
+  nlohmann::json summary = summary_json(statistics, fits);
+  write_json_file(dir + "/summary.json", summary);
+  write_tables(dir, statistics, fits);
+  std::filesystem::create_directories(dir + "/plots");
+  plot_phase_diagram(dir + "/plots/phase_diagram.png", fits);
+  plot_per_thickness(dir, statistics, fits);
+  plot_tau(dir + "/plots/tau_vs_rate.png", statistics, fits);
+  plot_collapse(dir + "/plots/collapse.png", fits);
+  return summary;
+}
+
+}  // namespace ringfrag::compare
