@@ -6,7 +6,9 @@ add_library(ringfrag_common
   src/ring_mesh.cpp
   src/polygon.cpp
   src/fragments.cpp
-  src/statistics.cpp
+  src/ensemble_statistics.cpp
+  src/fits.cpp
+  src/characteristic_rates.cpp
   src/hdf5_file.cpp
   src/mesh_io.cpp
   src/picture.cpp
@@ -16,9 +18,9 @@ add_library(ringfrag_common
   src/run_files.cpp
   src/method.cpp
   src/wave_probe.cpp
-  src/plot.cpp
 )
 target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# cairo: picture.cpp (the per-run pictures); the campaign charts are compare/'s.
 target_link_libraries(ringfrag_common
   PUBLIC nlohmann_json::nlohmann_json fmt::fmt
   PRIVATE ringfrag_warnings CGAL::CGAL tomlplusplus::tomlplusplus hdf5::hdf5 PkgConfig::CAIRO)

@@ -5,14 +5,13 @@ add_library(ringfrag_compare
   src/store.cpp
   src/sweep_mpi.cpp
   src/analysis.cpp
+  src/analysis_output.cpp
+  src/plot.cpp
 )
 target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ringfrag_compare PUBLIC ringfrag_dem ringfrag_common PRIVATE ringfrag_warnings)
+# The campaign layer knows methods only through common/method.hpp: no solver is linked here.
+target_link_libraries(ringfrag_compare PUBLIC ringfrag_common PRIVATE ringfrag_warnings PkgConfig::CAIRO)
 if(RINGFRAG_MPI)
   target_link_libraries(ringfrag_compare PRIVATE MPI::MPI_CXX)
   target_compile_definitions(ringfrag_compare PRIVATE RINGFRAG_HAVE_MPI)
-endif()
-if(RINGFRAG_FEM)
-  target_link_libraries(ringfrag_compare PUBLIC ringfrag_fem)
-  target_compile_definitions(ringfrag_compare PUBLIC RINGFRAG_HAVE_FEM)
 endif()
