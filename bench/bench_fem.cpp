@@ -55,8 +55,8 @@ int main(int argc, char** argv) {
     std::printf("  heap in use on rank 0: %.1f MB (%.2f KB per DoF)\n", static_cast<double>(heap.uordblks + heap.hblkhd) / 1e6,
                 static_cast<double>(heap.uordblks + heap.hblkhd) / 1e3 / static_cast<double>(model.n_dofs()));
     const auto& t = model.section_times();
-    for (int s = 0; s < fem::FemSectionTimes::n_sections; ++s)
-      std::printf("    %-9s %7.3f s (rank 0)\n", fem::FemSectionTimes::name(s), t.seconds[s]);
+    for (std::size_t s = 0; s < t.size(); ++s)
+      std::printf("    %-9s %7.3f s (rank 0)\n", t.name(s).c_str(), t.seconds(s));
   }
   MPI_Finalize();
   return 0;

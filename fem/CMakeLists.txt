@@ -2,6 +2,10 @@
 # The explicit cohesive FEM solver (SPEC §4): gmsh meshes the cells, deal.II holds the
 # triangulation, finite element, DoF numbering and the distributed (ghosted) vectors.
 add_library(ringfrag_fem
+  src/cohesive_law.cpp
+  src/fem_parameters.cpp
+  src/mpi_helpers.cpp
+  src/time_step.cpp
   src/fem_mesh.cpp
   src/fem_model.cpp
   src/fem_wave_speed.cpp
@@ -18,7 +22,8 @@ target_include_directories(ringfrag_fem SYSTEM PUBLIC ${RINGFRAG_DEAL_II_INCLUDE
 target_link_libraries(ringfrag_fem
   PUBLIC ringfrag_common ${DEAL_II_LIBRARIES_RELEASE} MPI::MPI_CXX
   PRIVATE ringfrag_warnings ${GMSH_LIBRARY} Eigen3::Eigen)
-# The element and interface kernels: no FMA contraction, so the results do not depend on which
-# instruction set a machine offers; no errno from sqrt, so the loops vectorise.
-set_source_files_properties(src/fem_model.cpp PROPERTIES
+# The element and interface kernels, the interface laws and the time-step bound: no FMA
+# contraction, so the results do not depend on which instruction set a machine offers; no errno
+# from sqrt, so the loops vectorise.
+set_source_files_properties(src/fem_model.cpp src/cohesive_law.cpp src/time_step.cpp PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")

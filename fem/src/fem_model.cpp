@@ -13,60 +13,19 @@
 #include <deal.II/lac/la_parallel_vector.h>
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
-#include <chrono>
 #include <climits>
 #include <cmath>
-#include <functional>
 #include <stdexcept>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/fem/time_step.hpp"
 
 namespace ringfrag::fem {
 
-const char* FemSectionTimes::name(int s) {
-  static const char* names[] = {"update", "ghosts", "bulk", "cohesive", "links"};
-  return names[s];
-}
-
 double ElasticParameters::p_wave_speed(double density) const { return std::sqrt((lambda() + 2.0 * mu()) / density); }
 
-CohesiveLaw::CohesiveLaw(const CohesiveParameters& p) : p_(p) {
-  if (!(p.sigma_c > 0)) throw ConfigError("cohesive.sigma_c", "must be positive");
-  if (!(p.G_c > 0)) throw ConfigError("cohesive.G_c", "must be positive");
-  if (!(p.stiffness > 0)) throw ConfigError("cohesive.stiffness", "must be positive");
-  if (!(p.beta > 0)) throw ConfigError("cohesive.beta", "must be positive");
-  if (!(p.contact_stiffness >= 0)) throw ConfigError("cohesive.contact_stiffness", "must not be negative");
-  delta_0_ = p.sigma_c / p.stiffness;
-  delta_c_ = 2.0 * p.G_c / p.sigma_c;
-  if (!(delta_c_ > delta_0_))
-    throw ConfigError("cohesive.G_c", fmt::format("= {} is too small: the softening needs 2 G_c / sigma_c > "
-                                                  "sigma_c / stiffness, i.e. G_c > {:.4g}",
-                                                  p.G_c, 0.5 * p.sigma_c * p.sigma_c / p.stiffness));
-  beta2_ = p.beta * p.beta;
-  softening_ = p.sigma_c / (delta_c_ - delta_0_);
-}
-
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-template <class T>
-void broadcast_vector(std::vector<T>& v, MPI_Comm comm) {
-  unsigned long long n = v.size();
-  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
-  v.resize(static_cast<std::size_t>(n));
-  if (n > 0) MPI_Bcast(v.data(), static_cast<int>(n * sizeof(T)), MPI_BYTE, 0, comm);
-}
-
-void broadcast_string(std::string& text, MPI_Comm comm) {
-  std::vector<char> chars(text.begin(), text.end());
-  broadcast_vector(chars, comm);
-  text.assign(chars.begin(), chars.end());
-}
 
 void broadcast_mesh(FemMesh& m, MPI_Comm comm) {
   broadcast_vector(m.node_x, comm);
@@ -84,31 +43,6 @@ void broadcast_mesh(FemMesh& m, MPI_Comm comm) {
 
 }  // namespace
 
-void run_on_root(MPI_Comm comm, const std::function<void()>& work) {
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  int kind = 0;  // 0 fine, 1 ConfigError, 2 other error
-  std::string key, message;
-  if (rank == 0) {
-    try {
-      work();
-    } catch (const ConfigError& e) {
-      kind = 1;
-      key = e.key();
-      message = std::string(e.what()).substr(key.size() + 2);
-    } catch (const std::exception& e) {
-      kind = 2;
-      message = e.what();
-    }
-  }
-  MPI_Bcast(&kind, 1, MPI_INT, 0, comm);
-  if (kind == 0) return;
-  broadcast_string(key, comm);
-  broadcast_string(message, comm);
-  if (kind == 1) throw ConfigError(key, message);
-  throw std::runtime_error(message);
-}
-
 struct FemModel::DealII {
   dealii::Triangulation<2> triangulation;
   dealii::FESystem<2> fe{dealii::FE_SimplexP<2>(1), 2};
@@ -119,7 +53,7 @@ struct FemModel::DealII {
 };
 
 FemModel::FemModel(const RingMesh& mesh, const FemParameters& parameters, MPI_Comm communicator)
-    : ring_(mesh), p_(parameters), law_(parameters.cohesive), comm_(communicator) {
+    : ring_(mesh), p_(parameters), law_(make_interface_law(parameters)), comm_(communicator) {
   int initialized = 0;
   MPI_Initialized(&initialized);
   if (!initialized) throw std::logic_error("FemModel needs MPI to be initialised (MPI_Init)");
@@ -154,6 +88,11 @@ FemModel::FemModel(const RingMesh& mesh, const FemParameters& parameters, MPI_Co
 }
 
 FemModel::~FemModel() = default;
+
+FemModel::InterfaceLaw FemModel::make_interface_law(const FemParameters& parameters) {
+  if (parameters.cohesive_enabled) return CohesiveLaw(parameters.cohesive);
+  return WeldedLaw(parameters.cohesive);
+}
 
 double* FemModel::u_ptr() { return d_->u.begin(); }
 double* FemModel::v_ptr() { return d_->v.begin(); }
@@ -298,81 +237,39 @@ void FemModel::setup_interfaces() {
 }
 
 void FemModel::compute_time_step() {
-  // ω_max from a bound that needs no communication but a max: the cohesive springs of each
-  // island are doubled and grounded (½k(u_a − u_b)² ≤ k u_a² + k u_b²), so the global
-  // stiffness is bounded by the block-diagonal one in the PSD sense and λ_max(M⁻¹K) ≤
-  // max over islands of λ_max(M_c⁻¹(K_c + 2k_c)). Each island's eigenproblem is solved
-  // exactly (small dense matrix, linear small-strain stiffness = the SVK tangent at rest).
-  const double lambda = p_.elastic.lambda(), mu = p_.elastic.mu();
-  const double k_normal = std::max(p_.cohesive.stiffness, p_.cohesive.contact_stiffness);
-  const double k_tangent = p_.cohesive.stiffness * p_.cohesive.beta * p_.cohesive.beta;
-  // Interface springs per local DoF pair: a 2×2 block per owned node.
-  std::vector<std::array<double, 3>> spring(node_end_ - node_begin_, {0.0, 0.0, 0.0});
-  // (Welded interfaces have the same elastic stiffness.)
+  // The island bound of time_step.hpp: grounded interface springs per owned node (stiffness:
+  // the law's bound), then the exact eigenproblem of each island, then the max over ranks.
+  const InterfaceStiffness k =
+      std::visit([](const auto& law) { return law.stiffness_bound(); }, law_);
+  std::vector<SpringBlock> spring(node_end_ - node_begin_, {0.0, 0.0, 0.0});
   for (const LocalPoint& q : points_) {
-      if (q.sign == 0.0) {  // point link: isotropic, bounded by the stiffer of the two directions
-        const double k = 2.0 * q.weight * std::max(k_normal, k_tangent);
-        for (const auto& [own, dof] : {std::pair{q.own_a, q.a}, std::pair{q.own_b, q.b}})
-          if (own) spring[static_cast<std::size_t>(dof / 2)][0] += k, spring[static_cast<std::size_t>(dof / 2)][2] += k;
-        continue;
-      }
-      const double sx = X_[q.na] - X_[q.pa], sy = X_[q.na + 1] - X_[q.pa + 1];
-      const double l = std::hypot(sx, sy);
-      const double tx = sx / l, ty = sy / l, nx = -ty, ny = tx;
-      for (const auto& [own, dof] : {std::pair{q.own_a, q.a}, std::pair{q.own_b, q.b}}) {
-        if (!own) continue;
-        auto& s = spring[static_cast<std::size_t>(dof / 2)];
-        const double w = 2.0 * q.weight;
-        s[0] += w * (k_normal * nx * nx + k_tangent * tx * tx);
-        s[1] += w * (k_normal * nx * ny + k_tangent * tx * ty);
-        s[2] += w * (k_normal * ny * ny + k_tangent * ty * ty);
-      }
+    const SpringBlock s = q.sign == 0.0
+                              ? grounded_point_link_spring(k, q.weight)
+                              : grounded_interface_spring(k, q.weight, X_[q.na] - X_[q.pa],
+                                                          X_[q.na + 1] - X_[q.pa + 1]);
+    for (const auto& [own, dof] : {std::pair{q.own_a, q.a}, std::pair{q.own_b, q.b}}) {
+      if (!own) continue;
+      SpringBlock& block = spring[static_cast<std::size_t>(dof / 2)];
+      block[0] += s[0];
+      block[1] += s[1];
+      block[2] += s[2];
     }
+  }
+  const ElementArrays elements{e_dof_, e_grad_, &element_area_};
+  const double lambda = p_.elastic.lambda(), mu = p_.elastic.mu();
   double omega2 = 0.0;
   std::size_t e = 0;
   for (std::size_t c = cell_begin_; c < cell_end_; ++c) {
     const std::size_t n0 = mesh_.cell_node_offset[c], n1 = mesh_.cell_node_offset[c + 1];
-    const auto m = static_cast<Eigen::Index>(2 * (n1 - n0));
-    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(m, m);
-    const auto base = static_cast<int>(2 * (n0 - node_begin_));
     const std::size_t e_end = e + (mesh_.cell_triangle_offset[c + 1] - mesh_.cell_triangle_offset[c]);
-    for (; e < e_end; ++e) {
-      // K_e = A Bᵀ D B for the linear triangle.
-      double B[3][6] = {};
-      for (int a = 0; a < 3; ++a) {
-        const double gx = e_grad_[2 * a][e], gy = e_grad_[2 * a + 1][e];
-        B[0][2 * a] = gx;
-        B[1][2 * a + 1] = gy;
-        B[2][2 * a] = gy;
-        B[2][2 * a + 1] = gx;
-      }
-      const double D[3][3] = {{lambda + 2 * mu, lambda, 0}, {lambda, lambda + 2 * mu, 0}, {0, 0, mu}};
-      for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) {
-          double kij = 0;
-          for (int r = 0; r < 3; ++r)
-            for (int s = 0; s < 3; ++s) kij += B[r][i] * D[r][s] * B[s][j];
-          const int di = e_dof_[i / 2][e] + i % 2 - base, dj = e_dof_[j / 2][e] + j % 2 - base;
-          K(di, dj) += element_area_[e] * kij;
-        }
-    }
-    for (std::size_t n = n0; n < n1; ++n) {
-      const auto& s = spring[n - node_begin_];
-      const auto i = static_cast<Eigen::Index>(2 * (n - n0));
-      K(i, i) += s[0];
-      K(i, i + 1) += s[1];
-      K(i + 1, i) += s[1];
-      K(i + 1, i + 1) += s[2];
-    }
-    Eigen::VectorXd scale(m);
-    for (Eigen::Index i = 0; i < m; ++i) scale(i) = std::sqrt(inv_mass_[static_cast<std::size_t>(base + i)]);
-    const Eigen::MatrixXd A = scale.asDiagonal() * K * scale.asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(A, Eigen::EigenvaluesOnly);
-    omega2 = std::max(omega2, solver.eigenvalues().maxCoeff());
+    const std::size_t dof_begin = 2 * (n0 - node_begin_);
+    omega2 = std::max(omega2, island_omega_squared(lambda, mu, elements, e, e_end, dof_begin,
+                                                   n1 - n0, spring.data() + (n0 - node_begin_),
+                                                   inv_mass_.data() + dof_begin));
+    e = e_end;
   }
-  MPI_Allreduce(MPI_IN_PLACE, &omega2, 1, MPI_DOUBLE, MPI_MAX, comm_);
-  omega_max_ = std::sqrt(omega2);
-  dt_ = p_.dt_safety * 2.0 / omega_max_;
+  omega_max_ = std::sqrt(max_over_ranks(omega2, comm_));
+  dt_ = stable_time_step(omega_max_, p_.dt_safety);
 }
 
 void FemModel::bulk_forces(double* f, const double* u) const {
@@ -467,8 +364,9 @@ double FemModel::contact_dn(std::size_t k, double dn) {
   return dn < 0.0 && !contact_armed_[k] ? 0.0 : dn;
 }
 
-bool FemModel::separated_far(std::size_t k, const double* u) const {
-  if (delta_max_[k] < law_.delta_c()) return false;
+template <class Law>
+bool FemModel::separated_far(const Law& law, std::size_t k, const double* u) const {
+  if (delta_max_[k] < law.delta_c()) return false;
   const LocalPoint& q = points_[k];
   const double* X = X_.data();
   const double dx = X[q.b] + u[q.b] - X[q.a] - u[q.a], dy = X[q.b + 1] + u[q.b + 1] - X[q.a + 1] - u[q.a + 1];
@@ -476,32 +374,33 @@ bool FemModel::separated_far(std::size_t k, const double* u) const {
 }
 
 void FemModel::interface_forces(double* f, const double* u) {
-  if (!p_.cohesive_enabled) {
-    // Welded links: the two copies of each interface node are tied by the (undamageable)
-    // elastic branch alone.
-    for (std::size_t k = 0; k < points_.size(); ++k) {
-      const LocalPoint& q = points_[k];
-      const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
-      const double K = p_.cohesive.stiffness, Kt = K * p_.cohesive.beta * p_.cohesive.beta;
-      apply_interface_force(f, q, o, K * o.dn, Kt * o.dt);
-    }
-    return;
-  }
+  std::visit([&](const auto& law) { interface_forces(law, f, u); }, law_);
+}
+
+template <class Law>
+void FemModel::interface_forces(const Law& law, double* f, const double* u) {
   const double* X = X_.data();
   for (std::size_t k = 0; k < points_.size(); ++k) {
     const LocalPoint& q = points_[k];
-    // A fully separated pair farther apart than an element acts neither as cohesive interface
-    // nor as contact: skip it (its frame is not even defined once the faces have turned), and
-    // disarm its contact until the faces meet again from the open side.
-    if (separated_far(k, u)) {
-      contact_armed_[k] = 0;
-      continue;
+    if constexpr (Law::can_separate) {
+      // A fully separated pair farther apart than an element acts neither as cohesive
+      // interface nor as contact: skip it (its frame is not even defined once the faces have
+      // turned), and disarm its contact until the faces meet again from the open side.
+      if (separated_far(law, k, u)) {
+        contact_armed_[k] = 0;
+        continue;
+      }
     }
     const Opening o = opening(X, u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
-    if (!std::isfinite(o.tx)) continue;  // degenerate frame (faces turned on each other): no force
     double tn, tt;
-    const double dn = contact_dn(k, o.dn);
-    law_.traction(dn, o.dt, delta_max_[k], tn, tt);
+    if constexpr (Law::can_separate) {
+      // A degenerate frame (faces turned on each other): no force.
+      if (!std::isfinite(o.tx)) continue;
+      const double dn = contact_dn(k, o.dn);
+      law.traction(dn, o.dt, delta_max_[k], tn, tt);
+    } else {
+      law.traction(o.dn, o.dt, delta_max_[k], tn, tt);
+    }
     apply_interface_force(f, q, o, tn, tt);
   }
 }
@@ -525,62 +424,54 @@ void FemModel::step() {
   const double dt = dt_, half = 0.5 * dt_;
   const double* inv_m = inv_mass_.data();
 
-  auto t0 = Clock::now();
-  for (std::size_t i = 0; i < n; ++i) {
-    v[i] += half * f[i] * inv_m[i];
-    u[i] += dt * v[i];
+  {
+    ScopedSectionTimer timer(times_, StepSection::update);
+    for (std::size_t i = 0; i < n; ++i) {
+      v[i] += half * f[i] * inv_m[i];
+      u[i] += dt * v[i];
+    }
   }
-  times_.seconds[FemSectionTimes::update] += seconds_since(t0);
-
-  t0 = Clock::now();
-  d_->u.update_ghost_values();
-  times_.seconds[FemSectionTimes::ghosts] += seconds_since(t0);
-
-  t0 = Clock::now();
-  std::fill(f, f + n, 0.0);
-  bulk_forces(f, u);
-  times_.seconds[FemSectionTimes::bulk] += seconds_since(t0);
-
-  t0 = Clock::now();
-  interface_forces(f, u);
-  times_.seconds[FemSectionTimes::cohesive] += seconds_since(t0);
-
-  t0 = Clock::now();
-  // The sum of v² is a cheap per-step NaN/overflow probe (a non-finite value anywhere makes it
-  // non-finite); combined over the ranks with the new breaks below.
-  double v2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    v[i] += half * f[i] * inv_m[i];
-    v2 += v[i] * v[i];
+  {
+    ScopedSectionTimer timer(times_, StepSection::ghosts);
+    d_->u.update_ghost_values();
   }
-  local_state_finite_ = std::isfinite(v2);
-  const double power_old = reaction_power_;
-  reaction_power_ = 0.0;
-  for (const auto& [i, vp] : prescribed_) reaction_power_ -= f[i] * v[i];
-  external_work_ += half * (power_old + reaction_power_);
-  time_ += dt;
-  ++n_steps_;
-  times_.seconds[FemSectionTimes::update] += seconds_since(t0);
-
-  t0 = Clock::now();
-  update_links();
-  times_.seconds[FemSectionTimes::links] += seconds_since(t0);
+  {
+    ScopedSectionTimer timer(times_, StepSection::bulk);
+    std::fill(f, f + n, 0.0);
+    bulk_forces(f, u);
+  }
+  {
+    ScopedSectionTimer timer(times_, StepSection::cohesive);
+    interface_forces(f, u);
+  }
+  {
+    ScopedSectionTimer timer(times_, StepSection::update);
+    // The sum of v² is a cheap per-step NaN/overflow probe (a non-finite value anywhere makes
+    // it non-finite); combined over the ranks with the new breaks below.
+    double v2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      v[i] += half * f[i] * inv_m[i];
+      v2 += v[i] * v[i];
+    }
+    local_state_finite_ = std::isfinite(v2);
+    const double power_old = reaction_power_;
+    reaction_power_ = 0.0;
+    for (const auto& [i, vp] : prescribed_) reaction_power_ -= f[i] * v[i];
+    external_work_ += half * (power_old + reaction_power_);
+    time_ += dt;
+    ++n_steps_;
+  }
+  {
+    ScopedSectionTimer timer(times_, StepSection::links);
+    update_links();
+  }
 }
 
 void FemModel::update_links() {
-  unsigned long long counts[2] = {0, local_state_finite_ ? 0ull : 1ull};  // new breaks, ranks not finite
-  if (p_.cohesive_enabled) {
-    const double delta_c = law_.delta_c();
-    for (std::size_t l = 0; l < own_links_.size(); ++l) {
-      if (own_link_broken_[l]) continue;
-      bool all = true;
-      for (std::size_t k = own_link_first_[l]; k < own_link_last_[l] && all; ++k) all = delta_max_[k] >= delta_c;
-      if (all) {
-        own_link_broken_[l] = 1;
-        ++counts[0];
-      }
-    }
-  }
+  // New breaks, ranks not finite.
+  unsigned long long counts[2] = {
+      std::visit([&](const auto& law) { return count_new_breaks(law); }, law_),
+      local_state_finite_ ? 0ull : 1ull};
   if (n_ranks_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
   if (counts[0] > 0) {
     n_links_broken_ += counts[0];
@@ -589,16 +480,28 @@ void FemModel::update_links() {
   state_finite_ = counts[1] == 0;
 }
 
-double FemModel::local_sum(double value) const {
-  MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_DOUBLE, MPI_SUM, comm_);
-  return value;
+template <class Law>
+std::size_t FemModel::count_new_breaks(const Law& law) {
+  // A link breaks when every point on its edge is fully damaged (never, for a welded law).
+  std::size_t n_new = 0;
+  for (std::size_t l = 0; l < own_links_.size(); ++l) {
+    if (own_link_broken_[l]) continue;
+    bool all = true;
+    for (std::size_t k = own_link_first_[l]; k < own_link_last_[l] && all; ++k)
+      all = law.fully_damaged(delta_max_[k]);
+    if (all) {
+      own_link_broken_[l] = 1;
+      ++n_new;
+    }
+  }
+  return n_new;
 }
 
 double FemModel::kinetic_energy() const {
   const double* v = v_ptr();
   double e = 0;
   for (std::size_t i = 0; i < n_owned_dofs(); ++i) e += 0.5 * mass_[i] * v[i] * v[i];
-  return local_sum(e);
+  return sum_over_ranks(e, comm_);
 }
 
 double FemModel::elastic_energy() const {
@@ -616,50 +519,65 @@ double FemModel::elastic_energy() const {
     first_piola(p_.elastic.strain, lambda, mu, H, P, w);
     e += element_area_[k] * w;
   }
-  return local_sum(e);
+  return sum_over_ranks(e, comm_);
 }
 
 double FemModel::cohesive_reversible_energy() const {
+  return sum_over_ranks(
+      std::visit([&](const auto& law) { return local_reversible_energy(law); }, law_), comm_);
+}
+
+template <class Law>
+double FemModel::local_reversible_energy(const Law& law) const {
   const double* u = u_ptr();
   double e = 0;
   for (std::size_t k = 0; k < points_.size(); ++k) {
     const LocalPoint& q = points_[k];
     if (!q.own_a) continue;  // each point counted once, by the owner of side a
     const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
-    if (!p_.cohesive_enabled) {
-      const double K = p_.cohesive.stiffness, b2 = p_.cohesive.beta * p_.cohesive.beta;
-      e += q.weight * 0.5 * K * (o.dn * o.dn + b2 * o.dt * o.dt);
-      continue;
+    double dn = o.dn;
+    if constexpr (Law::can_separate) {
+      if (!std::isfinite(o.tx) || separated_far(law, k, u)) continue;
+      dn = o.dn < 0.0 && !contact_armed_[k] ? 0.0 : o.dn;
     }
-    if (!std::isfinite(o.tx) || separated_far(k, u)) continue;
-    const double dn = o.dn < 0.0 && !contact_armed_[k] ? 0.0 : o.dn;
-    e += q.weight * law_.reversible_energy(dn, o.dt, delta_max_[k]);
+    e += law.point_reversible_energy(q.weight, dn, o.dt, delta_max_[k]);
   }
-  return local_sum(e);
+  return e;
 }
 
 double FemModel::contact_energy() const {
+  return sum_over_ranks(
+      std::visit([&](const auto& law) { return local_contact_energy(law); }, law_), comm_);
+}
+
+template <class Law>
+double FemModel::local_contact_energy(const Law& law) const {
   const double* u = u_ptr();
   double e = 0;
-  if (p_.cohesive_enabled)
-    for (std::size_t k = 0; k < points_.size(); ++k) {
-      const LocalPoint& q = points_[k];
-      if (!q.own_a || separated_far(k, u)) continue;
-      const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
-      if (std::isfinite(o.tx) && contact_armed_[k]) e += q.weight * law_.contact_energy(o.dn);
-    }
-  return local_sum(e);
+  for (std::size_t k = 0; k < points_.size(); ++k) {
+    const LocalPoint& q = points_[k];
+    if (!q.own_a || separated_far(law, k, u)) continue;
+    const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
+    if (std::isfinite(o.tx) && contact_armed_[k]) e += q.weight * law.contact_energy(o.dn);
+  }
+  return e;
 }
 
 double FemModel::dissipated_energy() const {
-  double e = 0;
-  if (p_.cohesive_enabled)
-    for (std::size_t k = 0; k < points_.size(); ++k)
-      if (points_[k].own_a) e += points_[k].weight * law_.dissipated_energy(delta_max_[k]);
-  return local_sum(e);
+  const double e = std::visit(
+      [&](const auto& law) {
+        double sum = 0;
+        for (std::size_t k = 0; k < points_.size(); ++k)
+          if (points_[k].own_a) sum += points_[k].weight * law.dissipated_energy(delta_max_[k]);
+        return sum;
+      },
+      law_);
+  return sum_over_ranks(e, comm_);
 }
 
-double FemModel::external_work() const { return local_sum(external_work_); }
+double FemModel::external_work() const {
+  return sum_over_ranks(external_work_, comm_);
+}
 
 std::vector<std::uint8_t> FemModel::link_intact() const {
   std::vector<std::uint8_t> broken(ring_.n_links(), 0);
@@ -700,8 +618,12 @@ void FemModel::cell_kinematics(std::vector<double>& mass, std::vector<Vec2>& pos
 
 std::vector<double> FemModel::point_damage() const {
   std::vector<double> damage(mesh_.points.size(), 0.0);
-  for (std::size_t k = 0; k < points_.size(); ++k)
-    if (points_[k].own_a) damage[points_[k].global] = p_.cohesive_enabled ? law_.damage(delta_max_[k]) : 0.0;
+  std::visit(
+      [&](const auto& law) {
+        for (std::size_t k = 0; k < points_.size(); ++k)
+          if (points_[k].own_a) damage[points_[k].global] = law.damage(delta_max_[k]);
+      },
+      law_);
   MPI_Allreduce(MPI_IN_PLACE, damage.data(), static_cast<int>(damage.size()), MPI_DOUBLE, MPI_MAX, comm_);
   return damage;
 }

@@ -17,51 +17,10 @@
 namespace ringfrag::fem {
 
 void declare_fem_parameters(ParameterRegistry& r) {
-  const Range positive{0.0, {}, true, false};
-  r.declare_real("fem.young_modulus", 1.0, "E", "Young's modulus of the bulk (the unit of stress)", positive);
-  r.declare_real("fem.poisson_ratio", 0.2, "1", "Poisson's ratio of the bulk", Range{-1.0, 0.5, true, true});
-  r.declare_string("fem.plane", "stress", "2D idealisation of the bulk", {"stress", "strain"});
-  r.declare_string("fem.strain", "green_lagrange",
-                   "bulk law: St. Venant-Kirchhoff (objective) or small strain (linear checks only)",
-                   {"green_lagrange", "small"});
-  r.declare_integer("fem.elements_per_edge", 2, "1/l0",
-                    "element edges per l0 of cell edge (target size l0/n; every edge gets at least one)",
-                    Range{1.0, 64.0, false, false});
-  r.declare_real("fem.min_edge", 0.1, "l0",
-                 "cell edges shorter than this collapse to a corner before meshing (their links become point links)",
-                 Range{0.0, 0.5, false, true});
-  r.declare_real("fem.dt_safety", 0.8, "1", "time step as a fraction of the central-difference limit 2/omega_max",
-                 Range{0.0, 1.0, true, false});
-  r.declare_real("fem.wave_speed", 0.0, "l0/t", "elastic wave speed v_e; 0 = measured on a strip (cached)",
+  declare_fem_model_parameters(r);
+  r.declare_real("fem.wave_speed", 0.0, "l0/t",
+                 "elastic wave speed v_e; 0 = measured on a strip (cached)",
                  Range{0.0, {}, false, false});
-  r.declare_boolean("cohesive.enabled", true, "cohesive interfaces can open (false: links welded, unbreakable)");
-  r.declare_real("cohesive.sigma_c", 0.003, "E", "peak traction of the cohesive law", positive);
-  r.declare_real("cohesive.G_c", 4.5e-6, "E l0", "mode-I fracture energy (area under the traction-separation curve)",
-                 positive);
-  r.declare_real("cohesive.beta", 1.0, "1", "weight of the tangential opening in the effective opening", positive);
-  r.declare_real("cohesive.stiffness", 50.0, "E/l0", "initial (elastic) stiffness of the interfaces", positive);
-  r.declare_real("cohesive.contact_stiffness", 50.0, "E/l0", "penalty stiffness against interpenetration",
-                 Range{0.0, {}, false, false});
-}
-
-FemParameters fem_parameters_from_config(const Config& c) {
-  FemParameters p;
-  p.density = c.real("material.density");
-  p.elastic.young_modulus = c.real("fem.young_modulus");
-  p.elastic.poisson_ratio = c.real("fem.poisson_ratio");
-  p.elastic.plane_stress = c.string("fem.plane") == "stress";
-  p.elastic.strain = c.string("fem.strain") == "small" ? StrainMeasure::small : StrainMeasure::green_lagrange;
-  p.elements_per_edge = static_cast<int>(c.integer("fem.elements_per_edge"));
-  p.dt_safety = c.real("fem.dt_safety");
-  p.min_edge = c.real("fem.min_edge");
-  p.cohesive_enabled = c.boolean("cohesive.enabled");
-  p.cohesive.sigma_c = c.real("cohesive.sigma_c");
-  p.cohesive.G_c = c.real("cohesive.G_c");
-  p.cohesive.beta = c.real("cohesive.beta");
-  p.cohesive.stiffness = c.real("cohesive.stiffness");
-  p.cohesive.contact_stiffness = c.real("cohesive.contact_stiffness");
-  CohesiveLaw check(p.cohesive);  // throws ConfigError naming the key for an impossible law
-  return p;
 }
 
 namespace {
@@ -384,14 +343,13 @@ nlohmann::json run_fem(const Config& config, const std::string& out_dir, const F
   if (options.fragments_out) *options.fragments_out = fragments;
 
   if (root && options.timing_table) {
-    double accounted = 0;
-    for (double v : times.seconds) accounted += v;
+    const double accounted = times.total();
     const double other = std::max(0.0, loop_seconds - accounted);
     std::printf("\n  section          time [s]      %%   (rank 0 of %d)\n", n_ranks);
     std::printf("  %-15s %9.3f\n", "setup", setup_seconds);
-    for (int k = 0; k < FemSectionTimes::n_sections; ++k)
-      std::printf("  %-15s %9.3f  %5.1f\n", FemSectionTimes::name(k), times.seconds[k],
-                  100 * times.seconds[k] / loop_seconds);
+    for (std::size_t k = 0; k < times.size(); ++k)
+      std::printf("  %-15s %9.3f  %5.1f\n", times.name(k).c_str(), times.seconds(k),
+                  100 * times.seconds(k) / loop_seconds);
     std::printf("  %-15s %9.3f  %5.1f\n", "observe/other", other, 100 * other / loop_seconds);
     std::printf("  %-15s %9.3f\n", "output", output_seconds);
     std::printf("  %.3g DoF-steps/s on %d rank(s)\n\n", summary["dof_steps_per_s"].get<double>(), n_ranks);

@@ -76,11 +76,15 @@ void ensure_mpi_initialized() {
 double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& lattice, bool* from_cache) {
   // Everything the probe depends on, printed exactly; the leading tag is bumped whenever the
   // model's numerics change.
+  // The probe's interfaces are welded: the law's part of the key is WeldedLaw::cache_key().
   const std::string key = fmt::format(
-      "fem-v2 rho={} E={} nu={} plane={} strain={} K={} beta={} epe={} min_edge={} lattice={} disorder={} min_area={}",
-      p.density, p.elastic.young_modulus, p.elastic.poisson_ratio, p.elastic.plane_stress ? "stress" : "strain",
-      p.elastic.strain == StrainMeasure::small ? "small" : "green_lagrange", p.cohesive.stiffness, p.cohesive.beta,
-      p.elements_per_edge, p.min_edge, lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable", lattice.disorder,
+      "fem-v2 rho={} E={} nu={} plane={} strain={} {} epe={} min_edge={} lattice={} disorder={} "
+      "min_area={}",
+      p.density, p.elastic.young_modulus, p.elastic.poisson_ratio,
+      p.elastic.plane_stress ? "stress" : "strain",
+      p.elastic.strain == StrainMeasure::small ? "small" : "green_lagrange",
+      WeldedLaw(p.cohesive).cache_key(), p.elements_per_edge, p.min_edge,
+      lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable", lattice.disorder,
       lattice.min_area);
   return cached_value(key, [&] { return measure_fem_wave_speed(p, lattice); }, from_cache);
 }

@@ -9,6 +9,8 @@
 // Units: stresses in E, energies per unit reference area in E.
 #pragma once
 
+#include "ringfrag/common/config.hpp"
+
 namespace ringfrag::fem {
 
 enum class StrainMeasure { green_lagrange, small };
@@ -27,6 +29,21 @@ struct ElasticParameters {
   }
   /// Dilatational (P) wave speed of the 2D medium, sqrt((λ + 2μ)/ρ) [l0/t].
   double p_wave_speed(double density) const;
+
+  /// fem.young_modulus, fem.poisson_ratio, fem.plane, fem.strain: parameter_binding.hpp.
+  template <class Binder>
+  void bind(Binder& b) {
+    const Range positive{0.0, {}, true, false};
+    b.real("fem.young_modulus", young_modulus, "E",
+           "Young's modulus of the bulk (the unit of stress)", positive);
+    b.real("fem.poisson_ratio", poisson_ratio, "1", "Poisson's ratio of the bulk",
+           Range{-1.0, 0.5, true, true});
+    b.choice("fem.plane", plane_stress, "2D idealisation of the bulk",
+             {{true, "stress"}, {false, "strain"}});
+    b.choice("fem.strain", strain,
+             "bulk law: St. Venant-Kirchhoff (objective) or small strain (linear checks only)",
+             {{StrainMeasure::green_lagrange, "green_lagrange"}, {StrainMeasure::small, "small"}});
+  }
 };
 
 /// First Piola–Kirchhoff stress P (row-major 2×2) and strain energy density W [E] from the

@@ -22,40 +22,21 @@
 
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/common/section_timer.hpp"
 #include "ringfrag/fem/bulk_law.hpp"
 #include "ringfrag/fem/cohesive_law.hpp"
 #include "ringfrag/fem/fem_mesh.hpp"
+#include "ringfrag/fem/fem_parameters.hpp"
+#include "ringfrag/fem/mpi_helpers.hpp"
 
 namespace ringfrag::fem {
-
-struct FemParameters {
-  double density = 1.0;  ///< ρ [mass / l0²]
-  ElasticParameters elastic;
-  CohesiveParameters cohesive;
-  bool cohesive_enabled = true;  ///< false: the links are welded (no interface ever opens)
-  int elements_per_edge = 2;
-  double min_edge = 0.1;         ///< cell corners closer than this are merged [l0] (fem_mesh.hpp)
-  double dt_safety = 0.8;        ///< fraction of the central-difference limit 2/ω_max
-};
-
-/// Wall-clock seconds per section of the step, summed over the run.
-struct FemSectionTimes {
-  enum Section { update, ghosts, bulk, cohesive, links, n_sections };
-  std::array<double, n_sections> seconds{};
-  static const char* name(int s);
-};
-
-/// Runs `work` on rank 0 of `comm`; an exception there is re-thrown on every rank (the same
-/// ConfigError, or a runtime_error with its message), so that a bad input ends all ranks with
-/// one line instead of leaving the others waiting in a collective. Collective.
-void run_on_root(MPI_Comm comm, const std::function<void()>& work);
 
 class FemModel {
  public:
@@ -134,8 +115,9 @@ class FemModel {
   int n_ranks() const { return n_ranks_; }
   int rank() const { return rank_; }
   MPI_Comm communicator() const { return comm_; }
-  const FemSectionTimes& section_times() const { return times_; }
-  const CohesiveLaw& cohesive_law() const { return law_; }
+  /// Wall time per section of step(), summed over the run: update, ghosts, bulk, cohesive,
+  /// links (this rank).
+  const SectionTimes& section_times() const { return times_; }
   /// Cells [first, last) of this rank.
   std::pair<std::size_t, std::size_t> owned_cells() const { return {cell_begin_, cell_end_}; }
   std::pair<std::size_t, std::size_t> owned_nodes() const { return {node_begin_, node_end_}; }
@@ -143,24 +125,42 @@ class FemModel {
  private:
   struct DealII;  // deal.II objects (triangulation, FE, DoFHandler, partitioner, vectors)
 
+  /// The interface law, one of the variants of cohesive_law.hpp chosen at construction; the
+  /// kernels are instantiated per law (one dispatch per call, none per interface point).
+  using InterfaceLaw = std::variant<CohesiveLaw, WeldedLaw>;
+  static InterfaceLaw make_interface_law(const FemParameters& parameters);
+  /// The sections of step() in times_ (the order of the names there).
+  struct StepSection {
+    enum : std::size_t { update, ghosts, bulk, cohesive, links };
+  };
+
   void setup_elements();
   void setup_interfaces();
   void compute_time_step();
   void bulk_forces(double* f, const double* u) const;
   void interface_forces(double* f, const double* u);
+  template <class Law>
+  void interface_forces(const Law& law, double* f, const double* u);
   /// A fully separated pair whose faces are more than an element size apart: no interaction.
-  bool separated_far(std::size_t k, const double* u) const;
+  template <class Law>
+  bool separated_far(const Law& law, std::size_t k, const double* u) const;
   /// The normal opening the law sees: a pair whose contact is disarmed (it came back within an
   /// element size already overlapping, i.e. the faces passed through each other) gets no
   /// penalty; contact re-arms once δn ≥ 0. Without this, a pair re-entering deep in overlap
   /// would switch on a penalty energy ½K_p δn² at once (seen: +1.5 % total energy).
   double contact_dn(std::size_t k, double dn);
   void update_links();
-  double local_sum(double value) const;
+  template <class Law>
+  std::size_t count_new_breaks(const Law& law);
+  /// This rank's part of the observers, for one law.
+  template <class Law>
+  double local_reversible_energy(const Law& law) const;
+  template <class Law>
+  double local_contact_energy(const Law& law) const;
 
   const RingMesh& ring_;
   FemParameters p_;
-  CohesiveLaw law_;
+  InterfaceLaw law_;
   FemMesh mesh_;
   MPI_Comm comm_;
   int rank_ = 0, n_ranks_ = 1;
@@ -203,7 +203,7 @@ class FemModel {
 
   double time_ = 0.0, dt_ = 0.0, omega_max_ = 0.0;
   std::uint64_t n_steps_ = 0;
-  FemSectionTimes times_;
+  SectionTimes times_{{"update", "ghosts", "bulk", "cohesive", "links"}};
 
   double* u_ptr();
   double* v_ptr();

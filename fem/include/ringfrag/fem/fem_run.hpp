@@ -16,15 +16,14 @@
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_output.hpp"
 #include "ringfrag/fem/fem_model.hpp"
+#include "ringfrag/fem/fem_parameters.hpp"
 
 namespace ringfrag::fem {
 
-/// fem.* and cohesive.* (the shared material.density, load.* and run.* keys come from
-/// declare_run_parameters).
+/// fem.* and cohesive.*: the model's keys (declare_fem_model_parameters, fem_parameters.hpp)
+/// and fem.wave_speed (the shared material.density, load.* and run.* keys come from
+/// declare_run_parameters). The model parameters are read by fem_parameters_from_config.
 void declare_fem_parameters(ParameterRegistry& registry);
-
-/// The model parameters from a resolved configuration (throws ConfigError naming the key).
-FemParameters fem_parameters_from_config(const Config& config);
 
 struct FemRunOptions {
   bool progress = false;      ///< progress line on stderr (rank 0; the CLI sets it on a terminal)

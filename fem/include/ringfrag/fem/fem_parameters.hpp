@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The parameters of the FEM model (SPEC §4), each declared once: the struct members hold the
+// defaults, bind() lists every key with unit, doc and range (common/parameter_binding.hpp), and
+// the two functions below declare the keys and read them back. fem.wave_speed belongs to the
+// run (fem_run.cpp), material.density to the shared material.* group.
+#pragma once
+
+#include "ringfrag/common/config.hpp"
+#include "ringfrag/common/parameter_binding.hpp"
+#include "ringfrag/fem/bulk_law.hpp"
+#include "ringfrag/fem/cohesive_law.hpp"
+
+namespace ringfrag::fem {
+
+struct FemParameters {
+  double density = 1.0;  ///< ρ [mass / l0²]
+  ElasticParameters elastic;
+  CohesiveParameters cohesive;
+  bool cohesive_enabled = true;  ///< false: the links are welded (no interface ever opens)
+  int elements_per_edge = 2;     ///< element edges per l0 of cell edge [1/l0]
+  double min_edge = 0.1;         ///< cell corners closer than this are merged [l0] (fem_mesh.hpp)
+  double dt_safety = 0.8;        ///< fraction of the central-difference limit 2/ω_max
+
+  /// fem.* (except fem.wave_speed) and cohesive.*, in the order `ringfrag config` lists them.
+  template <class Binder>
+  void bind(Binder& b) {
+    b.shared_real("material.density", density);
+    elastic.bind(b);
+    b.integer("fem.elements_per_edge", elements_per_edge, "1/l0",
+              "element edges per l0 of cell edge (target size l0/n; every edge gets at least one)",
+              Range{1.0, 64.0, false, false});
+    b.real("fem.min_edge", min_edge, "l0",
+           "cell edges shorter than this collapse to a corner before meshing (their links become "
+           "point links)",
+           Range{0.0, 0.5, false, true});
+    b.real("fem.dt_safety", dt_safety, "1",
+           "time step as a fraction of the central-difference limit 2/omega_max",
+           Range{0.0, 1.0, true, false});
+    b.boolean("cohesive.enabled", cohesive_enabled,
+              "cohesive interfaces can open (false: links welded, unbreakable)");
+    cohesive.bind(b);
+  }
+};
+
+/// Declares the keys FemParameters binds, with its member defaults.
+void declare_fem_model_parameters(ParameterRegistry& registry);
+
+/// The model parameters from a resolved configuration; throws ConfigError naming the key,
+/// also for an impossible cohesive law (e.g. G_c too small for the softening).
+FemParameters fem_parameters_from_config(const Config& config);
+
+}  // namespace ringfrag::fem
