@@ -49,28 +49,18 @@ double measure_fem_wave_speed(const FemParameters& parameters, const MeshParamet
       "fem");
 }
 
-void ensure_mpi_initialized() {
-  int initialized = 0;
-  MPI_Initialized(&initialized);
-  if (initialized) return;
-  int provided = 0;
-  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_MULTIPLE, &provided);
-  if (provided < MPI_THREAD_MULTIPLE) throw std::runtime_error("the MPI library does not support MPI_THREAD_MULTIPLE");
-  std::atexit([] {
-    int finalized = 0;
-    MPI_Finalized(&finalized);
-    if (!finalized) MPI_Finalize();
-  });
-}
-
 double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& lattice, bool* from_cache) {
   // Everything the probe depends on, printed exactly; the leading tag is bumped whenever the
   // model's numerics change.
+  // The probe's interfaces are welded: the law's part of the key is WeldedLaw::cache_key().
   const std::string key = fmt::format(
-      "fem-v3 rho={} E={} nu={} plane={} strain={} K={} beta={} epe={} min_edge={} lattice={} disorder={} min_area={}",
-      p.density, p.elastic.young_modulus, p.elastic.poisson_ratio, p.elastic.plane_stress ? "stress" : "strain",
-      p.elastic.strain == StrainMeasure::small ? "small" : "green_lagrange", p.cohesive.stiffness, p.cohesive.beta,
-      p.elements_per_edge, p.min_edge, lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable", lattice.disorder,
+      "fem-v3 rho={} E={} nu={} plane={} strain={} {} epe={} min_edge={} lattice={} disorder={} "
+      "min_area={}",
+      p.density, p.elastic.young_modulus, p.elastic.poisson_ratio,
+      p.elastic.plane_stress ? "stress" : "strain",
+      p.elastic.strain == StrainMeasure::small ? "small" : "green_lagrange",
+      WeldedLaw(p.cohesive).cache_key(), p.elements_per_edge, p.min_edge,
+      lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable", lattice.disorder,
       lattice.min_area);
   return cached_value(key, [&] { return measure_fem_wave_speed(p, lattice); }, from_cache);
 }

@@ -14,15 +14,14 @@
 #include "ringfrag/common/run_output.hpp"
 #include "ringfrag/common/run_result.hpp"
 #include "ringfrag/fem/fem_model.hpp"
+#include "ringfrag/fem/fem_parameters.hpp"
 
 namespace ringfrag::fem {
 
-/// fem.* and cohesive.* (the shared material.density, load.* and run.* keys come from
-/// declare_run_parameters).
+/// fem.* and cohesive.*: the model's keys (declare_fem_model_parameters, fem_parameters.hpp)
+/// and fem.wave_speed (the shared material.density, load.* and run.* keys come from
+/// declare_run_parameters). The model parameters are read by fem_parameters_from_config.
 void declare_fem_parameters(ParameterRegistry& registry);
-
-/// The model parameters from a resolved configuration (throws ConfigError naming the key).
-FemParameters fem_parameters_from_config(const Config& config);
 
 /// Runs the explosion, collective over control.communicator (world: every rank of the launch;
 /// self: this process alone, as in a campaign). Returns the same summary and fragments on every
@@ -35,11 +34,6 @@ RunResult run_fem(const Config& config, const RunControl& control = {});
 /// strips (elastic branch only): the piston drives the x-DoFs of the left edge's nodes. Serial
 /// (MPI_COMM_SELF).
 double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice, int n_strips = 3);
-
-/// Initialises MPI (thread support: multiple, so that several threads may each run a model on
-/// MPI_COMM_SELF) unless it already is; it is finalised at exit. For callers such as a threaded
-/// campaign that are not MPI programs themselves.
-void ensure_mpi_initialized();
 
 /// measure_fem_wave_speed through the wave-speed cache (common/output_dir.hpp).
 double cached_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice,
