@@ -6,6 +6,7 @@ add_library(ringfrag_dem
   src/contact_law.cpp
   src/cell_list.cpp
   src/dem_model.cpp
+  src/dem_parameters.cpp
   src/wave_speed.cpp
   src/dem_run.cpp
 )

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Euler–Bernoulli beam law, breaking rule and time-step bound; see beam_law.hpp for the model.
+// Euler–Bernoulli beam law: the builder, the registered (cloned) kernels of the breaking rules,
+// the gather, breaking and the time-step bound; see beam_law.hpp for the model and
+// beam_kernel.hpp for the kernel.
 #include "ringfrag/dem/beam_law.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -14,19 +15,15 @@
 #include <string>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/dem/beam_kernel.hpp"
 
 namespace ringfrag::dem {
 
 namespace {
 
 #ifdef _OPENMP
-// Below these sizes a parallel region costs more than it saves (and results do not depend on it).
-constexpr std::ptrdiff_t parallel_threshold_beams = 2048;
+// Below this many bodies a parallel gather costs more than it saves (results do not depend on it).
 constexpr std::ptrdiff_t parallel_threshold_bodies = 1024;
 #endif
 
@@ -36,33 +33,6 @@ constexpr std::ptrdiff_t parallel_threshold_bodies = 1024;
   message << "beam parameter " << name << " = " << value << " is invalid: it must be "
           << requirement;
   throw std::invalid_argument(message.str());
-}
-
-/// Nearest integer of t for |t| < 2^51, by the add-and-subtract-1.5·2^52 rounding of IEEE
-/// doubles (round-to-nearest mode). Branch-free and vectorisable without SSE4.1 round
-/// instructions; exact and identical in scalar and vector code.
-inline double round_to_integer(double t) {
-  constexpr double shifter = 6755399441055744.0;  // 1.5 · 2^52
-  return (t + shifter) - shifter;
-}
-
-/// Maps an angle [rad] to [−π, π] (up to the rounding of the 2π multiple).
-inline double wrap_angle(double angle) {
-  constexpr double two_pi = 6.283185307179586476925286766559;
-  constexpr double inv_two_pi = 0.15915494309189533576888376337251;
-  return angle - two_pi * round_to_integer(angle * inv_two_pi);
-}
-
-/// value where mask is all ones, +0 where it is zero: a bitwise select. Unlike `alive ? v : 0`
-/// it never lets the compiler move the beam computation under a branch (which, with the default
-/// -ftrapping-math, blocks vectorisation), and unlike `alive * v` it turns a NaN into 0.
-inline double keep_if(double value, std::uint64_t mask) {
-  std::uint64_t bits = 0;
-  std::memcpy(&bits, &value, sizeof bits);
-  bits &= mask;
-  double kept = 0.0;
-  std::memcpy(&kept, &bits, sizeof kept);
-  return kept;
 }
 
 /// Draws the per-beam strain thresholds (see ThresholdDistribution).
@@ -109,84 +79,15 @@ void draw_thresholds(const BeamParameters& p, std::vector<double>& eps_th) {
 #define RINGFRAG_BEAM_KERNEL_CLONES
 #endif
 
-/// The beam kernel on beams [begin, end): one result per beam, written to the beam's own
-/// slots. Broken beams are evaluated as well (keeps the loop branch-free and vectorised) and
-/// their results masked to zero. Returns how many intact beams have a breaking measure > 1.
+// ---- Registered breaking rules ----------------------------------------------------------------
+// One cloned entry point per rule the model runs with (see breaking_rule.hpp): it instantiates
+// detail::beam_kernel, which is always inlined, so every instruction-set clone gets its own copy.
+
 RINGFRAG_BEAM_KERNEL_CLONES
-std::size_t beam_kernel(BeamSet& beams, const double* x, const double* y, const double* phi,
-                        std::ptrdiff_t begin, std::ptrdiff_t end) {
-  const int* body_i = beams.body_i.data();
-  const int* body_j = beams.body_j.data();
-  const double* rest_length = beams.rest_length.data();
-  const double* inv_rest_length = beams.inv_rest_length.data();
-  const double* axial_stiffness = beams.axial_stiffness.data();
-  const double* bending_stiffness = beams.bending_stiffness.data();
-  const double* half_axial_energy = beams.half_axial_energy.data();
-  const double* dir0_x = beams.dir0_x.data();
-  const double* dir0_y = beams.dir0_y.data();
-  const double* phi0_i = beams.phi0_i.data();
-  const double* phi0_j = beams.phi0_j.data();
-  const double* inv_eps_th = beams.inv_eps_th.data();
-  // 64-bit mask, not the 8-bit flag: a narrow type in the loop would make the vectoriser use
-  // 8–64 lanes and spill.
-  const std::uint64_t* intact_mask = beams.intact_mask.data();
-  const double inv_theta_th = beams.inv_theta_th;
-  // tension_only: ε⁺ = max(ε, 0); otherwise max(ε, −∞) = ε. No branch in the loop.
-  const double strain_floor = beams.tension_only ? 0.0 : -std::numeric_limits<double>::infinity();
-  double* force_x_j = beams.force_x_j.data();
-  double* force_y_j = beams.force_y_j.data();
-  double* torque_i = beams.torque_i.data();
-  double* torque_j = beams.torque_j.data();
-  double* energy = beams.energy.data();
-  double* breaking_measure = beams.breaking_measure.data();
-
-  // A count, not a max: an integer sum reduction vectorises with every compiler, a floating-point
-  // max (NaN semantics) does not with Clang.
-  std::size_t n_over = 0;
-#pragma omp simd reduction(+ : n_over)
-  for (std::ptrdiff_t b = begin; b < end; ++b) {
-    const int i = body_i[b];
-    const int j = body_j[b];
-    const double dx = x[j] - x[i];
-    const double dy = y[j] - y[i];
-    const double length = std::sqrt(dx * dx + dy * dy);
-    const double inv_length = 1.0 / length;
-    const double ex = dx * inv_length;
-    const double ey = dy * inv_length;
-    // Rotation of the centroid line since t = 0, robust for any angle.
-    const double beta =
-        atan2_branchless(dir0_x[b] * dy - dir0_y[b] * dx, dir0_x[b] * dx + dir0_y[b] * dy);
-    const double theta_i = wrap_angle((phi[i] - phi0_i[b]) - beta);
-    const double theta_j = wrap_angle((phi[j] - phi0_j[b]) - beta);
-    const double strain = (length - rest_length[b]) * inv_rest_length[b];
-
-    const double axial_force = axial_stiffness[b] * strain;  // N = EA ε, > 0 in tension
-    const double k = bending_stiffness[b];                   // EI/L0
-    const double moment_i = k * (4.0 * theta_i + 2.0 * theta_j);
-    const double moment_j = k * (2.0 * theta_i + 4.0 * theta_j);
-    const double shear = (moment_i + moment_j) * inv_length;
-    // F_j = −N e + shear n with n = (−e_y, e_x).
-    const double fx = -axial_force * ex - shear * ey;
-    const double fy = -axial_force * ey + shear * ex;
-    // ½EA L0 ε² + (2EI/L0)(Θi² + ΘiΘj + Θj²); the bending part equals ½(Mi Θi + Mj Θj).
-    const double u =
-        half_axial_energy[b] * strain * strain + 0.5 * (moment_i * theta_i + moment_j * theta_j);
-
-    const double strain_ratio = std::max(strain, strain_floor) * inv_eps_th[b];
-    const double measure =
-        strain_ratio * strain_ratio + std::max(std::abs(theta_i), std::abs(theta_j)) * inv_theta_th;
-
-    const std::uint64_t alive = intact_mask[b];
-    force_x_j[b] = keep_if(fx, alive);
-    force_y_j[b] = keep_if(fy, alive);
-    torque_i[b] = keep_if(-moment_i, alive);
-    torque_j[b] = keep_if(-moment_j, alive);
-    energy[b] = keep_if(u, alive);
-    const double live_measure = keep_if(measure, alive);
-    breaking_measure[b] = live_measure;
-    n_over += live_measure > 1.0 ? 1 : 0;
-  }
-  return n_over;
+std::size_t strain_rotation_kernel(BeamSet& beams, const double* x, const double* y,
+                                   const double* phi, StrainRotationBreakingRule rule,
+                                   std::ptrdiff_t begin, std::ptrdiff_t end) {
+  return detail::beam_kernel(beams, x, y, phi, rule, begin, end);
 }
 
 }  // namespace
@@ -342,25 +243,16 @@ BeamSet build_beam_set(const RingMesh& mesh, const BeamParameters& parameters) {
                         y0.data(), phi0.data(), parameters);
 }
 
+void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi,
+                         const StrainRotationBreakingRule& rule) {
+  beams.n_over_threshold = detail::run_on_beam_chunks(
+      static_cast<std::ptrdiff_t>(beams.size()), [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+        return strain_rotation_kernel(beams, x, y, phi, rule, begin, end);
+      });
+}
+
 void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi) {
-  const auto n = static_cast<std::ptrdiff_t>(beams.size());
-  std::size_t n_over = 0;
-#ifdef _OPENMP
-  // Static schedule by hand (the kernel is a multiversioned function, so the parallel region
-  // only cuts the range): contiguous chunks, boundaries on multiples of 8 beams.
-#pragma omp parallel reduction(+ : n_over) if (n >= parallel_threshold_beams)
-  {
-    const auto n_threads = static_cast<std::ptrdiff_t>(omp_get_num_threads());
-    const auto thread = static_cast<std::ptrdiff_t>(omp_get_thread_num());
-    const std::ptrdiff_t n_blocks = (n + 7) / 8;
-    const std::ptrdiff_t begin = std::min(n, 8 * (n_blocks * thread / n_threads));
-    const std::ptrdiff_t end = std::min(n, 8 * (n_blocks * (thread + 1) / n_threads));
-    if (begin < end) n_over = beam_kernel(beams, x, y, phi, begin, end);
-  }
-#else
-  n_over = beam_kernel(beams, x, y, phi, 0, n);
-#endif
-  beams.n_over_threshold = n_over;
+  compute_beam_forces(beams, x, y, phi, strain_rotation_rule(beams));
 }
 
 void gather_beam_forces(const BeamSet& beams, double* force_x, double* force_y, double* torque,
@@ -445,6 +337,31 @@ std::size_t apply_breaking(BeamSet& beams, double& dissipated_energy,
 double total_beam_energy(const BeamSet& beams) {
   double sum = 0.0;
   for (const double u : beams.energy) sum += u;  // broken beams hold exactly 0
+  return sum;
+}
+
+double total_beam_energy(const BeamSet& beams, const double* x, const double* y,
+                         const double* phi) {
+  // The kernel's arithmetic (the helpers of beam_kernel.hpp) in a sequential loop; broken beams
+  // add the +0 the kernel would have stored for them.
+  double sum = 0.0;
+  for (std::size_t b = 0; b < beams.size(); ++b) {
+    const auto i = static_cast<std::size_t>(beams.body_i[b]);
+    const auto j = static_cast<std::size_t>(beams.body_j[b]);
+    const double dx = x[j] - x[i];
+    const double dy = y[j] - y[i];
+    const double length = std::sqrt(dx * dx + dy * dy);
+    const double beta = detail::centroid_line_rotation(beams.dir0_x[b], beams.dir0_y[b], dx, dy);
+    const double theta_i = detail::end_rotation(phi[i] - beams.phi0_i[b], beta);
+    const double theta_j = detail::end_rotation(phi[j] - beams.phi0_j[b], beta);
+    const double strain =
+        detail::axial_strain(length, beams.rest_length[b], beams.inv_rest_length[b]);
+    const double k = beams.bending_stiffness[b];
+    const double u = detail::beam_energy(beams.half_axial_energy[b], strain,
+                                         detail::end_moment(k, theta_i, theta_j),
+                                         detail::end_moment(k, theta_j, theta_i), theta_i, theta_j);
+    sum += detail::keep_if(u, beams.intact_mask[b]);
+  }
   return sum;
 }
 

@@ -17,12 +17,28 @@ inline Vec2 spin_velocity(double omega, Vec2 r) {
   return {-omega * r.y, omega * r.x};
 }
 
+/// k_n = E_c·w/l_c for an overlap of width w [E]: the one expression of the law's stiffness,
+/// used by the force and by the time-step bound alike.
+inline double normal_stiffness(const ContactParameters& parameters, double width,
+                               double inv_contact_length) {
+  return parameters.stiffness * width * inv_contact_length;
+}
+
 }  // namespace
 
 double inverse_contact_length(double area_a, double area_b) {
   assert(area_a > 0.0 && area_b > 0.0);
   // 1/r = √(π/area)
   return std::sqrt(pi / area_a) + std::sqrt(pi / area_b);
+}
+
+double contact_stiffness_bound(const ContactParameters& parameters, double area_a, double area_b,
+                               double max_width) {
+  return normal_stiffness(parameters, max_width, inverse_contact_length(area_a, area_b));
+}
+
+double contact_stiffness_bound(const ContactParameters& parameters) {
+  return 4.0 * parameters.stiffness;
 }
 
 bool contact_force(const ContactBody& a, const ContactBody& b, const ContactParameters& parameters,
@@ -42,7 +58,7 @@ bool contact_force(const ContactBody& a, const ContactBody& b, const ContactPara
     const Vec2 chord = overlap.crossing[1] - overlap.crossing[0];
     width = std::max(width, std::sqrt(dot(chord, chord)));  // not std::hypot: slow
   }
-  const double stiffness = parameters.stiffness * width * inv_lc;  // k_n
+  const double stiffness = normal_stiffness(parameters, width, inv_lc);  // k_n
 
   const Vec2 n = overlap.normal;
   const Vec2 p = overlap.centroid;

@@ -11,12 +11,6 @@ namespace ringfrag::dem {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 std::uint64_t pair_key(int i, int j) {
   const auto lo = static_cast<std::uint32_t>(std::min(i, j));
   const auto hi = static_cast<std::uint32_t>(std::max(i, j));
@@ -24,12 +18,6 @@ std::uint64_t pair_key(int i, int j) {
 }
 
 }  // namespace
-
-const char* SectionTimes::name(int s) {
-  static const char* names[] = {"integration", "beam forces", "breaking", "contact search",
-                                "contact forces"};
-  return names[s];
-}
 
 DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
     : mesh_(mesh), parameters_(parameters), n_(mesh.n_cells()) {
@@ -71,8 +59,8 @@ DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
   // Time step from the stiffest mode (see docs/dem.md): the highest natural frequency of the
   // linearised beam network, and of the contact springs that the most likely contacts form
   // (every bonded neighbour pressed back across its shared edge of width w at once, with the
-  // contact law's flat-face stiffness k = E_c·w/l_c along the centroid line), each estimated by
-  // power iteration and capped by the rigorous Gershgorin bound.
+  // contact law's stiffness bound for that width, contact_stiffness_bound, along the centroid
+  // line), each estimated by power iteration and capped by the rigorous Gershgorin bound.
   omega_max_beams_ = estimate_beam_omega_max(x0, y0);
   omega_max_ = omega_max_beams_;
   if (parameters.contact_enabled) {
@@ -166,7 +154,8 @@ double DemModel::estimate_contact_omega_max(const std::vector<double>& x0, const
   std::vector<double> stiffness(n_springs), ex(n_springs), ey(n_springs), row_sum(n_, 0.0);
   for (std::size_t k = 0; k < n_springs; ++k) {
     const auto i = static_cast<std::size_t>(beams_.body_i[k]), j = static_cast<std::size_t>(beams_.body_j[k]);
-    stiffness[k] = parameters_.contact.stiffness * beams_.area[k] * inverse_contact_length(area_[i], area_[j]);
+    // The pair pressed back across its shared edge of width w (the beam's A = w).
+    stiffness[k] = contact_stiffness_bound(parameters_.contact, area_[i], area_[j], beams_.area[k]);
     const double dx = x0[j] - x0[i], dy = y0[j] - y0[i], l = std::hypot(dx, dy);
     ex[k] = dx / l;
     ey[k] = dy / l;
@@ -191,10 +180,11 @@ double DemModel::estimate_contact_omega_max(const std::vector<double>& x0, const
   double gershgorin = 0;
   for (double r : row_sum) gershgorin = std::max(gershgorin, std::sqrt(r));
   double estimate = n_springs > 0 ? std::min(1.1 * power_iteration(2 * n_, inv_sqrt_mass, apply), gershgorin) : 0.0;
-  // Floor for any body, bonded or not: an equal partner pressed across the width 2r of the
-  // body's equal-area circle, k = E_c·2r/l_c = 4·E_c (l_c = r/2), against the pair's reduced mass.
+  // Floor for any body, bonded or not: the law's bound for any pair, against the reduced mass
+  // m/2 of an equal partner.
+  const double k_any_pair = contact_stiffness_bound(parameters_.contact);
   for (std::size_t b = 0; b < n_; ++b)
-    estimate = std::max(estimate, std::sqrt(2.0 * 4.0 * parameters_.contact.stiffness * inv_mass_[b]));
+    estimate = std::max(estimate, std::sqrt(2.0 * k_any_pair * inv_mass_[b]));
   return estimate;
 }
 
@@ -360,14 +350,15 @@ ContactBody DemModel::contact_body(std::size_t body, const Vec2* polygon, std::s
 }
 
 void DemModel::compute_contact_forces() {
-  auto start = Clock::now();
   const double* q = gear_.position();
-  if (!rebuild_needed_) {
-    // Verlet criterion: rebuild once any vertex may have moved by half the skin since the last
-    // rebuild: translation plus rotation times the bounding radius.
-    const double limit = 0.5 * parameters_.contact_skin;
-    bool moved = false;
-    const auto n_bodies = static_cast<std::ptrdiff_t>(n_);
+  {
+    ScopedSectionTimer timer(times_, Section::contact_search);
+    if (!rebuild_needed_) {
+      // Verlet criterion: rebuild once any vertex may have moved by half the skin since the last
+      // rebuild: translation plus rotation times the bounding radius.
+      const double limit = 0.5 * parameters_.contact_skin;
+      bool moved = false;
+      const auto n_bodies = static_cast<std::ptrdiff_t>(n_);
 #pragma omp parallel for schedule(static) reduction(|| : moved)
     for (std::ptrdiff_t b = 0; b < n_bodies; ++b) {
       const double dx = q[b] - reference_x_[b], dy = q[n_ + b] - reference_y_[b];
@@ -376,11 +367,11 @@ void DemModel::compute_contact_forces() {
       moved = moved || displacement_[b] > limit;
     }
     rebuild_needed_ = moved;
+    }
+    if (rebuild_needed_) rebuild_contact_list();
   }
-  if (rebuild_needed_) rebuild_contact_list();
-  times_.seconds[SectionTimes::contact_search] += seconds_since(start);
 
-  start = Clock::now();
+  ScopedSectionTimer timer(times_, Section::contact_forces);
   const double* r1 = gear_.scaled_derivative(1);
   const double inv_dt = 1.0 / dt_;
   const auto n_pairs = static_cast<std::ptrdiff_t>(candidates_.size());
@@ -442,17 +433,17 @@ void DemModel::compute_contact_forces() {
   contact_energy_ = energy;
   contact_dissipation_rate_ = dissipation;
   n_active_contacts_ = active;
-  times_.seconds[SectionTimes::contact_forces] += seconds_since(start);
 }
 
 void DemModel::compute_forces() {
-  auto start = Clock::now();
-  const double* q = gear_.position();
-  compute_beam_forces(beams_, q, q + n_, q + 2 * n_);
-  gather_beam_forces(beams_, force_x_.data(), force_y_.data(), torque_.data(), false);
-  times_.seconds[SectionTimes::beam_forces] += seconds_since(start);
+  {
+    ScopedSectionTimer timer(times_, Section::beam_forces);
+    const double* q = gear_.position();
+    compute_beam_forces(beams_, q, q + n_, q + 2 * n_);
+    gather_beam_forces(beams_, force_x_.data(), force_y_.data(), torque_.data(), false);
+  }
   if (parameters_.contact_enabled) compute_contact_forces();
-  start = Clock::now();
+  ScopedSectionTimer timer(times_, Section::integration);
   double* a = acceleration_.data();
   const auto n = static_cast<std::ptrdiff_t>(n_);
 #pragma omp parallel for simd schedule(static)
@@ -461,7 +452,6 @@ void DemModel::compute_forces() {
     a[n + b] = force_y_[b] * inv_mass_[b];
     a[2 * n + b] = torque_[b] * inv_inertia_[b];
   }
-  times_.seconds[SectionTimes::integration] += seconds_since(start);
 }
 
 void DemModel::check_finite_positions() const {
@@ -497,36 +487,37 @@ void DemModel::check_finite() const {
 }
 
 void DemModel::step() {
-  auto start = Clock::now();
-  gear_.predict();
-  times_.seconds[SectionTimes::integration] += seconds_since(start);
+  {
+    ScopedSectionTimer timer(times_, Section::integration);
+    gear_.predict();
+  }
 
   compute_forces();
   check_finite();
 
-  start = Clock::now();
-  gear_.correct(acceleration_.data());
-  time_ += dt_;
-  ++steps_;
-  if (!driven_.empty()) {
-    // Piston: overwrite the driven x dofs with the prescribed motion (r2..r5 = 0).
-    for (std::size_t k = 0; k < driven_.size(); ++k) {
-      const auto dof = static_cast<std::size_t>(driven_[k]);
-      gear_.scaled_derivative(0)[dof] = driven_x0_[k] + driven_speed_ * (time_ - driven_since_);
-      gear_.scaled_derivative(1)[dof] = driven_speed_ * dt_;
-      for (int r = 2; r < GearIntegrator6::n_values; ++r) gear_.scaled_derivative(r)[dof] = 0.0;
+  {
+    ScopedSectionTimer timer(times_, Section::integration);
+    gear_.correct(acceleration_.data());
+    time_ += dt_;
+    ++steps_;
+    if (!driven_.empty()) {
+      // Piston: overwrite the driven x dofs with the prescribed motion (r2..r5 = 0).
+      for (std::size_t k = 0; k < driven_.size(); ++k) {
+        const auto dof = static_cast<std::size_t>(driven_[k]);
+        gear_.scaled_derivative(0)[dof] = driven_x0_[k] + driven_speed_ * (time_ - driven_since_);
+        gear_.scaled_derivative(1)[dof] = driven_speed_ * dt_;
+        for (int r = 2; r < GearIntegrator6::n_values; ++r) gear_.scaled_derivative(r)[dof] = 0.0;
+      }
     }
+    dissipated_contact_ += contact_dissipation_rate_ * dt_;
   }
-  dissipated_contact_ += contact_dissipation_rate_ * dt_;
-  times_.seconds[SectionTimes::integration] += seconds_since(start);
 
-  start = Clock::now();
+  ScopedSectionTimer timer(times_, Section::breaking);
   newly_broken_.clear();
   if (apply_breaking(beams_, dissipated_breaking_, &newly_broken_) > 0) {
     last_break_time_ = time_;
     if (parameters_.contact_enabled) record_residual_overlaps();
   }
-  times_.seconds[SectionTimes::breaking] += seconds_since(start);
 }
 
 void DemModel::advance(std::size_t n) {
@@ -542,10 +533,11 @@ double DemModel::kinetic_energy() const {
   return e;
 }
 
-double DemModel::elastic_energy() {
+double DemModel::elastic_energy() const {
+  // Evaluated into nothing but the sum: observing leaves the per-beam results of the latest
+  // force evaluation (the predicted state) in place.
   const double* q = gear_.position();
-  compute_beam_forces(beams_, q, q + n_, q + 2 * n_);
-  return total_beam_energy(beams_);
+  return total_beam_energy(beams_, q, q + n_, q + 2 * n_);
 }
 
 Vec2 DemModel::linear_momentum() const {

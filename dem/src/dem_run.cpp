@@ -21,56 +21,12 @@
 namespace ringfrag::dem {
 
 void declare_dem_parameters(ParameterRegistry& r) {
-  const Range positive{0.0, {}, true, false};
-  r.declare_real("beam.young_modulus", 1.0, "E", "Young's modulus of the beams (the unit of stress)", positive);
-  r.declare_real("beam.eps_th", 0.003, "1", "axial strain threshold of the breaking rule", positive);
-  r.declare_real("beam.theta_th", 0.05, "rad", "end-rotation threshold of the breaking rule", positive);
-  r.declare_boolean("beam.tension_only", false, "only tensile strain counts in the breaking rule");
-  r.declare_real("beam.threshold_spread", 0.0, "1",
-                 "spread of per-beam strain thresholds (0 = all equal; see docs/dem.md)",
-                 Range{0.0, 10.0, false, false});
-  r.declare_string("beam.threshold_distribution", "weibull", "law of the per-beam thresholds",
-                   {"weibull", "uniform"});
-  r.declare_integer("beam.threshold_seed", 1, "", "seed of the per-beam thresholds",
-                    Range{0.0, 9.007199254740992e15, false, false});
-  r.declare_boolean("contact.enabled", true, "overlap-area contact between unbonded polygons");
-  r.declare_real("contact.stiffness", 1.0, "E", "contact modulus E_c of F = E_c A_ov / l_c", positive);
-  r.declare_real("contact.damping", 0.0, "1", "normal damping ratio of a contact (1 = critical)",
-                 Range{0.0, 10.0, false, false});
-  r.declare_real("contact.friction", 0.0, "1", "Coulomb friction coefficient", Range{0.0, 10.0, false, false});
-  r.declare_real("contact.skin", 0.3, "l0", "Verlet skin of the contact candidate list",
-                 Range{0.0, 5.0, true, false});
-  r.declare_real("run.dt_safety", 1.0 / 3.0, "1",
-                 "time step as a fraction of the Gear stability limit at the stiffest mode",
-                 Range{0.0, 1.0, true, false});
+  declare_dem_model_parameters(r);
   r.declare_integer("run.threads", 0, "", "OpenMP threads (0 = all cores); results do not depend on it",
                     Range{0.0, 1024.0, false, false});
   r.declare_real("dem.wave_speed", 0.0, "l0/t",
                  "elastic wave speed v_e; 0 = measured on the lattice (cached)",
                  Range{0.0, {}, false, false});
-}
-
-ModelParameters model_parameters_from_config(const Config& c) {
-  ModelParameters m;
-  m.density = c.real("material.density");
-  m.beam.young_modulus = c.real("beam.young_modulus");
-  m.beam.eps_th = c.real("beam.eps_th");
-  m.beam.theta_th = c.real("beam.theta_th");
-  m.beam.tension_only = c.boolean("beam.tension_only");
-  m.beam.threshold_spread = c.real("beam.threshold_spread");
-  m.beam.threshold_distribution = c.string("beam.threshold_distribution") == "uniform"
-                                      ? ThresholdDistribution::uniform
-                                      : ThresholdDistribution::weibull;
-  m.beam.threshold_seed = static_cast<std::uint64_t>(c.integer("beam.threshold_seed"));
-  if (m.beam.threshold_distribution == ThresholdDistribution::uniform && m.beam.threshold_spread >= 1.0)
-    throw ConfigError("beam.threshold_spread", "must be below 1 for the uniform distribution");
-  m.contact_enabled = c.boolean("contact.enabled");
-  m.contact.stiffness = c.real("contact.stiffness");
-  m.contact.damping = c.real("contact.damping");
-  m.contact.friction = c.real("contact.friction");
-  m.contact_skin = c.real("contact.skin");
-  m.dt_safety = c.real("run.dt_safety");
-  return m;
 }
 
 namespace {
@@ -296,13 +252,12 @@ nlohmann::json run_dem(const Config& config, const std::string& out_dir, const D
 
   if (options.fragments_out) *options.fragments_out = fragments;
   if (options.timing_table) {
-    const SectionTimes& st = model.section_times();
-    double accounted = 0;
-    for (double v : st.seconds) accounted += v;
-    const double other = std::max(0.0, loop_seconds - accounted);
+    const ringfrag::SectionTimes& st = model.section_times();
+    const double other = std::max(0.0, loop_seconds - st.total());
     std::printf("\n  section          time [s]      %%\n");
-    for (int k = 0; k < SectionTimes::n_sections; ++k)
-      std::printf("  %-15s %9.3f  %5.1f\n", SectionTimes::name(k), st.seconds[k], 100 * st.seconds[k] / loop_seconds);
+    for (std::size_t k = 0; k < st.size(); ++k)
+      std::printf("  %-15s %9.3f  %5.1f\n", st.name(k).c_str(), st.seconds(k),
+                  100 * st.seconds(k) / loop_seconds);
     std::printf("  %-15s %9.3f  %5.1f\n", "observe/other", other, 100 * other / loop_seconds);
     std::printf("  %-15s %9.3f\n", "output", output_seconds);
     std::printf("  %.3g polygon-steps/s, %.3g beam-steps/s on %d thread(s)\n\n",

@@ -19,11 +19,12 @@
 #include <omp.h>
 #endif
 
-#include "support/same_bits.hpp"
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/dem/beam_kernel.hpp"
 #include "ringfrag/dem/beam_law.hpp"
 #include "ringfrag/dem/gear_integrator.hpp"
+#include "support/same_bits.hpp"
 
 namespace {
 
@@ -634,6 +635,95 @@ TEST(BeamBreaking, PerBeamThresholdsFollowTheDocumentedLaws) {
     double dissipated = 0.0;
     EXPECT_EQ(ringfrag::dem::apply_breaking(beam, dissipated), margin > 1.0 ? 1u : 0u);
   }
+}
+
+/// A toy breaking rule defined here, not in dem/: a beam breaks when ε > limit, whatever its
+/// end rotations. It plugs into the kernel through the template compute_beam_forces.
+struct StrainAboveLimit {
+  double limit;
+  double measure(std::ptrdiff_t, double strain, double, double) const { return strain / limit; }
+};
+
+/// A straight chain of n_beams + 1 bodies along x, spacing 1, width 1, beam b joining b and b+1.
+BeamSet straight_chain(std::size_t n_beams) {
+  std::vector<int> body_i(n_beams), body_j(n_beams);
+  std::vector<double> width(n_beams, 1.0), x0(n_beams + 1), y0(n_beams + 1, 0.0),
+      phi0(n_beams + 1, 0.0);
+  for (std::size_t b = 0; b < n_beams; ++b) {
+    body_i[b] = static_cast<int>(b);
+    body_j[b] = static_cast<int>(b + 1);
+  }
+  for (std::size_t k = 0; k <= n_beams; ++k) x0[k] = static_cast<double>(k);
+  return ringfrag::dem::build_beam_set(n_beams + 1, n_beams, body_i.data(), body_j.data(),
+                                       width.data(), x0.data(), y0.data(), phi0.data(), {});
+}
+
+TEST(BeamBreaking, AToyBreakingRulePlugsIntoTheKernel) {
+  // Five beams with strains 0.001, 0.004, −0.02, 0.0021, 0.0019 and the last body turned by
+  // 0.2 rad. The toy rule (ε > 0.002) must break exactly beams 1 and 3; the model's rule
+  // (ε_th = 0.003, Θ_th = 0.05, compression counts) breaks 1 (strain), 2 (compression) and 4
+  // (rotation) instead. Every strain is at least 5 % away from a threshold, far beyond
+  // round-off. Forces, torques and energies do not depend on the rule: compared to 1e-12
+  // relative, not bit for bit, because this translation unit may be compiled with FMA
+  // contraction while the registered kernel is not.
+  const std::vector<double> strain = {0.001, 0.004, -0.02, 0.0021, 0.0019};
+  State s{std::vector<double>(6, 0.0), std::vector<double>(6, 0.0), std::vector<double>(6, 0.0)};
+  for (std::size_t b = 0; b < strain.size(); ++b) s.x[b + 1] = s.x[b] + 1.0 + strain[b];
+  s.phi[5] = 0.2;
+
+  BeamSet toy = straight_chain(strain.size());
+  BeamSet model = straight_chain(strain.size());
+  const StrainAboveLimit rule{0.002};
+  ringfrag::dem::compute_beam_forces(toy, s.x.data(), s.y.data(), s.phi.data(), rule);
+  compute(model, s);
+  EXPECT_EQ(toy.n_over_threshold, 2u);
+  for (std::size_t b = 0; b < strain.size(); ++b) {
+    EXPECT_NEAR(toy.breaking_measure[b], strain[b] / 0.002, 1e-9) << "beam " << b;
+    const double scale = std::abs(model.force_x_j[b]) + std::abs(model.torque_i[b]) + 1e-300;
+    EXPECT_NEAR(toy.force_x_j[b], model.force_x_j[b], 1e-12 * scale) << "beam " << b;
+    EXPECT_NEAR(toy.force_y_j[b], model.force_y_j[b], 1e-12 * scale) << "beam " << b;
+    EXPECT_NEAR(toy.torque_i[b], model.torque_i[b], 1e-12 * scale) << "beam " << b;
+    EXPECT_NEAR(toy.torque_j[b], model.torque_j[b], 1e-12 * scale) << "beam " << b;
+    EXPECT_NEAR(toy.energy[b], model.energy[b], 1e-12 * model.energy[b]) << "beam " << b;
+  }
+
+  double dissipated_toy = 0.0, dissipated_model = 0.0;
+  const double held = toy.energy[1] + toy.energy[3];
+  std::vector<int> broken_toy, broken_model;
+  EXPECT_EQ(ringfrag::dem::apply_breaking(toy, dissipated_toy, &broken_toy), 2u);
+  EXPECT_EQ(broken_toy, (std::vector<int>{1, 3}));
+  EXPECT_EQ(dissipated_toy, held);
+  EXPECT_EQ(toy.n_intact, 3u);
+  EXPECT_EQ(ringfrag::dem::apply_breaking(model, dissipated_model, &broken_model), 3u);
+  EXPECT_EQ(broken_model, (std::vector<int>{1, 2, 4}));
+
+  // Broken stays broken under the toy rule too: nothing more breaks at the same state.
+  ringfrag::dem::compute_beam_forces(toy, s.x.data(), s.y.data(), s.phi.data(), rule);
+  EXPECT_EQ(toy.n_over_threshold, 0u);
+  EXPECT_EQ(toy.breaking_measure[1], 0.0);
+  EXPECT_EQ(ringfrag::dem::apply_breaking(toy, dissipated_toy), 0u);
+}
+
+TEST(BeamLaw, EnergyAtAStateMatchesTheKernelAndLeavesTheSetAlone) {
+  // total_beam_energy(beams, x, y, phi) is the observer's energy (DemModel::elastic_energy): it
+  // must give the very bits of compute_beam_forces + total_beam_energy (same arithmetic, same
+  // order, both in beam_law.cpp) and must not touch the set's per-beam results.
+  const ringfrag::RingMesh mesh = sector_mesh(6, 60, 20.0, 26.0);
+  const State predicted = moved(mesh_reference(mesh), 0.3, {0, 0}, {1, 1}, 3e-3, 1e-2, 5);
+  const State corrected = moved(mesh_reference(mesh), 0.4, {0, 0}, {1, 1}, 3e-3, 1e-2, 6);
+  BeamSet beams = ringfrag::dem::build_beam_set(mesh, {});
+  for (std::size_t b = 0; b < beams.size(); b += 5) ringfrag::dem::set_beam_intact(beams, b, false);
+  compute(beams, predicted);
+  const std::vector<double> energy_before = beams.energy;
+  const std::vector<double> measure_before = beams.breaking_measure;
+  const std::size_t over_before = beams.n_over_threshold;
+  const double observed = ringfrag::dem::total_beam_energy(
+      beams, corrected.x.data(), corrected.y.data(), corrected.phi.data());
+  EXPECT_TRUE(same_bits(beams.energy, energy_before));
+  EXPECT_TRUE(same_bits(beams.breaking_measure, measure_before));
+  EXPECT_EQ(beams.n_over_threshold, over_before);
+  EXPECT_TRUE(same_bits({observed}, {beam_energy(beams, corrected)}));
+  EXPECT_GT(observed, 0.0);
 }
 
 TEST(BeamParametersTest, RejectsOutOfRangeValuesNamingTheParameter) {

@@ -536,6 +536,57 @@ TEST(ContactLaw, FlatContactEnergyIsTheWorkOfTheForce) {
   }
 }
 
+TEST(ContactLaw, StiffnessBoundCoversTheStiffnessTheLawProduces) {
+  // The time step rests on contact_stiffness_bound: it must not be below the effective
+  // stiffness dF_e/dδ of the force the law actually produces. Unit square a = [0, 1]² and a unit
+  // square b with its centre at (1.5 − δ, 0.5 + s), turned by θ about its centre, pushed along
+  // x a depth δ into a, for a grid of depths, lateral offsets and turns. Pushing along x,
+  // dA_ov/dδ is the y-extent of the overlap's leading edge, at most a's height 1, so
+  // dF_e/dδ ≤ E_c·1/l_c: the bound for the shared edge w = 1 of the two squares side by side,
+  // reached exactly by a flat face (θ = s = 0). The bound for any pair, 4·E_c, is larger still
+  // (1/l_c = 2√π ≈ 3.54 < 4 for unit areas).
+  // Tolerance 1e-9 relative: F_e is linear (flat face) or quadratic (corner) in δ within ±h
+  // except where the overlap changes shape, so the central difference has no truncation error
+  // and its round-off is ~1e-16·F/h ≈ 1e-13 of the derivative.
+  ContactParameters parameters;
+  parameters.stiffness = 1.7;
+  const double bound_for_shared_edge = contact_stiffness_bound(parameters, 1.0, 1.0, 1.0);
+  const double bound_for_any_pair = contact_stiffness_bound(parameters);
+  EXPECT_NEAR(bound_for_shared_edge, 1.7 * 2.0 * std::sqrt(pi), 1e-13);  // E_c·w/l_c by hand
+  EXPECT_EQ(bound_for_any_pair, 4.0 * 1.7);
+  const auto va = square({0.0, 0.0}, 1.0);
+  const double h = 1e-4;
+  std::size_t n_sampled = 0;
+  for (const double turn : {0.0, 0.1, 0.3, 0.7}) {
+    for (const double offset : {0.0, 0.3, 0.7}) {
+      for (const double depth : {0.02, 0.05, 0.2}) {
+        auto normal_force_at = [&](double d) {
+          const Vec2 centre{1.5 - d, 0.5 + offset};
+          const double c = std::cos(turn), sn = std::sin(turn);
+          std::vector<Vec2> vb;
+          for (const Vec2 corner :
+               {Vec2{-0.5, -0.5}, Vec2{0.5, -0.5}, Vec2{0.5, 0.5}, Vec2{-0.5, 0.5}})
+            vb.push_back(
+                {centre.x + c * corner.x - sn * corner.y, centre.y + sn * corner.x + c * corner.y});
+          ContactForce f;
+          return contact_force(body(va), body(vb), parameters, f) ? f.normal_force : 0.0;
+        };
+        const double stiffness =
+            (normal_force_at(depth + h) - normal_force_at(depth - h)) / (2.0 * h);
+        if (!(normal_force_at(depth) > 0.0)) continue;  // a turned square may not reach a yet
+        ++n_sampled;
+        EXPECT_GE(bound_for_shared_edge * (1.0 + 1e-9), stiffness)
+            << "turn " << turn << " offset " << offset << " depth " << depth;
+        EXPECT_GE(bound_for_any_pair, stiffness);
+        if (turn == 0.0 && offset == 0.0) {  // a flat face: the bound is the stiffness itself
+          EXPECT_NEAR(stiffness, bound_for_shared_edge, 1e-9 * bound_for_shared_edge);
+        }
+      }
+    }
+  }
+  EXPECT_GE(n_sampled, 30u);
+}
+
 TEST(ContactLaw, MomentumConservedForRandomContacts) {
   // Both forces act at the overlap centroid, so F_a + F_b = 0 exactly and
   // x_a×F_a + x_b×F_b + τ_a + τ_b = p×(F_a + F_b) = 0 up to round-off. Round-off scale:

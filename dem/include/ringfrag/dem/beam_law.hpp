@@ -28,9 +28,11 @@
 // linear momentum; U depends on d only through |d| and its rotation relative to the bodies,
 // so rigid motions of a pair give no force (objectivity).
 //
-// Breaking: a beam is removed for good when
+// Breaking: a beam is removed for good when the breaking measure of the rule exceeds 1. The rule
+// is a compile-time policy of the kernel (breaking_rule.hpp); the model's rule (SPEC §3) is
 //   (ε⁺/ε_th)² + max(|Θi|, |Θj|)/Θ_th > 1,   ε⁺ = max(ε, 0) with tension_only, ε otherwise.
-// The energy it held is handed back for the driver to book as dissipated.
+// The energy it held is handed back for the driver to book as dissipated. The kernel itself,
+// a template on the rule, is in beam_kernel.hpp.
 //
 // Determinism: compute_beam_forces writes one result per beam (no scatter, no atomics); the
 // gather sums, for each body, its beams in ascending beam index through a CSR adjacency, so the
@@ -49,6 +51,9 @@
 #include <limits>
 #include <vector>
 
+#include "ringfrag/common/config.hpp"
+#include "ringfrag/dem/breaking_rule.hpp"
+
 namespace ringfrag {
 struct RingMesh;
 }
@@ -65,7 +70,8 @@ enum class ThresholdDistribution {
   uniform,
 };
 
-/// Material and breaking parameters of the beams. Declared once here with their defaults.
+/// Material and breaking parameters of the beams. The defaults live only in the member
+/// initialisers; bind() gives each field its configuration key, unit, doc and range.
 struct BeamParameters {
   double young_modulus = 1.0;  ///< E [ρ l0² / t²]; the project's unit
   double eps_th = 0.003;       ///< axial strain threshold ε_th [–]
@@ -77,6 +83,27 @@ struct BeamParameters {
   /// Seed of the per-beam thresholds (std::mt19937_64 through std::seed_seq, drawn in ascending
   /// beam index; only used when threshold_spread > 0). Same seed → same thresholds.
   std::uint64_t threshold_seed = 1;
+
+  /// The beam.* keys (common/include/ringfrag/common/parameter_binding.hpp), in the order
+  /// `ringfrag config --defaults` prints them.
+  template <class Binder>
+  void bind(Binder& b) {
+    const Range positive{0.0, {}, true, false};
+    b.real("beam.young_modulus", young_modulus, "E",
+           "Young's modulus of the beams (the unit of stress)", positive);
+    b.real("beam.eps_th", eps_th, "1", "axial strain threshold of the breaking rule", positive);
+    b.real("beam.theta_th", theta_th, "rad", "end-rotation threshold of the breaking rule",
+           positive);
+    b.boolean("beam.tension_only", tension_only, "only tensile strain counts in the breaking rule");
+    b.real("beam.threshold_spread", threshold_spread, "1",
+           "spread of per-beam strain thresholds (0 = all equal; see docs/dem.md)",
+           Range{0.0, 10.0, false, false});
+    b.choice(
+        "beam.threshold_distribution", threshold_distribution, "law of the per-beam thresholds",
+        {{ThresholdDistribution::weibull, "weibull"}, {ThresholdDistribution::uniform, "uniform"}});
+    b.integer("beam.threshold_seed", threshold_seed, "", "seed of the per-beam thresholds",
+              Range{0.0, 9.007199254740992e15, false, false});
+  }
 
   /// Throws std::invalid_argument naming the parameter when a value is out of range.
   void validate() const;
@@ -121,7 +148,7 @@ struct BeamSet {
   std::vector<double> torque_i;          ///< torque on body i, −Mi [moment]
   std::vector<double> torque_j;          ///< torque on body j, −Mj [moment]
   std::vector<double> energy;            ///< U [energy]
-  std::vector<double> breaking_measure;  ///< (ε⁺/ε_th)² + max(|Θi|,|Θj|)/Θ_th [–]
+  std::vector<double> breaking_measure;  ///< the breaking rule's measure, > 1: breaks [–]
   std::size_t n_over_threshold = 0;      ///< intact beams with breaking_measure > 1
 
   // Body → beams adjacency (CSR). The beams of body k are the entries
@@ -194,8 +221,23 @@ BeamSet build_beam_set(std::size_t n_bodies, std::size_t n_beams, const int* bod
 /// and n_intact consistent. Its per-beam results are zeroed when it is marked broken.
 void set_beam_intact(BeamSet& beams, std::size_t b, bool intact);
 
+/// The model's breaking rule (SPEC §3) with the thresholds and the tension-only option of the set.
+inline StrainRotationBreakingRule strain_rotation_rule(const BeamSet& beams) {
+  return StrainRotationBreakingRule(beams.inv_eps_th.data(), beams.inv_theta_th,
+                                    beams.tension_only);
+}
+
 /// Per-beam forces, torques, energies and breaking measures at the body state (x, y, phi)
-/// (arrays of n_bodies). OpenMP parallel over beams, static schedule, no atomics, no allocation.
+/// (arrays of n_bodies), breaking measures by `rule`. OpenMP parallel over beams, static
+/// schedule, no atomics, no allocation.
+///
+/// Registered breaking rules: one non-template overload each, defined in beam_law.cpp with the
+/// instruction-set clones of the kernel. A rule that is not registered here runs through the
+/// template overload in beam_kernel.hpp.
+void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi,
+                         const StrainRotationBreakingRule& rule);
+
+/// As above with the model's rule, strain_rotation_rule(beams).
 void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi);
 
 /// Sums the per-beam results into per-body arrays (n_bodies each) through the CSR adjacency,
@@ -216,6 +258,12 @@ std::size_t apply_breaking(BeamSet& beams, double& dissipated_energy,
 /// Σ U over the intact beams from the latest compute_beam_forces [energy], summed sequentially
 /// in ascending beam index (independent of the thread count; meant for observe steps).
 double total_beam_energy(const BeamSet& beams);
+
+/// Σ U over the intact beams at the body state (x, y, phi) [energy], without touching `beams`:
+/// the same per-beam arithmetic as compute_beam_forces and the same sequential sum in
+/// ascending beam index, so it equals compute_beam_forces + total_beam_energy bit for bit.
+/// Sequential (meant for observe steps).
+double total_beam_energy(const BeamSet& beams, const double* x, const double* y, const double* phi);
 
 /// A rigorous upper bound of the highest natural angular frequency of the intact beam network
 /// linearised about the reference state [1/t]: Gershgorin's theorem on M^{-1/2} K M^{-1/2}

@@ -43,16 +43,29 @@
 
 #include <cstddef>
 
+#include "ringfrag/common/config.hpp"
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/dem/contact_geometry.hpp"
 
 namespace ringfrag::dem {
 
-/// Contact parameters, read from the configuration by the driver.
+/// Contact parameters. The defaults live only in the member initialisers; bind() gives each
+/// field its configuration key, unit, doc and range.
 struct ContactParameters {
   double stiffness = 1.0;  ///< E_c [E]
   double damping = 0.0;    ///< ζ, normal damping ratio relative to critical [-]
   double friction = 0.0;   ///< μ, Coulomb friction coefficient [-]
+
+  /// contact.stiffness, contact.damping, contact.friction (parameter_binding.hpp).
+  template <class Binder>
+  void bind(Binder& b) {
+    b.real("contact.stiffness", stiffness, "E", "contact modulus E_c of F = E_c A_ov / l_c",
+           Range{0.0, {}, true, false});
+    b.real("contact.damping", damping, "1", "normal damping ratio of a contact (1 = critical)",
+           Range{0.0, 10.0, false, false});
+    b.real("contact.friction", friction, "1", "Coulomb friction coefficient",
+           Range{0.0, 10.0, false, false});
+  }
 };
 
 /// One body as the contact law sees it, in current world coordinates.
@@ -82,6 +95,22 @@ struct ContactForce {
 
 /// 1/l_c = 1/r_a + 1/r_b with r = √(area/π) [1/l0]. Constant per pair: a caller may cache it.
 double inverse_contact_length(double area_a, double area_b);
+
+/// Stiffness bounds of the law, for the time step: the largest normal stiffness k_n [E] a contact
+/// can present; the model combines them with the masses (reduced mass, Gershgorin, power
+/// iteration). A new contact law provides its own pair of bounds.
+///
+/// A contact between bodies of areas area_a and area_b whose overlap is at most `max_width`
+/// wide across the normal: k_n = E_c·w/l_c grows with the width w, so E_c·max_width/l_c. For
+/// a bonded pair pressed back across its shared edge (the most likely contact once its beam
+/// breaks), max_width is the edge length, and this is the exact dF_e/dδ of a flat face pushed
+/// a depth δ into the other (A_ov = w·δ).
+double contact_stiffness_bound(const ContactParameters& parameters, double area_a, double area_b,
+                               double max_width);
+
+/// Any pair whose overlap is no wider than the diameter 2r of the smaller body's equal-area
+/// circle: k_n ≤ E_c·2r_min·(1/r_a + 1/r_b) ≤ E_c·2r_min·2/r_min = 4·E_c [E].
+double contact_stiffness_bound(const ContactParameters& parameters);
 
 /// The contact force between a and b (not joined by an intact beam: that is the caller's
 /// test). Returns false, with `force` zeroed, when their polygons do not overlap with positive

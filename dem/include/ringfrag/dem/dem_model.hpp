@@ -6,16 +6,17 @@
 // gathered sequentially or through a CSR), so a run is bit-identical for any thread count.
 #pragma once
 
-#include <array>
-#include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "ringfrag/common/config.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_output.hpp"
+#include "ringfrag/common/section_timer.hpp"
 #include "ringfrag/dem/beam_law.hpp"
 #include "ringfrag/dem/cell_list.hpp"
 #include "ringfrag/dem/contact_law.hpp"
@@ -23,7 +24,8 @@
 
 namespace ringfrag::dem {
 
-/// Physical and numerical parameters of the model (no loading, no output).
+/// Physical and numerical parameters of the model (no loading, no output). The defaults live
+/// only in the member initialisers; bind() lists every configuration key (see dem_parameters.hpp).
 struct ModelParameters {
   double density = 1.0;           ///< ρ [mass / l0²]
   BeamParameters beam;
@@ -31,13 +33,21 @@ struct ModelParameters {
   ContactParameters contact;
   double contact_skin = 0.3;      ///< Verlet skin of the contact candidate list [l0]
   double dt_safety = gear6_recommended_safety;  ///< fraction of the Gear stability limit
-};
 
-/// Where a step's time went, in seconds, by section (LAMMPS-style breakdown).
-struct SectionTimes {
-  enum Section { integration, beam_forces, breaking, contact_search, contact_forces, n_sections };
-  std::array<double, n_sections> seconds{};
-  static const char* name(int s);
+  /// material.density (declared with the mesh's material.* keys, only read here), beam.*,
+  /// contact.*, run.dt_safety, in the order `ringfrag config --defaults` prints them.
+  template <class Binder>
+  void bind(Binder& b) {
+    b.shared_real("material.density", density);
+    beam.bind(b);
+    b.boolean("contact.enabled", contact_enabled, "overlap-area contact between unbonded polygons");
+    contact.bind(b);
+    b.real("contact.skin", contact_skin, "l0", "Verlet skin of the contact candidate list",
+           Range{0.0, 5.0, true, false});
+    b.real("run.dt_safety", dt_safety, "1",
+           "time step as a fraction of the Gear stability limit at the stiffest mode",
+           Range{0.0, 1.0, true, false});
+  }
 };
 
 /// NaN or blow-up, with the step and the body.
@@ -45,6 +55,9 @@ using InstabilityError = ringfrag::InstabilityError;
 
 class DemModel {
  public:
+  /// The sections of section_times(), in the order of the timing table.
+  enum Section : std::size_t { integration, beam_forces, breaking, contact_search, contact_forces };
+
   DemModel(const RingMesh& mesh, const ModelParameters& parameters);
 
   // --- loading and constraints (before or between steps) ---
@@ -85,8 +98,9 @@ class DemModel {
   std::uint64_t n_contact_rebuilds() const { return n_rebuilds_; }
 
   double kinetic_energy() const;
-  /// Σ U of the intact beams at the current (corrected) state.
-  double elastic_energy();
+  /// Σ U of the intact beams at the current (corrected) state (the beam set is left as the
+  /// latest force evaluation filled it).
+  double elastic_energy() const;
   /// Estimated elastic energy of the contacts of the latest force evaluation (see contact_law).
   double contact_energy() const { return contact_energy_; }
   /// Energy removed by broken beams plus contact damping/friction so far.
@@ -98,7 +112,8 @@ class DemModel {
   double last_break_time() const { return last_break_time_; }
   /// The world coordinates of body b's polygon.
   void world_polygon(std::size_t b, std::vector<Vec2>& out) const;
-  const SectionTimes& section_times() const { return times_; }
+  /// Wall time of the steps so far by Section [s].
+  const ringfrag::SectionTimes& section_times() const { return times_; }
   /// 1 for each intact beam, indexed like the mesh links.
   std::vector<std::uint8_t> link_intact() const { return beams_.intact; }
 
@@ -165,7 +180,8 @@ class DemModel {
   double dissipated_contact_ = 0.0;
   double last_break_time_ = -1.0;
   std::vector<int> newly_broken_;
-  SectionTimes times_;
+  ringfrag::SectionTimes times_{std::vector<std::string>{"integration", "beam forces", "breaking",
+                                                         "contact search", "contact forces"}};
 };
 
 }  // namespace ringfrag::dem

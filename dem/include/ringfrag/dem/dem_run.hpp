@@ -13,15 +13,14 @@
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/run_output.hpp"
 #include "ringfrag/dem/dem_model.hpp"
+#include "ringfrag/dem/dem_parameters.hpp"
 
 namespace ringfrag::dem {
 
-/// beam.*, contact.*, run.dt_safety, run.threads and dem.wave_speed (the shared load.* and
-/// run.* keys come from declare_run_parameters).
+/// beam.*, contact.*, run.dt_safety (declare_dem_model_parameters), run.threads and
+/// dem.wave_speed (the shared load.* and run.* keys come from declare_run_parameters).
+/// model_parameters_from_config is in dem_parameters.hpp.
 void declare_dem_parameters(ParameterRegistry& registry);
-
-/// The model parameters from a resolved configuration (throws ConfigError naming the key).
-ModelParameters model_parameters_from_config(const Config& config);
 
 struct DemRunOptions {
   bool progress = false;       ///< progress line on stderr (the CLI sets it on a terminal)

@@ -1,0 +1,214 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The beam kernel as a template on the breaking rule (breaking_rule.hpp): the vectorised loop
+// over beams, the per-beam arithmetic it shares with the energy observer, and the static split
+// of the beam range over OpenMP threads. The model of beam_law.hpp is written out there.
+//
+// This is an implementation header. beam_law.cpp includes it to build the registered rules'
+// kernels (instruction-set clones, -ffp-contract=off: bit-identical on every machine); code that
+// brings a rule of its own (e.g. a test) includes it and calls the template compute_beam_forces
+// below, which is then compiled with that code's flags. Keep the floating-point operations and
+// their order as they are: the regression summary and the bit-identity tests depend on them.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "ringfrag/dem/beam_law.hpp"
+#include "ringfrag/dem/breaking_rule.hpp"
+
+#if defined(__GNUC__) || defined(__clang__)
+#define RINGFRAG_BEAM_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define RINGFRAG_BEAM_ALWAYS_INLINE inline
+#endif
+
+namespace ringfrag::dem {
+
+namespace detail {
+
+#ifdef _OPENMP
+/// Below this many beams a parallel region costs more than it saves (results do not depend on it).
+constexpr std::ptrdiff_t parallel_threshold_beams = 2048;
+#endif
+
+/// Nearest integer of t for |t| < 2^51, by the add-and-subtract-1.5·2^52 rounding of IEEE
+/// doubles (round-to-nearest mode). Branch-free and vectorisable without SSE4.1 round
+/// instructions; exact and identical in scalar and vector code.
+RINGFRAG_BEAM_ALWAYS_INLINE double round_to_integer(double t) {
+  constexpr double shifter = 6755399441055744.0;  // 1.5 · 2^52
+  return (t + shifter) - shifter;
+}
+
+/// Maps an angle [rad] to [−π, π] (up to the rounding of the 2π multiple).
+RINGFRAG_BEAM_ALWAYS_INLINE double wrap_angle(double angle) {
+  constexpr double two_pi = 6.283185307179586476925286766559;
+  constexpr double inv_two_pi = 0.15915494309189533576888376337251;
+  return angle - two_pi * round_to_integer(angle * inv_two_pi);
+}
+
+/// value where mask is all ones, +0 where it is zero: a bitwise select. Unlike `alive ? v : 0`
+/// it never lets the compiler move the beam computation under a branch (which, with the default
+/// -ftrapping-math, blocks vectorisation), and unlike `alive * v` it turns a NaN into 0.
+RINGFRAG_BEAM_ALWAYS_INLINE double keep_if(double value, std::uint64_t mask) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &value, sizeof bits);
+  bits &= mask;
+  double kept = 0.0;
+  std::memcpy(&kept, &bits, sizeof kept);
+  return kept;
+}
+
+// The per-beam arithmetic, shared by the kernel and the energy observer. Each helper returns one
+// double: in an `omp simd` loop, GCC turns every local whose address is taken (a struct returned
+// through memory, an output reference) into a per-lane array before inlining, which stops the
+// vectoriser (measured: 5× slower). Scalar results stay in registers.
+
+/// ε = (L − L0)/L0 at the current length L [–].
+RINGFRAG_BEAM_ALWAYS_INLINE double axial_strain(double length, double rest_length,
+                                                double inv_rest_length) {
+  return (length - rest_length) * inv_rest_length;
+}
+
+/// β, the rotation of the centroid line d = (dx, dy) since t = 0 from its initial unit
+/// direction (dir0_x, dir0_y) [rad], robust for any angle.
+RINGFRAG_BEAM_ALWAYS_INLINE double centroid_line_rotation(double dir0_x, double dir0_y, double dx,
+                                                          double dy) {
+  return atan2_branchless(dir0_x * dy - dir0_y * dx, dir0_x * dx + dir0_y * dy);
+}
+
+/// Θ = wrap((φ − φ⁰) − β) of one end, turned = φ − φ⁰ [rad].
+RINGFRAG_BEAM_ALWAYS_INLINE double end_rotation(double turned, double beta) {
+  return wrap_angle(turned - beta);
+}
+
+/// End moment (EI/L0)(4Θ_near + 2Θ_far), k = EI/L0: Mi = end_moment(k, Θi, Θj) and
+/// Mj = end_moment(k, Θj, Θi) = (EI/L0)(2Θi + 4Θj) (IEEE addition commutes) [moment].
+RINGFRAG_BEAM_ALWAYS_INLINE double end_moment(double k, double theta_near, double theta_far) {
+  return k * (4.0 * theta_near + 2.0 * theta_far);
+}
+
+/// U = ½EA L0 ε² + (2EI/L0)(Θi² + ΘiΘj + Θj²); the bending part equals ½(Mi Θi + Mj Θj).
+RINGFRAG_BEAM_ALWAYS_INLINE double beam_energy(double half_axial_energy, double strain,
+                                               double moment_i, double moment_j, double theta_i,
+                                               double theta_j) {
+  return half_axial_energy * strain * strain + 0.5 * (moment_i * theta_i + moment_j * theta_j);
+}
+
+/// The beam kernel on beams [begin, end): one result per beam, written to the beam's own
+/// slots. Broken beams are evaluated as well (keeps the loop branch-free and vectorised) and
+/// their results masked to zero. Returns how many intact beams have a breaking measure > 1.
+/// The rule is taken by value: a local copy lives in registers, where a reference could alias
+/// the stores of the loop.
+template <class BreakingRule>
+RINGFRAG_BEAM_ALWAYS_INLINE std::size_t beam_kernel(BeamSet& beams, const double* x,
+                                                    const double* y, const double* phi,
+                                                    const BreakingRule rule, std::ptrdiff_t begin,
+                                                    std::ptrdiff_t end) {
+  const int* body_i = beams.body_i.data();
+  const int* body_j = beams.body_j.data();
+  const double* rest_length = beams.rest_length.data();
+  const double* inv_rest_length = beams.inv_rest_length.data();
+  const double* axial_stiffness = beams.axial_stiffness.data();
+  const double* bending_stiffness = beams.bending_stiffness.data();
+  const double* half_axial_energy = beams.half_axial_energy.data();
+  const double* dir0_x = beams.dir0_x.data();
+  const double* dir0_y = beams.dir0_y.data();
+  const double* phi0_i = beams.phi0_i.data();
+  const double* phi0_j = beams.phi0_j.data();
+  // 64-bit mask, not the 8-bit flag: a narrow type in the loop would make the vectoriser use
+  // 8–64 lanes and spill.
+  const std::uint64_t* intact_mask = beams.intact_mask.data();
+  double* force_x_j = beams.force_x_j.data();
+  double* force_y_j = beams.force_y_j.data();
+  double* torque_i = beams.torque_i.data();
+  double* torque_j = beams.torque_j.data();
+  double* energy = beams.energy.data();
+  double* breaking_measure = beams.breaking_measure.data();
+
+  // A count, not a max: an integer sum reduction vectorises with every compiler, a floating-point
+  // max (NaN semantics) does not with Clang.
+  std::size_t n_over = 0;
+#pragma omp simd reduction(+ : n_over)
+  for (std::ptrdiff_t b = begin; b < end; ++b) {
+    const int i = body_i[b];
+    const int j = body_j[b];
+    const double dx = x[j] - x[i];
+    const double dy = y[j] - y[i];
+    const double length = std::sqrt(dx * dx + dy * dy);
+    const double inv_length = 1.0 / length;
+    const double ex = dx * inv_length;
+    const double ey = dy * inv_length;
+    const double beta = centroid_line_rotation(dir0_x[b], dir0_y[b], dx, dy);
+    const double theta_i = end_rotation(phi[i] - phi0_i[b], beta);
+    const double theta_j = end_rotation(phi[j] - phi0_j[b], beta);
+    const double strain = axial_strain(length, rest_length[b], inv_rest_length[b]);
+
+    const double axial_force = axial_stiffness[b] * strain;  // N = EA ε, > 0 in tension
+    const double k = bending_stiffness[b];                   // EI/L0
+    const double moment_i = end_moment(k, theta_i, theta_j);
+    const double moment_j = end_moment(k, theta_j, theta_i);
+    const double shear = (moment_i + moment_j) * inv_length;
+    // F_j = −N e + shear n with n = (−e_y, e_x).
+    const double fx = -axial_force * ex - shear * ey;
+    const double fy = -axial_force * ey + shear * ex;
+    const double u =
+        beam_energy(half_axial_energy[b], strain, moment_i, moment_j, theta_i, theta_j);
+    const double measure = rule.measure(b, strain, theta_i, theta_j);
+
+    const std::uint64_t alive = intact_mask[b];
+    force_x_j[b] = keep_if(fx, alive);
+    force_y_j[b] = keep_if(fy, alive);
+    torque_i[b] = keep_if(-moment_i, alive);
+    torque_j[b] = keep_if(-moment_j, alive);
+    energy[b] = keep_if(u, alive);
+    const double live_measure = keep_if(measure, alive);
+    breaking_measure[b] = live_measure;
+    n_over += live_measure > 1.0 ? 1 : 0;
+  }
+  return n_over;
+}
+
+/// Runs kernel_on_range(begin, end) → count over [0, n_beams), split statically into contiguous
+/// chunks with boundaries on multiples of 8 beams, one per OpenMP thread, and returns the sum
+/// of the counts. (A split by hand: a multiversioned kernel cannot sit under `omp for`.)
+template <class KernelOnRange>
+std::size_t run_on_beam_chunks(std::ptrdiff_t n_beams, KernelOnRange&& kernel_on_range) {
+  std::size_t n_over = 0;
+#ifdef _OPENMP
+#pragma omp parallel reduction(+ : n_over) if (n_beams >= parallel_threshold_beams)
+  {
+    const auto n_threads = static_cast<std::ptrdiff_t>(omp_get_num_threads());
+    const auto thread = static_cast<std::ptrdiff_t>(omp_get_thread_num());
+    const std::ptrdiff_t n_blocks = (n_beams + 7) / 8;
+    const std::ptrdiff_t begin = std::min(n_beams, 8 * (n_blocks * thread / n_threads));
+    const std::ptrdiff_t end = std::min(n_beams, 8 * (n_blocks * (thread + 1) / n_threads));
+    if (begin < end) n_over = kernel_on_range(begin, end);
+  }
+#else
+  n_over = kernel_on_range(std::ptrdiff_t{0}, n_beams);
+#endif
+  return n_over;
+}
+
+}  // namespace detail
+
+/// compute_beam_forces (beam_law.hpp) with any breaking rule, compiled in the caller's
+/// translation unit. The registered rules have non-template overloads in beam_law.hpp, which
+/// overload resolution prefers: they run the cloned kernels of beam_law.cpp.
+template <class BreakingRule>
+void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi,
+                         const BreakingRule& rule) {
+  beams.n_over_threshold = detail::run_on_beam_chunks(
+      static_cast<std::ptrdiff_t>(beams.size()), [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+        return detail::beam_kernel(beams, x, y, phi, rule, begin, end);
+      });
+}
+
+}  // namespace ringfrag::dem
