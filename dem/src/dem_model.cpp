@@ -49,8 +49,8 @@ DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
     }
     bounding_radius_[b] = r;
     if (mesh.vertex_count(b) > kMaxContactPolygonVertices)
-      throw std::invalid_argument(fmt::format("cell {} has {} vertices; contacts handle at most {}", b,
-                                              mesh.vertex_count(b), kMaxContactPolygonVertices));
+      throw std::invalid_argument(fmt::format("cell {} has {} vertices; contacts handle at most {}",
+                                              b, mesh.vertex_count(b), kMaxContactPolygonVertices));
   }
   beams_ = build_beam_set(mesh, parameters.beam);
   for (std::size_t k = 0; k < beams_.size(); ++k)
@@ -117,7 +117,8 @@ double power_iteration(std::size_t n_dofs, const std::vector<double>& inv_sqrt_m
 
 }  // namespace
 
-double DemModel::estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0) {
+double DemModel::estimate_beam_omega_max(const std::vector<double>& x0,
+                                         const std::vector<double>& y0) {
   if (beams_.size() == 0) return 0.0;
   std::vector<double> inv_sqrt_mass(3 * n_);
   for (std::size_t b = 0; b < n_; ++b) {
@@ -149,11 +150,13 @@ double DemModel::estimate_beam_omega_max(const std::vector<double>& x0, const st
   return std::min(1.1 * estimate, beam_omega_max(beams_, mass_.data(), inertia_.data()));
 }
 
-double DemModel::estimate_contact_omega_max(const std::vector<double>& x0, const std::vector<double>& y0) {
+double DemModel::estimate_contact_omega_max(const std::vector<double>& x0,
+                                            const std::vector<double>& y0) {
   const std::size_t n_springs = beams_.size();
   std::vector<double> stiffness(n_springs), ex(n_springs), ey(n_springs), row_sum(n_, 0.0);
   for (std::size_t k = 0; k < n_springs; ++k) {
-    const auto i = static_cast<std::size_t>(beams_.body_i[k]), j = static_cast<std::size_t>(beams_.body_j[k]);
+    const auto i = static_cast<std::size_t>(beams_.body_i[k]),
+               j = static_cast<std::size_t>(beams_.body_j[k]);
     // The pair pressed back across its shared edge of width w (the beam's A = w).
     stiffness[k] = contact_stiffness_bound(parameters_.contact, area_[i], area_[j], beams_.area[k]);
     const double dx = x0[j] - x0[i], dy = y0[j] - y0[i], l = std::hypot(dx, dy);
@@ -164,11 +167,13 @@ double DemModel::estimate_contact_omega_max(const std::vector<double>& x0, const
     row_sum[j] += stiffness[k] * (inv_mass_[j] + cross_term);
   }
   std::vector<double> inv_sqrt_mass(2 * n_);
-  for (std::size_t b = 0; b < n_; ++b) inv_sqrt_mass[b] = inv_sqrt_mass[n_ + b] = std::sqrt(inv_mass_[b]);
+  for (std::size_t b = 0; b < n_; ++b)
+    inv_sqrt_mass[b] = inv_sqrt_mass[n_ + b] = std::sqrt(inv_mass_[b]);
   const auto apply = [&](const std::vector<double>& u, std::vector<double>& f) {
     std::fill(f.begin(), f.end(), 0.0);
     for (std::size_t k = 0; k < n_springs; ++k) {
-      const auto i = static_cast<std::size_t>(beams_.body_i[k]), j = static_cast<std::size_t>(beams_.body_j[k]);
+      const auto i = static_cast<std::size_t>(beams_.body_i[k]),
+                 j = static_cast<std::size_t>(beams_.body_j[k]);
       const double stretch = ex[k] * (u[j] - u[i]) + ey[k] * (u[n_ + j] - u[n_ + i]);
       const double t = stiffness[k] * stretch;
       f[j] += t * ex[k];
@@ -179,7 +184,9 @@ double DemModel::estimate_contact_omega_max(const std::vector<double>& x0, const
   };
   double gershgorin = 0;
   for (double r : row_sum) gershgorin = std::max(gershgorin, std::sqrt(r));
-  double estimate = n_springs > 0 ? std::min(1.1 * power_iteration(2 * n_, inv_sqrt_mass, apply), gershgorin) : 0.0;
+  double estimate = n_springs > 0
+                        ? std::min(1.1 * power_iteration(2 * n_, inv_sqrt_mass, apply), gershgorin)
+                        : 0.0;
   // Floor for any body, bonded or not: the law's bound for any pair, against the reduced mass
   // m/2 of an equal partner.
   const double k_any_pair = contact_stiffness_bound(parameters_.contact);
@@ -250,7 +257,8 @@ void DemModel::prescribe_x_velocity(const std::vector<int>& bodies, double speed
   driven_speed_ = speed;
   driven_since_ = time_;
   driven_x0_.resize(bodies.size());
-  for (std::size_t k = 0; k < bodies.size(); ++k) driven_x0_[k] = x(static_cast<std::size_t>(bodies[k]));
+  for (std::size_t k = 0; k < bodies.size(); ++k)
+    driven_x0_[k] = x(static_cast<std::size_t>(bodies[k]));
 }
 
 void DemModel::rebuild_contact_list() {
@@ -271,7 +279,8 @@ void DemModel::rebuild_contact_list() {
   // separated by more than the skin along any axis cannot overlap before then.
   const auto n_bodies = static_cast<std::ptrdiff_t>(n_);
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t b = 0; b < n_bodies; ++b) transform_polygon(static_cast<std::size_t>(b), world_.data() + mesh_.vertex_offset[b]);
+  for (std::ptrdiff_t b = 0; b < n_bodies; ++b)
+    transform_polygon(static_cast<std::size_t>(b), world_.data() + mesh_.vertex_offset[b]);
   std::size_t kept = 0;
   candidate_beam_.resize(candidates_.size());
   candidate_gap_.resize(candidates_.size());
@@ -316,12 +325,14 @@ void DemModel::record_residual_overlaps() {
   // overlap each newly broken pair has now (see contact_force's residual_overlap).
   Vec2 poly_i[kMaxContactPolygonVertices], poly_j[kMaxContactPolygonVertices];
   for (int beam : newly_broken_) {
-    const auto i = static_cast<std::size_t>(beams_.body_i[beam]), j = static_cast<std::size_t>(beams_.body_j[beam]);
+    const auto i = static_cast<std::size_t>(beams_.body_i[beam]),
+               j = static_cast<std::size_t>(beams_.body_j[beam]);
     transform_polygon(i, poly_i);
     transform_polygon(j, poly_j);
     PolygonOverlap overlap;
     const Vec2 ci{x(i), y(i)}, cj{x(j), y(j)};
-    residual_overlap_[beam] = convex_overlap(poly_i, mesh_.vertex_count(i), ci, poly_j, mesh_.vertex_count(j), cj, overlap)
+    residual_overlap_[beam] = convex_overlap(poly_i, mesh_.vertex_count(i), ci, poly_j,
+                                             mesh_.vertex_count(j), cj, overlap)
                                   ? overlap.area
                                   : 0.0;
   }
@@ -333,11 +344,12 @@ void DemModel::transform_polygon(std::size_t b, Vec2* out) const {
   const double cx = q[b], cy = q[n_ + b];
   const std::size_t k0 = mesh_.vertex_offset[b], nv = mesh_.vertex_offset[b + 1] - k0;
   for (std::size_t k = 0; k < nv; ++k)
-    out[k] = {cx + c * local_x_[k0 + k] - s * local_y_[k0 + k], cy + s * local_x_[k0 + k] + c * local_y_[k0 + k]};
+    out[k] = {cx + c * local_x_[k0 + k] - s * local_y_[k0 + k],
+              cy + s * local_x_[k0 + k] + c * local_y_[k0 + k]};
 }
 
-ContactBody DemModel::contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices, Vec2 centroid,
-                                   const double* r1, double inv_dt) const {
+ContactBody DemModel::contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices,
+                                   Vec2 centroid, const double* r1, double inv_dt) const {
   ContactBody c;
   c.vertices = polygon;
   c.n_vertices = n_vertices;
@@ -360,13 +372,13 @@ void DemModel::compute_contact_forces() {
       bool moved = false;
       const auto n_bodies = static_cast<std::ptrdiff_t>(n_);
 #pragma omp parallel for schedule(static) reduction(|| : moved)
-    for (std::ptrdiff_t b = 0; b < n_bodies; ++b) {
-      const double dx = q[b] - reference_x_[b], dy = q[n_ + b] - reference_y_[b];
-      const double turn = std::abs(q[2 * n_ + b] - reference_phi_[b]) * bounding_radius_[b];
-      displacement_[b] = std::sqrt(dx * dx + dy * dy) + turn;
-      moved = moved || displacement_[b] > limit;
-    }
-    rebuild_needed_ = moved;
+      for (std::ptrdiff_t b = 0; b < n_bodies; ++b) {
+        const double dx = q[b] - reference_x_[b], dy = q[n_ + b] - reference_y_[b];
+        const double turn = std::abs(q[2 * n_ + b] - reference_phi_[b]) * bounding_radius_[b];
+        displacement_[b] = std::sqrt(dx * dx + dy * dy) + turn;
+        moved = moved || displacement_[b] > limit;
+      }
+      rebuild_needed_ = moved;
     }
     if (rebuild_needed_) rebuild_contact_list();
   }
@@ -409,7 +421,8 @@ void DemModel::compute_contact_forces() {
     // A pair whose beam broke: push back only beyond the overlap it had at the break, and let
     // that residual shrink as the pair separates (each beam belongs to one pair: no race).
     PolygonOverlap overlap;
-    const bool touching = contact_force(a, b, parameters_.contact, pair_force_[p], overlap, residual_overlap_[beam]);
+    const bool touching =
+        contact_force(a, b, parameters_.contact, pair_force_[p], overlap, residual_overlap_[beam]);
     if (touching) pair_active_[p] = 1;
     residual_overlap_[beam] = std::min(residual_overlap_[beam], touching ? overlap.area : 0.0);
   }
@@ -458,9 +471,10 @@ void DemModel::check_finite_positions() const {
   const double* q = gear_.position();
   for (std::size_t b = 0; b < n_; ++b) {
     if (!std::isfinite(q[b]) || !std::isfinite(q[n_ + b]) || !std::isfinite(q[2 * n_ + b]))
-      throw InstabilityError(fmt::format("NaN/instability at step {} (t = {:.6g}): body {} has a non-finite "
-                                         "position; reduce run.dt_safety or check the parameters",
-                                         steps_ + 1, time_ + dt_, b));
+      throw InstabilityError(
+          fmt::format("NaN/instability at step {} (t = {:.6g}): body {} has a non-finite "
+                      "position; reduce run.dt_safety or check the parameters",
+                      steps_ + 1, time_ + dt_, b));
   }
 }
 

@@ -27,11 +27,11 @@ namespace ringfrag::dem {
 /// Physical and numerical parameters of the model (no loading, no output). The defaults live
 /// only in the member initialisers; bind() lists every configuration key (see dem_parameters.hpp).
 struct ModelParameters {
-  double density = 1.0;           ///< ρ [mass / l0²]
+  double density = 1.0;  ///< ρ [mass / l0²]
   BeamParameters beam;
   bool contact_enabled = true;
   ContactParameters contact;
-  double contact_skin = 0.3;      ///< Verlet skin of the contact candidate list [l0]
+  double contact_skin = 0.3;                    ///< Verlet skin of the contact candidate list [l0]
   double dt_safety = gear6_recommended_safety;  ///< fraction of the Gear stability limit
 
   /// material.density (declared with the mesh's material.* keys, only read here), beam.*,
@@ -126,8 +126,8 @@ class DemModel {
   void check_finite_positions() const;
   void record_residual_overlaps();
   /// The contact law's view of a body (r1: scaled velocities of the integrator).
-  ContactBody contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices, Vec2 centroid,
-                           const double* r1, double inv_dt) const;
+  ContactBody contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices,
+                           Vec2 centroid, const double* r1, double inv_dt) const;
   double estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   double estimate_contact_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   /// Body b's polygon in world coordinates at the current state.
