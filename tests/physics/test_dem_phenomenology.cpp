@@ -7,8 +7,7 @@
 #include <iostream>
 #include <map>
 
-#include "ringfrag/common/parameters.hpp"
-#include "ringfrag/dem/dem_run.hpp"
+#include "ringfrag/dem/dem_method.hpp"
 #include "support/regime_outcome.hpp"
 
 using namespace ringfrag;
@@ -18,17 +17,7 @@ namespace {
 using Outcome = ringfrag::testing::RegimeOutcome;
 
 /// Means over 3 lattice seeds at one normalised rate.
-Outcome run_rate(double rate) {
-  ParameterRegistry registry;
-  declare_mesh_parameters(registry);
-  declare_run_parameters(registry);
-  dem::declare_dem_parameters(registry);
-  return ringfrag::testing::mean_outcome(registry, rate, 3, [](const Config& config) {
-    RunControl control;
-    control.keep_outputs = false;
-    return dem::run_dem(config, control);
-  });
-}
+Outcome run_rate(double rate) { return ringfrag::testing::mean_outcome(dem::dem_method(), rate, 3); }
 
 }  // namespace
 

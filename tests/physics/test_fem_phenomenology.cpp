@@ -8,8 +8,7 @@
 #include <iostream>
 #include <map>
 
-#include "ringfrag/common/parameters.hpp"
-#include "ringfrag/fem/fem_run.hpp"
+#include "ringfrag/fem/fem_method.hpp"
 #include "support/regime_outcome.hpp"
 
 using namespace ringfrag;
@@ -19,18 +18,7 @@ namespace {
 using Outcome = ringfrag::testing::RegimeOutcome;
 
 /// Means over 2 lattice seeds at one normalised rate.
-Outcome run_rate(double rate) {
-  ParameterRegistry registry;
-  declare_mesh_parameters(registry);
-  declare_run_parameters(registry);
-  fem::declare_fem_parameters(registry);
-  return ringfrag::testing::mean_outcome(registry, rate, 2, [](const Config& config) {
-    RunControl control;
-    control.keep_outputs = false;
-    control.communicator = Communicator::self;
-    return fem::run_fem(config, control);
-  });
-}
+Outcome run_rate(double rate) { return ringfrag::testing::mean_outcome(fem::fem_method(), rate, 2); }
 
 }  // namespace
 

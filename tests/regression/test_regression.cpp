@@ -48,7 +48,8 @@ void compare(const nlohmann::json& expected, const nlohmann::json& actual, const
 void expect_summary_matches(const std::string& args, const std::string& name,
                             const std::vector<std::string>& volatile_keys) {
   const std::string dir = temp_dir(name);
-  ASSERT_EQ(run(args + " --out " + dir), 0);
+  const auto result = ringfrag::testing::run_ringfrag_captured(args + " --out " + dir);
+  ASSERT_EQ(result.status, 0) << result.output;
   nlohmann::json actual;
   std::ifstream(dir + "/summary.json") >> actual;
   for (const auto& key : volatile_keys) actual.erase(key);

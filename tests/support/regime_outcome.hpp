@@ -5,11 +5,11 @@
 
 #include <gtest/gtest.h>
 
-#include <functional>
 #include <iostream>
 #include <string>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/method.hpp"
 #include "ringfrag/common/parameters.hpp"
 #include "ringfrag/common/run_result.hpp"
 
@@ -19,17 +19,23 @@ struct RegimeOutcome {
   double fragments = 0, spanning = 0, fraction_spanning = 0, fraction_powder = 0;
 };
 
-/// Runs the ring R = 30, ΔR/R = 0.1 at normalised `rate` for lattice seeds 1..seeds with
-/// `run(config)` and averages. Every run must keep its
-/// energy balance below 1 % (fragmenting runs of both methods stay below a few 1e-3).
-inline RegimeOutcome mean_outcome(const ParameterRegistry& registry, double rate, int seeds,
-                                  const std::function<RunResult(const Config&)>& run) {
+/// Runs the ring R = 30, ΔR/R = 0.1 at normalised `rate` for lattice seeds 1..seeds with the
+/// registered `method` (on this process alone, no outputs kept) and averages. Every run must keep
+/// its energy balance below 1 % (fragmenting runs of both methods stay below a few 1e-3).
+inline RegimeOutcome mean_outcome(const Method& method, double rate, int seeds) {
+  ParameterRegistry registry;
+  declare_mesh_parameters(registry);
+  declare_run_parameters(registry);
+  method.declare_parameters(registry);
+  RunControl control;
+  control.keep_outputs = false;
+  control.communicator = Communicator::self;
   RegimeOutcome mean;
   for (int seed = 1; seed <= seeds; ++seed) {
     const Config config = load_config(registry, std::nullopt,
                                       {"ring.R=30", "ring.thickness=0.1", "lattice.seed=" + std::to_string(seed),
                                        "load.strain_rate=" + std::to_string(rate), "run.snapshots=0"});
-    const RunSummary s = run(config).summary;
+    const RunSummary s = method.run(config, control).summary;
     EXPECT_LT(s.energy.balance_error, 0.01) << "rate " << rate;
     mean.fragments += static_cast<double>(s.fragments.total) / seeds;
     mean.spanning += static_cast<double>(s.fragments.spanning) / seeds;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -37,9 +38,11 @@ inline int run_ringfrag(const std::string& args) {
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 
-/// An empty path under the temporary directory, "ringfrag_<prefix>_<name>" (removed if present).
+/// An empty path under the temporary directory, "ringfrag_<prefix>_<name>_<pid>" (removed if
+/// present): the process id keeps the test suites of two checkouts on one machine apart.
 inline std::string scratch_dir(const std::string& prefix, const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ringfrag_" + prefix + "_" + name);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("ringfrag_" + prefix + "_" + name + "_" + std::to_string(static_cast<long>(getpid())));
   std::filesystem::remove_all(dir);
   return dir.string();
 }

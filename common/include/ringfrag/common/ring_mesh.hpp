@@ -9,11 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "ringfrag/common/config.hpp"
 #include "ringfrag/common/polygon.hpp"
 
 namespace ringfrag {
-
-class Config;
 
 enum class LatticeType { vectorizable, poisson };
 
@@ -27,6 +26,23 @@ struct MeshParameters {
   double min_area = 0.1;       ///< cells with area below this are dropped [l0²]
 
   double inner_radius() const { return outer_radius * (1.0 - thickness); }
+
+  /// ring.R, ring.thickness, lattice.type, lattice.disorder, lattice.seed, mesh.min_area
+  /// (common/parameter_binding.hpp).
+  template <class Binder>
+  void bind(Binder& b) {
+    b.real("ring.R", outer_radius, "l0", "outer radius R of the ring", Range{2.0, 5000.0, false, false});
+    b.real("ring.thickness", thickness, "1", "relative thickness dR/R of the ring; 1 is a full disc",
+           Range{0.0, 1.0, true, false});
+    b.choice("lattice.type", lattice, "generator points: one per grid cell (vectorizable) or fully random",
+             {{LatticeType::vectorizable, "vectorizable"}, {LatticeType::poisson, "poisson"}});
+    b.real("lattice.disorder", disorder, "l0", "side b of the centred sub-square holding each generator (vectorizable)",
+           Range{0.0, 1.0, true, false});
+    b.integer("lattice.seed", seed, "", "seed of the lattice's random numbers",
+              Range{0.0, 9.007199254740992e15, false, false});
+    b.real("mesh.min_area", min_area, "l0^2", "cells clipped to an area below this are dropped as slivers",
+           Range{0.0, 1.0, false, true});
+  }
   /// Reads ring.*, lattice.* and mesh.* from a resolved configuration.
   static MeshParameters from_config(const Config& config);
 };
