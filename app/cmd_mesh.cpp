@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `ringfrag mesh [FILE] [--set k=v ...] --out DIR`: the shared Voronoi ring mesh, its picture
 // and summary.
-#include <chrono>
 #include <fmt/format.h>
+
+#include <chrono>
 #include <iostream>
 
 #include "app.hpp"
@@ -56,8 +57,10 @@ void run_mesh(const RunOptions& options) {
       {"area_kept", mesh.area_kept},
       {"area_dropped_fraction", mesh.area_dropped_fraction()},
       {"n_dropped", mesh.n_dropped},
-      {"n_outer_surface_cells", std::count(mesh.on_outer_surface.begin(), mesh.on_outer_surface.end(), 1)},
-      {"n_inner_surface_cells", std::count(mesh.on_inner_surface.begin(), mesh.on_inner_surface.end(), 1)},
+      {"n_outer_surface_cells",
+       std::count(mesh.on_outer_surface.begin(), mesh.on_outer_surface.end(), 1)},
+      {"n_inner_surface_cells",
+       std::count(mesh.on_inner_surface.begin(), mesh.on_inner_surface.end(), 1)},
       {"mesh_time_s", mesh_seconds},
       {"cells_per_s", static_cast<double>(mesh.n_cells()) / mesh_seconds},
       {"wall_time_s", wall},
@@ -66,14 +69,15 @@ void run_mesh(const RunOptions& options) {
   std::cout << fmt::format(
       "ringfrag mesh: {} cells, {} links, kept area {:.6g} of {:.6g} (dropped {:.2e}), "
       "meshed in {:.3f} s; results in {}\n",
-      mesh.n_cells(), mesh.n_links(), mesh.area_kept, mesh.area_ring,
-      mesh.area_dropped_fraction(), mesh_seconds, options.output_dir);
+      mesh.n_cells(), mesh.n_links(), mesh.area_kept, mesh.area_ring, mesh.area_dropped_fraction(),
+      mesh_seconds, options.output_dir);
 }
 
 }  // namespace
 
 void add_mesh_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("mesh", "generate the Voronoi ring mesh (mesh.h5, mesh.xdmf, mesh.png)");
+  auto* cmd =
+      app.add_subcommand("mesh", "generate the Voronoi ring mesh (mesh.h5, mesh.xdmf, mesh.png)");
   auto options = std::make_shared<RunOptions>();
   add_run_options(*cmd, *options, "out/mesh");
   cmd->callback([options] { run_mesh(*options); });

@@ -19,15 +19,17 @@ void print_headline(const RunSummary& s, double wall_time_s, const std::string& 
   std::string place;
   if (s.performance.ranks > 0) place = fmt::format(" on {} rank(s)", s.performance.ranks);
   if (s.performance.threads > 0) place = fmt::format(" on {} thread(s)", s.performance.threads);
-  const MethodQuantity* speed = s.performance.throughput.empty() ? nullptr : &s.performance.throughput.front();
+  const MethodQuantity* speed =
+      s.performance.throughput.empty() ? nullptr : &s.performance.throughput.front();
   std::cout << fmt::format(
       "ringfrag {}: {} cells{}, {} of {} links broken, {} fragments ({} spanning, {} powder); "
       "rate {} (normalised) = {:.4g} /t; ended by {} at t = {:.2f} R/v_e after {} steps; "
       "energy balance error {:.1e}; {}{:.1f} s; results in {}\n",
-      s.method, s.n_cells, place, s.n_links_broken, s.n_links, s.fragments.total, s.fragments.spanning,
-      s.fragments.powder, s.strain_rate_normalized, s.strain_rate, s.end_reason, s.t_end_normalized, s.n_steps,
-      s.energy.balance_error, speed ? fmt::format("{:.3g} {}; ", speed->value, speed->name) : std::string(),
-      wall_time_s, dir);
+      s.method, s.n_cells, place, s.n_links_broken, s.n_links, s.fragments.total,
+      s.fragments.spanning, s.fragments.powder, s.strain_rate_normalized, s.strain_rate,
+      s.end_reason, s.t_end_normalized, s.n_steps, s.energy.balance_error,
+      speed ? fmt::format("{:.3g} {}; ", speed->value, speed->name) : std::string(), wall_time_s,
+      dir);
 }
 
 void run_method_command(const Method& method, const RunOptions& options) {
@@ -43,7 +45,8 @@ void run_method_command(const Method& method, const RunOptions& options) {
   if (!root) return;
   const double output_seconds = write_run_files(options.output_dir, config, result);
   print_timing_table(result, output_seconds);
-  print_headline(result.summary, result.summary.performance.wall_time_s + output_seconds, options.output_dir);
+  print_headline(result.summary, result.summary.performance.wall_time_s + output_seconds,
+                 options.output_dir);
 }
 
 }  // namespace
@@ -57,11 +60,13 @@ void add_method_commands(CLI::App& app) {
   }
 #ifndef RINGFRAG_HAVE_FEM
   // Asked for in a build without deal.II: say so (exit status 2).
-  auto* fem = app.add_subcommand("fem", "one FEM explosion (not in this build: configured with -DRINGFRAG_FEM=OFF)");
+  auto* fem = app.add_subcommand(
+      "fem", "one FEM explosion (not in this build: configured with -DRINGFRAG_FEM=OFF)");
   fem->allow_extras();
   fem->callback([] {
-    throw ConfigError("fem", "this ringfrag was built without the FEM solver (-DRINGFRAG_FEM=OFF); "
-                             "rebuild with -DRINGFRAG_FEM=ON and libdeal.ii-dev installed");
+    throw ConfigError("fem",
+                      "this ringfrag was built without the FEM solver (-DRINGFRAG_FEM=OFF); "
+                      "rebuild with -DRINGFRAG_FEM=ON and libdeal.ii-dev installed");
   });
 #endif
   auto* run = app.add_subcommand("run", "the main job: the embedded default DEM explosion");

@@ -7,7 +7,8 @@
 
 int main(int argc, char** argv) {
   const ringfrag::app::MpiSession mpi;
-  CLI::App app{"ringfrag: explosive fragmentation of brittle rings (DEM and FEM on one Voronoi mesh)"};
+  CLI::App app{
+      "ringfrag: explosive fragmentation of brittle rings (DEM and FEM on one Voronoi mesh)"};
   app.require_subcommand(1);
   ringfrag::app::add_mesh_command(app);
   ringfrag::app::add_config_command(app);

@@ -12,7 +12,9 @@ namespace ringfrag::app {
 volatile std::sig_atomic_t stop_requested = 0;
 
 namespace {
-extern "C" void request_stop(int) { stop_requested = 1; }
+extern "C" void request_stop(int) {
+  stop_requested = 1;
+}
 }  // namespace
 
 void install_stop_handlers() {
@@ -45,7 +47,9 @@ int world_rank() {
 #else
 MpiSession::MpiSession() = default;
 MpiSession::~MpiSession() = default;
-int world_rank() { return 0; }
+int world_rank() {
+  return 0;
+}
 #endif
 
 Config RunOptions::load() const {
@@ -55,7 +59,8 @@ Config RunOptions::load() const {
 }
 
 void add_run_options(CLI::App& command, RunOptions& options, const std::string& default_out) {
-  command.add_option("file", options.input_file, "TOML input file (omit for the embedded defaults)");
+  command.add_option("file", options.input_file,
+                     "TOML input file (omit for the embedded defaults)");
   command.add_option("--set", options.overrides, "override one parameter: --set key=value")
       ->take_all()
       ->allow_extra_args(false);

@@ -3,8 +3,8 @@
 // breaking) in polygon-steps/s and beam-steps/s, on 1 and 2 threads, for the thin ring
 // R = 120, ΔR/R = 0.05 and the full disc R = 120, plus the memory the model holds per cell.
 // Usage: bench_dem [steps_thin] [steps_disc]
-#include <omp.h>
 #include <malloc.h>
+#include <omp.h>
 
 #include <chrono>
 #include <cstdio>
@@ -42,11 +42,12 @@ void run_case(const char* name, double thickness, int steps) {
     const auto t0 = std::chrono::steady_clock::now();
     model.advance(static_cast<std::size_t>(steps));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%-28s threads=%d cells=%zu beams=%zu steps=%d: %.3e polygon-steps/s, %.3e beam-steps/s, "
-                "model memory %.0f B/cell\n",
-                name, threads, mesh.n_cells(), model.beams().size(), steps,
-                static_cast<double>(mesh.n_cells()) * steps / s,
-                static_cast<double>(model.beams().size()) * steps / s, bytes_per_cell);
+    std::printf(
+        "%-28s threads=%d cells=%zu beams=%zu steps=%d: %.3e polygon-steps/s, %.3e beam-steps/s, "
+        "model memory %.0f B/cell\n",
+        name, threads, mesh.n_cells(), model.beams().size(), steps,
+        static_cast<double>(mesh.n_cells()) * steps / s,
+        static_cast<double>(model.beams().size()) * steps / s, bytes_per_cell);
   }
 }
 

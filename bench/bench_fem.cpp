@@ -6,9 +6,8 @@
 //   build/bench/bench_fem [steps] [R] [thickness]
 //   mpirun --oversubscribe -np 2 build/bench/bench_fem [steps] [R] [thickness]
 // (defaults 4000, 60, 0.1; e.g. `bench_fem 200 120 1` for the reference disc).
-#include <mpi.h>
-
 #include <malloc.h>
+#include <mpi.h>
 
 #include <chrono>
 #include <cstdio>
@@ -34,26 +33,32 @@ int main(int argc, char** argv) {
   fem::FemModel model(mesh, p, MPI_COMM_WORLD);
   // Default rate 0.004 R⁻¹ v_e with v_e ≈ 1: v0 = 0.004.
   model.set_radial_velocity_uniform(0.004);
-  const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
+  const double setup =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
   for (int k = 0; k < steps / 10; ++k) model.step();  // warm-up
   MPI_Barrier(MPI_COMM_WORLD);
   const auto start = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) model.step();
   MPI_Barrier(MPI_COMM_WORLD);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (rank == 0) {
     const double dof_steps = static_cast<double>(model.n_dofs()) * steps / seconds;
-    std::printf("bench_fem R=%g dR/R=%g elements_per_edge=%d: %zu cells, %zu elements, %zu DoFs, %zu interface "
-                "points, %d rank(s)\n",
-                mp.outer_radius, mp.thickness, p.elements_per_edge, mesh.n_cells(), model.n_elements(), model.n_dofs(),
-                model.fem_mesh().points.size(), ranks);
-    std::printf("  setup %.2f s; %d steps in %.3f s (dt %.4g); %zu links broken\n", setup, steps, seconds, model.dt(),
-                model.n_links_broken());
+    std::printf(
+        "bench_fem R=%g dR/R=%g elements_per_edge=%d: %zu cells, %zu elements, %zu DoFs, %zu "
+        "interface "
+        "points, %d rank(s)\n",
+        mp.outer_radius, mp.thickness, p.elements_per_edge, mesh.n_cells(), model.n_elements(),
+        model.n_dofs(), model.fem_mesh().points.size(), ranks);
+    std::printf("  setup %.2f s; %d steps in %.3f s (dt %.4g); %zu links broken\n", setup, steps,
+                seconds, model.dt(), model.n_links_broken());
     std::printf("  %.3g DoF-steps/s  (%.3g element-steps/s)\n", dof_steps,
                 static_cast<double>(model.n_elements()) * steps / seconds);
     const struct mallinfo2 heap = mallinfo2();
-    std::printf("  heap in use on rank 0: %.1f MB (%.2f KB per DoF)\n", static_cast<double>(heap.uordblks + heap.hblkhd) / 1e6,
-                static_cast<double>(heap.uordblks + heap.hblkhd) / 1e3 / static_cast<double>(model.n_dofs()));
+    std::printf("  heap in use on rank 0: %.1f MB (%.2f KB per DoF)\n",
+                static_cast<double>(heap.uordblks + heap.hblkhd) / 1e6,
+                static_cast<double>(heap.uordblks + heap.hblkhd) / 1e3 /
+                    static_cast<double>(model.n_dofs()));
     const auto& t = model.section_times();
     for (std::size_t s = 0; s < t.size(); ++s)
       std::printf("    %-9s %7.3f s (rank 0)\n", t.name(s).c_str(), t.seconds(s));

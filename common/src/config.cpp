@@ -2,6 +2,7 @@
 #include "ringfrag/common/config.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -9,7 +10,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace ringfrag {
 
@@ -47,11 +47,16 @@ std::string format_value(const ParameterValue& value) {
 
 const char* type_name(ParameterType type) {
   switch (type) {
-    case ParameterType::boolean: return "a boolean (true or false)";
-    case ParameterType::integer: return "an integer";
-    case ParameterType::real: return "a number";
-    case ParameterType::string: return "a string";
-    case ParameterType::real_list: return "a list of numbers";
+    case ParameterType::boolean:
+      return "a boolean (true or false)";
+    case ParameterType::integer:
+      return "an integer";
+    case ParameterType::real:
+      return "a number";
+    case ParameterType::string:
+      return "a string";
+    case ParameterType::real_list:
+      return "a list of numbers";
   }
   return "?";
 }
@@ -115,8 +120,7 @@ void ParameterRegistry::add(ParameterSpec spec) {
 }
 
 void ParameterRegistry::declare_real(const std::string& name, double default_value,
-                                     const std::string& unit, const std::string& doc,
-                                     Range range) {
+                                     const std::string& unit, const std::string& doc, Range range) {
   add({name, ParameterType::real, default_value, unit, doc, range, {}});
 }
 void ParameterRegistry::declare_integer(const std::string& name, std::int64_t default_value,
@@ -152,29 +156,34 @@ void Config::set(const std::string& key, ParameterValue value) {
   const ParameterSpec* spec = registry_->find(key);
   if (!spec) {
     const std::string hint = closest_key(*registry_, key);
-    throw ConfigError(key, "unknown parameter" +
-                               (hint.empty() ? std::string(" (ringfrag config --defaults lists all)")
-                                             : " (did you mean " + hint + "?)"));
+    throw ConfigError(
+        key,
+        "unknown parameter" + (hint.empty() ? std::string(" (ringfrag config --defaults lists all)")
+                                            : " (did you mean " + hint + "?)"));
   }
   // Accept an integer where a real is declared.
   if (spec->type == ParameterType::real && std::holds_alternative<std::int64_t>(value))
     value = static_cast<double>(std::get<std::int64_t>(value));
   if (spec->type == ParameterType::real_list && std::holds_alternative<double>(value))
     value = std::vector<double>{std::get<double>(value)};
-  const bool type_ok = (spec->type == ParameterType::boolean && std::holds_alternative<bool>(value)) ||
-                       (spec->type == ParameterType::integer && std::holds_alternative<std::int64_t>(value)) ||
-                       (spec->type == ParameterType::real && std::holds_alternative<double>(value)) ||
-                       (spec->type == ParameterType::string && std::holds_alternative<std::string>(value)) ||
-                       (spec->type == ParameterType::real_list && std::holds_alternative<std::vector<double>>(value));
+  const bool type_ok =
+      (spec->type == ParameterType::boolean && std::holds_alternative<bool>(value)) ||
+      (spec->type == ParameterType::integer && std::holds_alternative<std::int64_t>(value)) ||
+      (spec->type == ParameterType::real && std::holds_alternative<double>(value)) ||
+      (spec->type == ParameterType::string && std::holds_alternative<std::string>(value)) ||
+      (spec->type == ParameterType::real_list &&
+       std::holds_alternative<std::vector<double>>(value));
   if (!type_ok)
-    throw ConfigError(key, std::string("expected ") + type_name(spec->type) + ", got " + format_value(value));
+    throw ConfigError(
+        key, std::string("expected ") + type_name(spec->type) + ", got " + format_value(value));
   auto check_range = [&](double v) {
     if (!spec->range.contains(v))
       throw ConfigError(key, "value " + format_value(value) + " is outside the allowed range " +
                                  spec->range.describe());
   };
   if (spec->type == ParameterType::real) check_range(std::get<double>(value));
-  if (spec->type == ParameterType::integer) check_range(static_cast<double>(std::get<std::int64_t>(value)));
+  if (spec->type == ParameterType::integer)
+    check_range(static_cast<double>(std::get<std::int64_t>(value)));
   if (spec->type == ParameterType::real_list) {
     const auto& list = std::get<std::vector<double>>(value);
     if (list.empty()) throw ConfigError(key, "the list must not be empty");
@@ -228,7 +237,8 @@ void Config::set_from_string(const std::string& key, const std::string& raw) {
       while (std::getline(stream, item, ',')) {
         double v = 0;
         if (!parse_real(trim(item), v))
-          throw ConfigError(key, "expected a list of numbers like [0.1, 0.2], got \"" + text + "\"");
+          throw ConfigError(key,
+                            "expected a list of numbers like [0.1, 0.2], got \"" + text + "\"");
         list.push_back(v);
       }
       return set(key, list);
@@ -312,14 +322,17 @@ namespace {
 void apply_toml_table(Config& config, const toml::table& table, const std::string& prefix,
                       const std::string& file) {
   for (const auto& [k, node] : table) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (const auto* sub = node.as_table()) {
       apply_toml_table(config, *sub, key, file);
     } else if (const auto* array = node.as_array()) {
       std::vector<double> list;
       for (const auto& item : *array) {
-        if (auto v = item.value<double>()) list.push_back(*v);
-        else throw ConfigError(key, "expected a list of numbers in " + file);
+        if (auto v = item.value<double>())
+          list.push_back(*v);
+        else
+          throw ConfigError(key, "expected a list of numbers in " + file);
       }
       config.set(key, list);
     } else if (auto b = node.value_exact<bool>()) {

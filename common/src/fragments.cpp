@@ -94,10 +94,14 @@ struct FragmentSums {
 
 const char* to_string(FragmentType type) {
   switch (type) {
-    case FragmentType::spanning: return "spanning";
-    case FragmentType::inner_surface: return "inner_surface";
-    case FragmentType::outer_surface: return "outer_surface";
-    case FragmentType::bulk: return "bulk";
+    case FragmentType::spanning:
+      return "spanning";
+    case FragmentType::inner_surface:
+      return "inner_surface";
+    case FragmentType::outer_surface:
+      return "outer_surface";
+    case FragmentType::bulk:
+      return "bulk";
   }
   return "unknown";
 }

@@ -28,7 +28,9 @@ Hdf5File::Hdf5File(const std::string& path, Mode mode) : path_(path) {
   if (file_ < 0) throw std::runtime_error("HDF5: cannot open " + path);
 }
 
-Hdf5File::~Hdf5File() { close(); }
+Hdf5File::~Hdf5File() {
+  close();
+}
 
 void Hdf5File::close() {
   if (file_ >= 0) H5Fclose(file_);
@@ -36,8 +38,8 @@ void Hdf5File::close() {
 }
 
 template <typename T>
-void Hdf5File::write_typed(const std::string& name, const std::vector<T>& data,
-                           std::size_t columns, std::int64_t memory_type) {
+void Hdf5File::write_typed(const std::string& name, const std::vector<T>& data, std::size_t columns,
+                           std::int64_t memory_type) {
   const hsize_t cols = columns == 0 ? 1 : columns;
   const hsize_t dims[2] = {data.size() / cols, cols};
   const int rank = cols > 1 ? 2 : 1;
@@ -53,7 +55,8 @@ void Hdf5File::write_typed(const std::string& name, const std::vector<T>& data,
   check(status, "cannot write dataset " + name);
 }
 
-void Hdf5File::write(const std::string& name, const std::vector<double>& data, std::size_t columns) {
+void Hdf5File::write(const std::string& name, const std::vector<double>& data,
+                     std::size_t columns) {
   write_typed(name, data, columns, H5T_NATIVE_DOUBLE);
 }
 void Hdf5File::write(const std::string& name, const std::vector<std::int32_t>& data,
@@ -131,7 +134,8 @@ std::vector<T> read_dataset(hid_t file, const std::string& name, hid_t type) {
 
 }  // namespace
 
-std::string Hdf5File::read_string_attribute(const std::string& object, const std::string& name) const {
+std::string Hdf5File::read_string_attribute(const std::string& object,
+                                            const std::string& name) const {
   hid_t attr = H5Aopen_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
   if (attr < 0) throw std::runtime_error("HDF5: no attribute " + object + "@" + name);
   hid_t type = H5Aget_type(attr);

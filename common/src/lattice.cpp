@@ -10,7 +10,9 @@ namespace {
 
 /// Uniform double in [0, 1) from the top 53 bits (std::uniform_real_distribution is
 /// implementation-defined, so it is not used).
-double unit_uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+double unit_uniform(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
 
 /// Poisson(1) by inversion of the CDF; exact for the tail that matters (k ≤ 20).
 int poisson_one(std::mt19937_64& rng) {

@@ -68,7 +68,8 @@ void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh) 
   file.set_attribute(obj, "outer_radius", mesh.outer_radius);
   file.set_attribute(obj, "inner_radius", mesh.inner_radius);
   file.set_attribute(obj, "thickness", p.thickness);
-  file.set_attribute(obj, "lattice", std::string(p.lattice == LatticeType::poisson ? "poisson" : "vectorizable"));
+  file.set_attribute(obj, "lattice",
+                     std::string(p.lattice == LatticeType::poisson ? "poisson" : "vectorizable"));
   file.set_attribute(obj, "disorder", p.disorder);
   file.set_attribute(obj, "seed", static_cast<std::int64_t>(p.seed));
   file.set_attribute(obj, "min_area", p.min_area);
@@ -83,7 +84,8 @@ void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh) 
 
 void write_xdmf(const std::string& path, const std::string& h5_name, const RingMesh& mesh,
                 const std::string& mesh_group, const std::vector<XdmfGrid>& grids) {
-  const std::string g = mesh_group.empty() || mesh_group.back() != '/' ? mesh_group + "/" : mesh_group;
+  const std::string g =
+      mesh_group.empty() || mesh_group.back() != '/' ? mesh_group + "/" : mesh_group;
   const std::size_t n_cells = mesh.n_cells();
   const std::size_t n_nodes = mesh.vertices.size();
   const std::size_t topo_size = 2 * n_cells + n_nodes;
@@ -96,8 +98,9 @@ void write_xdmf(const std::string& path, const std::string& h5_name, const RingM
     x << "  <Grid Name=\"" << grid.name << "\" GridType=\"Uniform\">\n";
     if (series) x << "   <Time Value=\"" << fmt::format("{:.9g}", grid.time) << "\"/>\n";
     x << "   <Topology TopologyType=\"Mixed\" NumberOfElements=\"" << n_cells << "\">\n"
-      << "    <DataItem Dimensions=\"" << topo_size << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">"
-      << h5_name << ":" << g << "xdmf/topology</DataItem>\n   </Topology>\n";
+      << "    <DataItem Dimensions=\"" << topo_size
+      << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << h5_name << ":" << g
+      << "xdmf/topology</DataItem>\n   </Topology>\n";
     x << "   <Geometry GeometryType=\"XY\">\n    <DataItem Dimensions=\"" << n_nodes
       << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5_name << ":"
       << (grid.geometry_dataset.empty() ? g + "cells/vertices" : grid.geometry_dataset)
@@ -107,10 +110,12 @@ void write_xdmf(const std::string& path, const std::string& h5_name, const RingM
       const char* type = a.components == 1 ? "Scalar" : "Vector";
       x << "   <Attribute Name=\"" << a.name << "\" AttributeType=\"" << type << "\" Center=\""
         << (a.on_cells ? "Cell" : "Node") << "\">\n";
-      const std::string dims = a.components == 1 ? fmt::format("{}", n) : fmt::format("{} {}", n, a.components);
-      const std::string number = a.integer ? "NumberType=\"Int\" Precision=\"8\"" : "NumberType=\"Float\" Precision=\"8\"";
-      const std::string item = "<DataItem Dimensions=\"" + dims + "\" " + number + " Format=\"HDF\">" +
-                               h5_name + ":" + a.dataset + "</DataItem>";
+      const std::string dims =
+          a.components == 1 ? fmt::format("{}", n) : fmt::format("{} {}", n, a.components);
+      const std::string number =
+          a.integer ? "NumberType=\"Int\" Precision=\"8\"" : "NumberType=\"Float\" Precision=\"8\"";
+      const std::string item = "<DataItem Dimensions=\"" + dims + "\" " + number +
+                               " Format=\"HDF\">" + h5_name + ":" + a.dataset + "</DataItem>";
       x << "    " << item << "\n";
       x << "   </Attribute>\n";
     }

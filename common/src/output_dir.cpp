@@ -51,15 +51,19 @@ void write_json_file(const std::string& path, const nlohmann::json& document) {
 namespace {
 
 std::filesystem::path cache_file() {
-  if (const char* dir = std::getenv("RINGFRAG_CACHE_DIR")) return std::filesystem::path(dir) / "wave_speed.json";
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::filesystem::path(xdg) / "ringfrag/wave_speed.json";
-  if (const char* home = std::getenv("HOME")) return std::filesystem::path(home) / ".cache/ringfrag/wave_speed.json";
+  if (const char* dir = std::getenv("RINGFRAG_CACHE_DIR"))
+    return std::filesystem::path(dir) / "wave_speed.json";
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"))
+    return std::filesystem::path(xdg) / "ringfrag/wave_speed.json";
+  if (const char* home = std::getenv("HOME"))
+    return std::filesystem::path(home) / ".cache/ringfrag/wave_speed.json";
   return {};
 }
 
 }  // namespace
 
-double cached_value(const std::string& key, const std::function<double()>& measure, bool* from_cache) {
+double cached_value(const std::string& key, const std::function<double()>& measure,
+                    bool* from_cache) {
   const auto path = cache_file();
   nlohmann::json cache = nlohmann::json::object();
   if (!path.empty()) {

@@ -6,28 +6,35 @@
 
 namespace ringfrag {
 
-void declare_mesh_parameters(ParameterRegistry& registry) { declare_parameters<MeshParameters>(registry); }
+void declare_mesh_parameters(ParameterRegistry& registry) {
+  declare_parameters<MeshParameters>(registry);
+}
 
 void declare_run_parameters(ParameterRegistry& r) {
   const Range positive{0.0, {}, true, false};
-  r.declare_real("material.density", 1.0, "rho", "mass density of the solid (the unit of mass)", positive);
+  r.declare_real("material.density", 1.0, "rho", "mass density of the solid (the unit of mass)",
+                 positive);
   r.declare_real("load.strain_rate", 0.004, "1",
                  "normalised loading rate eps_dot * R / v_e (the raw rate is reported)",
                  Range{0.0, 1000.0, true, false});
-  r.declare_string("load.profile", "uniform",
-                   "initial radial velocity: uniform speed v0 = eps_dot R, or homogeneous v = eps_dot r",
-                   {"uniform", "homogeneous"});
+  r.declare_string(
+      "load.profile", "uniform",
+      "initial radial velocity: uniform speed v0 = eps_dot R, or homogeneous v = eps_dot r",
+      {"uniform", "homogeneous"});
   r.declare_real("run.t_max", 20.0, "R/v_e", "end of the run at the latest", positive);
-  r.declare_real("run.quiet_time", 1.0, "R/v_e", "end the run when no link broke for this long", positive);
+  r.declare_real("run.quiet_time", 1.0, "R/v_e", "end the run when no link broke for this long",
+                 positive);
   r.declare_real("run.t_min", 6.283185307179586, "R/v_e",
                  "never end before this (one breathing period 2 pi R/v_e by default)",
                  Range{0.0, {}, false, false});
-  r.declare_real("run.output_interval", 0.05, "R/v_e", "time between samples of the energy time series",
-                 positive);
+  r.declare_real("run.output_interval", 0.05, "R/v_e",
+                 "time between samples of the energy time series", positive);
   r.declare_integer("run.snapshots", 10, "", "snapshots of the deformed state in run.h5 / run.xdmf",
                     Range{0.0, 1000.0, false, false});
 }
 
-MeshParameters MeshParameters::from_config(const Config& config) { return read_parameters<MeshParameters>(config); }
+MeshParameters MeshParameters::from_config(const Config& config) {
+  return read_parameters<MeshParameters>(config);
+}
 
 }  // namespace ringfrag

@@ -17,12 +17,18 @@ Rgb hsv(double h, double s, double v) {
   const double i = std::floor(h * 6.0), f = h * 6.0 - i;
   const double p = v * (1 - s), q = v * (1 - f * s), t = v * (1 - (1 - f) * s);
   switch (static_cast<int>(i) % 6) {
-    case 0: return {v, t, p};
-    case 1: return {q, v, p};
-    case 2: return {p, v, t};
-    case 3: return {p, q, v};
-    case 4: return {t, p, v};
-    default: return {v, p, q};
+    case 0:
+      return {v, t, p};
+    case 1:
+      return {q, v, p};
+    case 2:
+      return {p, v, t};
+    case 3:
+      return {p, q, v};
+    case 4:
+      return {t, p, v};
+    default:
+      return {v, p, q};
   }
 }
 
@@ -109,9 +115,9 @@ void draw_mesh_png(const std::string& path, const RingMesh& mesh) {
     if (mesh.on_inner_surface[c]) fill[c] = inner;
   }
   PictureOptions options;
-  options.title = fmt::format("ringfrag mesh: R = {} l0, thickness = {}, {} cells, {} links, seed {}",
-                              mesh.outer_radius, mesh.parameters.thickness, mesh.n_cells(),
-                              mesh.n_links(), mesh.parameters.seed);
+  options.title = fmt::format(
+      "ringfrag mesh: R = {} l0, thickness = {}, {} cells, {} links, seed {}", mesh.outer_radius,
+      mesh.parameters.thickness, mesh.n_cells(), mesh.n_links(), mesh.parameters.seed);
   options.legend = {{"outer surface", outer}, {"inner surface", inner}, {"bulk", bulk}};
   draw_cells_png(path, mesh, fill, options);
 }

@@ -45,7 +45,9 @@ struct TaggedPolygon {
   }
 };
 
-bool lexicographic_less(Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
+bool lexicographic_less(Vec2 a, Vec2 b) {
+  return a.x < b.x || (a.x == b.x && a.y < b.y);
+}
 
 /// Cuts `in` to the side of the circle |x| = radius that is kept (inside the disc for the outer
 /// boundary, outside for the inner one); each run of boundary outside the kept side is replaced
@@ -130,18 +132,21 @@ void remove_zero_edges(TaggedPolygon& poly, double tolerance) {
 
 void check_geometry(const MeshParameters& p) {
   if (!(p.outer_radius >= 2.0))
-    throw ConfigError("ring.R", fmt::format("R = {} l0 is too small (at least 2 l0)", p.outer_radius));
+    throw ConfigError("ring.R",
+                      fmt::format("R = {} l0 is too small (at least 2 l0)", p.outer_radius));
   const double dr = p.outer_radius * p.thickness;
   if (dr < 1.0)
-    throw ConfigError("ring.thickness",
-                      fmt::format("the ring is {:.3g} l0 thick (R*thickness); it must be at least one "
-                                  "cell (1 l0) thick",
-                                  dr));
+    throw ConfigError(
+        "ring.thickness",
+        fmt::format("the ring is {:.3g} l0 thick (R*thickness); it must be at least one "
+                    "cell (1 l0) thick",
+                    dr));
   if (p.thickness < 1.0 && p.inner_radius() < 2.0)
-    throw ConfigError("ring.thickness",
-                      fmt::format("the hole (radius {:.3g} l0) would be smaller than a few cells; use "
-                                  "thickness = 1 for a full disc or leave a hole of at least 2 l0",
-                                  p.inner_radius()));
+    throw ConfigError(
+        "ring.thickness",
+        fmt::format("the hole (radius {:.3g} l0) would be smaller than a few cells; use "
+                    "thickness = 1 for a full disc or leave a hole of at least 2 l0",
+                    p.inner_radius()));
 }
 
 struct Tessellation {
@@ -321,7 +326,9 @@ RingMesh build_strip_mesh(const MeshParameters& lattice, double length, double w
   mesh.parameters = lattice;
   const double hx = 0.5 * length, hy = 0.5 * width;
   mesh.area_ring = length * width;
-  const auto near_strip = [&](Vec2 g) { return std::abs(g.x) <= hx + 3.0 && std::abs(g.y) <= hy + 3.0; };
+  const auto near_strip = [&](Vec2 g) {
+    return std::abs(g.x) <= hx + 3.0 && std::abs(g.y) <= hy + 3.0;
+  };
   TaggedPolygon a, b, c;
   const auto cut = [&](const TaggedPolygon& voronoi, TaggedPolygon& out) {
     cut_with_halfplane(voronoi, {-1, 0}, hx, kInnerChord, a);  // x ≥ −L/2: the left end
@@ -366,7 +373,8 @@ double chord_annulus_area(const MeshParameters& p) {
         }
       }
     }
-    std::sort(points.begin(), points.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
+    std::sort(points.begin(), points.end(),
+              [](const auto& l, const auto& r) { return l.first < r.first; });
     double twice = 0;
     for (std::size_t k = 0; k < points.size(); ++k)
       twice += cross(points[k].second, points[(k + 1) % points.size()].second);

@@ -38,7 +38,8 @@ double write_run_files(const std::string& dir, const Config& config, const RunRe
     h5.write("/final/velocity", velocity, 2);
     h5.write("/final/link_intact", result.link_intact);
     h5.write("/time_series/time", result.time_series.time);
-    for (const EnergySeries& e : result.time_series.energies) h5.write("/time_series/" + e.name, e.values);
+    for (const EnergySeries& e : result.time_series.energies)
+      h5.write("/time_series/" + e.name, e.values);
     h5.write("/time_series/broken_links", result.time_series.links_broken);
     h5.set_attribute("/", "method", s.method);
     h5.set_attribute("/", "summary", summary.dump());
@@ -55,11 +56,14 @@ double write_run_files(const std::string& dir, const Config& config, const RunRe
   std::string method = s.method;
   for (char& c : method) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   const FragmentSummary& f = s.fragments;
-  draw_fragments_png(dir + "/fragments.png", mesh, result.fragments,
-                     fmt::format("{}  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
-                                 method, mesh.outer_radius, config.real("ring.thickness"), s.strain_rate_normalized,
-                                 f.total, f.spanning, f.powder));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  draw_fragments_png(
+      dir + "/fragments.png", mesh, result.fragments,
+      fmt::format(
+          "{}  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
+          method, mesh.outer_radius, config.real("ring.thickness"), s.strain_rate_normalized,
+          f.total, f.spanning, f.powder));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary["wall_time_s"] = s.performance.wall_time_s + seconds;
   write_json_file(dir + "/summary.json", summary);
   return seconds;

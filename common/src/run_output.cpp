@@ -5,8 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "ringfrag/common/picture.hpp"
@@ -14,7 +14,8 @@
 namespace ringfrag {
 
 std::string interrupted_message(std::uint64_t step, double t_normalized) {
-  return fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written", step, t_normalized);
+  return fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written", step,
+                     t_normalized);
 }
 
 std::string format_duration(double s) {
@@ -30,7 +31,8 @@ RunLoading::RunLoading(const Config& config, double outer_radius, double wave_sp
       radius(outer_radius),
       homogeneous(config.string("load.profile") == "homogeneous") {}
 
-void RunLoading::describe(RunSummary& s, std::uint64_t n_steps, double t_end, const std::string& end_reason) const {
+void RunLoading::describe(RunSummary& s, std::uint64_t n_steps, double t_end,
+                          const std::string& end_reason) const {
   s.strain_rate = strain_rate;
   s.strain_rate_normalized = rate_normalized;
   s.load_profile = homogeneous ? "homogeneous" : "uniform";
@@ -82,14 +84,14 @@ bool ProgressLine::due(std::uint64_t step) {
   return true;
 }
 
-void ProgressLine::show(std::uint64_t step, double t, const RunSchedule& schedule, double last_break_time,
-                        const std::string& detail) {
+void ProgressLine::show(std::uint64_t step, double t, const RunSchedule& schedule,
+                        double last_break_time, const std::string& detail) {
   const double elapsed = std::chrono::duration<double>(last_ - start_).count();
   // The run ends by t_max at the latest, or after the quiet time: bound the ETA by both.
   const double eta = elapsed / t * std::max(0.0, schedule.end_bound(last_break_time) - t);
-  std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  %s  ETA <= %s   ", t / schedule.time_unit(),
-               schedule.t_max() / schedule.time_unit(), static_cast<unsigned long long>(step), detail.c_str(),
-               format_duration(eta).c_str());
+  std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  %s  ETA <= %s   ",
+               t / schedule.time_unit(), schedule.t_max() / schedule.time_unit(),
+               static_cast<unsigned long long>(step), detail.c_str(), format_duration(eta).c_str());
   std::fflush(stderr);
 }
 
@@ -99,7 +101,8 @@ void ProgressLine::finish() {
 
 void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {
   const std::size_t nf = fragments.fragments.size();
-  std::vector<std::int64_t> cell_fragment(fragments.fragment_of_cell.begin(), fragments.fragment_of_cell.end());
+  std::vector<std::int64_t> cell_fragment(fragments.fragment_of_cell.begin(),
+                                          fragments.fragment_of_cell.end());
   std::vector<double> f_mass(nf), f_com, f_vel;
   std::vector<std::int64_t> f_cells(nf), f_type(nf);
   std::vector<std::uint8_t> f_powder(nf);
@@ -119,11 +122,12 @@ void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {
   h5.write("/fragments/powder", f_powder);
   h5.write("/fragments/center_of_mass", f_com, 2);
   h5.write("/fragments/velocity", f_vel, 2);
-  h5.set_attribute("/fragments", "type_names", std::string("0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk"));
+  h5.set_attribute("/fragments", "type_names",
+                   std::string("0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk"));
 }
 
-void draw_fragments_png(const std::string& path, const RingMesh& mesh, const FragmentAnalysis& fragments,
-                        const std::string& title) {
+void draw_fragments_png(const std::string& path, const RingMesh& mesh,
+                        const FragmentAnalysis& fragments, const std::string& title) {
   std::vector<Rgb> fill(mesh.n_cells());
   const Rgb powder{0.25, 0.25, 0.25};
   for (std::size_t c = 0; c < mesh.n_cells(); ++c) {

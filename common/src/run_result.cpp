@@ -10,9 +10,12 @@ namespace ringfrag {
 
 const char* to_string(WaveSpeedSource source) {
   switch (source) {
-    case WaveSpeedSource::measured: return "measured";
-    case WaveSpeedSource::cache: return "cache";
-    case WaveSpeedSource::configured: return "configured";
+    case WaveSpeedSource::measured:
+      return "measured";
+    case WaveSpeedSource::cache:
+      return "cache";
+    case WaveSpeedSource::configured:
+      return "configured";
   }
   return "configured";
 }
@@ -26,17 +29,38 @@ WaveSpeedSource wave_speed_source_from(const std::string& text) {
 }
 
 void put(nlohmann::json& json, const MethodQuantity& q) {
-  if (q.integer) json[q.name] = static_cast<std::int64_t>(q.value);
-  else json[q.name] = q.value;
+  if (q.integer)
+    json[q.name] = static_cast<std::int64_t>(q.value);
+  else
+    json[q.name] = q.value;
 }
 
 /// The keys to_json writes itself; anything else at the top level of a summary is a detail.
 bool is_common_key(const std::string& key) {
-  static const char* keys[] = {"method", "n_cells", "n_links", "n_links_broken", "n_beams", "n_beams_broken",
-                               "strain_rate", "strain_rate_normalized", "load_profile", "wave_speed",
-                               "wave_speed_source", "dt", "omega_max", "n_steps", "t_end", "t_end_normalized",
-                               "end_reason", "energy", "fragments", "mass_fraction", "shattering_degree",
-                               "wall_time_s", "threads", "ranks"};
+  static const char* keys[] = {"method",
+                               "n_cells",
+                               "n_links",
+                               "n_links_broken",
+                               "n_beams",
+                               "n_beams_broken",
+                               "strain_rate",
+                               "strain_rate_normalized",
+                               "load_profile",
+                               "wave_speed",
+                               "wave_speed_source",
+                               "dt",
+                               "omega_max",
+                               "n_steps",
+                               "t_end",
+                               "t_end_normalized",
+                               "end_reason",
+                               "energy",
+                               "fragments",
+                               "mass_fraction",
+                               "shattering_degree",
+                               "wall_time_s",
+                               "threads",
+                               "ranks"};
   for (const char* k : keys)
     if (key == k) return true;
   return key.size() > 6 && key.compare(key.size() - 6, 6, "_per_s") == 0;  // throughput
@@ -59,21 +83,28 @@ RunEnergies final_energies(const RunTimeSeries& series, double initial) {
   for (const EnergySeries& s : series.energies) {
     const double last = s.values.back();
     if (s.in_balance) total += last;
-    if (s.name == "kinetic") e.kinetic = last;
-    else if (s.name == "elastic") e.elastic = last;
-    else if (s.name == "contact") e.contact = last;
-    else if (s.name == "dissipated") e.dissipated = last;
-    else if (s.name == "cohesive") e.cohesive = last;
-    else throw std::logic_error("unknown energy in a time series: " + s.name);
+    if (s.name == "kinetic")
+      e.kinetic = last;
+    else if (s.name == "elastic")
+      e.elastic = last;
+    else if (s.name == "contact")
+      e.contact = last;
+    else if (s.name == "dissipated")
+      e.dissipated = last;
+    else if (s.name == "cohesive")
+      e.cohesive = last;
+    else
+      throw std::logic_error("unknown energy in a time series: " + s.name);
   }
   e.balance_error = std::abs(total - initial) / initial;
   return e;
 }
 
 nlohmann::json to_json(const RunSummary& s, bool with_performance) {
-  nlohmann::json energy = {{"initial", s.energy.initial},       {"kinetic", s.energy.kinetic},
-                           {"elastic", s.energy.elastic},       {"contact", s.energy.contact},
-                           {"dissipated", s.energy.dissipated}, {"balance_error", s.energy.balance_error}};
+  nlohmann::json energy = {
+      {"initial", s.energy.initial},       {"kinetic", s.energy.kinetic},
+      {"elastic", s.energy.elastic},       {"contact", s.energy.contact},
+      {"dissipated", s.energy.dissipated}, {"balance_error", s.energy.balance_error}};
   if (s.energy.cohesive) energy["cohesive"] = *s.energy.cohesive;
   if (s.energy.dissipated_breaking) energy["dissipated_breaking"] = *s.energy.dissipated_breaking;
   nlohmann::json json = {
@@ -110,14 +141,16 @@ RunSummary run_summary_from_json(const nlohmann::json& j) {
   s.method = j.at("method").get<std::string>();
   s.n_cells = j.at("n_cells").get<std::size_t>();
   // Stores written before both methods said "links" hold the DEM's beam names.
-  s.n_links = j.contains("n_links") ? j.at("n_links").get<std::size_t>() : j.at("n_beams").get<std::size_t>();
+  s.n_links = j.contains("n_links") ? j.at("n_links").get<std::size_t>()
+                                    : j.at("n_beams").get<std::size_t>();
   s.n_links_broken = j.contains("n_links_broken") ? j.at("n_links_broken").get<std::size_t>()
                                                   : j.at("n_beams_broken").get<std::size_t>();
   s.strain_rate = j.at("strain_rate").get<double>();
   s.strain_rate_normalized = j.at("strain_rate_normalized").get<double>();
   s.load_profile = j.at("load_profile").get<std::string>();
   s.wave_speed = j.at("wave_speed").get<double>();
-  s.wave_speed_source = wave_speed_source_from(j.value("wave_speed_source", std::string("configured")));
+  s.wave_speed_source =
+      wave_speed_source_from(j.value("wave_speed_source", std::string("configured")));
   s.dt = j.at("dt").get<double>();
   s.omega_max = j.at("omega_max").get<double>();
   s.n_steps = j.at("n_steps").get<std::uint64_t>();
@@ -132,7 +165,8 @@ RunSummary run_summary_from_json(const nlohmann::json& j) {
   s.energy.dissipated = e.at("dissipated").get<double>();
   s.energy.balance_error = e.at("balance_error").get<double>();
   if (e.contains("cohesive")) s.energy.cohesive = e.at("cohesive").get<double>();
-  if (e.contains("dissipated_breaking")) s.energy.dissipated_breaking = e.at("dissipated_breaking").get<double>();
+  if (e.contains("dissipated_breaking"))
+    s.energy.dissipated_breaking = e.at("dissipated_breaking").get<double>();
   for (const auto& [key, value] : j.items()) {
     if (is_common_key(key) || !value.is_number()) continue;
     s.details.push_back({key, value.get<double>(), value.is_number_integer()});
@@ -159,7 +193,8 @@ void print_timing_table(const RunResult& result, double output_seconds) {
   std::printf("  %-15s %9.3f\n", "output", output_seconds);
   std::string throughput;
   for (const MethodQuantity& q : result.summary.performance.throughput) {
-    std::string unit = q.name.substr(0, q.name.size() - 6) + "/s";  // "polygon_steps_per_s" -> "polygon_steps/s"
+    std::string unit =
+        q.name.substr(0, q.name.size() - 6) + "/s";  // "polygon_steps_per_s" -> "polygon_steps/s"
     for (char& c : unit)
       if (c == '_') c = '-';
     char number[32];

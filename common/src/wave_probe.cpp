@@ -17,7 +17,8 @@ struct ArrivalDetector {
   double arrival = -1;
   void sample(double time, double value) {
     if (arrival < 0 && value >= level) {
-      const double f = value > previous_value ? (level - previous_value) / (value - previous_value) : 1.0;
+      const double f =
+          value > previous_value ? (level - previous_value) / (value - previous_value) : 1.0;
       arrival = previous_time + f * (time - previous_time);
     }
     previous_time = time;
@@ -27,8 +28,8 @@ struct ArrivalDetector {
 
 }  // namespace
 
-double measure_wave_speed(const WaveProbe& probe, const MeshParameters& lattice, const MakeProbeStrip& make_strip,
-                          const std::string& method) {
+double measure_wave_speed(const WaveProbe& probe, const MeshParameters& lattice,
+                          const MakeProbeStrip& make_strip, const std::string& method) {
   double sum = 0;
   std::vector<double> mass, vx;
   for (int s = 0; s < probe.n_strips; ++s) {
@@ -58,11 +59,13 @@ double measure_wave_speed(const WaveProbe& probe, const MeshParameters& lattice,
         detector[k].sample(model->time(), v / m);
       }
       if (model->time() > t_limit)
-        throw std::runtime_error(fmt::format(
-            "{} wave-speed probe (strip seed {}): no front reached the far station by t = {:.4g} (mean "
-            "x-velocities {:.3g}, {:.3g} of the piston's {:.3g}); the model is too soft or unstable",
-            method, p.seed, model->time(), detector[0].previous_value, detector[1].previous_value,
-            probe.piston_speed));
+        throw std::runtime_error(
+            fmt::format("{} wave-speed probe (strip seed {}): no front reached the far station by "
+                        "t = {:.4g} (mean "
+                        "x-velocities {:.3g}, {:.3g} of the piston's {:.3g}); the model is too "
+                        "soft or unstable",
+                        method, p.seed, model->time(), detector[0].previous_value,
+                        detector[1].previous_value, probe.piston_speed));
     }
     sum += (probe.station_2 - probe.station_1) / (detector[1].arrival - detector[0].arrival);
   }

@@ -12,9 +12,7 @@
 
 namespace ringfrag::compare {
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 FragmentSummary summarize_record(const RunRecord& r) {
   std::vector<Fragment> fragments(r.fragment_mass.size());
@@ -115,7 +113,8 @@ std::map<std::size_t, RunRecord> read_journals(const std::string& dir) {
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("journal.", 0) == 0 && e.path().extension() == ".jsonl") files.push_back(e.path());
+    if (name.rfind("journal.", 0) == 0 && e.path().extension() == ".jsonl")
+      files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
   for (const auto& file : files) {

@@ -17,7 +17,8 @@ constexpr std::int64_t kStoreFormatVersion = 2;
 
 }  // namespace
 
-void write_store(const std::string& path, const SweepPlan& plan, const std::map<std::size_t, RunRecord>& runs) {
+void write_store(const std::string& path, const SweepPlan& plan,
+                 const std::map<std::size_t, RunRecord>& runs) {
   AtomicFile file(path);
   {
     Hdf5File h5(file.temporary_path(), Hdf5File::Mode::create);

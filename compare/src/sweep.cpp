@@ -18,20 +18,24 @@
 namespace ringfrag::compare {
 
 void declare_sweep_parameters(ParameterRegistry& r, const std::vector<std::string>& method_names) {
-  const bool has_dem = std::find(method_names.begin(), method_names.end(), "dem") != method_names.end();
+  const bool has_dem =
+      std::find(method_names.begin(), method_names.end(), "dem") != method_names.end();
   r.declare_string("sweep.method", has_dem || method_names.empty() ? "dem" : method_names.front(),
                    "solver of every run of the campaign", method_names);
   r.declare_real_list("sweep.thicknesses", {0.1, 0.3}, "1", "relative thicknesses dR/R of the grid",
                       Range{0.0, 1.0, true, false});
   r.declare_real_list("sweep.strain_rates", {0.002, 0.005, 0.02, 0.1, 0.5, 2.0}, "1",
-                      "normalised strain rates eps_dot R / v_e of the grid", Range{0.0, 1000.0, true, false});
-  r.declare_integer("sweep.realizations", 4, "", "random lattices per grid point", Range{1.0, 1e6, false, false});
+                      "normalised strain rates eps_dot R / v_e of the grid",
+                      Range{0.0, 1000.0, true, false});
+  r.declare_integer("sweep.realizations", 4, "", "random lattices per grid point",
+                    Range{1.0, 1e6, false, false});
   r.declare_integer("sweep.seed", 1, "", "seed of realisation 0 (realisation k uses seed + k)",
                     Range{0.0, 9.007199254740992e15, false, false});
-  r.declare_integer("sweep.workers", 0, "", "runs in parallel on this process without MPI (0 = all cores)",
+  r.declare_integer("sweep.workers", 0, "",
+                    "runs in parallel on this process without MPI (0 = all cores)",
                     Range{0.0, 1024.0, false, false});
-  r.declare_real("sweep.store_interval", 60.0, "s", "how often store.h5 is rewritten during the sweep",
-                 Range{0.0, {}, true, false});
+  r.declare_real("sweep.store_interval", 60.0, "s",
+                 "how often store.h5 is rewritten during the sweep", Range{0.0, {}, true, false});
   r.declare_real("analysis.tau_min_mass", 2.0, "cells",
                  "lower cutoff of the tau fit of the non-spanning masses (in mean cell masses)",
                  Range{0.0, {}, true, false});
@@ -102,7 +106,8 @@ bool affects_results(const std::string& key, const Method& method) {
   return key != "sweep.workers" && key != "sweep.store_interval" && key.rfind("analysis.", 0) != 0;
 }
 
-void check_or_record_configuration(const Config& config, const std::string& dir, const Method& method) {
+void check_or_record_configuration(const Config& config, const std::string& dir,
+                                   const Method& method) {
   const std::string path = dir + "/sweep.toml";
   if (!std::filesystem::exists(path)) {
     write_text_file(path, config.to_toml(true));
@@ -112,10 +117,12 @@ void check_or_record_configuration(const Config& config, const std::string& dir,
   for (const auto& spec : config.registry().specs()) {
     if (!affects_results(spec.name, method)) continue;
     if (previous.value_text(spec.name) != config.value_text(spec.name))
-      throw ConfigError("--out", fmt::format("{} holds a sweep with another configuration ({} = {} there, {} here); "
-                                             "use another --out directory or the same configuration",
-                                             dir, spec.name, previous.value_text(spec.name),
-                                             config.value_text(spec.name)));
+      throw ConfigError(
+          "--out",
+          fmt::format("{} holds a sweep with another configuration ({} = {} there, {} here); "
+                      "use another --out directory or the same configuration",
+                      dir, spec.name, previous.value_text(spec.name),
+                      config.value_text(spec.name)));
   }
 }
 
@@ -128,8 +135,8 @@ std::string format_eta(double s) {
 
 }  // namespace
 
-SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir, const MethodRegistry& methods,
-                       SweepOptions options) {
+SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
+                       const MethodRegistry& methods, SweepOptions options) {
   const SweepPlan plan = SweepPlan::from_config(campaign_config);
   const Method& method = methods.find(plan.method);
   if (options.rank == 0) {
@@ -139,7 +146,8 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir, co
   if (options.barrier) options.barrier();  // the directory and sweep.toml exist for everyone
 
   // Whatever every run would otherwise redo (the wave-speed probe), done once for the campaign.
-  const Config config = method.prepare_campaign ? method.prepare_campaign(campaign_config) : campaign_config;
+  const Config config =
+      method.prepare_campaign ? method.prepare_campaign(campaign_config) : campaign_config;
 
   // What is left to do; every rank computes the same list before anyone appends.
   const std::map<std::size_t, RunRecord> finished = read_journals(dir);
@@ -188,18 +196,22 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir, co
       }
       const long done = ++done_here;
       if (options.rank == 0) {
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (options.progress) {
           // Rank 0 sees the runs handed out (its own and, under MPI, everybody's).
           const long handed = std::min(n_pending, std::max(done, index + 1));
           const double rate = static_cast<double>(handed) / elapsed;
-          std::fprintf(stderr, "\r  sweep: %zu of %zu runs finished before, %ld of %ld started now, ETA %s    ",
-                       finished.size(), plan.points.size(), handed, n_pending,
-                       format_eta(static_cast<double>(n_pending - handed) / rate).c_str());
+          std::fprintf(
+              stderr,
+              "\r  sweep: %zu of %zu runs finished before, %ld of %ld started now, ETA %s    ",
+              finished.size(), plan.points.size(), handed, n_pending,
+              format_eta(static_cast<double>(n_pending - handed) / rate).c_str());
           std::fflush(stderr);
         }
         std::lock_guard<std::mutex> lock(store_mutex);
-        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_store).count() > store_interval) {
+        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_store).count() >
+            store_interval) {
           write_store(dir + "/store.h5", plan, read_journals(dir));
           last_store = std::chrono::steady_clock::now();
         }
@@ -210,7 +222,8 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir, co
   unsigned n_workers = 1;
   if (options.n_ranks == 1) {
     const auto configured = config.integer("sweep.workers");
-    n_workers = configured > 0 ? static_cast<unsigned>(configured) : std::max(1u, std::thread::hardware_concurrency());
+    n_workers = configured > 0 ? static_cast<unsigned>(configured)
+                               : std::max(1u, std::thread::hardware_concurrency());
   }
   std::vector<std::thread> threads;
   for (unsigned w = 1; w < n_workers; ++w) threads.emplace_back(worker);
@@ -228,7 +241,8 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir, co
   if (options.rank != 0) return outcome;
   const auto runs = read_journals(dir);
   write_store(dir + "/store.h5", plan, runs);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   write_json_file(dir + "/timing.json", {{"wall_time_s", wall},
                                          {"runs_this_session", n_pending},
                                          {"ranks", options.n_ranks},

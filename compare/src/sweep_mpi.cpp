@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The MPI layer of the sweep (MPI itself is initialised once, by the program's main): rank 0 answers work requests from a coordinator thread that
-// polls (MPI_Iprobe + a short sleep) instead of blocking in MPI_Recv, because a blocking
-// receive spins and would steal a core from the runs.
+// The MPI layer of the sweep (MPI itself is initialised once, by the program's main): rank 0
+// answers work requests from a coordinator thread that polls (MPI_Iprobe + a short sleep) instead
+// of blocking in MPI_Recv, because a blocking receive spins and would steal a core from the runs.
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -33,11 +33,13 @@ constexpr int kReply = 12;
 
 }  // namespace
 
-int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods, bool progress) {
+int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods,
+                  bool progress) {
   int provided = 0;
   MPI_Query_thread(&provided);
   if (provided < MPI_THREAD_MULTIPLE)
-    throw std::runtime_error("the MPI library does not support MPI_THREAD_MULTIPLE, which the sweep needs");
+    throw std::runtime_error(
+        "the MPI library does not support MPI_THREAD_MULTIPLE, which the sweep needs");
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -67,7 +69,8 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
               continue;
             }
             int dummy = 0;
-            MPI_Recv(&dummy, 1, MPI_INT, status.MPI_SOURCE, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+            MPI_Recv(&dummy, 1, MPI_INT, status.MPI_SOURCE, kRequest, MPI_COMM_WORLD,
+                     MPI_STATUS_IGNORE);
             long k = counter.fetch_add(1);
             if (k >= total) {
               k = -1;

@@ -10,12 +10,16 @@ namespace ringfrag::dem {
 Method dem_method() {
   // The lattice's wave speed is measured (or read from the cache) once for a whole campaign and
   // handed to every run, so that no run repeats the probe. The thread count changes no result.
-  return {"dem", "one DEM explosion (run.h5, run.xdmf, fragments.png, summary.json)", declare_dem_parameters,
+  return {"dem",
+          "one DEM explosion (run.h5, run.xdmf, fragments.png, summary.json)",
+          declare_dem_parameters,
           measure_once("dem.wave_speed",
                        [](const Config& c) {
-                         return cached_wave_speed(model_parameters_from_config(c), MeshParameters::from_config(c));
+                         return cached_wave_speed(model_parameters_from_config(c),
+                                                  MeshParameters::from_config(c));
                        }),
-          run_dem, {"run.threads"}};
+          run_dem,
+          {"run.threads"}};
 }
 
 }  // namespace ringfrag::dem

@@ -14,16 +14,17 @@
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/mesh_io.hpp"
 #include "ringfrag/common/output_dir.hpp"
-#include "ringfrag/common/run_result.hpp"
-#include "ringfrag/common/run_output.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/common/run_output.hpp"
+#include "ringfrag/common/run_result.hpp"
 #include "ringfrag/dem/wave_speed.hpp"
 
 namespace ringfrag::dem {
 
 void declare_dem_parameters(ParameterRegistry& r) {
   declare_dem_model_parameters(r);
-  r.declare_integer("run.threads", 0, "", "OpenMP threads (0 = all cores); results do not depend on it",
+  r.declare_integer("run.threads", 0, "",
+                    "OpenMP threads (0 = all cores); results do not depend on it",
                     Range{0.0, 1024.0, false, false});
   r.declare_real("dem.wave_speed", 0.0, "l0/t",
                  "elastic wave speed v_e; 0 = measured on the lattice (cached)",
@@ -76,7 +77,8 @@ class DemOutput : public MethodOutput {
 
  private:
   static std::string group(std::size_t k) { return fmt::format("/snapshots/{:04d}", k); }
-  static void write_xdmf_file(const std::string& dir, const RingMesh& mesh, const std::vector<XdmfGrid>& grids) {
+  static void write_xdmf_file(const std::string& dir, const RingMesh& mesh,
+                              const std::vector<XdmfGrid>& grids) {
     ringfrag::write_xdmf(dir + "/run.xdmf", "run.h5", mesh, "/mesh", grids);
   }
 };
@@ -84,10 +86,14 @@ class DemOutput : public MethodOutput {
 /// The DEM model as the shared time loop drives it (run_output.hpp: run_time_loop).
 class DemStepper {
  public:
-  DemStepper(DemModel& model, const RingMesh& mesh, RunTimeSeries& series, DemOutput* output, double e_initial)
+  DemStepper(DemModel& model, const RingMesh& mesh, RunTimeSeries& series, DemOutput* output,
+             double e_initial)
       : model_(model), mesh_(mesh), series_(series), output_(output), e_initial_(e_initial) {
     // E₀ = K + U + C + D: no external work after t = 0.
-    series_.energies = {{"kinetic", {}, true}, {"elastic", {}, true}, {"contact", {}, true}, {"dissipated", {}, true}};
+    series_.energies = {{"kinetic", {}, true},
+                        {"elastic", {}, true},
+                        {"contact", {}, true},
+                        {"dissipated", {}, true}};
   }
 
   void step() { model_.step(); }
@@ -118,10 +124,11 @@ class DemStepper {
         const double v = std::hypot(model_.vx(b), model_.vy(b));
         if (v > vmax) vmax = v, fastest = b;
       }
-      throw InstabilityError(fmt::format(
-          "instability at step {} (t = {:.6g}): kinetic + elastic energy {:.4g} exceeds the initial "
-          "{:.4g}; fastest body {} at speed {:.4g}; reduce run.dt_safety",
-          model_.n_steps(), model_.time(), total, e_initial_, fastest, vmax));
+      throw InstabilityError(
+          fmt::format("instability at step {} (t = {:.6g}): kinetic + elastic energy {:.4g} "
+                      "exceeds the initial "
+                      "{:.4g}; fastest body {} at speed {:.4g}; reduce run.dt_safety",
+                      model_.n_steps(), model_.time(), total, e_initial_, fastest, vmax));
     }
   }
 
@@ -179,7 +186,8 @@ RunResult run_dem(const Config& config, const RunControl& control) {
   const double e_initial = model.kinetic_energy();
   result.timing.setup_s = std::chrono::duration<double>(Clock::now() - setup_start).count();
 
-  std::shared_ptr<DemOutput> output = control.keep_outputs ? std::make_shared<DemOutput>() : nullptr;
+  std::shared_ptr<DemOutput> output =
+      control.keep_outputs ? std::make_shared<DemOutput>() : nullptr;
   DemStepper stepper(model, mesh, result.time_series, output.get(), e_initial);
   const LoopOutcome outcome = run_time_loop(stepper, schedule, control);
 
@@ -191,8 +199,8 @@ RunResult run_dem(const Config& config, const RunControl& control) {
     result.cell_velocity[b] = {model.vx(b), model.vy(b)};
   }
   result.link_intact = model.link_intact();
-  result.fragments =
-      identify_fragments(mesh, model.mass(), result.link_intact, &result.cell_position, &result.cell_velocity);
+  result.fragments = identify_fragments(mesh, model.mass(), result.link_intact,
+                                        &result.cell_position, &result.cell_velocity);
   if (output) {
     for (std::size_t b = 0; b < mesh.n_cells(); ++b) {
       output->final_angle.push_back(model.phi(b));
@@ -212,14 +220,17 @@ RunResult run_dem(const Config& config, const RunControl& control) {
   const double steps = static_cast<double>(model.n_steps());
   summary.performance.threads = n_threads;
   summary.performance.throughput = {
-      {"polygon_steps_per_s", static_cast<double>(mesh.n_cells()) * steps / outcome.loop_seconds, false},
-      {"beam_steps_per_s", static_cast<double>(model.beams().size()) * steps / outcome.loop_seconds, false}};
+      {"polygon_steps_per_s", static_cast<double>(mesh.n_cells()) * steps / outcome.loop_seconds,
+       false},
+      {"beam_steps_per_s", static_cast<double>(model.beams().size()) * steps / outcome.loop_seconds,
+       false}};
 
   result.timing.loop_s = outcome.loop_seconds;
   result.timing.sections = model.section_times();
   result.timing.scope = fmt::format("{} thread(s)", n_threads);
   result.method_output = output;
-  summary.performance.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary.performance.wall_time_s =
+      std::chrono::duration<double>(Clock::now() - wall_start).count();
   return result;
 }
 

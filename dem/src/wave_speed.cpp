@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ringfrag/dem/wave_speed.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "ringfrag/common/output_dir.hpp"
 
@@ -55,7 +55,9 @@ double measure_wave_speed(const ModelParameters& material, const MeshParameters&
   const ModelParameters m = probe_material(material);
   return ringfrag::measure_wave_speed(
       probe, lattice,
-      [&m](const RingMesh& strip, double piston_speed) { return std::make_unique<DemProbeStrip>(strip, m, piston_speed); },
+      [&m](const RingMesh& strip, double piston_speed) {
+        return std::make_unique<DemProbeStrip>(strip, m, piston_speed);
+      },
       "dem");
 }
 
@@ -99,7 +101,9 @@ double measure_static_modulus(const ModelParameters& material, const MeshParamet
     const std::size_t body[2] = {static_cast<std::size_t>(beams.body_i[b]),
                                  static_cast<std::size_t>(beams.body_j[b])};
     // Global dof of (body, component): x → body, y → n + body, θ → 2n + body.
-    auto dof = [&](int local) { return static_cast<int>(body[local / 3] + n * static_cast<std::size_t>(local % 3)); };
+    auto dof = [&](int local) {
+      return static_cast<int>(body[local / 3] + n * static_cast<std::size_t>(local % 3));
+    };
     for (int r = 0; r < 6; ++r)
       for (int s = 0; s < 6; ++s) triplets.emplace_back(dof(r), dof(s), kg(r, s));
   }
@@ -113,7 +117,8 @@ double measure_static_modulus(const ModelParameters& material, const MeshParamet
   for (std::size_t c = 0; c < n; ++c) {
     if (strip.on_inner_surface[c]) {
       prescribed[c] = 0.0;
-      if (anchor == n || std::abs(strip.centroid[c].y) < std::abs(strip.centroid[anchor].y)) anchor = c;
+      if (anchor == n || std::abs(strip.centroid[c].y) < std::abs(strip.centroid[anchor].y))
+        anchor = c;
     }
     if (strip.on_outer_surface[c]) prescribed[c] = stretch;
   }
@@ -130,15 +135,18 @@ double measure_static_modulus(const ModelParameters& material, const MeshParamet
       const int r = free_index[static_cast<std::size_t>(it.row())];
       if (r < 0) continue;
       const int cfree = free_index[static_cast<std::size_t>(col)];
-      if (cfree >= 0) free_triplets.emplace_back(r, cfree, it.value());
-      else rhs[r] -= it.value() * prescribed[static_cast<std::size_t>(col)];
+      if (cfree >= 0)
+        free_triplets.emplace_back(r, cfree, it.value());
+      else
+        rhs[r] -= it.value() * prescribed[static_cast<std::size_t>(col)];
     }
   }
   for (int d = 0; d < n_free; ++d) free_triplets.emplace_back(d, d, regularisation);
   Eigen::SparseMatrix<double> K_ff(n_free, n_free);
   K_ff.setFromTriplets(free_triplets.begin(), free_triplets.end());
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(K_ff);
-  if (solver.info() != Eigen::Success) throw std::runtime_error("static modulus: factorisation failed");
+  if (solver.info() != Eigen::Success)
+    throw std::runtime_error("static modulus: factorisation failed");
   const Eigen::VectorXd u_free = solver.solve(rhs);
   Eigen::VectorXd u(static_cast<int>(n_dofs));
   for (std::size_t d = 0; d < n_dofs; ++d)
@@ -163,7 +171,8 @@ double measure_static_modulus(const ModelParameters& material, const MeshParamet
       ++n_three;
     }
   }
-  const double strain = (u_three / n_three - u_quarter / n_quarter) / (x_three / n_three - x_quarter / n_quarter);
+  const double strain =
+      (u_three / n_three - u_quarter / n_quarter) / (x_three / n_three - x_quarter / n_quarter);
   if (density_effective) *density_effective = material.density * total_mass_area / (length * width);
   return reaction / width / strain;
 }
@@ -172,11 +181,13 @@ double cached_wave_speed(const ModelParameters& material, const MeshParameters& 
                          bool* from_cache) {
   // Everything the probe depends on, printed exactly (shortest round-trip form). The leading
   // version is bumped whenever the model's numerics change, so that no stale value is reused.
-  const std::string key = fmt::format(
-      "v2 rho={} E={} lattice={} disorder={} min_area={}", material.density,
-      material.beam.young_modulus, lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable",
-      lattice.disorder, lattice.min_area);
-  return cached_value(key, [&] { return measure_wave_speed(material, lattice); }, from_cache);
+  const std::string key =
+      fmt::format("v2 rho={} E={} lattice={} disorder={} min_area={}", material.density,
+                  material.beam.young_modulus,
+                  lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable",
+                  lattice.disorder, lattice.min_area);
+  return cached_value(
+      key, [&] { return measure_wave_speed(material, lattice); }, from_cache);
 }
 
 }  // namespace ringfrag::dem

@@ -10,8 +10,8 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
-#include <unordered_map>
 #include <tuple>
+#include <unordered_map>
 #include <utility>
 
 #include "ringfrag/common/config.hpp"
@@ -49,7 +49,8 @@ class PointTable {
 
  private:
   static std::uint64_t key(std::int64_t ix, std::int64_t iy) {
-    return (static_cast<std::uint64_t>(ix) * 0x9E3779B97F4A7C15ull) ^ static_cast<std::uint64_t>(iy);
+    return (static_cast<std::uint64_t>(ix) * 0x9E3779B97F4A7C15ull) ^
+           static_cast<std::uint64_t>(iy);
   }
   double tolerance_;
   std::vector<Vec2> points_;
@@ -99,12 +100,15 @@ CellGeometry collapse_short_edges(const RingMesh& mesh, double min_edge) {
   std::vector<std::vector<int>> corner_ids(n_cells);
   for (std::size_t c = 0; c < n_cells; ++c) {
     const Vec2* v = mesh.cell_vertices(c);
-    for (std::size_t k = 0; k < mesh.vertex_count(c); ++k) corner_ids[c].push_back(table.insert(v[k]));
+    for (std::size_t k = 0; k < mesh.vertex_count(c); ++k)
+      corner_ids[c].push_back(table.insert(v[k]));
   }
   std::vector<int> parent(table.points().size());
   for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
   const auto find = [&](int i) {
-    while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    while (parent[static_cast<std::size_t>(i)] != i)
+      i = parent[static_cast<std::size_t>(i)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
     return i;
   };
   // The corners of a cell under a point map, consecutive repeats removed; a valid cell keeps
@@ -136,8 +140,10 @@ CellGeometry collapse_short_edges(const RingMesh& mesh, double min_edge) {
     for (std::size_t k = 0; k < ids.size(); ++k) {
       point_cells[static_cast<std::size_t>(ids[k])].push_back(static_cast<int>(c));
       const int p = ids[k], q = ids[(k + 1) % ids.size()];
-      const double length = norm(table.points()[static_cast<std::size_t>(p)] - table.points()[static_cast<std::size_t>(q)]);
-      if (p != q && length < min_edge) short_edges.push_back({length, std::min(p, q), std::max(p, q)});
+      const double length = norm(table.points()[static_cast<std::size_t>(p)] -
+                                 table.points()[static_cast<std::size_t>(q)]);
+      if (p != q && length < min_edge)
+        short_edges.push_back({length, std::min(p, q), std::max(p, q)});
     }
   }
   std::sort(short_edges.begin(), short_edges.end(), [](const ShortEdge& x, const ShortEdge& y) {
@@ -153,12 +159,14 @@ CellGeometry collapse_short_edges(const RingMesh& mesh, double min_edge) {
       return r == drop ? keep : r;
     };
     bool ok = true;
-    for (const auto* list : {&class_cells[static_cast<std::size_t>(keep)], &class_cells[static_cast<std::size_t>(drop)]})
+    for (const auto* list : {&class_cells[static_cast<std::size_t>(keep)],
+                             &class_cells[static_cast<std::size_t>(drop)]})
       for (int c : *list) ok = ok && valid(loop_of(static_cast<std::size_t>(c), merged));
     if (!ok) continue;
     parent[static_cast<std::size_t>(drop)] = keep;
     auto& cells = class_cells[static_cast<std::size_t>(keep)];
-    cells.insert(cells.end(), class_cells[static_cast<std::size_t>(drop)].begin(), class_cells[static_cast<std::size_t>(drop)].end());
+    cells.insert(cells.end(), class_cells[static_cast<std::size_t>(drop)].begin(),
+                 class_cells[static_cast<std::size_t>(drop)].end());
   }
   CellGeometry g;
   std::map<std::pair<int, int>, int> line_of;
@@ -188,7 +196,8 @@ CellGeometry collapse_short_edges(const RingMesh& mesh, double min_edge) {
   g.line_of_link.assign(mesh.n_links(), -1);
   for (std::size_t i = 0; i < g.lines.size(); ++i) {
     const auto& cells = line_cells[i];
-    if (cells.size() > 2) throw std::runtime_error("fem mesh: an edge is shared by more than two cells");
+    if (cells.size() > 2)
+      throw std::runtime_error("fem mesh: an edge is shared by more than two cells");
     if (cells.size() != 2) continue;
     auto it = link_of_cells.find({std::min(cells[0], cells[1]), std::max(cells[0], cells[1])});
     if (it != link_of_cells.end())
@@ -307,14 +316,18 @@ CellNodeCopies duplicate_nodes_per_cell(std::size_t n_cells, const GmshNodes& no
           }
           tri[a] = local[g];
         }
-        const auto X = [&](int n) { return Vec2{fm.node_x[static_cast<std::size_t>(n)], fm.node_y[static_cast<std::size_t>(n)]}; };
+        const auto X = [&](int n) {
+          return Vec2{fm.node_x[static_cast<std::size_t>(n)],
+                      fm.node_y[static_cast<std::size_t>(n)]};
+        };
         if (cross(X(tri[1]) - X(tri[0]), X(tri[2]) - X(tri[0])) < 0) std::swap(tri[1], tri[2]);
         fm.triangle_nodes.insert(fm.triangle_nodes.end(), {tri[0], tri[1], tri[2]});
         fm.triangle_cell.push_back(static_cast<int>(c));
         ++n_tri;
       }
     }
-    if (n_tri == 0) throw std::runtime_error(fmt::format("fem mesh: gmsh left cell {} without elements", c));
+    if (n_tri == 0)
+      throw std::runtime_error(fmt::format("fem mesh: gmsh left cell {} without elements", c));
     std::sort(copies.of(c).begin(), copies.of(c).end());
     fm.cell_node_offset.push_back(fm.node_cell.size());
     fm.cell_triangle_offset.push_back(fm.triangle_cell.size());
@@ -340,11 +353,13 @@ void add_interface_points(const RingMesh& mesh, const CellGeometry& geometry,
       // link becomes a point link — one cohesive point pairing the two copies of that corner,
       // weighted by the original edge length (as weak as the DEM's beam of that width).
       const auto [p, q] = geometry.link_corners[l];
-      if (p != q) throw std::runtime_error(fmt::format("fem mesh: link {} lost its shared edge", l));
+      if (p != q)
+        throw std::runtime_error(fmt::format("fem mesh: link {} lost its shared edge", l));
       std::vector<std::size_t> corner;
       std::vector<double> xyz, parametric_coords;
       gmsh::model::mesh::getNodes(corner, xyz, parametric_coords, 0, p + 1);
-      if (corner.size() != 1) throw std::runtime_error(fmt::format("fem mesh: no node at the corner of link {}", l));
+      if (corner.size() != 1)
+        throw std::runtime_error(fmt::format("fem mesh: no node at the corner of link {}", l));
       CohesivePoint point;
       point.link = static_cast<int>(l);
       point.node_a = point.prev_a = point.next_a = copies.copy_in(link.cell_a, corner[0]);
@@ -376,11 +391,13 @@ void add_interface_points(const RingMesh& mesh, const CellGeometry& geometry,
       for (std::size_t candidate : adjacent[chain.back()])
         if (candidate != previous) next = candidate;
       if (next == SIZE_MAX || adjacent[chain.back()].size() > 2)
-        throw std::runtime_error(fmt::format("fem mesh: the edge of link {} is not a chain of segments", l));
+        throw std::runtime_error(
+            fmt::format("fem mesh: the edge of link {} is not a chain of segments", l));
       previous = chain.back();
       chain.push_back(next);
     }
-    const Vec2 da = mesh.centroid[static_cast<std::size_t>(link.cell_b)] - mesh.centroid[static_cast<std::size_t>(link.cell_a)];
+    const Vec2 da = mesh.centroid[static_cast<std::size_t>(link.cell_b)] -
+                    mesh.centroid[static_cast<std::size_t>(link.cell_a)];
     const std::size_t m = chain.size();
     for (std::size_t k = 0; k < m; ++k) {
       const std::size_t prev = chain[k > 0 ? k - 1 : k], next = chain[k + 1 < m ? k + 1 : k];

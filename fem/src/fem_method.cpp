@@ -9,13 +9,16 @@ namespace ringfrag::fem {
 Method fem_method() {
   // The strip's wave speed is measured (or read from the cache) once for a whole campaign. Every
   // key of the FEM can change a result (the rank count of a run cannot: bit-identical fragments).
-  return {"fem", "one FEM explosion, also under mpirun (run.h5, run.xdmf, fragments.png, summary.json)",
+  return {"fem",
+          "one FEM explosion, also under mpirun (run.h5, run.xdmf, fragments.png, summary.json)",
           declare_fem_parameters,
           measure_once("fem.wave_speed",
                        [](const Config& c) {
-                         return cached_fem_wave_speed(fem_parameters_from_config(c), MeshParameters::from_config(c));
+                         return cached_fem_wave_speed(fem_parameters_from_config(c),
+                                                      MeshParameters::from_config(c));
                        }),
-          run_fem, {}};
+          run_fem,
+          {}};
 }
 
 }  // namespace ringfrag::fem

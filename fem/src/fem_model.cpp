@@ -23,7 +23,9 @@
 
 namespace ringfrag::fem {
 
-double ElasticParameters::p_wave_speed(double density) const { return std::sqrt((lambda() + 2.0 * mu()) / density); }
+double ElasticParameters::p_wave_speed(double density) const {
+  return std::sqrt((lambda() + 2.0 * mu()) / density);
+}
 
 namespace {
 
@@ -61,7 +63,8 @@ FemModel::FemModel(const RingMesh& mesh, const FemParameters& parameters, MPI_Co
   if (!(p_.elastic.young_modulus > 0)) throw ConfigError("fem.young_modulus", "must be positive");
   if (!(p_.elastic.poisson_ratio > -1.0 && p_.elastic.poisson_ratio < 0.5))
     throw ConfigError("fem.poisson_ratio", "must lie in (-1, 0.5)");
-  if (!(p_.dt_safety > 0 && p_.dt_safety <= 1)) throw ConfigError("fem.dt_safety", "must lie in (0, 1]");
+  if (!(p_.dt_safety > 0 && p_.dt_safety <= 1))
+    throw ConfigError("fem.dt_safety", "must lie in (0, 1]");
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &n_ranks_);
   run_on_root(comm_, [&] { mesh_ = build_fem_mesh(mesh, p_.elements_per_edge, p_.min_edge); });
@@ -72,7 +75,8 @@ FemModel::FemModel(const RingMesh& mesh, const FemParameters& parameters, MPI_Co
   std::size_t c = 0;
   for (int r = 0; r <= rank_; ++r) {
     cell_begin_ = c;
-    const std::size_t target = n_nodes * static_cast<std::size_t>(r + 1) / static_cast<std::size_t>(n_ranks_);
+    const std::size_t target =
+        n_nodes * static_cast<std::size_t>(r + 1) / static_cast<std::size_t>(n_ranks_);
     while (c < n_cells && mesh_.cell_node_offset[c + 1] <= target) ++c;
     if (r == n_ranks_ - 1) c = n_cells;
     cell_end_ = c;
@@ -94,27 +98,44 @@ FemModel::InterfaceLaw FemModel::make_interface_law(const FemParameters& paramet
   return WeldedLaw(parameters.cohesive);
 }
 
-double* FemModel::u_ptr() { return d_->u.begin(); }
-double* FemModel::v_ptr() { return d_->v.begin(); }
-double* FemModel::f_ptr() { return d_->f.begin(); }
-const double* FemModel::u_ptr() const { return d_->u.begin(); }
-const double* FemModel::v_ptr() const { return d_->v.begin(); }
-const double* FemModel::f_ptr() const { return d_->f.begin(); }
-std::size_t FemModel::n_local_dofs() const { return n_owned_dofs(); }
+double* FemModel::u_ptr() {
+  return d_->u.begin();
+}
+double* FemModel::v_ptr() {
+  return d_->v.begin();
+}
+double* FemModel::f_ptr() {
+  return d_->f.begin();
+}
+const double* FemModel::u_ptr() const {
+  return d_->u.begin();
+}
+const double* FemModel::v_ptr() const {
+  return d_->v.begin();
+}
+const double* FemModel::f_ptr() const {
+  return d_->f.begin();
+}
+std::size_t FemModel::n_local_dofs() const {
+  return n_owned_dofs();
+}
 
 void FemModel::setup_elements() {
   // This rank's cells as a deal.II triangulation of simplices: the vertices are the owned
   // (per-cell duplicated) nodes, so each Voronoi cell is an island; material_id = cell id.
   std::vector<dealii::Point<2>> vertices;
   vertices.reserve(node_end_ - node_begin_);
-  for (std::size_t n = node_begin_; n < node_end_; ++n) vertices.emplace_back(mesh_.node_x[n], mesh_.node_y[n]);
-  const std::size_t t_begin = mesh_.cell_triangle_offset[cell_begin_], t_end = mesh_.cell_triangle_offset[cell_end_];
+  for (std::size_t n = node_begin_; n < node_end_; ++n)
+    vertices.emplace_back(mesh_.node_x[n], mesh_.node_y[n]);
+  const std::size_t t_begin = mesh_.cell_triangle_offset[cell_begin_],
+                    t_end = mesh_.cell_triangle_offset[cell_end_];
   std::vector<dealii::CellData<2>> cells;
   cells.reserve(t_end - t_begin);
   for (std::size_t t = t_begin; t < t_end; ++t) {
     dealii::CellData<2> cell(3);
     for (unsigned a = 0; a < 3; ++a)
-      cell.vertices[a] = static_cast<unsigned>(static_cast<std::size_t>(mesh_.triangle_nodes[3 * t + a]) - node_begin_);
+      cell.vertices[a] = static_cast<unsigned>(
+          static_cast<std::size_t>(mesh_.triangle_nodes[3 * t + a]) - node_begin_);
     cell.material_id = static_cast<dealii::types::material_id>(mesh_.triangle_cell[t]);
     cells.push_back(cell);
   }
@@ -127,7 +148,8 @@ void FemModel::setup_elements() {
   // Renumber: DoF (vertex k, component c) → 2k + c, so that the global DoF of node n is
   // 2n + c and a rank's DoFs form one contiguous range.
   const std::size_t n_local = 2 * (node_end_ - node_begin_);
-  if (n_local >= (std::size_t{1} << 31)) throw std::runtime_error("fem: too many DoFs for deal.II's 32-bit indices");
+  if (n_local >= (std::size_t{1} << 31))
+    throw std::runtime_error("fem: too many DoFs for deal.II's 32-bit indices");
   if (dh.n_dofs() != n_local) throw std::logic_error("fem: unexpected number of DoFs");
   std::vector<dealii::types::global_dof_index> renumber(n_local);
   std::vector<dealii::types::global_dof_index> dofs(6);
@@ -142,8 +164,10 @@ void FemModel::setup_elements() {
   // row-sum lumped mass. Elements are stored in the triangulation's cell order, which is the
   // creation order (global triangle order), the same on any number of ranks.
   const dealii::QGaussSimplex<2> q_gradient(1), q_mass(2);
-  dealii::FEValues<2> fe_gradient(d_->mapping, d_->fe, q_gradient, dealii::update_gradients | dealii::update_JxW_values);
-  dealii::FEValues<2> fe_mass(d_->mapping, d_->fe, q_mass, dealii::update_values | dealii::update_JxW_values);
+  dealii::FEValues<2> fe_gradient(d_->mapping, d_->fe, q_gradient,
+                                  dealii::update_gradients | dealii::update_JxW_values);
+  dealii::FEValues<2> fe_mass(d_->mapping, d_->fe, q_mass,
+                              dealii::update_values | dealii::update_JxW_values);
   mass_.assign(n_local, 0.0);
   for (auto& v : e_dof_) v.reserve(t_end - t_begin);
   std::size_t t = t_begin;
@@ -190,7 +214,8 @@ void FemModel::setup_interfaces() {
     local_points.push_back(i);
     for (int n : {p.node_a, p.node_b, p.prev_a, p.prev_b, p.next_a, p.next_b})
       if (!owned_node(n))
-        ghosts.add_range(index(2 * static_cast<std::size_t>(n)), index(2 * static_cast<std::size_t>(n) + 2));
+        ghosts.add_range(index(2 * static_cast<std::size_t>(n)),
+                         index(2 * static_cast<std::size_t>(n) + 2));
   }
   ghosts.compress();
   d_->partitioner = std::make_shared<dealii::Utilities::MPI::Partitioner>(owned, ghosts, comm_);
@@ -198,11 +223,13 @@ void FemModel::setup_interfaces() {
   d_->v.reinit(d_->partitioner);
   d_->f.reinit(d_->partitioner);
   const auto local = [&](int node) {
-    return static_cast<int>(d_->partitioner->global_to_local(index(2 * static_cast<std::size_t>(node))));
+    return static_cast<int>(
+        d_->partitioner->global_to_local(index(2 * static_cast<std::size_t>(node))));
   };
 
   // Reference coordinates of every local DoF.
-  const std::size_t n_all = d_->partitioner->locally_owned_size() + d_->partitioner->n_ghost_indices();
+  const std::size_t n_all =
+      d_->partitioner->locally_owned_size() + d_->partitioner->n_ghost_indices();
   X_.assign(n_all, 0.0);
   for (std::size_t n = node_begin_; n < node_end_; ++n) {
     X_[2 * (n - node_begin_)] = mesh_.node_x[n];
@@ -215,9 +242,9 @@ void FemModel::setup_interfaces() {
 
   for (std::size_t i : local_points) {
     const CohesivePoint& p = mesh_.points[i];
-    points_.push_back({local(p.node_a), local(p.node_b), local(p.prev_a), local(p.prev_b), local(p.next_a),
-                       local(p.next_b), owned_node(p.node_a), owned_node(p.node_b), p.weight, p.normal_sign,
-                       p.link, i});
+    points_.push_back({local(p.node_a), local(p.node_b), local(p.prev_a), local(p.prev_b),
+                       local(p.next_a), local(p.next_b), owned_node(p.node_a), owned_node(p.node_b),
+                       p.weight, p.normal_sign, p.link, i});
   }
   delta_max_.assign(points_.size(), 0.0);
   contact_armed_.assign(points_.size(), 1);
@@ -261,7 +288,8 @@ void FemModel::compute_time_step() {
   std::size_t e = 0;
   for (std::size_t c = cell_begin_; c < cell_end_; ++c) {
     const std::size_t n0 = mesh_.cell_node_offset[c], n1 = mesh_.cell_node_offset[c + 1];
-    const std::size_t e_end = e + (mesh_.cell_triangle_offset[c + 1] - mesh_.cell_triangle_offset[c]);
+    const std::size_t e_end =
+        e + (mesh_.cell_triangle_offset[c + 1] - mesh_.cell_triangle_offset[c]);
     const std::size_t dof_begin = 2 * (n0 - node_begin_);
     omega2 = std::max(omega2, island_omega_squared(lambda, mu, elements, e, e_end, dof_begin,
                                                    n1 - n0, spring.data() + (n0 - node_begin_),
@@ -281,10 +309,11 @@ void FemModel::bulk_forces(double* f, const double* u) const {
                *gy1 = e_grad_[3].data(), *gx2 = e_grad_[4].data(), *gy2 = e_grad_[5].data();
   const double* area = element_area_.data();
   for (std::size_t e = 0; e < ne; ++e) {
-    const double ux0 = u[i0[e]], uy0 = u[i0[e] + 1], ux1 = u[i1[e]], uy1 = u[i1[e] + 1], ux2 = u[i2[e]],
-                 uy2 = u[i2[e] + 1];
-    const double H[4] = {ux0 * gx0[e] + ux1 * gx1[e] + ux2 * gx2[e], ux0 * gy0[e] + ux1 * gy1[e] + ux2 * gy2[e],
-                         uy0 * gx0[e] + uy1 * gx1[e] + uy2 * gx2[e], uy0 * gy0[e] + uy1 * gy1[e] + uy2 * gy2[e]};
+    const double ux0 = u[i0[e]], uy0 = u[i0[e] + 1], ux1 = u[i1[e]], uy1 = u[i1[e] + 1],
+                 ux2 = u[i2[e]], uy2 = u[i2[e] + 1];
+    const double H[4] = {
+        ux0 * gx0[e] + ux1 * gx1[e] + ux2 * gx2[e], ux0 * gy0[e] + ux1 * gy1[e] + ux2 * gy2[e],
+        uy0 * gx0[e] + uy1 * gx1[e] + uy2 * gx2[e], uy0 * gy0[e] + uy1 * gy1[e] + uy2 * gy2[e]};
     double P[4], w;
     first_piola(strain, lambda, mu, H, P, w);
     const double A = area[e];
@@ -304,10 +333,12 @@ namespace {
 /// Δ = x_b − x_a split into (δn, δt).
 struct Opening {
   double nx, ny, tx, ty, dn, dt;
-  double span = 0.0;  ///< |s|, length of the mid-line segment that gives the frame [l0]; 0 = no frame
+  double span =
+      0.0;  ///< |s|, length of the mid-line segment that gives the frame [l0]; 0 = no frame
 };
 
-inline Opening opening(const double* X, const double* u, int a, int b, int pa, int pb, int na, int nb, double sign) {
+inline Opening opening(const double* X, const double* u, int a, int b, int pa, int pb, int na,
+                       int nb, double sign) {
   const auto x = [&](int i) { return X[i] + u[i]; };
   if (sign == 0.0) {
     // Point link (a collapsed edge): no frame; the opening is isotropic, δn = |Δ| along Δ.
@@ -356,7 +387,6 @@ void apply_interface_force(double* f, const Point& q, const Opening& o, double t
   if (q.own_b) f[q.nb] -= cx, f[q.nb + 1] -= cy, f[q.pb] += cx, f[q.pb + 1] += cy;
 }
 
-
 }  // namespace
 
 double FemModel::contact_dn(std::size_t k, double dn) {
@@ -369,7 +399,8 @@ bool FemModel::separated_far(const Law& law, std::size_t k, const double* u) con
   if (delta_max_[k] < law.delta_c()) return false;
   const LocalPoint& q = points_[k];
   const double* X = X_.data();
-  const double dx = X[q.b] + u[q.b] - X[q.a] - u[q.a], dy = X[q.b + 1] + u[q.b + 1] - X[q.a + 1] - u[q.a + 1];
+  const double dx = X[q.b] + u[q.b] - X[q.a] - u[q.a],
+               dy = X[q.b + 1] + u[q.b + 1] - X[q.a + 1] - u[q.a + 1];
   return dx * dx + dy * dy > mesh_.element_size * mesh_.element_size;
 }
 
@@ -581,9 +612,12 @@ double FemModel::external_work() const {
 
 std::vector<std::uint8_t> FemModel::link_intact() const {
   std::vector<std::uint8_t> broken(ring_.n_links(), 0);
-  for (std::size_t l = 0; l < own_links_.size(); ++l) broken[static_cast<std::size_t>(own_links_[l])] = own_link_broken_[l];
-  MPI_Allreduce(MPI_IN_PLACE, broken.data(), static_cast<int>(broken.size()), MPI_UNSIGNED_CHAR, MPI_MAX, comm_);
-  for (std::size_t l = 0; l < broken.size(); ++l) broken[l] = !broken[l] && mesh_.link_has_interface[l];
+  for (std::size_t l = 0; l < own_links_.size(); ++l)
+    broken[static_cast<std::size_t>(own_links_[l])] = own_link_broken_[l];
+  MPI_Allreduce(MPI_IN_PLACE, broken.data(), static_cast<int>(broken.size()), MPI_UNSIGNED_CHAR,
+                MPI_MAX, comm_);
+  for (std::size_t l = 0; l < broken.size(); ++l)
+    broken[l] = !broken[l] && mesh_.link_has_interface[l];
   return broken;
 }
 
@@ -604,7 +638,8 @@ void FemModel::cell_kinematics(std::vector<double>& mass, std::vector<Vec2>& pos
       buffer[5 * c + 4] += m * v[i + 1];
     }
   // Each cell has exactly one contributing rank: the sum is exact.
-  MPI_Allreduce(MPI_IN_PLACE, buffer.data(), static_cast<int>(buffer.size()), MPI_DOUBLE, MPI_SUM, comm_);
+  MPI_Allreduce(MPI_IN_PLACE, buffer.data(), static_cast<int>(buffer.size()), MPI_DOUBLE, MPI_SUM,
+                comm_);
   mass.resize(nc);
   position.resize(nc);
   velocity.resize(nc);
@@ -624,19 +659,24 @@ std::vector<double> FemModel::point_damage() const {
           if (points_[k].own_a) damage[points_[k].global] = law.damage(delta_max_[k]);
       },
       law_);
-  MPI_Allreduce(MPI_IN_PLACE, damage.data(), static_cast<int>(damage.size()), MPI_DOUBLE, MPI_MAX, comm_);
+  MPI_Allreduce(MPI_IN_PLACE, damage.data(), static_cast<int>(damage.size()), MPI_DOUBLE, MPI_MAX,
+                comm_);
   return damage;
 }
 
-void FemModel::gather_nodal_state(std::vector<double>& displacement, std::vector<double>& velocity) const {
+void FemModel::gather_nodal_state(std::vector<double>& displacement,
+                                  std::vector<double>& velocity) const {
   const int count = static_cast<int>(n_owned_dofs());
-  std::vector<int> counts(static_cast<std::size_t>(n_ranks_)), offsets(static_cast<std::size_t>(n_ranks_));
+  std::vector<int> counts(static_cast<std::size_t>(n_ranks_)),
+      offsets(static_cast<std::size_t>(n_ranks_));
   MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
   for (std::size_t r = 1; r < counts.size(); ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
   displacement.assign(rank_ == 0 ? n_dofs() : 0, 0.0);
   velocity.assign(rank_ == 0 ? n_dofs() : 0, 0.0);
-  MPI_Gatherv(u_ptr(), count, MPI_DOUBLE, displacement.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, comm_);
-  MPI_Gatherv(v_ptr(), count, MPI_DOUBLE, velocity.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, comm_);
+  MPI_Gatherv(u_ptr(), count, MPI_DOUBLE, displacement.data(), counts.data(), offsets.data(),
+              MPI_DOUBLE, 0, comm_);
+  MPI_Gatherv(v_ptr(), count, MPI_DOUBLE, velocity.data(), counts.data(), offsets.data(),
+              MPI_DOUBLE, 0, comm_);
 }
 
 long FemModel::first_non_finite_node() const {
@@ -680,8 +720,8 @@ std::array<double, 4> FemModel::element_cauchy_stress(std::size_t k) const {
   const double F[4] = {1 + H[0], H[1], H[2], 1 + H[3]};
   const double J = F[0] * F[3] - F[1] * F[2];
   // σ = P Fᵀ / J.
-  return {(P[0] * F[0] + P[1] * F[1]) / J, (P[0] * F[2] + P[1] * F[3]) / J, (P[2] * F[0] + P[3] * F[1]) / J,
-          (P[2] * F[2] + P[3] * F[3]) / J};
+  return {(P[0] * F[0] + P[1] * F[1]) / J, (P[0] * F[2] + P[1] * F[3]) / J,
+          (P[2] * F[0] + P[3] * F[1]) / J, (P[2] * F[2] + P[3] * F[3]) / J};
 }
 
 double FemModel::nodal_force(std::size_t node, int component) const {

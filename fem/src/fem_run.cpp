@@ -30,37 +30,54 @@ using Clock = std::chrono::steady_clock;
 /// XDMF for the FEM layout: per time step a spatial collection of the triangles (nodal
 /// displacement and velocity, cell id per triangle) and of the interfaces (polylines through
 /// the cohesive points, nodal damage).
-void write_fem_xdmf(const std::string& path, const std::string& h5, std::size_t nn, std::size_t nt, std::size_t np,
-                    std::size_t n_segments, const std::vector<std::pair<std::string, double>>& steps) {
+void write_fem_xdmf(const std::string& path, const std::string& h5, std::size_t nn, std::size_t nt,
+                    std::size_t np, std::size_t n_segments,
+                    const std::vector<std::pair<std::string, double>>& steps) {
   std::ostringstream x;
-  const auto item = [&](const std::string& dims, const std::string& type, const std::string& dataset) {
-    return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">{}:{}</DataItem>",
-                       dims, type, h5, dataset);
+  const auto item = [&](const std::string& dims, const std::string& type,
+                        const std::string& dataset) {
+    return fmt::format(
+        "<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"8\" "
+        "Format=\"HDF\">{}:{}</DataItem>",
+        dims, type, h5, dataset);
   };
-  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n <Domain>\n"
+  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n "
+       "<Domain>\n"
     << "  <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& [group, time] : steps) {
-    x << fmt::format("   <Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n", group)
+    x << fmt::format("   <Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n",
+                     group)
       << fmt::format("    <Time Value=\"{:.9g}\"/>\n", time);
     x << "    <Grid Name=\"bulk\" GridType=\"Uniform\">\n"
-      << fmt::format("     <Topology TopologyType=\"Triangle\" NumberOfElements=\"{}\">{}</Topology>\n", nt,
-                     item(fmt::format("{} 3", nt), "Int", "/fem/triangles"))
+      << fmt::format(
+             "     <Topology TopologyType=\"Triangle\" NumberOfElements=\"{}\">{}</Topology>\n", nt,
+             item(fmt::format("{} 3", nt), "Int", "/fem/triangles"))
       << fmt::format("     <Geometry GeometryType=\"XY\">{}</Geometry>\n",
                      item(fmt::format("{} 2", nn), "Float", group + "/position"))
-      << fmt::format("     <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">{}</Attribute>\n",
-                     item(fmt::format("{} 3", nn), "Float", group + "/displacement"))
-      << fmt::format("     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">{}</Attribute>\n",
-                     item(fmt::format("{} 3", nn), "Float", group + "/velocity"))
-      << fmt::format("     <Attribute Name=\"cell_id\" AttributeType=\"Scalar\" Center=\"Cell\">{}</Attribute>\n",
-                     item(fmt::format("{}", nt), "Int", "/fem/triangle_cell"))
+      << fmt::format(
+             "     <Attribute Name=\"displacement\" AttributeType=\"Vector\" "
+             "Center=\"Node\">{}</Attribute>\n",
+             item(fmt::format("{} 3", nn), "Float", group + "/displacement"))
+      << fmt::format(
+             "     <Attribute Name=\"velocity\" AttributeType=\"Vector\" "
+             "Center=\"Node\">{}</Attribute>\n",
+             item(fmt::format("{} 3", nn), "Float", group + "/velocity"))
+      << fmt::format(
+             "     <Attribute Name=\"cell_id\" AttributeType=\"Scalar\" "
+             "Center=\"Cell\">{}</Attribute>\n",
+             item(fmt::format("{}", nt), "Int", "/fem/triangle_cell"))
       << "    </Grid>\n";
     x << "    <Grid Name=\"interfaces\" GridType=\"Uniform\">\n"
-      << fmt::format("     <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"{}\">{}</Topology>\n",
-                     n_segments, item(fmt::format("{} 2", n_segments), "Int", "/fem/interfaces/segments"))
+      << fmt::format(
+             "     <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" "
+             "NumberOfElements=\"{}\">{}</Topology>\n",
+             n_segments, item(fmt::format("{} 2", n_segments), "Int", "/fem/interfaces/segments"))
       << fmt::format("     <Geometry GeometryType=\"XY\">{}</Geometry>\n",
                      item(fmt::format("{} 2", np), "Float", group + "/interface_position"))
-      << fmt::format("     <Attribute Name=\"damage\" AttributeType=\"Scalar\" Center=\"Node\">{}</Attribute>\n",
-                     item(fmt::format("{}", np), "Float", group + "/damage"))
+      << fmt::format(
+             "     <Attribute Name=\"damage\" AttributeType=\"Scalar\" "
+             "Center=\"Node\">{}</Attribute>\n",
+             item(fmt::format("{}", np), "Float", group + "/damage"))
       << "    </Grid>\n   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
@@ -109,8 +126,10 @@ class FemOutput : public MethodOutput {
 
   void write_xdmf(const std::string& dir, const RingMesh&) const override {
     std::vector<std::pair<std::string, double>> steps;
-    for (std::size_t k = 0; k < snapshots.size(); ++k) steps.emplace_back(group(k), snapshots[k].time);
-    write_fem_xdmf(dir + "/run.xdmf", "run.h5", n_nodes, n_triangles, point_weight.size(), segments.size() / 2, steps);
+    for (std::size_t k = 0; k < snapshots.size(); ++k)
+      steps.emplace_back(group(k), snapshots[k].time);
+    write_fem_xdmf(dir + "/run.xdmf", "run.h5", n_nodes, n_triangles, point_weight.size(),
+                   segments.size() / 2, steps);
   }
 
   std::size_t n_nodes = 0, n_triangles = 0;
@@ -123,8 +142,14 @@ class FemOutput : public MethodOutput {
 /// every rank steps, samples and snapshots alike; only rank 0 keeps the snapshots.
 class FemStepper {
  public:
-  FemStepper(FemModel& model, MPI_Comm comm, RunTimeSeries& series, FemOutput* output, double e_initial)
-      : model_(model), fm_(model.fem_mesh()), comm_(comm), series_(series), output_(output), e_initial_(e_initial) {
+  FemStepper(FemModel& model, MPI_Comm comm, RunTimeSeries& series, FemOutput* output,
+             double e_initial)
+      : model_(model),
+        fm_(model.fem_mesh()),
+        comm_(comm),
+        series_(series),
+        output_(output),
+        e_initial_(e_initial) {
     // E₀ = K + U + I + D, I the reversible interface energy, which holds the contact penalty's.
     series_.energies = {{"kinetic", {}, true},
                         {"elastic", {}, true},
@@ -140,8 +165,9 @@ class FemStepper {
     const auto [speed, fastest] = model_.fastest_node();
     const long node = bad >= 0 ? bad : fastest;
     throw InstabilityError(fmt::format(
-        "instability at step {} (t = {:.6g}): {} at node {} (cell {}); reduce fem.dt_safety", model_.n_steps(),
-        model_.time(), bad >= 0 ? std::string("non-finite state") : fmt::format("overflowing speed {:.3g}", speed),
+        "instability at step {} (t = {:.6g}): {} at node {} (cell {}); reduce fem.dt_safety",
+        model_.n_steps(), model_.time(),
+        bad >= 0 ? std::string("non-finite state") : fmt::format("overflowing speed {:.3g}", speed),
         node, cell_of(node)));
   }
   double time() const { return model_.time(); }
@@ -176,10 +202,12 @@ class FemStepper {
     if (bad >= 0 || !(total <= 1.5 * e_initial_ + 1e-300)) {
       const auto [speed, node] = model_.fastest_node();
       throw InstabilityError(fmt::format(
-          "instability at step {} (t = {:.6g}): {}; fastest node {} (cell {}) at speed {:.4g}; reduce fem.dt_safety",
+          "instability at step {} (t = {:.6g}): {}; fastest node {} (cell {}) at speed {:.4g}; "
+          "reduce fem.dt_safety",
           model_.n_steps(), model_.time(),
-          bad >= 0 ? fmt::format("non-finite state at node {}", bad)
-                   : fmt::format("total energy {:.4g} exceeds the initial {:.4g}", total, e_initial_),
+          bad >= 0
+              ? fmt::format("non-finite state at node {}", bad)
+              : fmt::format("total energy {:.4g} exceeds the initial {:.4g}", total, e_initial_),
           node, cell_of(node), speed));
     }
   }
@@ -204,7 +232,8 @@ class FemStepper {
       s.velocity[3 * n] = v[2 * n], s.velocity[3 * n + 1] = v[2 * n + 1];
     }
     for (std::size_t i = 0; i < fm_.points.size(); ++i) {
-      const auto a = static_cast<std::size_t>(fm_.points[i].node_a), b = static_cast<std::size_t>(fm_.points[i].node_b);
+      const auto a = static_cast<std::size_t>(fm_.points[i].node_a),
+                 b = static_cast<std::size_t>(fm_.points[i].node_b);
       s.interface_position[2 * i] = 0.5 * (s.position[2 * a] + s.position[2 * b]);
       s.interface_position[2 * i + 1] = 0.5 * (s.position[2 * a + 1] + s.position[2 * b + 1]);
     }
@@ -218,7 +247,9 @@ class FemStepper {
     MPI_Comm_rank(comm_, &rank);
     return rank == 0;
   }
-  long cell_of(long node) const { return node >= 0 ? fm_.node_cell[static_cast<std::size_t>(node)] : -1; }
+  long cell_of(long node) const {
+    return node >= 0 ? fm_.node_cell[static_cast<std::size_t>(node)] : -1;
+  }
 
   FemModel& model_;
   const FemMesh& fm_;
@@ -231,7 +262,8 @@ class FemStepper {
 /// The static part of the FEM run files: nodes, triangles, interface points and the polylines
 /// through consecutive cohesive points of each link (for ParaView).
 void describe_fem_mesh(const FemMesh& fm, FemOutput& out) {
-  for (std::size_t n = 0; n < fm.n_nodes(); ++n) out.nodes.insert(out.nodes.end(), {fm.node_x[n], fm.node_y[n]});
+  for (std::size_t n = 0; n < fm.n_nodes(); ++n)
+    out.nodes.insert(out.nodes.end(), {fm.node_x[n], fm.node_y[n]});
   out.node_cell.assign(fm.node_cell.begin(), fm.node_cell.end());
   out.triangles.assign(fm.triangle_nodes.begin(), fm.triangle_nodes.end());
   out.triangle_cell.assign(fm.triangle_cell.begin(), fm.triangle_cell.end());
@@ -242,7 +274,8 @@ void describe_fem_mesh(const FemMesh& fm, FemOutput& out) {
   }
   for (std::size_t l = 0; l + 1 < fm.link_point_offset.size(); ++l)
     for (std::size_t k = fm.link_point_offset[l]; k + 1 < fm.link_point_offset[l + 1]; ++k)
-      out.segments.insert(out.segments.end(), {static_cast<std::int64_t>(k), static_cast<std::int64_t>(k + 1)});
+      out.segments.insert(out.segments.end(),
+                          {static_cast<std::int64_t>(k), static_cast<std::int64_t>(k + 1)});
   out.n_nodes = fm.n_nodes();
   out.n_triangles = fm.n_triangles();
 }
@@ -286,7 +319,8 @@ RunResult run_fem(const Config& config, const RunControl& control) {
   const double e_initial = model.kinetic_energy();
   const FemMesh& fm = model.fem_mesh();
 
-  std::shared_ptr<FemOutput> output = control.keep_outputs ? std::make_shared<FemOutput>() : nullptr;
+  std::shared_ptr<FemOutput> output =
+      control.keep_outputs ? std::make_shared<FemOutput>() : nullptr;
   if (output && root) describe_fem_mesh(fm, *output);
   FemStepper stepper(model, comm, result.time_series, output.get(), e_initial);
   RunControl loop_control = control;
@@ -310,23 +344,27 @@ RunResult run_fem(const Config& config, const RunControl& control) {
   summary.omega_max = model.omega_max();
   summary.energy = final_energies(result.time_series, e_initial);
   summary.fragments = result.fragments.summary;
-  const auto n_point_links = std::count_if(fm.points.begin(), fm.points.end(),
-                                           [](const CohesivePoint& q) { return q.normal_sign == 0.0; });
-  summary.details = {{"n_dofs", static_cast<double>(model.n_dofs()), true},
-                     {"n_elements", static_cast<double>(model.n_elements()), true},
-                     {"n_interface_points", static_cast<double>(fm.points.size()), true},
-                     {"n_point_links", static_cast<double>(n_point_links), true},
-                     {"elements_per_edge", static_cast<double>(parameters.elements_per_edge), true}};
+  const auto n_point_links =
+      std::count_if(fm.points.begin(), fm.points.end(),
+                    [](const CohesivePoint& q) { return q.normal_sign == 0.0; });
+  summary.details = {
+      {"n_dofs", static_cast<double>(model.n_dofs()), true},
+      {"n_elements", static_cast<double>(model.n_elements()), true},
+      {"n_interface_points", static_cast<double>(fm.points.size()), true},
+      {"n_point_links", static_cast<double>(n_point_links), true},
+      {"elements_per_edge", static_cast<double>(parameters.elements_per_edge), true}};
   const double steps = static_cast<double>(model.n_steps());
   summary.performance.ranks = n_ranks;
   summary.performance.throughput = {
-      {"dof_steps_per_s", static_cast<double>(model.n_dofs()) * steps / outcome.loop_seconds, false}};
+      {"dof_steps_per_s", static_cast<double>(model.n_dofs()) * steps / outcome.loop_seconds,
+       false}};
 
   result.timing.loop_s = outcome.loop_seconds;
   result.timing.sections = model.section_times();
   result.timing.scope = fmt::format("rank 0 of {}", n_ranks);
   result.method_output = root ? output : nullptr;
-  summary.performance.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary.performance.wall_time_s =
+      std::chrono::duration<double>(Clock::now() - wall_start).count();
   // Every rank reports rank 0's wall time, so that the summaries agree.
   MPI_Bcast(&summary.performance.wall_time_s, 1, MPI_DOUBLE, 0, comm);
   return result;

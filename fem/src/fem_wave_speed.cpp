@@ -36,7 +36,8 @@ class FemProbeStrip : public ProbeStrip {
 
 }  // namespace
 
-double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice, int n_strips) {
+double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice,
+                              int n_strips) {
   FemParameters welded = parameters;
   welded.cohesive_enabled = false;
   WaveProbe probe;
@@ -49,7 +50,8 @@ double measure_fem_wave_speed(const FemParameters& parameters, const MeshParamet
       "fem");
 }
 
-double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& lattice, bool* from_cache) {
+double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& lattice,
+                             bool* from_cache) {
   // Everything the probe depends on, printed exactly; the leading tag is bumped whenever the
   // model's numerics change.
   // The probe's interfaces are welded: the law's part of the key is WeldedLaw::cache_key().
@@ -62,7 +64,8 @@ double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& latti
       WeldedLaw(p.cohesive).cache_key(), p.elements_per_edge, p.min_edge,
       lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable", lattice.disorder,
       lattice.min_area);
-  return cached_value(key, [&] { return measure_fem_wave_speed(p, lattice); }, from_cache);
+  return cached_value(
+      key, [&] { return measure_fem_wave_speed(p, lattice); }, from_cache);
 }
 
 }  // namespace ringfrag::fem

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -19,11 +18,13 @@ using ringfrag::testing::scratch_dir;
 namespace {
 
 // A small ring, fast enough to fragment (segments and some non-spanning pieces).
-const std::string kCase = " --set ring.R=16 --set ring.thickness=0.2 --set load.strain_rate=0.05 --set run.snapshots=2";
+const std::string kCase =
+    " --set ring.R=16 --set ring.thickness=0.2 --set load.strain_rate=0.05 --set run.snapshots=2";
 
 int mpirun(int ranks, const std::string& args) {
-  const std::string command = "mpirun --oversubscribe --allow-run-as-root -np " + std::to_string(ranks) + " " +
-                              std::string(RINGFRAG_BINARY) + " " + args + " > /dev/null 2>&1";
+  const std::string command = "mpirun --oversubscribe --allow-run-as-root -np " +
+                              std::to_string(ranks) + " " + std::string(RINGFRAG_BINARY) + " " +
+                              args + " > /dev/null 2>&1";
   const int raw = std::system(command.c_str());
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
@@ -47,7 +48,8 @@ TEST(FemMpi, OneAndTwoRanksGiveTheSameFragments) {
   EXPECT_EQ(s1["n_links_broken"], s2["n_links_broken"]);
   EXPECT_EQ(s1["n_steps"], s2["n_steps"]);
   const Hdf5File a(one + "/run.h5", Hdf5File::Mode::read), b(two + "/run.h5", Hdf5File::Mode::read);
-  EXPECT_EQ(a.read_integers("/fragments/cell_fragment"), b.read_integers("/fragments/cell_fragment"));
+  EXPECT_EQ(a.read_integers("/fragments/cell_fragment"),
+            b.read_integers("/fragments/cell_fragment"));
   EXPECT_EQ(a.read_integers("/final/link_intact"), b.read_integers("/final/link_intact"));
   // Bit-identical trajectories (the energies are MPI sums and may differ in the last bits).
   EXPECT_EQ(a.read_doubles("/final/node_displacement"), b.read_doubles("/final/node_displacement"));
@@ -61,22 +63,31 @@ TEST(FemMpi, OneAndTwoRanksGiveTheSameFragments) {
 
 TEST(FemCli, BadInputIsOneLineNamingTheParameter) {
   const auto r = ringfrag::testing::run_ringfrag_captured("fem --set cohesive.G_c=1e-9 --out " +
-                                                         scratch_dir("fem_cli", "bad"));
+                                                          scratch_dir("fem_cli", "bad"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("cohesive.G_c"), std::string::npos) << r.output;
-  EXPECT_EQ(ringfrag::testing::run_ringfrag("fem --set fem.elements_per_edge=0 --out /tmp/ringfrag_fem_cli_x"), 2);
-  EXPECT_EQ(ringfrag::testing::run_ringfrag("fem --set fem.poisson_ratio=0.7 --out /tmp/ringfrag_fem_cli_x"), 2);
+  EXPECT_EQ(ringfrag::testing::run_ringfrag(
+                "fem --set fem.elements_per_edge=0 --out /tmp/ringfrag_fem_cli_x"),
+            2);
+  EXPECT_EQ(ringfrag::testing::run_ringfrag(
+                "fem --set fem.poisson_ratio=0.7 --out /tmp/ringfrag_fem_cli_x"),
+            2);
 }
 
 // A campaign of FEM runs (sweep.method = fem): each run on MPI_COMM_SELF, spread over two
 // threads or over two MPI ranks — the same results either way.
 TEST(FemSweep, ThreadsAndMpiRanksGiveTheSameCampaign) {
-  const std::string grid = " --set sweep.method=fem --set ring.R=12 --set 'sweep.thicknesses=[0.3]'"
-                           " --set 'sweep.strain_rates=[0.003,0.03,0.3]' --set sweep.realizations=2";
-  const std::string threads = scratch_dir("fem_sweep", "threads"), ranks = scratch_dir("fem_sweep", "ranks");
-  ASSERT_EQ(ringfrag::testing::run_ringfrag("sweep" + grid + " --set sweep.workers=2 --out " + threads), 0);
+  const std::string grid =
+      " --set sweep.method=fem --set ring.R=12 --set 'sweep.thicknesses=[0.3]'"
+      " --set 'sweep.strain_rates=[0.003,0.03,0.3]' --set sweep.realizations=2";
+  const std::string threads = scratch_dir("fem_sweep", "threads"),
+                    ranks = scratch_dir("fem_sweep", "ranks");
+  ASSERT_EQ(
+      ringfrag::testing::run_ringfrag("sweep" + grid + " --set sweep.workers=2 --out " + threads),
+      0);
   ASSERT_EQ(mpirun(2, "sweep" + grid + " --out " + ranks), 0);
-  const nlohmann::json a = read_json(threads + "/summary.json"), b = read_json(ranks + "/summary.json");
+  const nlohmann::json a = read_json(threads + "/summary.json"),
+                       b = read_json(ranks + "/summary.json");
   EXPECT_EQ(a["method"], "fem");
   EXPECT_EQ(a["n_runs_finished"], 6);
   EXPECT_EQ(a, b);
@@ -87,7 +98,8 @@ TEST(FemSweep, ThreadsAndMpiRanksGiveTheSameCampaign) {
   const nlohmann::json summaries = nlohmann::json::parse(store.read_text("/runs/summaries"));
   ASSERT_EQ(broken.size(), 6u);
   ASSERT_EQ(summaries.size(), 6u);
-  for (std::size_t k = 0; k < broken.size(); ++k) EXPECT_EQ(broken[k], summaries[k]["n_links_broken"].get<std::int64_t>());
+  for (std::size_t k = 0; k < broken.size(); ++k)
+    EXPECT_EQ(broken[k], summaries[k]["n_links_broken"].get<std::int64_t>());
   EXPECT_GT(*std::max_element(broken.begin(), broken.end()), 0);
   std::filesystem::remove_all(threads);
   std::filesystem::remove_all(ranks);

@@ -23,8 +23,12 @@ const std::string kGrid =
     " --set ring.R=12 --set 'sweep.thicknesses=[0.2,0.5]' --set 'sweep.strain_rates=[0.001,0.05,2]'"
     " --set sweep.realizations=2 --set sweep.store_interval=0.2";
 
-int run(const std::string& args) { return ringfrag::testing::run_ringfrag(args); }
-std::string fresh_dir(const std::string& name) { return ringfrag::testing::scratch_dir("sweep", name); }
+int run(const std::string& args) {
+  return ringfrag::testing::run_ringfrag(args);
+}
+std::string fresh_dir(const std::string& name) {
+  return ringfrag::testing::scratch_dir("sweep", name);
+}
 
 std::size_t journal_lines(const std::string& dir) {
   std::size_t n = 0;
@@ -42,10 +46,12 @@ std::size_t journal_lines(const std::string& dir) {
 void expect_same_store(const std::string& a, const std::string& b) {
   ringfrag::Hdf5File fa(a + "/store.h5", ringfrag::Hdf5File::Mode::read);
   ringfrag::Hdf5File fb(b + "/store.h5", ringfrag::Hdf5File::Mode::read);
-  for (const char* name : {"/runs/run_id", "/runs/realization", "/runs/seed", "/runs/n_fragments",
-                           "/runs/n_links_broken", "/runs/fragment_offset", "/fragments/type", "/fragments/powder"})
+  for (const char* name :
+       {"/runs/run_id", "/runs/realization", "/runs/seed", "/runs/n_fragments",
+        "/runs/n_links_broken", "/runs/fragment_offset", "/fragments/type", "/fragments/powder"})
     EXPECT_EQ(fa.read_integers(name), fb.read_integers(name)) << name;
-  for (const char* name : {"/runs/thickness", "/runs/strain_rate_normalized", "/runs/mean_cell_mass", "/fragments/mass"})
+  for (const char* name : {"/runs/thickness", "/runs/strain_rate_normalized",
+                           "/runs/mean_cell_mass", "/fragments/mass"})
     EXPECT_EQ(fa.read_doubles(name), fb.read_doubles(name)) << name;  // bit for bit
   EXPECT_EQ(fa.read_text("/runs/summaries"), fb.read_text("/runs/summaries"));
 }
@@ -66,8 +72,9 @@ TEST(Sweep, KilledAndResumedEqualsUninterrupted) {
   const pid_t child = fork();
   if (child == 0) {
     execl("/bin/sh", "sh", "-c",
-          (std::string("exec ") + RINGFRAG_BINARY + " sweep" + kGrid + " --set sweep.workers=1 --out " + resumed +
-           " > /dev/null 2>&1").c_str(),
+          (std::string("exec ") + RINGFRAG_BINARY + " sweep" + kGrid +
+           " --set sweep.workers=1 --out " + resumed + " > /dev/null 2>&1")
+              .c_str(),
           static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -90,12 +97,15 @@ TEST(Sweep, KilledAndResumedEqualsUninterrupted) {
   EXPECT_FALSE(partial["complete"].get<bool>());
 
   ASSERT_EQ(run("sweep" + kGrid + " --set sweep.workers=2 --out " + resumed), 0);
-  EXPECT_EQ(journal_lines(resumed), 12u + 0u) << "each run exactly once (the cut line does not count)";
+  EXPECT_EQ(journal_lines(resumed), 12u + 0u)
+      << "each run exactly once (the cut line does not count)";
   expect_same_store(whole, resumed);
   EXPECT_EQ(read_json(whole + "/summary.json"), read_json(resumed + "/summary.json"));
-  for (const char* f : {"tables/points.csv", "tables/characteristic_rates.csv", "plots/phase_diagram.png",
-                        "plots/fractions_vs_rate.png", "plots/mean_mass_vs_rate.png", "plots/mass_distributions.png",
-                        "plots/tau_vs_rate.png", "plots/collapse.png", "plots/spanning_collapse.png"})
+  for (const char* f :
+       {"tables/points.csv", "tables/characteristic_rates.csv", "plots/phase_diagram.png",
+        "plots/fractions_vs_rate.png", "plots/mean_mass_vs_rate.png",
+        "plots/mass_distributions.png", "plots/tau_vs_rate.png", "plots/collapse.png",
+        "plots/spanning_collapse.png"})
     EXPECT_TRUE(std::filesystem::exists(whole + "/" + f)) << f;
   std::filesystem::remove_all(resumed);
 }
@@ -103,8 +113,9 @@ TEST(Sweep, KilledAndResumedEqualsUninterrupted) {
 TEST(Sweep, OneAndTwoMpiRanksGiveIdenticalRuns) {
   const std::string serial = fresh_dir("serial"), parallel = fresh_dir("mpi");
   ASSERT_EQ(run("sweep" + kGrid + " --set sweep.workers=1 --out " + serial), 0);
-  const std::string command = "mpirun --oversubscribe --allow-run-as-root -np 2 " + std::string(RINGFRAG_BINARY) +
-                              " sweep" + kGrid + " --out " + parallel + " > /dev/null 2>&1";
+  const std::string command = "mpirun --oversubscribe --allow-run-as-root -np 2 " +
+                              std::string(RINGFRAG_BINARY) + " sweep" + kGrid + " --out " +
+                              parallel + " > /dev/null 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0);
   EXPECT_TRUE(std::filesystem::exists(parallel + "/journal.1.jsonl")) << "rank 1 did work";
   expect_same_store(serial, parallel);
@@ -115,8 +126,9 @@ TEST(Sweep, OneAndTwoMpiRanksGiveIdenticalRuns) {
 
 TEST(Sweep, AnotherConfigurationInAnExistingDirectoryIsRefused) {
   const std::string dir = fresh_dir("refuse");
-  const std::string small = " --set ring.R=12 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.01]'"
-                            " --set sweep.realizations=1";
+  const std::string small =
+      " --set ring.R=12 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.01]'"
+      " --set sweep.realizations=1";
   ASSERT_EQ(run("sweep" + small + " --out " + dir), 0);
   EXPECT_EQ(run("sweep" + small + " --set beam.eps_th=0.004 --out " + dir), 2);
   // Settings that cannot change a result are not a different configuration.

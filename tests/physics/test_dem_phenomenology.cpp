@@ -17,7 +17,9 @@ namespace {
 using Outcome = ringfrag::testing::RegimeOutcome;
 
 /// Means over 3 lattice seeds at one normalised rate.
-Outcome run_rate(double rate) { return ringfrag::testing::mean_outcome(dem::dem_method(), rate, 3); }
+Outcome run_rate(double rate) {
+  return ringfrag::testing::mean_outcome(dem::dem_method(), rate, 3);
+}
 
 }  // namespace
 

@@ -34,7 +34,9 @@ ModelParameters unbreakable() {
   return m;
 }
 
-double mechanical_energy(DemModel& model) { return model.kinetic_energy() + model.elastic_energy(); }
+double mechanical_energy(DemModel& model) {
+  return model.kinetic_energy() + model.elastic_energy();
+}
 
 /// Mean radial displacement of the bodies from their initial radii [l0].
 double mean_radius(const DemModel& model) {
@@ -49,7 +51,8 @@ RingMesh two_squares(double gap) {
   m.vertex_offset = {0};
   for (int c = 0; c < 2; ++c) {
     const double x0 = c * (1.0 + gap) - 0.5;
-    for (Vec2 v : {Vec2{x0, -0.5}, Vec2{x0 + 1, -0.5}, Vec2{x0 + 1, 0.5}, Vec2{x0, 0.5}}) m.vertices.push_back(v);
+    for (Vec2 v : {Vec2{x0, -0.5}, Vec2{x0 + 1, -0.5}, Vec2{x0 + 1, 0.5}, Vec2{x0, 0.5}})
+      m.vertices.push_back(v);
     m.vertex_offset.push_back(m.vertices.size());
     const auto moments = polygon_moments(m.vertices.data() + 4 * c, 4);
     m.area.push_back(moments.area);
@@ -109,7 +112,7 @@ TEST(DemPhysics, MomentumIsConservedWhileTheRingBreaksWithContacts) {
   const Vec2 p0 = model.linear_momentum();
   const double l0 = model.angular_momentum();
   model.advance(6000);
-  EXPECT_GT(model.n_beams_broken(), 50u);        // it did break
+  EXPECT_GT(model.n_beams_broken(), 50u);  // it did break
   EXPECT_GT(model.n_contact_rebuilds(), 1u);
   const Vec2 p1 = model.linear_momentum();
   std::cout << "momentum error " << std::hypot(p1.x - p0.x, p1.y - p0.y) / scale_p << ", angular "
@@ -208,7 +211,8 @@ TEST(DemPhysics, TrajectoryConvergesWithTheTimeStep) {
     if (level == 0) n0 = static_cast<std::size_t>(std::lround(5.0 / model.time_step()));
     model.advance(n0 << level);
     std::vector<double> state;
-    for (std::size_t b = 0; b < model.n_bodies(); ++b) state.insert(state.end(), {model.x(b), model.y(b), model.phi(b)});
+    for (std::size_t b = 0; b < model.n_bodies(); ++b)
+      state.insert(state.end(), {model.x(b), model.y(b), model.phi(b)});
     states.push_back(state);
   }
   double e1 = 0, e2 = 0;
@@ -225,7 +229,8 @@ TEST(DemPhysics, TrajectoryConvergesWithTheTimeStep) {
 TEST(DemPhysics, NanIsDetectedWithTheStep) {
   const RingMesh mesh = build_ring_mesh(ring(10, 0.3));
   DemModel model(mesh, ModelParameters{});
-  std::vector<double> vx(model.n_bodies(), 0.0), vy(model.n_bodies(), 0.0), w(model.n_bodies(), 0.0);
+  std::vector<double> vx(model.n_bodies(), 0.0), vy(model.n_bodies(), 0.0),
+      w(model.n_bodies(), 0.0);
   vx[7] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(model.set_velocity(vx, vy, w), std::invalid_argument);  // caught at the input
   // A NaN that appears during the run (injected through the piston constraint of body 7) stops
@@ -250,7 +255,8 @@ TEST(DemPhysics, ResultsAreBitIdenticalForOneAndTwoThreads) {
     model.set_radial_velocity_uniform(0.02);
     model.advance(3000);
     std::vector<double> state;
-    for (std::size_t b = 0; b < model.n_bodies(); ++b) state.insert(state.end(), {model.x(b), model.y(b), model.phi(b), model.vx(b)});
+    for (std::size_t b = 0; b < model.n_bodies(); ++b)
+      state.insert(state.end(), {model.x(b), model.y(b), model.phi(b), model.vx(b)});
     return std::make_pair(state, model.n_beams_broken());
   };
   const auto one = run(1);

@@ -18,7 +18,9 @@ namespace {
 using Outcome = ringfrag::testing::RegimeOutcome;
 
 /// Means over 2 lattice seeds at one normalised rate.
-Outcome run_rate(double rate) { return ringfrag::testing::mean_outcome(fem::fem_method(), rate, 2); }
+Outcome run_rate(double rate) {
+  return ringfrag::testing::mean_outcome(fem::fem_method(), rate, 2);
+}
 
 }  // namespace
 

@@ -37,7 +37,8 @@ RingMesh chain_mesh(int n_cells, double tilt, std::uint64_t seed) {
   m.vertex_offset.assign(1, 0);
   for (int c = 0; c < n_cells; ++c) {
     const auto k = static_cast<std::size_t>(c);
-    const Vec2 v[4] = {{c + s[k], 0.0}, {c + 1 + s[k + 1], 0.0}, {c + 1 - s[k + 1], 1.0}, {c - s[k], 1.0}};
+    const Vec2 v[4] = {
+        {c + s[k], 0.0}, {c + 1 + s[k + 1], 0.0}, {c + 1 - s[k + 1], 1.0}, {c - s[k], 1.0}};
     m.vertices.insert(m.vertices.end(), v, v + 4);
     m.vertex_offset.push_back(m.vertices.size());
     const PolygonMoments pm = polygon_moments(v, 4);
@@ -70,7 +71,8 @@ ElasticParameters elastic(StrainMeasure strain = StrainMeasure::green_lagrange) 
 }
 
 double total_energy(const FemModel& m) {
-  return m.kinetic_energy() + m.elastic_energy() + m.cohesive_reversible_energy() + m.dissipated_energy();
+  return m.kinetic_energy() + m.elastic_energy() + m.cohesive_reversible_energy() +
+         m.dissipated_energy();
 }
 
 }  // namespace
@@ -122,9 +124,12 @@ TEST(FemPatch, UniformStrainGivesExactUniformStress) {
       for (const auto& [edge, orientation] : uses) {
         if (orientation == 0) continue;  // interior edge: used by two triangles
         const auto [i0, j0] = edge;
-        const int i = orientation > 0 ? i0 : j0, j = orientation > 0 ? j0 : i0;  // counter-clockwise
-        const double dx = fm.node_x[static_cast<std::size_t>(j)] - fm.node_x[static_cast<std::size_t>(i)];
-        const double dy = fm.node_y[static_cast<std::size_t>(j)] - fm.node_y[static_cast<std::size_t>(i)];
+        const int i = orientation > 0 ? i0 : j0,
+                  j = orientation > 0 ? j0 : i0;  // counter-clockwise
+        const double dx =
+            fm.node_x[static_cast<std::size_t>(j)] - fm.node_x[static_cast<std::size_t>(i)];
+        const double dy =
+            fm.node_y[static_cast<std::size_t>(j)] - fm.node_y[static_cast<std::size_t>(i)];
         const double nLx = dy, nLy = -dx;  // outward normal × length
         for (int n : {i, j}) {
           expected[2 * static_cast<std::size_t>(n)] -= 0.5 * (P[0] * nLx + P[1] * nLy);
@@ -135,10 +140,13 @@ TEST(FemPatch, UniformStrainGivesExactUniformStress) {
     double force_error = 0;
     for (std::size_t n = 0; n < fm.n_nodes(); ++n)
       for (int k = 0; k < 2; ++k)
-        force_error = std::max(force_error, std::abs(model.nodal_force(n, k) - expected[2 * n + static_cast<std::size_t>(k)]));
+        force_error = std::max(
+            force_error,
+            std::abs(model.nodal_force(n, k) - expected[2 * n + static_cast<std::size_t>(k)]));
     EXPECT_LT(force_error, 1e-12 * scale) << "node forces differ from the consistent boundary load";
     std::printf("patch test (%s): stress error %.2e, node force error %.2e (stress scale %.2e)\n",
-                strain == StrainMeasure::small ? "small strain" : "St. Venant-Kirchhoff", worst, force_error, scale);
+                strain == StrainMeasure::small ? "small strain" : "St. Venant-Kirchhoff", worst,
+                force_error, scale);
   }
 }
 
@@ -172,7 +180,8 @@ TEST(FemObjectivity, RigidRotationGivesNoStress) {
   for (std::size_t e = 0; e < small.n_elements_local(); ++e)
     spurious = std::max(spurious, std::abs(small.element_cauchy_stress(e)[0]));
   EXPECT_GT(spurious, 0.1 * (1 - c));
-  std::printf("rotation by 40 deg: SVK stress %.2e, force %.2e; small strain stress %.3f\n", stress, force, spurious);
+  std::printf("rotation by 40 deg: SVK stress %.2e, force %.2e; small strain stress %.3f\n", stress,
+              force, spurious);
 }
 
 // The piston front in a 60 × 10 strip against the bar speed √(E_eff/ρ) of the plane-stress
@@ -202,8 +211,10 @@ TEST(FemWaveSpeed, MatchesBarSpeedWithInterfaceCompliance) {
   const double E = p.elastic.young_modulus;
   const double E_eff = 1.0 / (1.0 / E + compliance_sum / area);
   const double predicted = std::sqrt(E_eff / p.density);
-  std::printf("wave speed: measured %.5f, bar speed %.5f, with interface compliance %.5f (E_eff/E = %.4f)\n",
-              measured, std::sqrt(E / p.density), predicted, E_eff / E);
+  std::printf(
+      "wave speed: measured %.5f, bar speed %.5f, with interface compliance %.5f (E_eff/E = "
+      "%.4f)\n",
+      measured, std::sqrt(E / p.density), predicted, E_eff / E);
   EXPECT_NEAR(measured / predicted, 1.0, 0.02);
 }
 
@@ -227,9 +238,10 @@ TEST(FemEnergy, UnbreakableRingConservesEnergy) {
       elastic_max = std::max(elastic_max, model.elastic_energy());
     }
   }
-  std::printf("unbreakable ring: %llu steps over two breathing periods, relative energy error %.2e, "
-              "peak elastic/initial %.3f\n",
-              static_cast<unsigned long long>(model.n_steps()), drift, elastic_max / e0);
+  std::printf(
+      "unbreakable ring: %llu steps over two breathing periods, relative energy error %.2e, "
+      "peak elastic/initial %.3f\n",
+      static_cast<unsigned long long>(model.n_steps()), drift, elastic_max / e0);
   EXPECT_GT(elastic_max, 0.3 * e0);  // the energy really went back and forth
   EXPECT_LT(drift, 1e-4);
   EXPECT_EQ(model.n_links_broken(), 0u);
@@ -253,10 +265,10 @@ TEST(FemCohesive, SeparatingOneInterfaceDissipatesGcTimesLength) {
   for (int k = 0; k < 200; ++k) model.step();
   const double gc_length = p.cohesive.G_c * length;
   const double dissipated = model.dissipated_energy();
-  const double balance = model.external_work() - (model.kinetic_energy() - e0) - model.elastic_energy() -
-                         model.cohesive_reversible_energy();
-  std::printf("one interface: G_c L = %.4e, booked %.4e, from the energy balance %.4e (%.2f %%)\n", gc_length,
-              dissipated, balance, 100 * (balance / gc_length - 1));
+  const double balance = model.external_work() - (model.kinetic_energy() - e0) -
+                         model.elastic_energy() - model.cohesive_reversible_energy();
+  std::printf("one interface: G_c L = %.4e, booked %.4e, from the energy balance %.4e (%.2f %%)\n",
+              gc_length, dissipated, balance, 100 * (balance / gc_length - 1));
   EXPECT_NEAR(dissipated / gc_length, 1.0, 1e-12);
   EXPECT_NEAR(balance / gc_length, 1.0, 0.01);
   EXPECT_EQ(model.link_intact()[0], 0);
@@ -278,11 +290,13 @@ TEST(FemFragments, StretchedBarCountsAndMasses) {
   std::vector<double> mass;
   std::vector<Vec2> position, velocity;
   model.cell_kinematics(mass, position, velocity);
-  const FragmentAnalysis f = identify_fragments(bar, mass, model.link_intact(), &position, &velocity);
+  const FragmentAnalysis f =
+      identify_fragments(bar, mass, model.link_intact(), &position, &velocity);
   double fragment_mass = 0;
   for (const Fragment& fr : f.fragments) fragment_mass += fr.mass;
   std::printf("stretched bar: %zu of %zu links broken, %zu fragments, mass %.12f of %.12f\n",
-              model.n_links_broken(), bar.n_links(), f.fragments.size(), fragment_mass, p.density * bar.area_kept);
+              model.n_links_broken(), bar.n_links(), f.fragments.size(), fragment_mass,
+              p.density * bar.area_kept);
   EXPECT_GE(model.n_links_broken(), 2u);
   EXPECT_LT(model.n_links_broken(), bar.n_links());  // some links hold: pieces of several cells
   EXPECT_EQ(f.fragments.size(), model.n_links_broken() + 1);
@@ -343,14 +357,17 @@ TEST(FemEnergy, ForcesAreTheExactGradientOfTheEnergy) {
     const double derivative = (energy(up) - energy(down)) / (2 * h);
     worst = std::max(worst, std::abs(-derivative - f[i]));
   }
-  std::printf("forces vs -dE/du by central differences (40 DoFs): worst difference %.2e of max force %.2e\n", worst,
-              f_max);
+  std::printf(
+      "forces vs -dE/du by central differences (40 DoFs): worst difference %.2e of max force "
+      "%.2e\n",
+      worst, f_max);
   EXPECT_LT(worst, 1e-6 * f_max);
 }
 
 // A step beyond the stability limit is detected in the step where the velocities stop being
-// finite or overflow (Σv² = ∞), on its own (every step, not only at the samples). dt = 3 × 2/ω_max is far beyond the
-// limit of the stiffest mode, whatever the margin of the bound (at most a factor √2).
+// finite or overflow (Σv² = ∞), on its own (every step, not only at the samples). dt = 3 × 2/ω_max
+// is far beyond the limit of the stiffest mode, whatever the margin of the bound (at most a factor
+// √2).
 TEST(FemStability, StepBeyondTheLimitIsDetected) {
   const RingMesh ring = small_ring();
   FemParameters p;

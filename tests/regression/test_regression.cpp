@@ -24,10 +24,15 @@
 
 namespace {
 
-int run(const std::string& args) { return ringfrag::testing::run_ringfrag(args); }
-std::string temp_dir(const std::string& name) { return ringfrag::testing::scratch_dir("regression", name); }
+int run(const std::string& args) {
+  return ringfrag::testing::run_ringfrag(args);
+}
+std::string temp_dir(const std::string& name) {
+  return ringfrag::testing::scratch_dir("regression", name);
+}
 
-void compare(const nlohmann::json& expected, const nlohmann::json& actual, const std::string& path) {
+void compare(const nlohmann::json& expected, const nlohmann::json& actual,
+             const std::string& path) {
   if (expected.is_object()) {
     for (const auto& [key, value] : expected.items()) {
       ASSERT_TRUE(actual.contains(key)) << path + key;
@@ -53,7 +58,8 @@ void expect_summary_matches(const std::string& args, const std::string& name,
   nlohmann::json actual;
   std::ifstream(dir + "/summary.json") >> actual;
   for (const auto& key : volatile_keys) actual.erase(key);
-  const std::string expected_file = std::string(RINGFRAG_SOURCE_DIR) + "/tests/regression/expected/" + name + ".json";
+  const std::string expected_file =
+      std::string(RINGFRAG_SOURCE_DIR) + "/tests/regression/expected/" + name + ".json";
   if (std::getenv("RINGFRAG_UPDATE_EXPECTED")) {
     std::ofstream(expected_file) << actual.dump(2) << "\n";
     GTEST_SKIP() << "expected output rewritten: " << expected_file;
@@ -69,24 +75,28 @@ void expect_summary_matches(const std::string& args, const std::string& name,
 }  // namespace
 
 TEST(Regression, SmallExplosionMatchesTheCommittedSummary) {
-  expect_summary_matches("dem --set ring.R=20 --set ring.thickness=0.2 --set lattice.seed=4 "
-                         "--set load.strain_rate=0.02 --set dem.wave_speed=0.925 --set run.snapshots=0 --set run.threads=2",
-                         "small_explosion",
-                         {"wall_time_s", "beam_steps_per_s", "polygon_steps_per_s", "threads", "wave_speed_source"});
+  expect_summary_matches(
+      "dem --set ring.R=20 --set ring.thickness=0.2 --set lattice.seed=4 "
+      "--set load.strain_rate=0.02 --set dem.wave_speed=0.925 --set run.snapshots=0 --set "
+      "run.threads=2",
+      "small_explosion",
+      {"wall_time_s", "beam_steps_per_s", "polygon_steps_per_s", "threads", "wave_speed_source"});
 }
 
 #ifdef RINGFRAG_HAVE_FEM
 // The same ring with the FEM (v_e given, as for the DEM).
 TEST(Regression, SmallFemExplosionMatchesTheCommittedSummary) {
-  expect_summary_matches("fem --set ring.R=20 --set ring.thickness=0.2 --set lattice.seed=4 "
-                         "--set load.strain_rate=0.02 --set fem.wave_speed=0.9975 --set run.snapshots=0",
-                         "small_explosion_fem", {"wall_time_s", "dof_steps_per_s", "ranks", "wave_speed_source"});
+  expect_summary_matches(
+      "fem --set ring.R=20 --set ring.thickness=0.2 --set lattice.seed=4 "
+      "--set load.strain_rate=0.02 --set fem.wave_speed=0.9975 --set run.snapshots=0",
+      "small_explosion_fem", {"wall_time_s", "dof_steps_per_s", "ranks", "wave_speed_source"});
 }
 #endif
 
 TEST(Regression, EveryExampleRuns) {
   std::size_t n = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(RINGFRAG_SOURCE_DIR) + "/examples")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(RINGFRAG_SOURCE_DIR) + "/examples")) {
     if (entry.path().extension() != ".toml") continue;
     ++n;
     const std::string file = entry.path().string();
@@ -94,12 +104,16 @@ TEST(Regression, EveryExampleRuns) {
     EXPECT_EQ(run("config " + file), 0) << file;
     EXPECT_EQ(run("mesh " + file + " --out " + dir), 0) << file;
     // A short piece of the explosion: the input is valid for the DEM and the run starts.
-    EXPECT_EQ(run("dem " + file + " --set run.t_max=0.02 --set run.t_min=0 --set run.snapshots=0 --out " + dir), 0)
+    EXPECT_EQ(run("dem " + file +
+                  " --set run.t_max=0.02 --set run.t_min=0 --set run.snapshots=0 --out " + dir),
+              0)
         << file;
 #ifdef RINGFRAG_HAVE_FEM
     // The FEM examples (fem_*.toml) start an FEM run as well.
     if (entry.path().stem().string().rfind("fem_", 0) == 0) {
-      EXPECT_EQ(run("fem " + file + " --set run.t_max=0.02 --set run.t_min=0 --set run.snapshots=0 --out " + dir), 0)
+      EXPECT_EQ(run("fem " + file +
+                    " --set run.t_max=0.02 --set run.t_min=0 --set run.snapshots=0 --out " + dir),
+                0)
           << file;
     }
 #endif

@@ -32,9 +32,10 @@ inline RegimeOutcome mean_outcome(const Method& method, double rate, int seeds) 
   control.communicator = Communicator::self;
   RegimeOutcome mean;
   for (int seed = 1; seed <= seeds; ++seed) {
-    const Config config = load_config(registry, std::nullopt,
-                                      {"ring.R=30", "ring.thickness=0.1", "lattice.seed=" + std::to_string(seed),
-                                       "load.strain_rate=" + std::to_string(rate), "run.snapshots=0"});
+    const Config config =
+        load_config(registry, std::nullopt,
+                    {"ring.R=30", "ring.thickness=0.1", "lattice.seed=" + std::to_string(seed),
+                     "load.strain_rate=" + std::to_string(rate), "run.snapshots=0"});
     const RunSummary s = method.run(config, control).summary;
     EXPECT_LT(s.energy.balance_error, 0.01) << "rate " << rate;
     mean.fragments += static_cast<double>(s.fragments.total) / seeds;
@@ -43,7 +44,8 @@ inline RegimeOutcome mean_outcome(const Method& method, double rate, int seeds) 
     mean.fraction_powder += s.fragments.fraction_powder / seeds;
   }
   std::cout << "rate " << rate << ": fragments " << mean.fragments << ", spanning " << mean.spanning
-            << ", spanning mass " << mean.fraction_spanning << ", powder mass " << mean.fraction_powder << "\n";
+            << ", spanning mass " << mean.fraction_spanning << ", powder mass "
+            << mean.fraction_powder << "\n";
   return mean;
 }
 

@@ -41,8 +41,9 @@ inline int run_ringfrag(const std::string& args) {
 /// An empty path under the temporary directory, "ringfrag_<prefix>_<name>_<pid>" (removed if
 /// present): the process id keeps the test suites of two checkouts on one machine apart.
 inline std::string scratch_dir(const std::string& prefix, const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("ringfrag_" + prefix + "_" + name + "_" + std::to_string(static_cast<long>(getpid())));
+  const auto dir =
+      std::filesystem::temp_directory_path() /
+      ("ringfrag_" + prefix + "_" + name + "_" + std::to_string(static_cast<long>(getpid())));
   std::filesystem::remove_all(dir);
   return dir.string();
 }

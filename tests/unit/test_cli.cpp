@@ -20,8 +20,12 @@ namespace {
 
 using Result = ringfrag::testing::CliResult;
 
-Result run(const std::string& args) { return ringfrag::testing::run_ringfrag_captured(args); }
-std::string temp_dir(const std::string& name) { return ringfrag::testing::scratch_dir("cli", name); }
+Result run(const std::string& args) {
+  return ringfrag::testing::run_ringfrag_captured(args);
+}
+std::string temp_dir(const std::string& name) {
+  return ringfrag::testing::scratch_dir("cli", name);
+}
 
 void expect_bad_input(const std::string& args, const std::string& key) {
   const Result r = run(args);
@@ -43,7 +47,8 @@ TEST(Cli, BadInputExitsWithStatusTwoNamingTheKey) {
   expect_bad_input("mesh --set lattice.seed=-1" + out, "lattice.seed");
   expect_bad_input("mesh --set mesh.min_area=2" + out, "mesh.min_area");
   expect_bad_input("mesh /nonexistent/input.toml" + out, "/nonexistent/input.toml");
-  expect_bad_input("mesh --set ring.thickness=0.001" + out, "ring.thickness");  // impossible geometry
+  expect_bad_input("mesh --set ring.thickness=0.001" + out,
+                   "ring.thickness");  // impossible geometry
   const std::string file = temp_dir("bad.toml");
   std::ofstream(file) << "[ring]\nR = true\n";
   expect_bad_input("mesh " + file + out, "ring.R");
@@ -53,8 +58,9 @@ TEST(Cli, BadInputExitsWithStatusTwoNamingTheKey) {
 TEST(Cli, ConfigDefaultsListsEveryKeyAndReadsBack) {
   const Result r = run("config --defaults");
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* key : {"R = 30.0", "thickness = 0.1", "type = \"vectorizable\"", "disorder = 1.0",
-                          "seed = 1", "min_area = 0.1", "[ring]", "[lattice]", "[mesh]"})
+  for (const char* key :
+       {"R = 30.0", "thickness = 0.1", "type = \"vectorizable\"", "disorder = 1.0", "seed = 1",
+        "min_area = 0.1", "[ring]", "[lattice]", "[mesh]"})
     EXPECT_NE(r.output.find(key), std::string::npos) << key;
   const std::string file = temp_dir("defaults.toml");
   std::ofstream(file) << r.output;
@@ -73,7 +79,8 @@ TEST(Cli, MeshWritesTheDocumentedOutputs) {
     EXPECT_NE(entry.path().extension(), ".tmp") << "temporary left behind";
   nlohmann::json summary;
   std::ifstream(dir + "/summary.json") >> summary;
-  for (const char* key : {"n_cells", "n_links", "area_ring", "area_kept", "area_dropped_fraction", "wall_time_s"})
+  for (const char* key :
+       {"n_cells", "n_links", "area_ring", "area_kept", "area_dropped_fraction", "wall_time_s"})
     EXPECT_TRUE(summary.contains(key)) << key;
   EXPECT_NEAR(summary["area_ring"].get<double>(), M_PI * (400.0 - 196.0), 1e-9);
   ringfrag::Hdf5File h5(dir + "/mesh.h5", ringfrag::Hdf5File::Mode::read);
@@ -94,30 +101,36 @@ TEST(Cli, DemBadInputNamesTheKey) {
   expect_bad_input("dem --set beam.theta_th=abc" + out, "beam.theta_th");
   expect_bad_input("dem --set run.threads=-2" + out, "run.threads");
   expect_bad_input("dem --set contact.enabled=maybe" + out, "contact.enabled");
-  expect_bad_input("dem --set beam.threshold_distribution=uniform --set beam.threshold_spread=1.5" + out,
-                   "beam.threshold_spread");
+  expect_bad_input(
+      "dem --set beam.threshold_distribution=uniform --set beam.threshold_spread=1.5" + out,
+      "beam.threshold_spread");
   expect_bad_input("run --set run.dt_safety=2" + out, "run.dt_safety");
 }
 
 TEST(Cli, DemWritesTheDocumentedOutputs) {
   const std::string dir = temp_dir("dem");
-  const Result r = run("dem --set ring.R=12 --set ring.thickness=0.25 --set load.strain_rate=0.05 "
-                       "--set run.t_max=1.5 --set run.t_min=0 --set run.snapshots=3 --out " + dir);
+  const Result r =
+      run("dem --set ring.R=12 --set ring.thickness=0.25 --set load.strain_rate=0.05 "
+          "--set run.t_max=1.5 --set run.t_min=0 --set run.snapshots=3 --out " +
+          dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("polygon-steps/s"), std::string::npos) << "timing table";
-  for (const char* f : {"run.h5", "run.xdmf", "fragments.xdmf", "fragments.png", "summary.json", "config.toml"})
+  for (const char* f :
+       {"run.h5", "run.xdmf", "fragments.xdmf", "fragments.png", "summary.json", "config.toml"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     EXPECT_NE(entry.path().extension(), ".tmp") << "temporary left behind";
   nlohmann::json s;
   std::ifstream(dir + "/summary.json") >> s;
-  for (const char* key : {"n_cells", "n_links", "n_links_broken", "strain_rate", "strain_rate_normalized",
-                          "wave_speed", "dt", "n_steps", "t_end", "end_reason", "wall_time_s",
-                          "beam_steps_per_s", "polygon_steps_per_s", "fragments", "mass_fraction", "energy"})
+  for (const char* key :
+       {"n_cells", "n_links", "n_links_broken", "strain_rate", "strain_rate_normalized",
+        "wave_speed", "dt", "n_steps", "t_end", "end_reason", "wall_time_s", "beam_steps_per_s",
+        "polygon_steps_per_s", "fragments", "mass_fraction", "energy"})
     EXPECT_TRUE(s.contains(key)) << key;
   for (const char* key : {"total", "spanning", "bulk", "inner_surface", "outer_surface", "powder"})
     EXPECT_TRUE(s["fragments"].contains(key)) << key;
-  for (const char* key : {"initial", "kinetic", "elastic", "contact", "dissipated", "balance_error"})
+  for (const char* key :
+       {"initial", "kinetic", "elastic", "contact", "dissipated", "balance_error"})
     EXPECT_TRUE(s["energy"].contains(key)) << key;
   // The raw rate is the normalised one times v_e / R.
   EXPECT_NEAR(s["strain_rate"].get<double>(), 0.05 * s["wave_speed"].get<double>() / 12.0, 1e-12);
@@ -131,7 +144,8 @@ TEST(Cli, DemWritesTheDocumentedOutputs) {
   for (double a : h5.read_doubles("/mesh/cells/area")) area += a;
   EXPECT_NEAR(total, area, 1e-9 * area);  // ρ = 1
   EXPECT_TRUE(h5.exists("/snapshots/0002/vertices"));
-  EXPECT_EQ(h5.read_doubles("/time_series/time").size(), h5.read_doubles("/time_series/kinetic").size());
+  EXPECT_EQ(h5.read_doubles("/time_series/time").size(),
+            h5.read_doubles("/time_series/kinetic").size());
   std::filesystem::remove_all(dir);
 }
 
@@ -143,8 +157,8 @@ void expect_interrupt_leaves_no_results(const std::string& method) {
   const std::string dir = temp_dir("interrupted_" + method);
   const pid_t child = fork();
   if (child == 0) {
-    execl(RINGFRAG_BINARY, RINGFRAG_BINARY, method.c_str(), "--set", "run.t_max=1000", "--set", "run.t_min=1000",
-          "--out", dir.c_str(), static_cast<char*>(nullptr));
+    execl(RINGFRAG_BINARY, RINGFRAG_BINARY, method.c_str(), "--set", "run.t_max=1000", "--set",
+          "run.t_min=1000", "--out", dir.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Wait until the run is under way (its resolved configuration is written before the loop).
@@ -164,8 +178,12 @@ void expect_interrupt_leaves_no_results(const std::string& method) {
 
 }  // namespace
 
-TEST(Cli, InterruptedRunLeavesNoResults) { expect_interrupt_leaves_no_results("dem"); }
+TEST(Cli, InterruptedRunLeavesNoResults) {
+  expect_interrupt_leaves_no_results("dem");
+}
 
 #ifdef RINGFRAG_HAVE_FEM
-TEST(Cli, InterruptedFemRunLeavesNoResults) { expect_interrupt_leaves_no_results("fem"); }
+TEST(Cli, InterruptedFemRunLeavesNoResults) {
+  expect_interrupt_leaves_no_results("fem");
+}
 #endif

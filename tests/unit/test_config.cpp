@@ -56,8 +56,10 @@ TEST(Config, DefaultsAreTheDeclaredOnes) {
 
 TEST(Config, FileThenOverridesInOrder) {
   const auto r = make_registry();
-  const std::string file = write_temp("[ring]\nR = 40\nthickness = 0.25\n[lattice]\ntype = \"poisson\"\n");
-  const Config c = load_config(r, file, {"ring.R=50.5", "test.rates=[0.5, 1, 2]", "test.flag=true"});
+  const std::string file =
+      write_temp("[ring]\nR = 40\nthickness = 0.25\n[lattice]\ntype = \"poisson\"\n");
+  const Config c =
+      load_config(r, file, {"ring.R=50.5", "test.rates=[0.5, 1, 2]", "test.flag=true"});
   EXPECT_EQ(c.real("ring.R"), 50.5);  // override wins over the file
   EXPECT_EQ(c.real("ring.thickness"), 0.25);
   EXPECT_EQ(c.string("lattice.type"), "poisson");
@@ -68,8 +70,9 @@ TEST(Config, FileThenOverridesInOrder) {
 
 TEST(Config, ResolvedTomlReadsBackToTheSameValues) {
   const auto r = make_registry();
-  const Config c = load_config(r, std::nullopt, {"ring.R=33.3333333333333", "lattice.seed=987654321",
-                                                 "test.rates=0.125,3e-5"});
+  const Config c =
+      load_config(r, std::nullopt,
+                  {"ring.R=33.3333333333333", "lattice.seed=987654321", "test.rates=0.125,3e-5"});
   const std::string file = write_temp(c.to_toml(true));
   const Config back = load_config(r, file, {});
   EXPECT_EQ(back.to_toml(false), c.to_toml(false));
@@ -79,16 +82,18 @@ TEST(Config, ResolvedTomlReadsBackToTheSameValues) {
 
 TEST(Config, EveryBadInputNamesItsKey) {
   const auto r = make_registry();
-  EXPECT_EQ(error_key(r, std::nullopt, {"ring.radius=3"}), "ring.radius");           // unknown key
-  EXPECT_EQ(error_key(r, std::nullopt, {"ring.R=abc"}), "ring.R");                  // wrong type
-  EXPECT_EQ(error_key(r, std::nullopt, {"ring.thickness=0"}), "ring.thickness");     // open bound
+  EXPECT_EQ(error_key(r, std::nullopt, {"ring.radius=3"}), "ring.radius");        // unknown key
+  EXPECT_EQ(error_key(r, std::nullopt, {"ring.R=abc"}), "ring.R");                // wrong type
+  EXPECT_EQ(error_key(r, std::nullopt, {"ring.thickness=0"}), "ring.thickness");  // open bound
   EXPECT_EQ(error_key(r, std::nullopt, {"ring.thickness=1.0001"}), "ring.thickness");
-  EXPECT_EQ(error_key(r, std::nullopt, {"lattice.seed=1.5"}), "lattice.seed");       // not integral
-  EXPECT_EQ(error_key(r, std::nullopt, {"lattice.type=hexagonal"}), "lattice.type"); // not a choice
+  EXPECT_EQ(error_key(r, std::nullopt, {"lattice.seed=1.5"}), "lattice.seed");  // not integral
+  EXPECT_EQ(error_key(r, std::nullopt, {"lattice.type=hexagonal"}),
+            "lattice.type");  // not a choice
   EXPECT_EQ(error_key(r, std::nullopt, {"test.flag=yes"}), "test.flag");
   EXPECT_EQ(error_key(r, std::nullopt, {"test.rates=[0.1, -1]"}), "test.rates");
   EXPECT_EQ(error_key(r, std::nullopt, {"ring.R"}), "ring.R");  // no '='
-  EXPECT_EQ(error_key(r, std::string("/nonexistent/ringfrag.toml"), {}), "/nonexistent/ringfrag.toml");
+  EXPECT_EQ(error_key(r, std::string("/nonexistent/ringfrag.toml"), {}),
+            "/nonexistent/ringfrag.toml");
   const std::string wrong_type = write_temp("[ring]\nR = \"big\"\n");
   EXPECT_EQ(error_key(r, wrong_type, {}), "ring.R");
   const std::string unknown = write_temp("[rnig]\nR = 3\n");

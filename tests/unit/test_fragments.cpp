@@ -3,8 +3,6 @@
 // an annulus of quadrilateral cells, a disc whose centre cells are triangles, and a straight
 // bar — so that every expected fragment, mass and type follows from the construction and the
 // tests do not depend on the Voronoi generator.
-#include "ringfrag/common/fragments.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,6 +16,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "ringfrag/common/fragments.hpp"
 
 namespace {
 
@@ -220,7 +220,9 @@ std::vector<int> cells_of_sectors(const Annulus& ring, const std::vector<int>& s
 
 /// Uniform in [0, 1) from the raw engine output, which (unlike std::*_distribution) is the
 /// same with every standard library.
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+double uniform01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
 
 std::vector<std::uint8_t> random_mask(std::size_t n_links, double p_broken, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -565,9 +567,9 @@ TEST(IdentifyFragments, RandomBreakageConservesMassAndMatchesReferenceComponents
     EXPECT_NEAR(s.mass_total, cell_total, 1e-12 * cell_total);
     EXPECT_NEAR(s.mass_spanning + s.mass_bulk + s.mass_inner_surface + s.mass_outer_surface,
                 s.mass_total, 1e-12 * cell_total);
-    EXPECT_NEAR(s.fraction_spanning + s.fraction_bulk + s.fraction_inner_surface +
-                    s.fraction_outer_surface,
-                1.0, 1e-12);
+    EXPECT_NEAR(
+        s.fraction_spanning + s.fraction_bulk + s.fraction_inner_surface + s.fraction_outer_surface,
+        1.0, 1e-12);
     EXPECT_GT(s.total, 1u);  // p = 0.35 on 200 cells: many pieces, certainly more than one
   }
 }
@@ -658,24 +660,39 @@ TEST(IdentifyFragments, BadInputThrowsNamingTheArgument) {
   const std::vector<Vec2> four_points(4);
   using ringfrag::identify_fragments;
 
-  expect_invalid_argument_naming([&] { identify_fragments(bar, {1.0, 1.0, 1.0}, intact); },
-                                 "cell_mass");
+  expect_invalid_argument_naming(
+      [&] {
+        identify_fragments(bar, {1.0, 1.0, 1.0}, intact);
+      },
+      "cell_mass");
   expect_invalid_argument_naming([&] { identify_fragments(bar, mass, {1, 1}); }, "link_intact");
-  expect_invalid_argument_naming([&] { identify_fragments(bar, mass, {1, 1, 1, 1}); },
-                                 "link_intact");
+  expect_invalid_argument_naming(
+      [&] {
+        identify_fragments(bar, mass, {1, 1, 1, 1});
+      },
+      "link_intact");
   expect_invalid_argument_naming([&] { identify_fragments(bar, mass, intact, &three_points); },
                                  "cell_position");
   expect_invalid_argument_naming(
       [&] { identify_fragments(bar, mass, intact, &four_points, &three_points); }, "cell_velocity");
   expect_invalid_argument_naming(
       [&] { identify_fragments(bar, mass, intact, nullptr, &three_points); }, "cell_velocity");
-  expect_invalid_argument_naming([&] { identify_fragments(bar, {1.0, -1.0, 1.0, 1.0}, intact); },
-                                 "cell_mass[1]");
+  expect_invalid_argument_naming(
+      [&] {
+        identify_fragments(bar, {1.0, -1.0, 1.0, 1.0}, intact);
+      },
+      "cell_mass[1]");
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  expect_invalid_argument_naming([&] { identify_fragments(bar, {1.0, 1.0, nan, 1.0}, intact); },
-                                 "cell_mass[2]");
-  expect_invalid_argument_naming([&] { identify_fragments(bar, {0.0, 1.0, 1.0, 1.0}, intact); },
-                                 "cell_mass[0]");
+  expect_invalid_argument_naming(
+      [&] {
+        identify_fragments(bar, {1.0, 1.0, nan, 1.0}, intact);
+      },
+      "cell_mass[2]");
+  expect_invalid_argument_naming(
+      [&] {
+        identify_fragments(bar, {0.0, 1.0, 1.0, 1.0}, intact);
+      },
+      "cell_mass[0]");
   RingMesh broken_mesh = bar;
   broken_mesh.links[1].cell_b = 7;
   expect_invalid_argument_naming([&] { identify_fragments(broken_mesh, mass, intact); },

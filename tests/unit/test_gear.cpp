@@ -15,8 +15,8 @@
 #include <omp.h>
 #endif
 
-#include "support/same_bits.hpp"
 #include "ringfrag/dem/gear_integrator.hpp"
+#include "support/same_bits.hpp"
 
 namespace {
 

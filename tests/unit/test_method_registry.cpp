@@ -44,11 +44,13 @@ TEST(MethodRegistry, AVariantRegisteredInTheTestRunsACampaign) {
   const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
   const Config config =
       load_config(parameters, std::nullopt,
-                  {"sweep.method=dem_no_contact", "ring.R=10", "sweep.thicknesses=[0.3]", "sweep.strain_rates=[0.05,2]",
-                   "sweep.realizations=1", "sweep.workers=1", "run.t_max=3", "run.t_min=0"});
+                  {"sweep.method=dem_no_contact", "ring.R=10", "sweep.thicknesses=[0.3]",
+                   "sweep.strain_rates=[0.05,2]", "sweep.realizations=1", "sweep.workers=1",
+                   "run.t_max=3", "run.t_min=0"});
   const std::string dir = ringfrag::testing::scratch_dir("method_registry", "toy");
   std::filesystem::remove_all(dir);
-  const compare::SweepOutcome outcome = compare::run_sweep(config, dir, methods, compare::SweepOptions{});
+  const compare::SweepOutcome outcome =
+      compare::run_sweep(config, dir, methods, compare::SweepOptions{});
   EXPECT_EQ(outcome.runs_planned, 2u);
   EXPECT_EQ(outcome.runs_this_session, 2u);
 

@@ -15,8 +15,10 @@ constexpr double kTol = 1e-13;
 TEST(PolygonMoments, UnitSquareMatchesClosedForm) {
   // Square of side a centred at (3, −2): A = a², J = a⁴/6.
   const double a = 1.7;
-  const std::vector<Vec2> v{{3 - a / 2, -2 - a / 2}, {3 + a / 2, -2 - a / 2},
-                            {3 + a / 2, -2 + a / 2}, {3 - a / 2, -2 + a / 2}};
+  const std::vector<Vec2> v{{3 - a / 2, -2 - a / 2},
+                            {3 + a / 2, -2 - a / 2},
+                            {3 + a / 2, -2 + a / 2},
+                            {3 - a / 2, -2 + a / 2}};
   const auto m = ringfrag::polygon_moments(v.data(), v.size());
   EXPECT_NEAR(m.area, a * a, kTol * a * a);
   EXPECT_NEAR(m.centroid.x, 3.0, kTol * 3);

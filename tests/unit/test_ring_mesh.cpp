@@ -34,7 +34,8 @@ double boundary_distance(const RingMesh& m, std::size_t c, Vec2 x) {
   const Vec2* v = m.cell_vertices(c);
   const std::size_t n = m.vertex_count(c);
   double best = 1e300;
-  for (std::size_t k = 0; k < n; ++k) best = std::min(best, segment_distance(x, v[k], v[(k + 1) % n]));
+  for (std::size_t k = 0; k < n; ++k)
+    best = std::min(best, segment_distance(x, v[k], v[(k + 1) % n]));
   return best;
 }
 
@@ -155,10 +156,10 @@ TEST_P(RingMeshCases, SurfaceFlagsAreExactlyTheCellsOnTheBoundaryCircles) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Rings, RingMeshCases,
-    ::testing::Values(params(30, 0.1), params(20, 0.5, 7), params(25, 1.0, 3),
-                      params(30, 0.2, 5, LatticeType::poisson), params(40, 0.05, 11)));
+INSTANTIATE_TEST_SUITE_P(Rings, RingMeshCases,
+                         ::testing::Values(params(30, 0.1), params(20, 0.5, 7), params(25, 1.0, 3),
+                                           params(30, 0.2, 5, LatticeType::poisson),
+                                           params(40, 0.05, 11)));
 
 TEST(RingMesh, MeanCellAreaAwayFromTheBoundaryIsOne) {
   // Vectorizable lattice: exactly one generator per unit grid cell, so the mean area of the
@@ -171,7 +172,8 @@ TEST(RingMesh, MeanCellAreaAwayFromTheBoundaryIsOne) {
     double radius;
     std::vector<std::uint64_t> seeds;
   };
-  for (const Case& k : {Case{LatticeType::vectorizable, 40, {2}}, Case{LatticeType::poisson, 60, {2, 3, 4}}}) {
+  for (const Case& k :
+       {Case{LatticeType::vectorizable, 40, {2}}, Case{LatticeType::poisson, 60, {2, 3, 4}}}) {
     double sum = 0;
     std::size_t n = 0;
     for (std::uint64_t seed : k.seeds) {
@@ -182,7 +184,8 @@ TEST(RingMesh, MeanCellAreaAwayFromTheBoundaryIsOne) {
         ++n;
       }
     }
-    EXPECT_NEAR(sum / static_cast<double>(n), 1.0, 0.02) << (k.type == LatticeType::poisson ? "poisson" : "vectorizable");
+    EXPECT_NEAR(sum / static_cast<double>(n), 1.0, 0.02)
+        << (k.type == LatticeType::poisson ? "poisson" : "vectorizable");
   }
 }
 

@@ -44,8 +44,8 @@ class ParameterRegistry {
  public:
   void declare_real(const std::string& name, double default_value, const std::string& unit,
                     const std::string& doc, Range range = {});
-  void declare_integer(const std::string& name, std::int64_t default_value,
-                       const std::string& unit, const std::string& doc, Range range = {});
+  void declare_integer(const std::string& name, std::int64_t default_value, const std::string& unit,
+                       const std::string& doc, Range range = {});
   void declare_boolean(const std::string& name, bool default_value, const std::string& doc);
   void declare_string(const std::string& name, const std::string& default_value,
                       const std::string& doc, std::vector<std::string> choices = {});

@@ -12,9 +12,8 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
@@ -39,13 +38,13 @@ const char* to_string(FragmentType type);
 
 /// One connected component of cells over intact links.
 struct Fragment {
-  std::vector<int> cells;     ///< cell ids, ascending
-  double mass = 0.0;          ///< Σ cell masses [solver mass unit]
-  Vec2 center_of_mass;        ///< mass-weighted mean of the cell positions [l0]
-  Vec2 velocity;              ///< mass-weighted mean of the cell velocities (= momentum / mass)
-                              ///< [l0 per solver time unit]; zero when no velocities are given
+  std::vector<int> cells;  ///< cell ids, ascending
+  double mass = 0.0;       ///< Σ cell masses [solver mass unit]
+  Vec2 center_of_mass;     ///< mass-weighted mean of the cell positions [l0]
+  Vec2 velocity;           ///< mass-weighted mean of the cell velocities (= momentum / mass)
+                           ///< [l0 per solver time unit]; zero when no velocities are given
   FragmentType type = FragmentType::bulk;
-  bool powder = false;        ///< exactly one cell (a powder grain keeps its `type` as well)
+  bool powder = false;  ///< exactly one cell (a powder grain keeps its `type` as well)
 };
 
 /// Per-run reduction of a fragment list (SPEC §5): counts, masses and mass fractions by type.

@@ -21,9 +21,12 @@ class Hdf5File {
   /// Datasets: `name` is a path like "cells/area"; missing groups are created. `columns` > 1
   /// gives a 2D dataset of shape (size / columns, columns).
   void write(const std::string& name, const std::vector<double>& data, std::size_t columns = 1);
-  void write(const std::string& name, const std::vector<std::int32_t>& data, std::size_t columns = 1);
-  void write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t columns = 1);
-  void write(const std::string& name, const std::vector<std::uint8_t>& data, std::size_t columns = 1);
+  void write(const std::string& name, const std::vector<std::int32_t>& data,
+             std::size_t columns = 1);
+  void write(const std::string& name, const std::vector<std::int64_t>& data,
+             std::size_t columns = 1);
+  void write(const std::string& name, const std::vector<std::uint8_t>& data,
+             std::size_t columns = 1);
 
   /// Attributes on an existing object ("/" for the file root).
   void set_attribute(const std::string& object, const std::string& name, double value);

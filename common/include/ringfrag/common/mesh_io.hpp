@@ -17,7 +17,7 @@ void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh);
 /// A cell- or node-centred array in an HDF5 file, shown by ParaView.
 struct XdmfAttribute {
   std::string name;
-  std::string dataset;  ///< path inside the HDF5 file
+  std::string dataset;         ///< path inside the HDF5 file
   std::size_t components = 1;  ///< 1 (scalar) or 3 (vector; store 2D vectors with z = 0)
   bool on_cells = true;
   bool integer = false;

@@ -3,8 +3,8 @@
 // written to "<name>.tmp" and renamed into place only when complete (rename is atomic on POSIX).
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace ringfrag {
@@ -40,6 +40,7 @@ void write_json_file(const std::string& path, const nlohmann::json& document);
 /// Returns the cached value, or calls `measure` and stores its result. An unreadable cache is
 /// measured again and rewritten; one that cannot be written is silently skipped (the value is
 /// then measured next time). *from_cache tells which happened.
-double cached_value(const std::string& key, const std::function<double()>& measure, bool* from_cache = nullptr);
+double cached_value(const std::string& key, const std::function<double()>& measure,
+                    bool* from_cache = nullptr);
 
 }  // namespace ringfrag

@@ -27,13 +27,13 @@ class ParameterDeclarer {
  public:
   explicit ParameterDeclarer(ParameterRegistry& registry) : registry_(registry) {}
 
-  void real(const std::string& key, const double& field, const std::string& unit, const std::string& doc,
-            Range range = {}) {
+  void real(const std::string& key, const double& field, const std::string& unit,
+            const std::string& doc, Range range = {}) {
     registry_.declare_real(key, field, unit, doc, range);
   }
   template <class Int>
-  void integer(const std::string& key, const Int& field, const std::string& unit, const std::string& doc,
-               Range range = {}) {
+  void integer(const std::string& key, const Int& field, const std::string& unit,
+               const std::string& doc, Range range = {}) {
     static_assert(std::is_integral_v<Int>, "integer parameters bind integral fields");
     registry_.declare_integer(key, static_cast<std::int64_t>(field), unit, doc, range);
   }
@@ -60,7 +60,8 @@ class ParameterDeclarer {
     }
     registry_.declare_string(key, default_name, doc, std::move(choices));
   }
-  /// A field read from a key that another group declares (e.g. material.density): nothing to declare.
+  /// A field read from a key that another group declares (e.g. material.density): nothing to
+  /// declare.
   void shared_real(const std::string&, const double&) {}
 
  private:
@@ -72,19 +73,24 @@ class ParameterReader {
  public:
   explicit ParameterReader(const Config& config) : config_(config) {}
 
-  void real(const std::string& key, double& field, const std::string&, const std::string&, Range = {}) {
+  void real(const std::string& key, double& field, const std::string&, const std::string&,
+            Range = {}) {
     field = config_.real(key);
   }
   template <class Int>
-  void integer(const std::string& key, Int& field, const std::string&, const std::string&, Range = {}) {
+  void integer(const std::string& key, Int& field, const std::string&, const std::string&,
+               Range = {}) {
     field = static_cast<Int>(config_.integer(key));
   }
-  void boolean(const std::string& key, bool& field, const std::string&) { field = config_.boolean(key); }
-  void string(const std::string& key, std::string& field, const std::string&, std::vector<std::string> = {}) {
+  void boolean(const std::string& key, bool& field, const std::string&) {
+    field = config_.boolean(key);
+  }
+  void string(const std::string& key, std::string& field, const std::string&,
+              std::vector<std::string> = {}) {
     field = config_.string(key);
   }
-  void real_list(const std::string& key, std::vector<double>& field, const std::string&, const std::string&,
-                 Range = {}) {
+  void real_list(const std::string& key, std::vector<double>& field, const std::string&,
+                 const std::string&, Range = {}) {
     field = config_.real_list(key);
   }
   template <class Enum>

@@ -21,8 +21,8 @@ struct LegendEntry {
 };
 
 struct PictureOptions {
-  int size_px = 1400;          ///< width and height of the square picture
-  bool draw_edges = true;      ///< outline every cell (skipped automatically when cells are tiny)
+  int size_px = 1400;      ///< width and height of the square picture
+  bool draw_edges = true;  ///< outline every cell (skipped automatically when cells are tiny)
   std::string title;
   std::vector<LegendEntry> legend;
 };

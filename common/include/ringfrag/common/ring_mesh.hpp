@@ -21,9 +21,9 @@ struct MeshParameters {
   double outer_radius = 30.0;  ///< R [l0]
   double thickness = 0.1;      ///< ΔR / R, in (0, 1]; 1 is a full disc
   LatticeType lattice = LatticeType::vectorizable;
-  double disorder = 1.0;       ///< b: side of the generator sub-square [l0], in (0, 1]
+  double disorder = 1.0;  ///< b: side of the generator sub-square [l0], in (0, 1]
   std::uint64_t seed = 1;
-  double min_area = 0.1;       ///< cells with area below this are dropped [l0²]
+  double min_area = 0.1;  ///< cells with area below this are dropped [l0²]
 
   double inner_radius() const { return outer_radius * (1.0 - thickness); }
 
@@ -31,16 +31,20 @@ struct MeshParameters {
   /// (common/parameter_binding.hpp).
   template <class Binder>
   void bind(Binder& b) {
-    b.real("ring.R", outer_radius, "l0", "outer radius R of the ring", Range{2.0, 5000.0, false, false});
-    b.real("ring.thickness", thickness, "1", "relative thickness dR/R of the ring; 1 is a full disc",
-           Range{0.0, 1.0, true, false});
-    b.choice("lattice.type", lattice, "generator points: one per grid cell (vectorizable) or fully random",
+    b.real("ring.R", outer_radius, "l0", "outer radius R of the ring",
+           Range{2.0, 5000.0, false, false});
+    b.real("ring.thickness", thickness, "1",
+           "relative thickness dR/R of the ring; 1 is a full disc", Range{0.0, 1.0, true, false});
+    b.choice("lattice.type", lattice,
+             "generator points: one per grid cell (vectorizable) or fully random",
              {{LatticeType::vectorizable, "vectorizable"}, {LatticeType::poisson, "poisson"}});
-    b.real("lattice.disorder", disorder, "l0", "side b of the centred sub-square holding each generator (vectorizable)",
+    b.real("lattice.disorder", disorder, "l0",
+           "side b of the centred sub-square holding each generator (vectorizable)",
            Range{0.0, 1.0, true, false});
     b.integer("lattice.seed", seed, "", "seed of the lattice's random numbers",
               Range{0.0, 9.007199254740992e15, false, false});
-    b.real("mesh.min_area", min_area, "l0^2", "cells clipped to an area below this are dropped as slivers",
+    b.real("mesh.min_area", min_area, "l0^2",
+           "cells clipped to an area below this are dropped as slivers",
            Range{0.0, 1.0, false, true});
   }
   /// Reads ring.*, lattice.* and mesh.* from a resolved configuration.
@@ -65,12 +69,12 @@ struct RingMesh {
   // vertices[vertex_offset[c] .. vertex_offset[c+1]), counter-clockwise.
   std::vector<std::size_t> vertex_offset;
   std::vector<Vec2> vertices;
-  std::vector<double> area;          ///< [l0²]
-  std::vector<Vec2> centroid;        ///< [l0]
-  std::vector<double> polar_moment;  ///< ∫ |x − centroid|² dA [l0⁴]
+  std::vector<double> area;                    ///< [l0²]
+  std::vector<Vec2> centroid;                  ///< [l0]
+  std::vector<double> polar_moment;            ///< ∫ |x − centroid|² dA [l0⁴]
   std::vector<std::uint8_t> on_inner_surface;  ///< has an edge on the inner chord boundary
   std::vector<std::uint8_t> on_outer_surface;  ///< has an edge on the outer chord boundary
-  std::vector<Vec2> generator;       ///< the lattice point of the cell [l0]
+  std::vector<Vec2> generator;                 ///< the lattice point of the cell [l0]
 
   std::vector<Link> links;
 
@@ -79,7 +83,9 @@ struct RingMesh {
   double area_kept = 0.0;     ///< area of the kept cells
   double area_dropped = 0.0;  ///< area of the dropped slivers
   std::size_t n_dropped = 0;  ///< number of dropped slivers
-  double area_dropped_fraction() const { return area_clipped > 0 ? area_dropped / area_clipped : 0; }
+  double area_dropped_fraction() const {
+    return area_clipped > 0 ? area_dropped / area_clipped : 0;
+  }
 
   std::size_t n_cells() const { return area.size(); }
   std::size_t n_links() const { return links.size(); }

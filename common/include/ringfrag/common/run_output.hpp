@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // What every solver's run driver shares: the errors a run ends with, the schedule of samples,
-// snapshots and the end of the run, the progress line, and the fragment products (the /fragments table of run.h5 and
-// fragments.png), so that DEM and FEM results read the same.
+// snapshots and the end of the run, the progress line, and the fragment products (the /fragments
+// table of run.h5 and fragments.png), so that DEM and FEM results read the same.
 #pragma once
 
 #include <chrono>
@@ -81,8 +81,9 @@ enum class Communicator { world, self };
 
 /// How a run is driven, the same for every method.
 struct RunControl {
-  bool progress = false;      ///< progress line on stderr (the CLI sets it on a terminal)
-  bool keep_outputs = true;   ///< keep snapshots and the method's final-state arrays for the run files
+  bool progress = false;  ///< progress line on stderr (the CLI sets it on a terminal)
+  bool keep_outputs =
+      true;  ///< keep snapshots and the method's final-state arrays for the run files
   /// Polled while the run goes; when it turns true the run stops with RunInterrupted.
   const volatile std::sig_atomic_t* stop_requested = nullptr;
   Communicator communicator = Communicator::world;
@@ -109,11 +110,14 @@ struct RunLoading {
   /// set_radial_velocity_homogeneous(rate).
   template <class Model>
   void apply(Model& model) const {
-    if (homogeneous) model.set_radial_velocity_homogeneous(strain_rate);
-    else model.set_radial_velocity_uniform(strain_rate * radius);
+    if (homogeneous)
+      model.set_radial_velocity_homogeneous(strain_rate);
+    else
+      model.set_radial_velocity_uniform(strain_rate * radius);
   }
   /// The rates, the load profile and how the run ended, into its summary.
-  void describe(RunSummary& summary, std::uint64_t n_steps, double t_end, const std::string& end_reason) const;
+  void describe(RunSummary& summary, std::uint64_t n_steps, double t_end,
+                const std::string& end_reason) const;
 };
 
 /// The time line of every run, DEM and FEM alike: the initial state is sampled and written as
@@ -144,10 +148,12 @@ LoopOutcome run_time_loop(S& solver, RunSchedule& schedule, const RunControl& co
     outcome.end_reason = schedule.end_reason(t, solver.last_break_time());
     if (!outcome.end_reason.empty()) break;
     if (progress.due(solver.n_steps()))
-      progress.show(solver.n_steps(), t, schedule, solver.last_break_time(), solver.progress_detail());
+      progress.show(solver.n_steps(), t, schedule, solver.last_break_time(),
+                    solver.progress_detail());
   }
   progress.finish();
-  outcome.loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  outcome.loop_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (solver.last_sample_time() < solver.time()) solver.sample();
   if (schedule.final_snapshot_due()) solver.snapshot(schedule.next_snapshot());
   return outcome;
@@ -159,7 +165,7 @@ void write_fragment_table(Hdf5File& file, const FragmentAnalysis& fragments);
 
 /// The final state as people look at it: every cell at its original position, coloured by
 /// fragment, powder dark grey.
-void draw_fragments_png(const std::string& path, const RingMesh& mesh, const FragmentAnalysis& fragments,
-                        const std::string& title);
+void draw_fragments_png(const std::string& path, const RingMesh& mesh,
+                        const FragmentAnalysis& fragments, const std::string& title);
 
 }  // namespace ringfrag

@@ -8,11 +8,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
@@ -57,26 +56,27 @@ struct RunPerformance {
 struct RunSummary {
   std::string method;
   std::size_t n_cells = 0;
-  std::size_t n_links = 0;         ///< bonds between cells: DEM beams, FEM cohesive links
+  std::size_t n_links = 0;  ///< bonds between cells: DEM beams, FEM cohesive links
   std::size_t n_links_broken = 0;
   double strain_rate = 0;             ///< ε̇ [1/t]
   double strain_rate_normalized = 0;  ///< ε̇R/v_e [1]
   std::string load_profile;           ///< "uniform" or "homogeneous"
   double wave_speed = 0;              ///< v_e [l0/t]
   WaveSpeedSource wave_speed_source = WaveSpeedSource::configured;
-  double dt = 0;                      ///< time step [t]
-  double omega_max = 0;               ///< highest angular frequency the step is bounded by [1/t]
+  double dt = 0;         ///< time step [t]
+  double omega_max = 0;  ///< highest angular frequency the step is bounded by [1/t]
   std::uint64_t n_steps = 0;
-  double t_end = 0;                   ///< [t]
-  double t_end_normalized = 0;        ///< [R/v_e]
-  std::string end_reason;             ///< "quiet" or "t_max" (RunSchedule)
+  double t_end = 0;             ///< [t]
+  double t_end_normalized = 0;  ///< [R/v_e]
+  std::string end_reason;       ///< "quiet" or "t_max" (RunSchedule)
   RunEnergies energy;
   FragmentSummary fragments;
   std::vector<MethodQuantity> details;  ///< the method's own numbers
   RunPerformance performance;
 
   /// The method and its network of cells and links.
-  void set_network(std::string method_name, std::size_t cells, std::size_t links, std::size_t links_broken);
+  void set_network(std::string method_name, std::size_t cells, std::size_t links,
+                   std::size_t links_broken);
 };
 
 /// One energy sampled over a run: "kinetic", "elastic", "contact", "dissipated" or "cohesive".
@@ -135,7 +135,8 @@ struct RunResult {
 nlohmann::json to_json(const RunSummary& summary, bool with_performance = true);
 /// Back from to_json. Reads the key names of stores written before the links were named alike
 /// for both methods (the DEM's n_beams, n_beams_broken). The fragment summary is not read (it is
-/// rebuilt from the fragment list by whoever holds one); throws std::runtime_error on a missing key.
+/// rebuilt from the fragment list by whoever holds one); throws std::runtime_error on a missing
+/// key.
 RunSummary run_summary_from_json(const nlohmann::json& json);
 
 /// The timing table at the end of a run (stdout): each section with its share of the loop,

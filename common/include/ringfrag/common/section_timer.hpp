@@ -15,7 +15,8 @@ namespace ringfrag {
 class SectionTimes {
  public:
   SectionTimes() = default;
-  explicit SectionTimes(std::vector<std::string> names) : names_(std::move(names)), seconds_(names_.size(), 0.0) {}
+  explicit SectionTimes(std::vector<std::string> names)
+      : names_(std::move(names)), seconds_(names_.size(), 0.0) {}
 
   std::size_t size() const { return names_.size(); }
   const std::string& name(std::size_t section) const { return names_[section]; }
@@ -38,7 +39,8 @@ class ScopedSectionTimer {
   ScopedSectionTimer(SectionTimes& times, std::size_t section)
       : times_(times), section_(section), start_(std::chrono::steady_clock::now()) {}
   ~ScopedSectionTimer() {
-    times_.add(section_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+    times_.add(section_,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
   }
   ScopedSectionTimer(const ScopedSectionTimer&) = delete;
   ScopedSectionTimer& operator=(const ScopedSectionTimer&) = delete;

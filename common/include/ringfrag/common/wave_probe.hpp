@@ -17,12 +17,12 @@ namespace ringfrag {
 
 /// The protocol, fixed so that results can be cached per material and lattice.
 struct WaveProbe {
-  double length = 60.0;        ///< strip length [l0]
-  double width = 10.0;         ///< strip width [l0]
-  double station_1 = 15.0;     ///< x of the first and second recording stations [l0]
+  double length = 60.0;     ///< strip length [l0]
+  double width = 10.0;      ///< strip width [l0]
+  double station_1 = 15.0;  ///< x of the first and second recording stations [l0]
   double station_2 = 45.0;
   double piston_speed = 1e-4;  ///< [l0/t]; strains ~1e-4: linear response
-  int n_strips = 3;            ///< independent lattices (seeds first_seed, first_seed + 1, …), averaged
+  int n_strips = 3;  ///< independent lattices (seeds first_seed, first_seed + 1, …), averaged
   std::uint64_t first_seed = 1001;
 };
 
@@ -38,7 +38,8 @@ class ProbeStrip {
 };
 
 /// Builds a method's ProbeStrip on a strip mesh, driven at `piston_speed`.
-using MakeProbeStrip = std::function<std::unique_ptr<ProbeStrip>(const RingMesh& strip, double piston_speed)>;
+using MakeProbeStrip =
+    std::function<std::unique_ptr<ProbeStrip>(const RingMesh& strip, double piston_speed)>;
 
 /// Bar wave speed [l0/t] by time of flight: at each station the mass-weighted mean x-velocity of
 /// the cells whose centroid lies within 1 l0 is recorded every step, and the front's arrival is
@@ -46,7 +47,7 @@ using MakeProbeStrip = std::function<std::unique_ptr<ProbeStrip>(const RingMesh&
 /// v_e = (station_2 − station_1)/(t_2 − t_1), so the start-up of the front cancels; averaged over
 /// the strips. `lattice` gives the lattice type, disorder and sliver threshold (its seed and
 /// radius are not used). Throws std::runtime_error naming `method` when no front arrives.
-double measure_wave_speed(const WaveProbe& probe, const MeshParameters& lattice, const MakeProbeStrip& make_strip,
-                          const std::string& method);
+double measure_wave_speed(const WaveProbe& probe, const MeshParameters& lattice,
+                          const MakeProbeStrip& make_strip, const std::string& method);
 
 }  // namespace ringfrag

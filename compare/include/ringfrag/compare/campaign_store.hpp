@@ -64,7 +64,8 @@ std::map<std::size_t, RunRecord> read_journals(const std::string& dir);
 
 /// Writes store.h5 atomically from the finished runs, in run_id order (format version 2: the
 /// column /runs/n_links_broken holds the links broken by either method).
-void write_store(const std::string& path, const SweepPlan& plan, const std::map<std::size_t, RunRecord>& runs);
+void write_store(const std::string& path, const SweepPlan& plan,
+                 const std::map<std::size_t, RunRecord>& runs);
 /// Reads the runs back from a store of version 2, or of version 1 (before the links were named
 /// alike: DEM summaries with n_beams, n_beams_broken).
 std::map<std::size_t, RunRecord> read_store(const std::string& path);

@@ -18,7 +18,8 @@ namespace ringfrag::compare {
 
 /// sweep.method (one of `method_names`), sweep.thicknesses, sweep.strain_rates,
 /// sweep.realizations, sweep.seed, sweep.workers, sweep.store_interval, analysis.tau_min_mass.
-void declare_sweep_parameters(ParameterRegistry& registry, const std::vector<std::string>& method_names);
+void declare_sweep_parameters(ParameterRegistry& registry,
+                              const std::vector<std::string>& method_names);
 
 /// Every parameter a program with these methods reads: the shared mesh, load and run keys, each
 /// method's own, the campaign's and the analysis's — each declared once.
@@ -29,7 +30,8 @@ struct SweepPlan {
   std::vector<double> thicknesses, rates;  ///< both ascending
   std::size_t realizations = 0;
   std::uint64_t base_seed = 1;
-  std::vector<SweepPoint> points;  ///< run_id = (thickness_index · n_rates + rate_index) · n_real + realization
+  std::vector<SweepPoint>
+      points;  ///< run_id = (thickness_index · n_rates + rate_index) · n_real + realization
 
   static SweepPlan from_config(const Config& config);
   /// The configuration of one run: the campaign's with ring.thickness, load.strain_rate,
@@ -72,6 +74,7 @@ bool launched_under_mpi();
 /// run_sweep over MPI_COMM_WORLD (MPI initialised by the program, with MPI_THREAD_MULTIPLE):
 /// rank 0 hands out the runs one at a time to whoever asks (dynamic load balancing) and works
 /// itself; each rank appends to its own journal; rank 0 writes the store. Returns the rank.
-int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods, bool progress);
+int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods,
+                  bool progress);
 
 }  // namespace ringfrag::compare

@@ -48,8 +48,8 @@ struct ElasticParameters {
 
 /// First Piola–Kirchhoff stress P (row-major 2×2) and strain energy density W [E] from the
 /// displacement gradient H = ∂u/∂X (row-major: H[0] = ∂ux/∂X, H[1] = ∂ux/∂Y, ...).
-inline void first_piola(StrainMeasure strain, double lambda, double mu, const double H[4], double P[4],
-                        double& energy_density) {
+inline void first_piola(StrainMeasure strain, double lambda, double mu, const double H[4],
+                        double P[4], double& energy_density) {
   if (strain == StrainMeasure::small) {
     const double exx = H[0], eyy = H[3], exy = 0.5 * (H[1] + H[2]);
     const double tr = exx + eyy;

@@ -20,7 +20,7 @@ namespace ringfrag::fem {
 /// is taken along the edge from the pair (prev_a, prev_b) to the pair (next_a, next_b), the
 /// neighbouring points on the edge (the point itself at the edge's ends).
 struct CohesivePoint {
-  int link = -1;             ///< index into RingMesh::links
+  int link = -1;  ///< index into RingMesh::links
   int node_a = -1, node_b = -1;
   int prev_a = -1, prev_b = -1;
   int next_a = -1, next_b = -1;
@@ -62,8 +62,9 @@ struct FemMesh {
 /// edges, n = elements_per_edge (≥ 1), and the interior a target size 1/n. Cell edges shorter
 /// than `min_edge` [l0] are collapsed first (their end points merged): the Voronoi tessellation
 /// has edges of any length, and a short one would force elements of its size and a time step
-/// as small (one edge of 10⁻³ l0 set dt = 10⁻³ instead of 1.6·10⁻²). Deterministic (one gmsh thread); throws ConfigError naming
-/// fem.elements_per_edge / fem.min_edge for bad values and std::runtime_error when gmsh fails.
+/// as small (one edge of 10⁻³ l0 set dt = 10⁻³ instead of 1.6·10⁻²). Deterministic (one gmsh
+/// thread); throws ConfigError naming fem.elements_per_edge / fem.min_edge for bad values and
+/// std::runtime_error when gmsh fails.
 FemMesh build_fem_mesh(const RingMesh& mesh, int elements_per_edge, double min_edge = 0.1);
 
 }  // namespace ringfrag::fem

@@ -42,7 +42,8 @@ class FemModel {
  public:
   /// Meshes the cells (gmsh on rank 0, broadcast), builds the deal.II triangulation, DoF
   /// numbering and vectors, lumped masses, interface data and the stable time step.
-  FemModel(const RingMesh& mesh, const FemParameters& parameters, MPI_Comm communicator = MPI_COMM_WORLD);
+  FemModel(const RingMesh& mesh, const FemParameters& parameters,
+           MPI_Comm communicator = MPI_COMM_WORLD);
   ~FemModel();
   FemModel(const FemModel&) = delete;
   FemModel& operator=(const FemModel&) = delete;
@@ -87,7 +88,8 @@ class FemModel {
   std::size_t n_links_broken() const { return n_links_broken_; }
   double last_break_time() const { return last_break_time_; }
   /// Mass [ρ l0²], centre of mass and velocity of every cell (gathered on every rank).
-  void cell_kinematics(std::vector<double>& mass, std::vector<Vec2>& position, std::vector<Vec2>& velocity) const;
+  void cell_kinematics(std::vector<double>& mass, std::vector<Vec2>& position,
+                       std::vector<Vec2>& velocity) const;
   /// Damage in [0, 1] of every cohesive point (FemMesh::points order; gathered on every rank).
   std::vector<double> point_damage() const;
   /// Displacement and velocity of every node, interleaved x, y (gathered on rank 0 only;
@@ -183,10 +185,10 @@ class FemModel {
     bool own_a, own_b;
     double weight, sign;
     int link;
-    std::size_t global;        ///< index in FemMesh::points
+    std::size_t global;  ///< index in FemMesh::points
   };
   std::vector<LocalPoint> points_;
-  std::vector<double> delta_max_;  ///< per local point [l0]
+  std::vector<double> delta_max_;            ///< per local point [l0]
   std::vector<std::uint8_t> contact_armed_;  ///< per local point: penalty contact may act
   // Links decided here (cell_a owned): points_ range and state.
   std::vector<int> own_links_;

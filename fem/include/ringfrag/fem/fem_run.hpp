@@ -33,7 +33,8 @@ RunResult run_fem(const Config& config, const RunControl& control = {});
 /// The FEM wave speed by the protocol shared with the DEM (common/wave_probe.hpp), on welded
 /// strips (elastic branch only): the piston drives the x-DoFs of the left edge's nodes. Serial
 /// (MPI_COMM_SELF).
-double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice, int n_strips = 3);
+double measure_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice,
+                              int n_strips = 3);
 
 /// measure_fem_wave_speed through the wave-speed cache (common/output_dir.hpp).
 double cached_fem_wave_speed(const FemParameters& parameters, const MeshParameters& lattice,
