@@ -58,17 +58,17 @@ void add_method_commands(CLI::App& app) {
     add_run_options(*cmd, *options, "out/" + method.name);
     cmd->callback([&method, options] { run_method_command(method, *options); });
   }
-#ifndef RINGFRAG_HAVE_FEM
-  // Asked for in a build without deal.II: say so (exit status 2).
-  auto* fem = app.add_subcommand(
-      "fem", "one FEM explosion (not in this build: configured with -DRINGFRAG_FEM=OFF)");
-  fem->allow_extras();
-  fem->callback([] {
-    throw ConfigError("fem",
-                      "this ringfrag was built without the FEM solver (-DRINGFRAG_FEM=OFF); "
-                      "rebuild with -DRINGFRAG_FEM=ON and libdeal.ii-dev installed");
-  });
-#endif
+  if (!methods().contains("fem")) {
+    // Asked for in a build without deal.II: say so (exit status 2).
+    auto* fem = app.add_subcommand(
+        "fem", "one FEM explosion (not in this build: configured with -DRINGFRAG_FEM=OFF)");
+    fem->allow_extras();
+    fem->callback([] {
+      throw ConfigError("fem",
+                        "this ringfrag was built without the FEM solver (-DRINGFRAG_FEM=OFF); "
+                        "rebuild with -DRINGFRAG_FEM=ON and libdeal.ii-dev installed");
+    });
+  }
   auto* run = app.add_subcommand("run", "the main job: the embedded default DEM explosion");
   auto options = std::make_shared<RunOptions>();
   add_run_options(*run, *options, "out/default");
