@@ -35,6 +35,11 @@ void put(nlohmann::json& json, const MethodQuantity& q) {
     json[q.name] = q.value;
 }
 
+/// Throughput figures are named "<items>_per_s".
+bool is_throughput_key(const std::string& key) {
+  return key.size() > 6 && key.compare(key.size() - 6, 6, "_per_s") == 0;
+}
+
 /// The keys to_json writes itself; anything else at the top level of a summary is a detail.
 bool is_common_key(const std::string& key) {
   static const char* keys[] = {"method",
@@ -63,7 +68,7 @@ bool is_common_key(const std::string& key) {
                                "ranks"};
   for (const char* k : keys)
     if (key == k) return true;
-  return key.size() > 6 && key.compare(key.size() - 6, 6, "_per_s") == 0;  // throughput
+  return is_throughput_key(key);
 }
 
 }  // namespace
@@ -175,7 +180,7 @@ RunSummary run_summary_from_json(const nlohmann::json& j) {
   s.performance.threads = j.value("threads", 0);
   s.performance.ranks = j.value("ranks", 0);
   for (const auto& [key, value] : j.items())
-    if (key.size() > 6 && key.compare(key.size() - 6, 6, "_per_s") == 0 && value.is_number())
+    if (is_throughput_key(key) && value.is_number())
       s.performance.throughput.push_back({key, value.get<double>(), false});
   return s;
 }

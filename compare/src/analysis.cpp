@@ -21,17 +21,14 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// The fragments of one run as the shared module's FragmentSummary, and its masses by type.
-void summarize_run(const RunRecord& r, FragmentSummary& summary, RealizationMasses& masses) {
-  std::vector<Fragment> fragments(r.fragment_mass.size());
-  for (std::size_t f = 0; f < fragments.size(); ++f) {
-    fragments[f].mass = r.fragment_mass[f];
-    fragments[f].type = static_cast<FragmentType>(r.fragment_type[f]);
-    fragments[f].powder = r.fragment_powder[f] != 0;
-    (fragments[f].type == FragmentType::spanning ? masses.spanning : masses.non_spanning)
-        .push_back(fragments[f].mass);
-  }
-  summary = summarize_fragments(fragments);
+/// The fragment masses of one run, spanning and non-spanning apart.
+RealizationMasses masses_by_type(const RunRecord& r) {
+  RealizationMasses masses;
+  for (std::size_t f = 0; f < r.fragment_mass.size(); ++f)
+    (static_cast<FragmentType>(r.fragment_type[f]) == FragmentType::spanning ? masses.spanning
+                                                                             : masses.non_spanning)
+        .push_back(r.fragment_mass[f]);
+  return masses;
 }
 
 /// Standard error of ln ε̇_s: the error of S where it crosses 1/2 divided by the slope
@@ -85,11 +82,10 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
         const std::size_t id = (t * nr + q) * plan.realizations + z;
         const auto it = runs.find(id);
         if (it == runs.end()) continue;
-        FragmentSummary s;
-        RealizationMasses m;
-        summarize_run(it->second, s, m);
-        summaries.push_back(s);
-        masses.push_back(std::move(m));
+        // The record's fragment summary was rebuilt from its fragment list when it was read
+        // (campaign_store.hpp: summarize_record).
+        summaries.push_back(it->second.summary.fragments);
+        masses.push_back(masses_by_type(it->second));
         options.unit_mass.push_back(it->second.mean_cell_mass);
       }
       PointStatistics& p = campaign.points[t][q];

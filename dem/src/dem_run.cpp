@@ -72,15 +72,11 @@ class DemOutput : public MethodOutput {
                          {"cell_id", "/mesh/cells/id", 1, true, true}};
       grids.push_back(grid);
     }
-    write_xdmf_file(dir, mesh, grids);
+    ringfrag::write_xdmf(dir + "/run.xdmf", "run.h5", mesh, "/mesh", grids);
   }
 
  private:
   static std::string group(std::size_t k) { return fmt::format("/snapshots/{:04d}", k); }
-  static void write_xdmf_file(const std::string& dir, const RingMesh& mesh,
-                              const std::vector<XdmfGrid>& grids) {
-    ringfrag::write_xdmf(dir + "/run.xdmf", "run.h5", mesh, "/mesh", grids);
-  }
 };
 
 /// The DEM model as the shared time loop drives it (run_output.hpp: run_time_loop).

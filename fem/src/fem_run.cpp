@@ -142,11 +142,12 @@ class FemOutput : public MethodOutput {
 /// every rank steps, samples and snapshots alike; only rank 0 keeps the snapshots.
 class FemStepper {
  public:
-  FemStepper(FemModel& model, MPI_Comm comm, RunTimeSeries& series, FemOutput* output,
+  FemStepper(FemModel& model, MPI_Comm comm, bool root, RunTimeSeries& series, FemOutput* output,
              double e_initial)
       : model_(model),
         fm_(model.fem_mesh()),
         comm_(comm),
+        root_(root),
         series_(series),
         output_(output),
         e_initial_(e_initial) {
@@ -217,7 +218,7 @@ class FemStepper {
     std::vector<double> u, v;
     model_.gather_nodal_state(u, v);
     std::vector<double> damage = model_.point_damage();
-    if (!keeps_snapshots()) return;
+    if (!root_) return;
     const std::size_t nn = fm_.n_nodes();
     FemSnapshot s;
     s.time = model_.time();
@@ -242,11 +243,6 @@ class FemStepper {
   }
 
  private:
-  bool keeps_snapshots() const {
-    int rank = 0;
-    MPI_Comm_rank(comm_, &rank);
-    return rank == 0;
-  }
   long cell_of(long node) const {
     return node >= 0 ? fm_.node_cell[static_cast<std::size_t>(node)] : -1;
   }
@@ -254,6 +250,7 @@ class FemStepper {
   FemModel& model_;
   const FemMesh& fm_;
   MPI_Comm comm_;
+  bool root_;  ///< rank 0 of comm_: keeps the snapshots
   RunTimeSeries& series_;
   FemOutput* output_;
   double e_initial_;
@@ -322,7 +319,7 @@ RunResult run_fem(const Config& config, const RunControl& control) {
   std::shared_ptr<FemOutput> output =
       control.keep_outputs ? std::make_shared<FemOutput>() : nullptr;
   if (output && root) describe_fem_mesh(fm, *output);
-  FemStepper stepper(model, comm, result.time_series, output.get(), e_initial);
+  FemStepper stepper(model, comm, root, result.time_series, output.get(), e_initial);
   RunControl loop_control = control;
   loop_control.show_progress_here = root;
   const LoopOutcome outcome = run_time_loop(stepper, schedule, loop_control);
