@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// `ringfrag sweep [FILE] [--set k=v ...] --out DIR` (also under mpirun): runs the campaign, then
-// analyses it; `ringfrag analyze DIR`: the analysis alone.
+// `ringfrag sweep [FILE] [--set k=v ...] [--retry-failed] --out DIR` (also under mpirun): runs the
+// campaign, then analyses it; `ringfrag analyze DIR`: the analysis alone. Both end with the
+// count of runs done and one line per failed run.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -14,12 +15,35 @@ namespace ringfrag::app {
 
 namespace {
 
+/// "run 7 (t=0.1, rate=0.5, realisation 1): instability at step …" (and the retry's reason).
+std::string failed_run_line(double thickness, double rate, const nlohmann::json& failed) {
+  std::string line = fmt::format("run {} (t={}, rate={}, realisation {}): {}",
+                                 failed.at("run_id").get<std::size_t>(), thickness, rate,
+                                 failed.at("realization").get<std::size_t>(),
+                                 failed.at("reason").get<std::string>());
+  if (failed.contains("retry"))
+    line += fmt::format("; at time step factor {}: {}",
+                        failed["retry"].at("time_step_factor").get<double>(),
+                        failed["retry"].at("reason").get<std::string>());
+  return line;
+}
+
 void analyze_and_print(const std::string& dir) {
   const nlohmann::json s = compare::analyze_campaign(dir, registry());
+  const std::size_t finished = s.value("n_runs_finished", 0u),
+                    failed = s.value("n_runs_failed", 0u);
   std::cout << fmt::format(
-      "ringfrag: campaign in {}: {} of {} runs finished; summary.json, tables/*.csv and "
+      "ringfrag: campaign in {}: {} of {} runs done{}; summary.json, tables/*.csv and "
       "plots/*.png written\n",
-      dir, s.value("n_runs_finished", 0), s.value("n_runs_planned", 0));
+      dir, finished + failed, s.value("n_runs_planned", 0u),
+      failed ? fmt::format(", {} failed", failed) : std::string());
+  for (const auto& thickness : s.at("per_thickness"))
+    for (const auto& point : thickness.at("points"))
+      for (const auto& run : point.at("failed_runs"))
+        std::cout << "ringfrag: failed: "
+                  << failed_run_line(thickness.at("thickness").get<double>(),
+                                     point.at("strain_rate").get<double>(), run)
+                  << "\n";
 }
 
 }  // namespace
@@ -29,14 +53,20 @@ void add_sweep_commands(CLI::App& app) {
       "sweep", "run a campaign: thicknesses x strain rates x realisations (resumable; MPI)");
   auto options = std::make_shared<RunOptions>();
   add_run_options(*sweep, *options, "out/sweep");
-  sweep->callback([options] {
+  auto retry_failed = std::make_shared<bool>(false);
+  sweep->add_flag("--retry-failed", *retry_failed,
+                  "run again the runs that failed in an earlier session (they count as done "
+                  "otherwise)");
+  sweep->callback([options, retry_failed] {
     const Config config = options->load();
-    const bool progress = isatty(fileno(stderr)) != 0;
+    compare::SweepOptions sweep_options;
+    sweep_options.progress = isatty(fileno(stderr)) != 0;
+    sweep_options.retry_failed = *retry_failed;
     if (compare::launched_under_mpi()) {
-      if (compare::run_sweep_mpi(config, options->output_dir, methods(), progress) != 0) return;
+      if (compare::run_sweep_mpi(config, options->output_dir, methods(), sweep_options) != 0)
+        return;
     } else {
-      compare::run_sweep(config, options->output_dir, methods(),
-                         compare::SweepOptions{progress, 0, 1, {}, {}, {}});
+      compare::run_sweep(config, options->output_dir, methods(), sweep_options);
     }
     analyze_and_print(options->output_dir);
   });

@@ -57,6 +57,18 @@ ringfrag_add_test(test_statistics unit/test_statistics.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_sweep mpi/test_sweep.cpp LIBS ringfrag_common)
 add_dependencies(test_sweep ringfrag)
 ringfrag_add_test(test_method_registry unit/test_method_registry.cpp LIBS ringfrag_compare ringfrag_dem)
+# a campaign with failing runs (a toy method), also through `ringfrag analyze` and `sweep`
+ringfrag_add_test(test_sweep_failures unit/test_sweep_failures.cpp LIBS ringfrag_compare ringfrag_dem)
+add_dependencies(test_sweep_failures ringfrag)
+if(RINGFRAG_MPI)
+  # the same campaign over two MPI ranks (run_sweep_mpi), started by test_sweep_failures
+  add_executable(sweep_failures_mpi_worker mpi/sweep_failures_mpi_worker.cpp)
+  target_link_libraries(sweep_failures_mpi_worker PRIVATE ringfrag_compare ringfrag_dem
+    ringfrag_warnings MPI::MPI_CXX)
+  add_dependencies(test_sweep_failures sweep_failures_mpi_worker)
+  target_compile_definitions(test_sweep_failures PRIVATE
+    RINGFRAG_SWEEP_FAILURES_MPI_WORKER="$<TARGET_FILE:sweep_failures_mpi_worker>")
+endif()
 
 # fem/
 if(RINGFRAG_FEM)

@@ -14,6 +14,14 @@ std::function<Config(const Config&)> measure_once(const std::string& key,
   };
 }
 
+std::function<Config(const Config&, double)> scale_parameter(const std::string& key) {
+  return [key](const Config& run, double factor) {
+    Config config = run;
+    config.set(key, config.real(key) * factor);
+    return config;
+  };
+}
+
 void MethodRegistry::add(Method method) {
   if (contains(method.name)) throw std::logic_error("method registered twice: " + method.name);
   methods_.push_back(std::move(method));

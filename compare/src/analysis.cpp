@@ -64,34 +64,39 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
   campaign.tau_min_mass = config.real("analysis.tau_min_mass");
   const SweepPlan& plan = campaign.plan;
 
-  // The finished runs: the journals are the record; a store written by an older session may
-  // hold runs whose journal was removed, so both are merged.
-  std::map<std::size_t, RunRecord> runs;
+  // The finished and failed runs: the journals are the record; a store written by an older
+  // session may hold runs whose journal was removed, so both are merged (a finished record
+  // supersedes a failure of the same run wherever either was found).
+  CampaignRuns runs;
   if (std::filesystem::exists(dir + "/store.h5")) runs = read_store(dir + "/store.h5");
-  for (auto& [id, r] : read_journals(dir)) runs[id] = std::move(r);
-  campaign.runs_finished = runs.size();
+  runs.merge(read_journals(dir));
+  campaign.runs_finished = runs.finished.size();
+  campaign.runs_failed = runs.failed.size();
 
   const std::size_t nt = plan.thicknesses.size(), nr = plan.rates.size();
   campaign.points.assign(nt, std::vector<PointStatistics>(nr));
   for (std::size_t t = 0; t < nt; ++t) {
     for (std::size_t q = 0; q < nr; ++q) {
+      PointStatistics& p = campaign.points[t][q];
       std::vector<FragmentSummary> summaries;
       std::vector<RealizationMasses> masses;
       EnsembleOptions options;
       for (std::size_t z = 0; z < plan.realizations; ++z) {
         const std::size_t id = (t * nr + q) * plan.realizations + z;
-        const auto it = runs.find(id);
-        if (it == runs.end()) continue;
+        if (const auto failed = runs.failed.find(id); failed != runs.failed.end())
+          p.failed.push_back(failed->second);
+        const auto it = runs.finished.find(id);
+        if (it == runs.finished.end()) continue;
         // The record's fragment summary was rebuilt from its fragment list when it was read
         // (campaign_store.hpp: summarize_record).
         summaries.push_back(it->second.summary.fragments);
         masses.push_back(masses_by_type(it->second));
         options.unit_mass.push_back(it->second.mean_cell_mass);
       }
-      PointStatistics& p = campaign.points[t][q];
       p.thickness = plan.thicknesses[t];
       p.rate = plan.rates[q];
       p.stats = ensemble_statistics(summaries, &masses, options);
+      p.complete = summaries.size() == plan.realizations;
     }
   }
   return campaign;

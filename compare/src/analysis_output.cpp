@@ -43,6 +43,25 @@ std::string csv(const std::optional<double>& v) {
 
 // --- summary.json -------------------------------------------------------------------------------
 
+/// The failed runs of a grid point: which realization and why.
+nlohmann::json failed_runs_json(const std::vector<FailedRun>& failed) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const FailedRun& f : failed) {
+    nlohmann::json j = {
+        {"run_id", f.point.run_id}, {"realization", f.point.realization}, {"seed", f.point.seed}};
+    j.update(failure_json(f));
+    list.push_back(j);
+  }
+  return list;
+}
+
+/// The failed runs of the grid points of thickness index t.
+std::size_t failed_at_thickness(const CampaignStatistics& statistics, std::size_t t) {
+  std::size_t n = 0;
+  for (const PointStatistics& p : statistics.points[t]) n += p.failed.size();
+  return n;
+}
+
 nlohmann::json summary_json(const CampaignStatistics& statistics, const CampaignFits& fits) {
   const SweepPlan& plan = statistics.plan;
   nlohmann::json per_thickness = nlohmann::json::array();
@@ -51,10 +70,15 @@ nlohmann::json summary_json(const CampaignStatistics& statistics, const Campaign
     const CharacteristicRates& cr = fit.characteristic;
     nlohmann::json tau = nlohmann::json::array();
     for (std::size_t q = 0; q < fit.points.size(); ++q) {
+      const PointStatistics& point = statistics.points[t][q];
       const PowerLawCutoffFit& f = fit.points[q].tau;
       const WeibullFit& w = fit.points[q].weibull;
       tau.push_back(
-          {{"strain_rate", statistics.points[t][q].rate},
+          {{"strain_rate", point.rate},
+           {"realizations", point.stats.realizations},
+           {"n_failed", point.failed.size()},
+           {"complete", point.complete},
+           {"failed_runs", failed_runs_json(point.failed)},
            {"tau", finite_json(f.valid ? (f.pure_power_law ? f.tau_pure : f.tau) : kNaN)},
            {"tau_error",
             finite_json(f.valid ? (f.pure_power_law ? f.tau_pure_error : f.tau_error) : kNaN)},
@@ -67,6 +91,7 @@ nlohmann::json summary_json(const CampaignStatistics& statistics, const Campaign
             value_error(w.valid ? w.scale : kNaN, w.valid ? w.scale_error : kNaN)}});
     }
     per_thickness.push_back({{"thickness", fit.thickness},
+                             {"n_failed", failed_at_thickness(statistics, t)},
                              {"rate_c", optional_json(cr.breakup)},
                              {"rate_sc", optional_json(cr.crossover_start)},
                              {"rate_f", optional_json(cr.crossover_end)},
@@ -80,7 +105,9 @@ nlohmann::json summary_json(const CampaignStatistics& statistics, const Campaign
       {"method", plan.method},
       {"n_runs_planned", plan.points.size()},
       {"n_runs_finished", statistics.runs_finished},
-      {"complete", statistics.runs_finished == plan.points.size()},
+      {"n_runs_failed", statistics.runs_failed},
+      // Nothing left to run (a failed run is done; its point says it is not complete).
+      {"complete", statistics.runs_finished + statistics.runs_failed == plan.points.size()},
       {"thicknesses", plan.thicknesses},
       {"strain_rates", plan.rates},
       {"realizations", plan.realizations},
@@ -149,6 +176,7 @@ std::vector<Column<PointRow>> point_columns() {
       {"strain_rate", [](const PointRow& r) { return csv(r.point->rate); }},
       {"realizations",
        [](const PointRow& r) { return std::to_string(r.point->stats.realizations); }},
+      {"n_failed", [](const PointRow& r) { return std::to_string(r.point->failed.size()); }},
       mean_of("n_total", &Ensemble::total),
       error_of("n_total_se", &Ensemble::total),
       mean_of("n_spanning", &Ensemble::spanning),
@@ -181,13 +209,21 @@ std::vector<Column<PointRow>> point_columns() {
   };
 }
 
-std::vector<Column<ThicknessFits>> characteristic_rate_columns() {
+/// One row of tables/characteristic_rates.csv: a thickness, its fits and its failed runs.
+struct ThicknessRow {
+  const ThicknessFits* fits;
+  std::size_t n_failed;
+};
+
+std::vector<Column<ThicknessRow>> characteristic_rate_columns() {
   return {
-      {"thickness", [](const ThicknessFits& t) { return csv(t.thickness); }},
-      {"rate_c", [](const ThicknessFits& t) { return csv(t.characteristic.breakup); }},
-      {"rate_sc", [](const ThicknessFits& t) { return csv(t.characteristic.crossover_start); }},
-      {"rate_f", [](const ThicknessFits& t) { return csv(t.characteristic.crossover_end); }},
-      {"rate_s", [](const ThicknessFits& t) { return csv(t.characteristic.shattering); }},
+      {"thickness", [](const ThicknessRow& t) { return csv(t.fits->thickness); }},
+      {"n_failed", [](const ThicknessRow& t) { return std::to_string(t.n_failed); }},
+      {"rate_c", [](const ThicknessRow& t) { return csv(t.fits->characteristic.breakup); }},
+      {"rate_sc",
+       [](const ThicknessRow& t) { return csv(t.fits->characteristic.crossover_start); }},
+      {"rate_f", [](const ThicknessRow& t) { return csv(t.fits->characteristic.crossover_end); }},
+      {"rate_s", [](const ThicknessRow& t) { return csv(t.fits->characteristic.shattering); }},
   };
 }
 
@@ -199,8 +235,11 @@ void write_tables(const std::string& dir, const CampaignStatistics& statistics,
     for (std::size_t q = 0; q < statistics.points[t].size(); ++q)
       rows.push_back({&statistics.points[t][q], &fits.per_thickness[t].points[q]});
   write_text_file(dir + "/tables/points.csv", csv_table(point_columns(), rows));
+  std::vector<ThicknessRow> thickness_rows;
+  for (std::size_t t = 0; t < fits.per_thickness.size(); ++t)
+    thickness_rows.push_back({&fits.per_thickness[t], failed_at_thickness(statistics, t)});
   write_text_file(dir + "/tables/characteristic_rates.csv",
-                  csv_table(characteristic_rate_columns(), fits.per_thickness));
+                  csv_table(characteristic_rate_columns(), thickness_rows));
 }
 
 // --- Plots --------------------------------------------------------------------------------------

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The campaign's records: one per finished run, kept in per-rank journals (JSON lines).
+// The campaign's records: one per finished or failed run, kept in per-rank journals (JSON lines).
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -12,8 +12,6 @@
 
 namespace ringfrag::compare {
 
-namespace {}  // namespace
-
 FragmentSummary summarize_record(const RunRecord& r) {
   std::vector<Fragment> fragments(r.fragment_mass.size());
   for (std::size_t f = 0; f < fragments.size(); ++f) {
@@ -24,37 +22,123 @@ FragmentSummary summarize_record(const RunRecord& r) {
   return summarize_fragments(fragments);
 }
 
-namespace {
-
-nlohmann::json to_journal(const RunRecord& r) {
-  return {{"run_id", r.point.run_id},
-          {"thickness", r.point.thickness},
-          {"rate", r.point.rate},
-          {"realization", r.point.realization},
-          {"seed", r.point.seed},
-          {"mean_cell_mass", r.mean_cell_mass},
-          {"wall_time_s", r.wall_time_s},
-          {"summary", to_json(r.summary, false)},
-          {"fragment_mass", r.fragment_mass},
-          {"fragment_type", r.fragment_type},
-          {"fragment_powder", r.fragment_powder}};
+const char* failure_kind_name(FailureKind kind) {
+  return kind == FailureKind::instability ? "instability" : "error";
 }
 
-RunRecord from_journal(const nlohmann::json& j) {
+namespace {
+
+FailureKind failure_kind_from_name(const std::string& name) {
+  if (name == "instability") return FailureKind::instability;
+  if (name == "error") return FailureKind::error;
+  throw std::runtime_error("unknown failure kind " + name);
+}
+
+nlohmann::json failure_fields(const RunFailure& f) {
+  return {{"failure", failure_kind_name(f.kind)}, {"reason", f.reason}};
+}
+
+RunFailure read_failure_fields(const nlohmann::json& j) {
+  return {failure_kind_from_name(j.at("failure").get<std::string>()),
+          j.at("reason").get<std::string>()};
+}
+
+}  // namespace
+
+nlohmann::json failure_json(const FailedRun& run) {
+  nlohmann::json j = failure_fields(run.failure);
+  if (run.retry) {
+    j["retry"] = failure_fields(*run.retry);
+    j["retry"]["time_step_factor"] = kRetryTimeStepFactor;
+  }
+  return j;
+}
+
+void read_failure_json(const nlohmann::json& j, FailedRun& run) {
+  run.failure = read_failure_fields(j);
+  run.retry.reset();
+  if (j.contains("retry")) run.retry = read_failure_fields(j.at("retry"));
+}
+
+void CampaignRuns::add(RunRecord record) {
+  const std::size_t id = record.point.run_id;
+  failed.erase(id);
+  finished.insert_or_assign(id, std::move(record));
+}
+
+void CampaignRuns::add(FailedRun failure) {
+  const std::size_t id = failure.point.run_id;
+  if (!finished.count(id)) failed.insert_or_assign(id, std::move(failure));
+}
+
+void CampaignRuns::merge(CampaignRuns other) {
+  for (auto& [id, r] : other.finished) add(std::move(r));
+  for (auto& [id, f] : other.failed) add(std::move(f));
+}
+
+namespace {
+
+nlohmann::json point_json(const SweepPoint& p) {
+  return {{"run_id", p.run_id},
+          {"thickness", p.thickness},
+          {"rate", p.rate},
+          {"realization", p.realization},
+          {"seed", p.seed}};
+}
+
+/// The grid point of a journal line; the indices follow from run_id and the plan, which the
+/// journal does not know, and are not needed by its readers.
+SweepPoint point_from_json(const nlohmann::json& j) {
+  SweepPoint p;
+  p.run_id = j.at("run_id").get<std::size_t>();
+  p.thickness = j.at("thickness").get<double>();
+  p.rate = j.at("rate").get<double>();
+  p.realization = j.at("realization").get<std::size_t>();
+  p.seed = j.at("seed").get<std::uint64_t>();
+  return p;
+}
+
+nlohmann::json to_journal(const RunRecord& r) {
+  nlohmann::json j = point_json(r.point);
+  j["mean_cell_mass"] = r.mean_cell_mass;
+  j["wall_time_s"] = r.wall_time_s;
+  // Only a run that needed the retry says so: the lines of other runs stay as before.
+  if (r.time_step_factor != 1.0) j["time_step_factor"] = r.time_step_factor;
+  j["summary"] = to_json(r.summary, false);
+  j["fragment_mass"] = r.fragment_mass;
+  j["fragment_type"] = r.fragment_type;
+  j["fragment_powder"] = r.fragment_powder;
+  return j;
+}
+
+nlohmann::json to_journal(const FailedRun& f) {
+  nlohmann::json j = point_json(f.point);
+  j["status"] = "failed";
+  j.update(failure_json(f));
+  j["wall_time_s"] = f.wall_time_s;
+  return j;
+}
+
+RunRecord record_from_journal(const nlohmann::json& j) {
   RunRecord r;
-  r.point.run_id = j.at("run_id").get<std::size_t>();
-  r.point.thickness = j.at("thickness").get<double>();
-  r.point.rate = j.at("rate").get<double>();
-  r.point.realization = j.at("realization").get<std::size_t>();
-  r.point.seed = j.at("seed").get<std::uint64_t>();
+  r.point = point_from_json(j);
   r.mean_cell_mass = j.at("mean_cell_mass").get<double>();
   r.wall_time_s = j.value("wall_time_s", 0.0);
+  r.time_step_factor = j.value("time_step_factor", 1.0);
   r.fragment_mass = j.at("fragment_mass").get<std::vector<double>>();
   r.fragment_type = j.at("fragment_type").get<std::vector<std::int8_t>>();
   r.fragment_powder = j.at("fragment_powder").get<std::vector<std::uint8_t>>();
   r.summary = run_summary_from_json(j.at("summary"));
   r.summary.fragments = summarize_record(r);
   return r;
+}
+
+FailedRun failure_from_journal(const nlohmann::json& j) {
+  FailedRun f;
+  f.point = point_from_json(j);
+  read_failure_json(j, f);
+  f.wall_time_s = j.value("wall_time_s", 0.0);
+  return f;
 }
 
 }  // namespace
@@ -94,7 +178,14 @@ Journal::~Journal() {
 }
 
 void Journal::append(const RunRecord& record) {
-  const std::string line = to_journal(record).dump() + "\n";
+  append_line(to_journal(record).dump() + "\n");
+}
+
+void Journal::append(const FailedRun& failure) {
+  append_line(to_journal(failure).dump() + "\n");
+}
+
+void Journal::append_line(const std::string& line) {
   std::lock_guard<std::mutex> lock(mutex_);
   const char* p = line.data();
   std::size_t left = line.size();
@@ -107,8 +198,8 @@ void Journal::append(const RunRecord& record) {
   ::fsync(fd_);
 }
 
-std::map<std::size_t, RunRecord> read_journals(const std::string& dir) {
-  std::map<std::size_t, RunRecord> runs;
+CampaignRuns read_journals(const std::string& dir) {
+  CampaignRuns runs;
   if (!std::filesystem::is_directory(dir)) return runs;
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
@@ -123,8 +214,11 @@ std::map<std::size_t, RunRecord> read_journals(const std::string& dir) {
     while (std::getline(in, line)) {
       if (line.empty()) continue;
       try {
-        RunRecord r = from_journal(nlohmann::json::parse(line));
-        runs.emplace(r.point.run_id, std::move(r));
+        const nlohmann::json j = nlohmann::json::parse(line);
+        if (j.value("status", "finished") == "failed")
+          runs.add(failure_from_journal(j));
+        else
+          runs.add(record_from_journal(j));
       } catch (const std::exception&) {
         // A line cut short by a kill: that run is simply not finished.
       }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// store.h5: every finished run of a campaign in one HDF5 file (layout in docs/campaigns.md).
+// store.h5: every finished and failed run of a campaign in one HDF5 file (layout in
+// docs/campaigns.md).
 #include <cstdint>
 
 #include "ringfrag/common/hdf5_file.hpp"
@@ -12,22 +13,70 @@ namespace ringfrag::compare {
 namespace {
 
 /// 1: the DEM's column /runs/n_beams_broken (all zeros for the FEM); 2: /runs/n_links_broken for
-/// both methods. Version 1 stores are read (their summaries carry the DEM key names).
-constexpr std::int64_t kStoreFormatVersion = 2;
+/// both methods; 3: /runs/time_step_factor and the failed runs in /failed_runs. Versions 1 and 2
+/// are read (version 1 summaries carry the DEM key names).
+constexpr std::int64_t kStoreFormatVersion = 3;
+
+/// /failed_runs: the grid point and wall time of each failed run as columns, its failure fields
+/// (failure_json) as one JSON array.
+void write_failed_runs(Hdf5File& h5, const std::map<std::size_t, FailedRun>& failed) {
+  std::vector<std::int64_t> run_id, realization, seed;
+  std::vector<double> thickness, rate, wall;
+  nlohmann::json failures = nlohmann::json::array();
+  for (const auto& [id, f] : failed) {
+    run_id.push_back(static_cast<std::int64_t>(id));
+    realization.push_back(static_cast<std::int64_t>(f.point.realization));
+    seed.push_back(static_cast<std::int64_t>(f.point.seed));
+    thickness.push_back(f.point.thickness);
+    rate.push_back(f.point.rate);
+    wall.push_back(f.wall_time_s);
+    failures.push_back(failure_json(f));
+  }
+  h5.write("/failed_runs/run_id", run_id);
+  h5.write("/failed_runs/thickness", thickness);
+  h5.write("/failed_runs/strain_rate_normalized", rate);
+  h5.write("/failed_runs/realization", realization);
+  h5.write("/failed_runs/seed", seed);
+  h5.write("/failed_runs/wall_time_s", wall);
+  h5.write_text("/failed_runs/failures", failures.dump());
+}
+
+std::map<std::size_t, FailedRun> read_failed_runs(const Hdf5File& h5) {
+  std::map<std::size_t, FailedRun> failed;
+  const auto run_id = h5.read_integers("/failed_runs/run_id");
+  if (run_id.empty()) return failed;
+  const auto thickness = h5.read_doubles("/failed_runs/thickness");
+  const auto rate = h5.read_doubles("/failed_runs/strain_rate_normalized");
+  const auto realization = h5.read_integers("/failed_runs/realization");
+  const auto seed = h5.read_integers("/failed_runs/seed");
+  const auto wall = h5.read_doubles("/failed_runs/wall_time_s");
+  const auto failures = nlohmann::json::parse(h5.read_text("/failed_runs/failures"));
+  for (std::size_t k = 0; k < run_id.size(); ++k) {
+    FailedRun f;
+    f.point.run_id = static_cast<std::size_t>(run_id[k]);
+    f.point.thickness = thickness[k];
+    f.point.rate = rate[k];
+    f.point.realization = static_cast<std::size_t>(realization[k]);
+    f.point.seed = static_cast<std::uint64_t>(seed[k]);
+    f.wall_time_s = wall[k];
+    read_failure_json(failures.at(k), f);
+    failed.emplace(f.point.run_id, std::move(f));
+  }
+  return failed;
+}
 
 }  // namespace
 
-void write_store(const std::string& path, const SweepPlan& plan,
-                 const std::map<std::size_t, RunRecord>& runs) {
+void write_store(const std::string& path, const SweepPlan& plan, const CampaignRuns& runs) {
   AtomicFile file(path);
   {
     Hdf5File h5(file.temporary_path(), Hdf5File::Mode::create);
     std::vector<std::int64_t> run_id, realization, seed, offset{0}, n_fragments, n_links_broken;
-    std::vector<double> thickness, rate, mean_cell_mass, mass, wall;
+    std::vector<double> thickness, rate, mean_cell_mass, mass, wall, time_step_factor;
     std::vector<std::int32_t> type;
     std::vector<std::uint8_t> powder;
     std::string summaries = "[";
-    for (const auto& [id, r] : runs) {
+    for (const auto& [id, r] : runs.finished) {
       run_id.push_back(static_cast<std::int64_t>(id));
       realization.push_back(static_cast<std::int64_t>(r.point.realization));
       seed.push_back(static_cast<std::int64_t>(r.point.seed));
@@ -35,6 +84,7 @@ void write_store(const std::string& path, const SweepPlan& plan,
       rate.push_back(r.point.rate);
       mean_cell_mass.push_back(r.mean_cell_mass);
       wall.push_back(r.wall_time_s);
+      time_step_factor.push_back(r.time_step_factor);
       n_fragments.push_back(static_cast<std::int64_t>(r.fragment_mass.size()));
       n_links_broken.push_back(static_cast<std::int64_t>(r.summary.n_links_broken));
       mass.insert(mass.end(), r.fragment_mass.begin(), r.fragment_mass.end());
@@ -51,6 +101,7 @@ void write_store(const std::string& path, const SweepPlan& plan,
     h5.write("/runs/seed", seed);
     h5.write("/runs/mean_cell_mass", mean_cell_mass);
     h5.write("/runs/wall_time_s", wall);
+    h5.write("/runs/time_step_factor", time_step_factor);
     h5.write("/runs/n_fragments", n_fragments);
     h5.write("/runs/n_links_broken", n_links_broken);
     h5.write("/runs/fragment_offset", offset);
@@ -58,10 +109,12 @@ void write_store(const std::string& path, const SweepPlan& plan,
     h5.write("/fragments/type", type);
     h5.write("/fragments/powder", powder);
     h5.write_text("/runs/summaries", summaries);
+    write_failed_runs(h5, runs.failed);
     h5.set_attribute("/", "format_version", kStoreFormatVersion);
     h5.set_attribute("/", "method", plan.method);
     h5.set_attribute("/", "n_runs_planned", static_cast<std::int64_t>(plan.points.size()));
-    h5.set_attribute("/", "n_runs_finished", static_cast<std::int64_t>(runs.size()));
+    h5.set_attribute("/", "n_runs_finished", static_cast<std::int64_t>(runs.finished.size()));
+    h5.set_attribute("/", "n_runs_failed", static_cast<std::int64_t>(runs.failed.size()));
     h5.write("/grid/thicknesses", plan.thicknesses);
     h5.write("/grid/strain_rates", plan.rates);
     h5.set_attribute("/grid", "realizations", static_cast<std::int64_t>(plan.realizations));
@@ -70,9 +123,11 @@ void write_store(const std::string& path, const SweepPlan& plan,
   file.commit();
 }
 
-std::map<std::size_t, RunRecord> read_store(const std::string& path) {
+CampaignRuns read_store(const std::string& path) {
   Hdf5File h5(path, Hdf5File::Mode::read);
-  std::map<std::size_t, RunRecord> runs;
+  CampaignRuns runs;
+  // Versions 1 and 2 have neither failed runs nor retried ones.
+  if (h5.exists("/failed_runs/run_id")) runs.failed = read_failed_runs(h5);
   const auto run_id = h5.read_integers("/runs/run_id");
   if (run_id.empty()) return runs;
   const auto thickness = h5.read_doubles("/runs/thickness");
@@ -81,6 +136,9 @@ std::map<std::size_t, RunRecord> read_store(const std::string& path) {
   const auto seed = h5.read_integers("/runs/seed");
   const auto mean_cell_mass = h5.read_doubles("/runs/mean_cell_mass");
   const auto wall = h5.read_doubles("/runs/wall_time_s");
+  const auto time_step_factor = h5.exists("/runs/time_step_factor")
+                                    ? h5.read_doubles("/runs/time_step_factor")
+                                    : std::vector<double>(run_id.size(), 1.0);
   const auto offset = h5.read_integers("/runs/fragment_offset");
   const auto mass = h5.read_doubles("/fragments/mass");
   const auto type = h5.read_integers("/fragments/type");
@@ -95,6 +153,7 @@ std::map<std::size_t, RunRecord> read_store(const std::string& path) {
     r.point.seed = static_cast<std::uint64_t>(seed[k]);
     r.mean_cell_mass = mean_cell_mass[k];
     r.wall_time_s = wall[k];
+    r.time_step_factor = time_step_factor[k];
     for (auto i = offset[k]; i < offset[k + 1]; ++i) {
       r.fragment_mass.push_back(mass[static_cast<std::size_t>(i)]);
       r.fragment_type.push_back(static_cast<std::int8_t>(type[static_cast<std::size_t>(i)]));
@@ -102,7 +161,7 @@ std::map<std::size_t, RunRecord> read_store(const std::string& path) {
     }
     r.summary = run_summary_from_json(summaries.at(k));
     r.summary.fragments = summarize_record(r);
-    runs.emplace(r.point.run_id, std::move(r));
+    runs.add(std::move(r));
   }
   return runs;
 }

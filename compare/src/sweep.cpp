@@ -10,8 +10,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <thread>
 
+#include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
 
@@ -36,6 +38,8 @@ void declare_sweep_parameters(ParameterRegistry& r, const std::vector<std::strin
                     Range{0.0, 1024.0, false, false});
   r.declare_real("sweep.store_interval", 60.0, "s",
                  "how often store.h5 is rewritten during the sweep", Range{0.0, {}, true, false});
+  r.declare_boolean("sweep.retry_halved_step", false,
+                    "retry a failed run once at half the method's time-step safety factor");
   r.declare_real("analysis.tau_min_mass", 2.0, "cells",
                  "lower cutoff of the tau fit of the non-spanning masses (in mean cell masses)",
                  Range{0.0, {}, true, false});
@@ -126,6 +130,40 @@ void check_or_record_configuration(const Config& config, const std::string& dir,
   }
 }
 
+/// The message of an exception on one line, as the journal keeps a reason.
+std::string one_line(const char* what) {
+  std::string text(what);
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  std::replace(text.begin(), text.end(), '\r', ' ');
+  return text;
+}
+
+/// One attempt at a run: its result, or why it failed.
+struct Attempt {
+  std::optional<RunResult> result;
+  RunFailure failure;
+};
+
+/// Runs `run_config` once. An InstabilityError or any other std::exception is a failure of this
+/// run; a ConfigError (the same for every run) and RunInterrupted (the user's) propagate: they
+/// stop the campaign.
+Attempt attempt_run(const Method& method, const Config& run_config) {
+  RunControl control;
+  control.keep_outputs = false;
+  control.communicator = Communicator::self;  // a campaign spreads runs, not cells
+  try {
+    return {method.run(run_config, control), {}};
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const RunInterrupted&) {
+    throw;
+  } catch (const InstabilityError& e) {
+    return {std::nullopt, {FailureKind::instability, one_line(e.what())}};
+  } catch (const std::exception& e) {
+    return {std::nullopt, {FailureKind::error, one_line(e.what())}};
+  }
+}
+
 std::string format_eta(double s) {
   if (!(s >= 0) || s > 1e7) return "?";
   if (s < 90) return fmt::format("{:.0f} s", s);
@@ -139,6 +177,12 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
                        const MethodRegistry& methods, SweepOptions options) {
   const SweepPlan plan = SweepPlan::from_config(campaign_config);
   const Method& method = methods.find(plan.method);
+  const bool retry_halved_step = campaign_config.boolean("sweep.retry_halved_step");
+  if (retry_halved_step && !method.scale_time_step)
+    throw ConfigError("sweep.retry_halved_step",
+                      fmt::format("method {} has no time-step safety factor to halve; set it to "
+                                  "false",
+                                  method.name));
   if (options.rank == 0) {
     prepare_output_dir(dir);
     check_or_record_configuration(campaign_config, dir, method);
@@ -149,11 +193,15 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
   const Config config =
       method.prepare_campaign ? method.prepare_campaign(campaign_config) : campaign_config;
 
-  // What is left to do; every rank computes the same list before anyone appends.
-  const std::map<std::size_t, RunRecord> finished = read_journals(dir);
+  // What is left to do; every rank computes the same list before anyone appends. A failed run is
+  // done (deterministic: it would fail again) unless the caller asks for it again.
+  const CampaignRuns before = read_journals(dir);
+  const std::size_t failed_before = options.retry_failed ? 0 : before.failed.size();
   std::vector<SweepPoint> pending;
   for (const SweepPoint& p : plan.points)
-    if (!finished.count(p.run_id)) pending.push_back(p);
+    if (!before.finished.count(p.run_id) &&
+        (options.retry_failed || !before.failed.count(p.run_id)))
+      pending.push_back(p);
   if (options.barrier) options.barrier();
 
   Journal journal(fmt::format("{}/journal.{}.jsonl", dir, options.rank));
@@ -170,8 +218,37 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
   std::mutex store_mutex;
   auto last_store = start;
   const double store_interval = config.real("sweep.store_interval");
-  std::exception_ptr failure;
+  std::exception_ptr failure;  // what stops the campaign (ConfigError, RunInterrupted, …)
   std::mutex failure_mutex;
+  std::vector<FailedRun> failed_here;  // failed runs of this rank; under failure_mutex
+
+  // One grid point to its end, journalled: a record (from the retry at the halved time step if
+  // the first attempt failed and sweep.retry_halved_step asks for it) or a failure.
+  auto run_point = [&](const SweepPoint& point) -> std::optional<FailedRun> {
+    const auto started = std::chrono::steady_clock::now();
+    const Config run_config = plan.run_config(config, point);
+    const Attempt attempt = attempt_run(method, run_config);
+    if (attempt.result) {
+      journal.append(make_record(point, *attempt.result));
+      return std::nullopt;
+    }
+    FailedRun failed{point, attempt.failure, std::nullopt, 0.0};
+    if (retry_halved_step) {
+      const Attempt retry =
+          attempt_run(method, method.scale_time_step(run_config, kRetryTimeStepFactor));
+      if (retry.result) {
+        RunRecord record = make_record(point, *retry.result);
+        record.time_step_factor = kRetryTimeStepFactor;
+        journal.append(record);
+        return std::nullopt;
+      }
+      failed.retry = retry.failure;
+    }
+    failed.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    journal.append(failed);
+    return failed;
+  };
 
   auto worker = [&] {
     omp_set_num_threads(1);
@@ -184,11 +261,12 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
       index = next();
       if (index < 0 || index >= n_pending) return;
       const SweepPoint& point = pending[static_cast<std::size_t>(index)];
+      std::size_t n_failed_here = 0;
       try {
-        RunControl control;
-        control.keep_outputs = false;
-        control.communicator = Communicator::self;  // a campaign spreads runs, not cells
-        journal.append(make_record(point, method.run(plan.run_config(config, point), control)));
+        std::optional<FailedRun> failed = run_point(point);
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (failed) failed_here.push_back(std::move(*failed));
+        n_failed_here = failed_here.size();
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
         if (!failure) failure = std::current_exception();
@@ -202,11 +280,13 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
           // Rank 0 sees the runs handed out (its own and, under MPI, everybody's).
           const long handed = std::min(n_pending, std::max(done, index + 1));
           const double rate = static_cast<double>(handed) / elapsed;
-          std::fprintf(
-              stderr,
-              "\r  sweep: %zu of %zu runs finished before, %ld of %ld started now, ETA %s    ",
-              finished.size(), plan.points.size(), handed, n_pending,
-              format_eta(static_cast<double>(n_pending - handed) / rate).c_str());
+          // Its failed runs are its own (under MPI every rank journals its own).
+          std::fprintf(stderr,
+                       "\r  sweep: %zu of %zu runs done before (%zu failed), %ld of %ld started "
+                       "now (%zu failed), ETA %s    ",
+                       before.finished.size() + failed_before, plan.points.size(), failed_before,
+                       handed, n_pending, n_failed_here,
+                       format_eta(static_cast<double>(n_pending - handed) / rate).c_str());
           std::fflush(stderr);
         }
         std::lock_guard<std::mutex> lock(store_mutex);
@@ -230,16 +310,19 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
   worker();
   for (auto& t : threads) t.join();
   if (options.finish) options.finish();
-  if (options.progress && options.rank == 0) std::fprintf(stderr, "\r%110s\r", "");
+  if (options.progress && options.rank == 0) std::fprintf(stderr, "\r%120s\r", "");
   if (failure) std::rethrow_exception(failure);
   if (options.barrier) options.barrier();  // every journal is complete
 
   SweepOutcome outcome;
   outcome.runs_planned = plan.points.size();
-  outcome.runs_finished_before = finished.size();
+  outcome.runs_finished_before = before.finished.size();
+  outcome.runs_failed_before = failed_before;
   outcome.runs_this_session = pending.size();
+  outcome.failures_this_session = std::move(failed_here);
   if (options.rank != 0) return outcome;
-  const auto runs = read_journals(dir);
+  const CampaignRuns runs = read_journals(dir);
+  outcome.runs_failed = runs.failed.size();
   write_store(dir + "/store.h5", plan, runs);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -34,7 +34,7 @@ constexpr int kReply = 12;
 }  // namespace
 
 int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods,
-                  bool progress) {
+                  SweepOptions options) {
   int provided = 0;
   MPI_Query_thread(&provided);
   if (provided < MPI_THREAD_MULTIPLE)
@@ -49,8 +49,6 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
   std::thread coordinator;
   std::atomic<bool> coordinator_started{false};
 
-  SweepOptions options;
-  options.progress = progress;
   options.rank = rank;
   options.n_ranks = size;
   options.barrier = [] { MPI_Barrier(MPI_COMM_WORLD); };
@@ -108,6 +106,8 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
       return k;
     };
   }
+  // A failed run does not get here (run_sweep journals it and goes on); what does stops the
+  // campaign on every rank.
   try {
     run_sweep(config, dir, methods, options);
   } catch (...) {
@@ -120,7 +120,7 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
 
 #else
 
-int run_sweep_mpi(const Config&, const std::string&, const MethodRegistry&, bool) {
+int run_sweep_mpi(const Config&, const std::string&, const MethodRegistry&, SweepOptions) {
   throw std::runtime_error("ringfrag was built without MPI (RINGFRAG_MPI=OFF)");
 }
 

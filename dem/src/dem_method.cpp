@@ -10,6 +10,7 @@ namespace ringfrag::dem {
 Method dem_method() {
   // The lattice's wave speed is measured (or read from the cache) once for a whole campaign and
   // handed to every run, so that no run repeats the probe. The thread count changes no result.
+  // A failed campaign run may be retried with a smaller run.dt_safety.
   return {"dem",
           "one DEM explosion (run.h5, run.xdmf, fragments.png, summary.json)",
           declare_dem_parameters,
@@ -19,7 +20,8 @@ Method dem_method() {
                                                   MeshParameters::from_config(c));
                        }),
           run_dem,
-          {"run.threads"}};
+          {"run.threads"},
+          scale_parameter("run.dt_safety")};
 }
 
 }  // namespace ringfrag::dem

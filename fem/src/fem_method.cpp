@@ -9,6 +9,7 @@ namespace ringfrag::fem {
 Method fem_method() {
   // The strip's wave speed is measured (or read from the cache) once for a whole campaign. Every
   // key of the FEM can change a result (the rank count of a run cannot: bit-identical fragments).
+  // A failed campaign run may be retried with a smaller fem.dt_safety.
   return {"fem",
           "one FEM explosion, also under mpirun (run.h5, run.xdmf, fragments.png, summary.json)",
           declare_fem_parameters,
@@ -18,7 +19,8 @@ Method fem_method() {
                                                       MeshParameters::from_config(c));
                        }),
           run_fem,
-          {}};
+          {},
+          scale_parameter("fem.dt_safety")};
 }
 
 }  // namespace ringfrag::fem

@@ -54,7 +54,7 @@ TEST(MethodRegistry, AVariantRegisteredInTheTestRunsACampaign) {
   EXPECT_EQ(outcome.runs_planned, 2u);
   EXPECT_EQ(outcome.runs_this_session, 2u);
 
-  const auto runs = compare::read_store(dir + "/store.h5");
+  const auto runs = compare::read_store(dir + "/store.h5").finished;
   ASSERT_EQ(runs.size(), 2u);
   for (const auto& [id, record] : runs) {
     EXPECT_EQ(record.summary.method, "dem_no_contact");

@@ -27,11 +27,17 @@ struct Method {
   /// run would otherwise redo (e.g. the measured wave speed) filled in. Empty: nothing to do.
   std::function<Config(const Config&)> prepare_campaign;
   /// One run from a resolved configuration. Collective over control.communicator for an MPI
-  /// method. Throws ConfigError, InstabilityError, RunInterrupted.
+  /// method. Throws ConfigError, InstabilityError, RunInterrupted. A campaign records an
+  /// InstabilityError or any other std::exception as a failed run and goes on; a ConfigError or
+  /// RunInterrupted stops it.
   std::function<RunResult(const Config&, const RunControl&)> run;
   /// Keys of the method that cannot change a result (e.g. run.threads): a campaign may be
   /// resumed with other values of these.
   std::vector<std::string> keys_without_effect;
+  /// The run configuration with the method's time-step safety factor multiplied by `factor`
+  /// (in (0, 1]): what a campaign with sweep.retry_halved_step retries a failed run with. Empty:
+  /// the method has no such factor.
+  std::function<Config(const Config&, double factor)> scale_time_step;
 };
 
 /// A campaign preparation for a value that every run would otherwise measure: when `key` is 0
@@ -39,6 +45,10 @@ struct Method {
 /// result set; a configured value is kept.
 std::function<Config(const Config&)> measure_once(const std::string& key,
                                                   std::function<double(const Config&)> measure);
+
+/// A Method::scale_time_step for a method whose time-step safety factor is the real parameter
+/// `key` (e.g. run.dt_safety): the configuration with `key` multiplied by the factor.
+std::function<Config(const Config&, double)> scale_parameter(const std::string& key);
 
 /// The methods a program offers, in registration order.
 class MethodRegistry {

@@ -4,7 +4,8 @@
 // without simulating anything (also for a sweep that is only partly done).
 //
 // Three steps with typed results, so that each can be used and tested on its own:
-//   collect_campaign  finished runs of DIR → CampaignStatistics (ensemble statistics per point)
+//   collect_campaign  finished and failed runs of DIR → CampaignStatistics (ensemble statistics
+//                     per point, over its finished runs, and the point's failed runs)
 //   fit_campaign      CampaignStatistics → CampaignFits (τ, Weibull per point; characteristic
 //                     rates and α per thickness; ν over thicknesses)
 //   write_campaign    both → DIR/summary.json, DIR/tables/*.csv, DIR/plots/*.png
@@ -27,10 +28,14 @@ namespace ringfrag::compare {
 // --- collect ----------------------------------------------------------------------------------
 
 /// The ensemble statistics of one grid point over its finished realizations (realizations = 0
-/// when none has finished).
+/// when none has finished), and the realizations that failed: they are not in the statistics,
+/// and every output of the statistics says so (n_failed, complete).
 struct PointStatistics {
   double thickness = 0, rate = 0;  ///< ΔR/R and the normalised rate ε̇R/v_e
   EnsembleStatistics stats;
+  std::vector<FailedRun> failed;  ///< in realization order
+  /// Every planned realization finished: false when one failed or has not run yet.
+  bool complete = false;
 };
 
 /// What the collect step hands on.
@@ -38,6 +43,7 @@ struct CampaignStatistics {
   SweepPlan plan;                                    ///< from DIR/sweep.toml
   double tau_min_mass = 0;                           ///< analysis.tau_min_mass [cells]
   std::size_t runs_finished = 0;                     ///< runs found in the journals and the store
+  std::size_t runs_failed = 0;                       ///< failed runs (without a finished record)
   std::vector<std::vector<PointStatistics>> points;  ///< [thickness index][rate index]
 };
 

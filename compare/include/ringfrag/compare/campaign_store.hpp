@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// What a campaign keeps of each finished run, and where: the per-rank journals (the record,
-// appended as each run ends) and store.h5 (rewritten from the journals). Layout: docs/campaigns.md.
+// What a campaign keeps of each finished or failed run, and where: the per-rank journals (the
+// record, appended as each run ends) and store.h5 (rewritten from the journals). Layout:
+// docs/campaigns.md.
 #pragma once
 
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +37,54 @@ struct RunRecord {
   std::vector<std::uint8_t> fragment_powder;
   double mean_cell_mass = 0;  ///< total mass / number of cells
   double wall_time_s = 0;     ///< of the run (machine-dependent)
+  /// The method's time-step safety factor relative to the configured one: 1, or
+  /// kRetryTimeStepFactor when the run succeeded only on its retry (sweep.retry_halved_step).
+  double time_step_factor = 1;
+};
+
+/// The time-step factor of the one retry of a failed run under sweep.retry_halved_step.
+inline constexpr double kRetryTimeStepFactor = 0.5;
+
+/// Why a run threw: InstabilityError (NaN or blow-up) or any other std::exception (std::bad_alloc
+/// included). ConfigError and RunInterrupted are no run failures: they stop the campaign.
+enum class FailureKind { instability, error };
+/// "instability" or "error", as in the journal and the store.
+const char* failure_kind_name(FailureKind kind);
+
+/// One failed attempt at a run.
+struct RunFailure {
+  FailureKind kind = FailureKind::error;
+  std::string reason;  ///< the exception's message, on one line
+};
+
+/// A run of the grid that failed: it counts as done (a resumed sweep does not retry it unless
+/// asked to: SweepOptions::retry_failed) and the analysis reports it next to its grid point.
+struct FailedRun {
+  SweepPoint point;
+  RunFailure failure;               ///< at the configured time step
+  std::optional<RunFailure> retry;  ///< at kRetryTimeStepFactor of it (sweep.retry_halved_step)
+  double wall_time_s = 0;           ///< of all attempts (machine-dependent)
+};
+
+/// The failure fields of the journal line and of the store: {"failure", "reason"} and, when the
+/// run was retried, "retry" {"time_step_factor", "failure", "reason"}. One place for both edges.
+nlohmann::json failure_json(const FailedRun& run);
+/// Reads them back into `run` (the point and the wall time are the caller's).
+void read_failure_json(const nlohmann::json& j, FailedRun& run);
+
+/// The runs of a campaign that are done: finished or failed, each run id in at most one of the
+/// two (a finished record supersedes any failure of the same run, whichever was written first).
+struct CampaignRuns {
+  std::map<std::size_t, RunRecord> finished;
+  std::map<std::size_t, FailedRun> failed;
+
+  /// Adds a finished run, dropping a failure recorded for it.
+  void add(RunRecord record);
+  /// Adds a failure unless the run has finished; replaces an earlier failure of the same run.
+  void add(FailedRun failure);
+  /// Adds every run of `other` by the two rules above.
+  void merge(CampaignRuns other);
+  std::size_t done() const { return finished.size() + failed.size(); }
 };
 
 /// The fragment summary of a record, rebuilt from its fragment list exactly as the run built it.
@@ -42,9 +93,9 @@ FragmentSummary summarize_record(const RunRecord& record);
 /// The record of a run that has just finished.
 RunRecord make_record(const SweepPoint& point, const RunResult& result);
 
-/// Append-only journal of one rank, DIR/journal.<rank>.jsonl: each finished run is one JSON
-/// line, written with a single write() and fsync'ed, so a kill leaves at most one incomplete last
-/// line (cut off when the journal is opened again). Thread-safe.
+/// Append-only journal of one rank, DIR/journal.<rank>.jsonl: each finished or failed run is one
+/// JSON line, written with a single write() and fsync'ed, so a kill leaves at most one incomplete
+/// last line (cut off when the journal is opened again). Thread-safe.
 class Journal {
  public:
   explicit Journal(const std::string& path);
@@ -52,22 +103,25 @@ class Journal {
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
   void append(const RunRecord& record);
+  void append(const FailedRun& failure);  ///< a line with "status": "failed"
 
  private:
+  void append_line(const std::string& line);
   std::string path_;
   int fd_ = -1;
   std::mutex mutex_;
 };
 
-/// Every finished run found in DIR's journals (a line cut short by a kill is ignored).
-std::map<std::size_t, RunRecord> read_journals(const std::string& dir);
+/// Every finished and failed run found in DIR's journals, journal by journal in rank order (a
+/// line cut short by a kill is ignored; of several failure lines of one run the last read is
+/// kept).
+CampaignRuns read_journals(const std::string& dir);
 
-/// Writes store.h5 atomically from the finished runs, in run_id order (format version 2: the
-/// column /runs/n_links_broken holds the links broken by either method).
-void write_store(const std::string& path, const SweepPlan& plan,
-                 const std::map<std::size_t, RunRecord>& runs);
-/// Reads the runs back from a store of version 2, or of version 1 (before the links were named
-/// alike: DEM summaries with n_beams, n_beams_broken).
-std::map<std::size_t, RunRecord> read_store(const std::string& path);
+/// Writes store.h5 atomically from the finished runs (/runs, in run_id order) and the failed ones
+/// (/failed_runs), format version 3.
+void write_store(const std::string& path, const SweepPlan& plan, const CampaignRuns& runs);
+/// Reads the runs back from a store of version 3; or of version 2 or 1 (no failed runs; version 1
+/// before the links were named alike: DEM summaries with n_beams, n_beams_broken).
+CampaignRuns read_store(const std::string& path);
 
 }  // namespace ringfrag::compare

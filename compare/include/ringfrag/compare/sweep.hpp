@@ -17,7 +17,8 @@
 namespace ringfrag::compare {
 
 /// sweep.method (one of `method_names`), sweep.thicknesses, sweep.strain_rates,
-/// sweep.realizations, sweep.seed, sweep.workers, sweep.store_interval, analysis.tau_min_mass.
+/// sweep.realizations, sweep.seed, sweep.workers, sweep.store_interval, sweep.retry_halved_step,
+/// analysis.tau_min_mass.
 void declare_sweep_parameters(ParameterRegistry& registry,
                               const std::vector<std::string>& method_names);
 
@@ -44,6 +45,9 @@ struct SweepPlan {
 /// (run_sweep_mpi) one worker per rank, fed by rank 0.
 struct SweepOptions {
   bool progress = false;
+  /// Runs again the runs that failed in an earlier session (they count as done otherwise). Not a
+  /// key of the configuration: it does not change what the campaign is.
+  bool retry_failed = false;
   int rank = 0;
   int n_ranks = 1;
   /// Hands out indices into the list of pending runs (n_pending long) until it returns −1.
@@ -59,12 +63,18 @@ struct SweepOptions {
 struct SweepOutcome {
   std::size_t runs_planned = 0;
   std::size_t runs_finished_before = 0;
-  std::size_t runs_this_session = 0;
+  std::size_t runs_failed_before = 0;  ///< failed earlier and not retried now
+  std::size_t runs_this_session = 0;   ///< started in this session (by every rank)
+  std::size_t runs_failed = 0;         ///< every failed run known after the sweep (rank 0)
+  std::vector<FailedRun> failures_this_session;  ///< of this rank, in the order they ended
 };
 
 /// Runs what is missing in DIR with the method sweep.method of `methods` (creating DIR, or
 /// refusing it if it holds a sweep with another configuration); on rank 0 then writes store.h5
-/// and timing.json.
+/// and timing.json. A run that throws InstabilityError or another std::exception is journalled
+/// as failed and the sweep goes on (with sweep.retry_halved_step it is first retried once at
+/// half the method's time-step safety factor); a ConfigError or RunInterrupted stops the sweep
+/// and is rethrown.
 SweepOutcome run_sweep(const Config& config, const std::string& dir, const MethodRegistry& methods,
                        SweepOptions options);
 
@@ -73,8 +83,9 @@ SweepOutcome run_sweep(const Config& config, const std::string& dir, const Metho
 bool launched_under_mpi();
 /// run_sweep over MPI_COMM_WORLD (MPI initialised by the program, with MPI_THREAD_MULTIPLE):
 /// rank 0 hands out the runs one at a time to whoever asks (dynamic load balancing) and works
-/// itself; each rank appends to its own journal; rank 0 writes the store. Returns the rank.
+/// itself; each rank appends to its own journal (its failed runs too); rank 0 writes the store.
+/// Of `options`, progress and retry_failed are used (the rest is set here). Returns the rank.
 int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods,
-                  bool progress);
+                  SweepOptions options);
 
 }  // namespace ringfrag::compare
