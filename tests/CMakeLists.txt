@@ -75,6 +75,7 @@ if(RINGFRAG_FEM)
   ringfrag_add_test(test_cohesive_law unit/test_cohesive_law.cpp LIBS ringfrag_fem)
   ringfrag_add_test(test_fem_physics physics/test_fem_physics.cpp LIBS ringfrag_fem MPI_MAIN)
   ringfrag_add_test(test_fem_phenomenology physics/test_fem_phenomenology.cpp LIBS ringfrag_fem MPI_MAIN)
+  ringfrag_add_test(test_fem_robustness physics/test_fem_robustness.cpp LIBS ringfrag_fem MPI_MAIN)
   # `ringfrag fem` through the executable, on 1 and 2 MPI ranks
   ringfrag_add_test(test_fem_mpi mpi/test_fem_mpi.cpp LIBS ringfrag_common)
   add_dependencies(test_fem_mpi ringfrag)

@@ -281,6 +281,18 @@ void FemModel::compute_time_step() {
       block[1] += s[1];
       block[2] += s[2];
     }
+    if (q.sign == 0.0) continue;  // a point link has no frame
+    const FrameSprings frame = grounded_frame_springs(k, q.weight, p_.contact_reach);
+    const auto add = [&](bool own, int dof, double stiffness) {
+      if (!own) return;
+      SpringBlock& block = spring[static_cast<std::size_t>(dof / 2)];
+      block[0] += stiffness;
+      block[2] += stiffness;
+    };
+    add(q.own_a, q.a, frame.at_pair);
+    add(q.own_b, q.b, frame.at_pair);
+    for (int dof : {q.pa, q.na}) add(q.own_a, dof, frame.at_neighbour);
+    for (int dof : {q.pb, q.nb}) add(q.own_b, dof, frame.at_neighbour);
   }
   const ElementArrays elements{e_dof_, e_grad_, &element_area_};
   const double lambda = p_.elastic.lambda(), mu = p_.elastic.mu();
@@ -300,9 +312,10 @@ void FemModel::compute_time_step() {
   dt_ = stable_time_step(omega_max_, p_.dt_safety);
 }
 
-void FemModel::bulk_forces(double* f, const double* u) const {
+void FemModel::bulk_forces(double* f, const double* u) {
   const double lambda = p_.elastic.lambda(), mu = p_.elastic.mu();
-  const StrainMeasure strain = p_.elastic.strain;
+  const BulkLaw law = p_.elastic.law;
+  const bool finite_strain = law != BulkLaw::small_strain;
   const std::size_t ne = element_area_.size();
   const int *i0 = e_dof_[0].data(), *i1 = e_dof_[1].data(), *i2 = e_dof_[2].data();
   const double *gx0 = e_grad_[0].data(), *gy0 = e_grad_[1].data(), *gx1 = e_grad_[2].data(),
@@ -314,8 +327,13 @@ void FemModel::bulk_forces(double* f, const double* u) const {
     const double H[4] = {
         ux0 * gx0[e] + ux1 * gx1[e] + ux2 * gx2[e], ux0 * gy0[e] + ux1 * gy1[e] + ux2 * gy2[e],
         uy0 * gx0[e] + uy1 * gx1[e] + uy2 * gx2[e], uy0 * gy0[e] + uy1 * gy1[e] + uy2 * gy2[e]};
+    // An inverted element (J ≤ 0) is reported (the step's finiteness flag) and exerts no force.
+    if (finite_strain && !(jacobian_minus_one(H) > -1.0)) {
+      if (inverted_element_ < 0) inverted_element_ = static_cast<long>(e);
+      continue;
+    }
     double P[4], w;
-    first_piola(strain, lambda, mu, H, P, w);
+    first_piola(law, lambda, mu, H, P, w);
     const double A = area[e];
     f[i0[e]] -= A * (P[0] * gx0[e] + P[1] * gy0[e]);
     f[i0[e] + 1] -= A * (P[2] * gx0[e] + P[3] * gy0[e]);
@@ -395,13 +413,12 @@ double FemModel::contact_dn(std::size_t k, double dn) {
 }
 
 template <class Law>
-bool FemModel::separated_far(const Law& law, std::size_t k, const double* u) const {
+bool FemModel::released(const Law& law, std::size_t k, double dn, double dt, double span) const {
   if (delta_max_[k] < law.delta_c()) return false;
-  const LocalPoint& q = points_[k];
-  const double* X = X_.data();
-  const double dx = X[q.b] + u[q.b] - X[q.a] - u[q.a],
-               dy = X[q.b + 1] + u[q.b + 1] - X[q.a + 1] - u[q.a + 1];
-  return dx * dx + dy * dy > mesh_.element_size * mesh_.element_size;
+  // The reach |Δ| ≤ ρ|s| is what bounds the frame terms (compute_time_step); a collapsed frame
+  // (span 0 or not finite: faces turned by 180° on each other) is out of reach.
+  const double reach = p_.contact_reach * span;
+  return !(dn * dn + dt * dt <= reach * reach);
 }
 
 void FemModel::interface_forces(double* f, const double* u) {
@@ -413,20 +430,17 @@ void FemModel::interface_forces(const Law& law, double* f, const double* u) {
   const double* X = X_.data();
   for (std::size_t k = 0; k < points_.size(); ++k) {
     const LocalPoint& q = points_[k];
-    if constexpr (Law::can_separate) {
-      // A fully separated pair farther apart than an element acts neither as cohesive
-      // interface nor as contact: skip it (its frame is not even defined once the faces have
-      // turned), and disarm its contact until the faces meet again from the open side.
-      if (separated_far(law, k, u)) {
-        contact_armed_[k] = 0;
-        continue;
-      }
-    }
     const Opening o = opening(X, u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
     double tn, tt;
     if constexpr (Law::can_separate) {
-      // A degenerate frame (faces turned on each other): no force.
-      if (!std::isfinite(o.tx)) continue;
+      // A fully separated pair out of reach acts neither as cohesive interface nor as contact
+      // (its frame no longer says which way the faces look): skip it, and disarm its contact
+      // until the faces meet again from the open side.
+      if (released(law, k, o.dn, o.dt, o.span)) {
+        contact_armed_[k] = 0;
+        continue;
+      }
+      if (!std::isfinite(o.tx)) continue;  // an intact pair whose frame collapsed: no force
       const double dn = contact_dn(k, o.dn);
       law.traction(dn, o.dt, delta_max_[k], tn, tt);
     } else {
@@ -500,15 +514,16 @@ void FemModel::step() {
 
 void FemModel::update_links() {
   // New breaks, ranks not finite.
-  unsigned long long counts[2] = {
+  unsigned long long counts[3] = {
       std::visit([&](const auto& law) { return count_new_breaks(law); }, law_),
-      local_state_finite_ ? 0ull : 1ull};
-  if (n_ranks_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
+      local_state_finite_ ? 0ull : 1ull, inverted_element_ >= 0 ? 1ull : 0ull};
+  if (n_ranks_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 3, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm_);
+  element_inverted_ = counts[2] > 0;
   if (counts[0] > 0) {
     n_links_broken_ += counts[0];
     last_break_time_ = time_;
   }
-  state_finite_ = counts[1] == 0;
+  state_finite_ = counts[1] == 0 && !element_inverted_;
 }
 
 template <class Law>
@@ -547,7 +562,7 @@ double FemModel::elastic_energy() const {
       H[0] += ux * gx, H[1] += ux * gy, H[2] += uy * gx, H[3] += uy * gy;
     }
     double P[4], w;
-    first_piola(p_.elastic.strain, lambda, mu, H, P, w);
+    first_piola(p_.elastic.law, lambda, mu, H, P, w);
     e += element_area_[k] * w;
   }
   return sum_over_ranks(e, comm_);
@@ -568,7 +583,7 @@ double FemModel::local_reversible_energy(const Law& law) const {
     const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
     double dn = o.dn;
     if constexpr (Law::can_separate) {
-      if (!std::isfinite(o.tx) || separated_far(law, k, u)) continue;
+      if (released(law, k, o.dn, o.dt, o.span) || !std::isfinite(o.tx)) continue;
       dn = o.dn < 0.0 && !contact_armed_[k] ? 0.0 : o.dn;
     }
     e += law.point_reversible_energy(q.weight, dn, o.dt, delta_max_[k]);
@@ -587,9 +602,10 @@ double FemModel::local_contact_energy(const Law& law) const {
   double e = 0;
   for (std::size_t k = 0; k < points_.size(); ++k) {
     const LocalPoint& q = points_[k];
-    if (!q.own_a || separated_far(law, k, u)) continue;
+    if (!q.own_a) continue;
     const Opening o = opening(X_.data(), u, q.a, q.b, q.pa, q.pb, q.na, q.nb, q.sign);
-    if (std::isfinite(o.tx) && contact_armed_[k]) e += q.weight * law.contact_energy(o.dn);
+    if (!released(law, k, o.dn, o.dt, o.span) && std::isfinite(o.tx) && contact_armed_[k])
+      e += q.weight * law.contact_energy(o.dn, delta_max_[k]);
   }
   return e;
 }
@@ -692,6 +708,33 @@ long FemModel::first_non_finite_node() const {
   return first == LONG_MAX ? -1 : first;
 }
 
+FemModel::InvertedElement FemModel::first_inverted_element() const {
+  InvertedElement r;
+  long first = LONG_MAX;
+  if (inverted_element_ >= 0)
+    first = static_cast<long>(mesh_.cell_triangle_offset[cell_begin_]) + inverted_element_;
+  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_LONG, MPI_MIN, comm_);
+  if (first == LONG_MAX) return r;
+  r.element = first;
+  r.cell = mesh_.triangle_cell[static_cast<std::size_t>(first)];
+  // The owner of the element computes its J; the others contribute 0.
+  double J = 0.0;
+  if (inverted_element_ >= 0 &&
+      first == static_cast<long>(mesh_.cell_triangle_offset[cell_begin_]) + inverted_element_) {
+    const auto k = static_cast<std::size_t>(inverted_element_);
+    const double* u = u_ptr();
+    double H[4] = {0, 0, 0, 0};
+    for (int a = 0; a < 3; ++a) {
+      const double ux = u[e_dof_[a][k]], uy = u[e_dof_[a][k] + 1];
+      const double gx = e_grad_[2 * a][k], gy = e_grad_[2 * a + 1][k];
+      H[0] += ux * gx, H[1] += ux * gy, H[2] += uy * gx, H[3] += uy * gy;
+    }
+    J = 1.0 + jacobian_minus_one(H);
+  }
+  r.jacobian = sum_over_ranks(J, comm_);
+  return r;
+}
+
 std::pair<double, long> FemModel::fastest_node() const {
   const double* v = v_ptr();
   struct {
@@ -715,8 +758,8 @@ std::array<double, 4> FemModel::element_cauchy_stress(std::size_t k) const {
     H[0] += ux * gx, H[1] += ux * gy, H[2] += uy * gx, H[3] += uy * gy;
   }
   double P[4], w;
-  first_piola(p_.elastic.strain, p_.elastic.lambda(), p_.elastic.mu(), H, P, w);
-  if (p_.elastic.strain == StrainMeasure::small) return {P[0], P[1], P[2], P[3]};
+  first_piola(p_.elastic.law, p_.elastic.lambda(), p_.elastic.mu(), H, P, w);
+  if (p_.elastic.law == BulkLaw::small_strain) return {P[0], P[1], P[2], P[3]};
   const double F[4] = {1 + H[0], H[1], H[2], 1 + H[3]};
   const double J = F[0] * F[3] - F[1] * F[2];
   // σ = P Fᵀ / J.

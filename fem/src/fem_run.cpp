@@ -162,6 +162,13 @@ class FemStepper {
   void step() {
     model_.step();
     if (model_.state_finite()) return;
+    if (model_.element_inverted()) {
+      const FemModel::InvertedElement e = model_.first_inverted_element();
+      throw InstabilityError(fmt::format(
+          "instability at step {} (t = {:.6g}): element {} (cell {}) inverted, J = {:.3g}; "
+          "reduce fem.dt_safety or use fem.bulk_law = neo_hookean",
+          model_.n_steps(), model_.time(), e.element, e.cell, e.jacobian));
+    }
     const long bad = model_.first_non_finite_node();
     const auto [speed, fastest] = model_.fastest_node();
     const long node = bad >= 0 ? bad : fastest;

@@ -56,12 +56,12 @@ double cached_fem_wave_speed(const FemParameters& p, const MeshParameters& latti
   // model's numerics change.
   // The probe's interfaces are welded: the law's part of the key is WeldedLaw::cache_key().
   const std::string key = fmt::format(
-      "fem-v3 rho={} E={} nu={} plane={} strain={} {} epe={} min_edge={} lattice={} disorder={} "
+      "fem-v4 rho={} E={} nu={} plane={} bulk={} {} epe={} min_edge={} reach={} lattice={} "
+      "disorder={} "
       "min_area={}",
       p.density, p.elastic.young_modulus, p.elastic.poisson_ratio,
-      p.elastic.plane_stress ? "stress" : "strain",
-      p.elastic.strain == StrainMeasure::small ? "small" : "green_lagrange",
-      WeldedLaw(p.cohesive).cache_key(), p.elements_per_edge, p.min_edge,
+      p.elastic.plane_stress ? "stress" : "strain", to_string(p.elastic.law),
+      WeldedLaw(p.cohesive).cache_key(), p.elements_per_edge, p.min_edge, p.contact_reach,
       lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable", lattice.disorder,
       lattice.min_area);
   return cached_value(

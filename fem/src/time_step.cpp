@@ -20,6 +20,11 @@ SpringBlock grounded_interface_spring(const InterfaceStiffness& k, double weight
           w * (k.normal * ny * ny + k.tangential * ty * ty)};
 }
 
+FrameSprings grounded_frame_springs(const InterfaceStiffness& k, double weight, double reach) {
+  const double kw = std::max(k.normal, k.tangential) * weight;
+  return {2.0 * reach * kw, (reach + 1.5 * reach * reach) * kw};
+}
+
 SpringBlock grounded_point_link_spring(const InterfaceStiffness& k, double weight) {
   const double s = 2.0 * weight * std::max(k.normal, k.tangential);
   return {s, 0.0, s};

@@ -64,9 +64,9 @@ RingMesh chain_mesh(int n_cells, double tilt, std::uint64_t seed) {
 }
 
 /// Elastic constants of the default bulk.
-ElasticParameters elastic(StrainMeasure strain = StrainMeasure::green_lagrange) {
+ElasticParameters elastic(BulkLaw law = BulkLaw::neo_hookean) {
   ElasticParameters e;
-  e.strain = strain;
+  e.law = law;
   return e;
 }
 
@@ -83,7 +83,8 @@ double total_energy(const FemModel& m) {
 // boundary edges at node a (zero inside a cell). Round-off only: tolerance 1e-12 relative.
 TEST(FemPatch, UniformStrainGivesExactUniformStress) {
   const RingMesh ring = small_ring();
-  for (const StrainMeasure strain : {StrainMeasure::small, StrainMeasure::green_lagrange}) {
+  for (const BulkLaw strain :
+       {BulkLaw::small_strain, BulkLaw::saint_venant_kirchhoff, BulkLaw::neo_hookean}) {
     FemParameters p;
     p.elastic = elastic(strain);
     FemModel model(ring, p, MPI_COMM_SELF);
@@ -96,12 +97,12 @@ TEST(FemPatch, UniformStrainGivesExactUniformStress) {
     first_piola(strain, p.elastic.lambda(), p.elastic.mu(), H, P, w);
     // The exact Cauchy stress σ = P Fᵀ / J (for small strain σ = P).
     const double F[4] = {1 + H[0], H[1], H[2], 1 + H[3]};
-    const double J = strain == StrainMeasure::small ? 1.0 : F[0] * F[3] - F[1] * F[2];
+    const double J = strain == BulkLaw::small_strain ? 1.0 : F[0] * F[3] - F[1] * F[2];
     const double sigma[4] = {
-        strain == StrainMeasure::small ? P[0] : (P[0] * F[0] + P[1] * F[1]) / J,
-        strain == StrainMeasure::small ? P[1] : (P[0] * F[2] + P[1] * F[3]) / J,
-        strain == StrainMeasure::small ? P[2] : (P[2] * F[0] + P[3] * F[1]) / J,
-        strain == StrainMeasure::small ? P[3] : (P[2] * F[2] + P[3] * F[3]) / J};
+        strain == BulkLaw::small_strain ? P[0] : (P[0] * F[0] + P[1] * F[1]) / J,
+        strain == BulkLaw::small_strain ? P[1] : (P[0] * F[2] + P[1] * F[3]) / J,
+        strain == BulkLaw::small_strain ? P[2] : (P[2] * F[0] + P[3] * F[1]) / J,
+        strain == BulkLaw::small_strain ? P[3] : (P[2] * F[2] + P[3] * F[3]) / J};
     const double scale = std::abs(sigma[0]) + std::abs(sigma[3]);
     double worst = 0;
     for (std::size_t e = 0; e < model.n_elements_local(); ++e) {
@@ -145,12 +146,11 @@ TEST(FemPatch, UniformStrainGivesExactUniformStress) {
             std::abs(model.nodal_force(n, k) - expected[2 * n + static_cast<std::size_t>(k)]));
     EXPECT_LT(force_error, 1e-12 * scale) << "node forces differ from the consistent boundary load";
     std::printf("patch test (%s): stress error %.2e, node force error %.2e (stress scale %.2e)\n",
-                strain == StrainMeasure::small ? "small strain" : "St. Venant-Kirchhoff", worst,
-                force_error, scale);
+                to_string(strain), worst, force_error, scale);
   }
 }
 
-// A rigid rotation by 40°: the St. Venant–Kirchhoff law gives no stress and, since the
+// A rigid rotation by 40°: the default (neo-Hookean) law gives no stress and, since the
 // interfaces rotate with the cells, no force anywhere (round-off: 1e-12 of E·ε for ε = 1).
 // The small-strain option is not objective: it reports a stress of order E(1 − cos θ).
 TEST(FemObjectivity, RigidRotationGivesNoStress) {
@@ -170,18 +170,23 @@ TEST(FemObjectivity, RigidRotationGivesNoStress) {
     force = std::max({force, std::abs(model.nodal_force(n, 0)), std::abs(model.nodal_force(n, 1))});
   EXPECT_LT(stress, 1e-12);
   EXPECT_LT(force, 1e-12);
-  EXPECT_LT(model.elastic_energy() + model.cohesive_reversible_energy(), 1e-20);
+  // The neo-Hookean energy is linear in tr E − ln J, whose O(1) parts cancel exactly for a
+  // rotation: round-off 1e-16 of μ per unit area (1e-14 × μ × area allows for the sum).
+  double area = 0;
+  for (double a : ring.area) area += a;
+  EXPECT_LT(model.elastic_energy() + model.cohesive_reversible_energy(),
+            1e-14 * p.elastic.mu() * area);
 
   FemParameters linear;
-  linear.elastic = elastic(StrainMeasure::small);
+  linear.elastic = elastic(BulkLaw::small_strain);
   FemModel small(ring, linear, MPI_COMM_SELF);
   small.set_state(rotate);
   double spurious = 0;
   for (std::size_t e = 0; e < small.n_elements_local(); ++e)
     spurious = std::max(spurious, std::abs(small.element_cauchy_stress(e)[0]));
   EXPECT_GT(spurious, 0.1 * (1 - c));
-  std::printf("rotation by 40 deg: SVK stress %.2e, force %.2e; small strain stress %.3f\n", stress,
-              force, spurious);
+  std::printf("rotation by 40 deg: neo-Hookean stress %.2e, force %.2e; small strain stress %.3f\n",
+              stress, force, spurious);
 }
 
 // The piston front in a 60 × 10 strip against the bar speed √(E_eff/ρ) of the plane-stress
@@ -311,57 +316,65 @@ TEST(FemFragments, StretchedBarCountsAndMasses) {
 // difference step 1e-9 l0 leaves a truncation error ~1e-10 and round-off ~1e-9 relative.
 TEST(FemEnergy, ForcesAreTheExactGradientOfTheEnergy) {
   const RingMesh ring = small_ring(8.0, 0.4);
-  FemParameters p;
-  p.cohesive.stiffness = 20.0;
-  p.cohesive.contact_stiffness = 35.0;  // K_p ≠ K and β ≠ 1: the frame terms do not cancel
-  p.cohesive.beta = 0.7;
-  FemModel model(ring, p, MPI_COMM_SELF);
-  const double theta = 30.0 * M_PI / 180.0, c = std::cos(theta), sn = std::sin(theta);
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> noise(-1.0, 1.0);
-  const double amplitude = 0.2 * p.cohesive.sigma_c / p.cohesive.stiffness;
-  const std::size_t n = model.fem_mesh().n_nodes();
-  std::vector<double> u0(2 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double x = model.fem_mesh().node_x[i], y = model.fem_mesh().node_y[i];
-    u0[2 * i] = (c - 1) * x - sn * y + amplitude * noise(rng);
-    u0[2 * i + 1] = sn * x + (c - 1) * y + amplitude * noise(rng);
-  }
-  const auto set = [&](const std::vector<double>& u) {
-    std::size_t node = 0;
-    model.set_state([&](double, double, double* du, double* dv) {
-      du[0] = u[2 * node], du[1] = u[2 * node + 1];
-      dv[0] = dv[1] = 0.0;
-      ++node;
-    });
-  };
-  const auto energy = [&](const std::vector<double>& u) {
-    set(u);
-    return model.elastic_energy() + model.cohesive_reversible_energy();
-  };
-  set(u0);
-  std::vector<double> f(2 * n);
-  double f_max = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    for (int k = 0; k < 2; ++k) {
-      f[2 * i + static_cast<std::size_t>(k)] = model.nodal_force(i, k);
-      f_max = std::max(f_max, std::abs(model.nodal_force(i, k)));
+  // St. Venant–Kirchhoff on the rotated ring (its energy is quadratic in E, so a rotation costs
+  // no round-off); the neo-Hookean energy is linear in tr E − ln J, whose O(1) parts cancel for
+  // a rotation with a round-off of 1e-16 μ per element — 1e-8 after the 1e-9 difference step —,
+  // so it is checked unrotated.
+  for (const auto& [law, angle] :
+       {std::pair{BulkLaw::saint_venant_kirchhoff, 30.0}, std::pair{BulkLaw::neo_hookean, 0.0}}) {
+    FemParameters p;
+    p.elastic.law = law;
+    p.cohesive.stiffness = 20.0;
+    p.cohesive.contact_stiffness = 35.0;  // K_p ≠ K and β ≠ 1: the frame terms do not cancel
+    p.cohesive.beta = 0.7;
+    FemModel model(ring, p, MPI_COMM_SELF);
+    const double theta = angle * M_PI / 180.0, c = std::cos(theta), sn = std::sin(theta);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> noise(-1.0, 1.0);
+    const double amplitude = 0.2 * p.cohesive.sigma_c / p.cohesive.stiffness;
+    const std::size_t n = model.fem_mesh().n_nodes();
+    std::vector<double> u0(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = model.fem_mesh().node_x[i], y = model.fem_mesh().node_y[i];
+      u0[2 * i] = (c - 1) * x - sn * y + amplitude * noise(rng);
+      u0[2 * i + 1] = sn * x + (c - 1) * y + amplitude * noise(rng);
     }
-  const double h = 1e-9;
-  double worst = 0;
-  std::uniform_int_distribution<std::size_t> pick(0, 2 * n - 1);
-  for (int trial = 0; trial < 40; ++trial) {
-    const std::size_t i = pick(rng);
-    std::vector<double> up = u0, down = u0;
-    up[i] += h, down[i] -= h;
-    const double derivative = (energy(up) - energy(down)) / (2 * h);
-    worst = std::max(worst, std::abs(-derivative - f[i]));
+    const auto set = [&](const std::vector<double>& u) {
+      std::size_t node = 0;
+      model.set_state([&](double, double, double* du, double* dv) {
+        du[0] = u[2 * node], du[1] = u[2 * node + 1];
+        dv[0] = dv[1] = 0.0;
+        ++node;
+      });
+    };
+    const auto energy = [&](const std::vector<double>& u) {
+      set(u);
+      return model.elastic_energy() + model.cohesive_reversible_energy();
+    };
+    set(u0);
+    std::vector<double> f(2 * n);
+    double f_max = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 2; ++k) {
+        f[2 * i + static_cast<std::size_t>(k)] = model.nodal_force(i, k);
+        f_max = std::max(f_max, std::abs(model.nodal_force(i, k)));
+      }
+    const double h = 1e-9;
+    double worst = 0;
+    std::uniform_int_distribution<std::size_t> pick(0, 2 * n - 1);
+    for (int trial = 0; trial < 40; ++trial) {
+      const std::size_t i = pick(rng);
+      std::vector<double> up = u0, down = u0;
+      up[i] += h, down[i] -= h;
+      const double derivative = (energy(up) - energy(down)) / (2 * h);
+      worst = std::max(worst, std::abs(-derivative - f[i]));
+    }
+    std::printf(
+        "forces vs -dE/du by central differences (%s, rotated %.0f deg, 40 DoFs): worst "
+        "difference %.2e of max force %.2e\n",
+        to_string(law), angle, worst, f_max);
+    EXPECT_LT(worst, 1e-6 * f_max) << to_string(law);
   }
-  std::printf(
-      "forces vs -dE/du by central differences (40 DoFs): worst difference %.2e of max force "
-      "%.2e\n",
-      worst, f_max);
-  EXPECT_LT(worst, 1e-6 * f_max);
 }
 
 // A step beyond the stability limit is detected in the step where the velocities stop being
@@ -371,6 +384,9 @@ TEST(FemEnergy, ForcesAreTheExactGradientOfTheEnergy) {
 TEST(FemStability, StepBeyondTheLimitIsDetected) {
   const RingMesh ring = small_ring();
   FemParameters p;
+  // Welded links: a runaway cannot end by breaking every interface (fully separated faces meet
+  // only the soft contact penalty, which is stable at this step).
+  p.cohesive_enabled = false;
   FemModel model(ring, p, MPI_COMM_SELF);
   model.set_radial_velocity_uniform(1e-3);
   model.set_dt(3.0 * 2.0 / model.omega_max());
@@ -378,7 +394,10 @@ TEST(FemStability, StepBeyondTheLimitIsDetected) {
   while (model.state_finite() && steps < 5000) model.step(), ++steps;
   EXPECT_FALSE(model.state_finite());
   const auto [speed, node] = model.fastest_node();
-  EXPECT_TRUE(model.first_non_finite_node() >= 0 || speed > 1e100);
+  // Flagged as a non-finite or overflowing state, or (the finite-strain laws) as an element
+  // turned inside out by the runaway.
+  EXPECT_TRUE(model.first_non_finite_node() >= 0 || speed > 1e100 ||
+              model.first_inverted_element().element >= 0);
   EXPECT_GE(node, 0);
   std::printf("dt = 3 x 2/omega_max: flagged after %llu steps (fastest node %ld at %.2g)\n",
               static_cast<unsigned long long>(steps), node, speed);

@@ -89,12 +89,22 @@ TEST(CohesiveLaw, IrreversibleUnloadingAndContact) {
   EXPECT_DOUBLE_EQ(dm, d);
   EXPECT_NEAR(tn, 0.5 * t_peak, 1e-15);
   EXPECT_DOUBLE_EQ(law.dissipated_energy(dm), law.dissipated_energy(d));
-  // Compression: the penalty pushes back and nothing is damaged by it.
+  // Compression: an interface that holds pushes back with K (as in tension, no kink at δn = 0),
+  // fully separated faces with the contact penalty K_p; nothing is damaged by it.
   double fresh = 0;
   law.traction(-1e-3, 0, fresh, tn, tt);
-  EXPECT_DOUBLE_EQ(tn, -p.contact_stiffness * 1e-3);
+  EXPECT_DOUBLE_EQ(tn, -p.stiffness * 1e-3);
   EXPECT_EQ(fresh, 0.0);
-  EXPECT_DOUBLE_EQ(law.contact_energy(-1e-3), 0.5 * p.contact_stiffness * 1e-6);
+  EXPECT_DOUBLE_EQ(law.contact_energy(-1e-3, fresh), 0.5 * p.stiffness * 1e-6);
+  double damaged = dm;  // softened, not separated: still K in compression
+  law.traction(-1e-3, 0, damaged, tn, tt);
+  EXPECT_DOUBLE_EQ(tn, -p.stiffness * 1e-3);
+  EXPECT_EQ(damaged, dm);
+  double separated = 2 * law.delta_c();
+  law.traction(-1e-3, 0, separated, tn, tt);
+  EXPECT_DOUBLE_EQ(tn, -p.contact_stiffness * 1e-3);
+  EXPECT_DOUBLE_EQ(law.contact_energy(-1e-3, separated), 0.5 * p.contact_stiffness * 1e-6);
+  EXPECT_NE(p.contact_stiffness, p.stiffness);  // the two cases are told apart
 }
 
 TEST(CohesiveLaw, ImpossibleParametersNameTheKey) {
@@ -131,7 +141,7 @@ TEST(WeldedLaw, NeverDamages) {
       EXPECT_EQ(law.damage(1e3 * cohesive.delta_c()), 0.0);
       EXPECT_FALSE(law.fully_damaged(1e3 * cohesive.delta_c()));
       EXPECT_EQ(law.dissipated_energy(1e3 * cohesive.delta_c()), 0.0);
-      EXPECT_EQ(law.contact_energy(dn), 0.0);
+      EXPECT_EQ(law.contact_energy(dn, dm), 0.0);
       EXPECT_DOUBLE_EQ(law.reversible_energy(dn, dt, dm), 0.5 * (tn * dn + tt * dt));
     }
   EXPECT_FALSE(WeldedLaw::can_separate);

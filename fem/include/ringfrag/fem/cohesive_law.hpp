@@ -14,9 +14,14 @@
 // separation in mode I — is exactly G_c. Irreversible: the largest effective opening reached,
 // δmax, is kept; below it the interface unloads elastically towards the origin with the secant
 // stiffness S(δmax) = t(δmax)/δmax. Tractions are the gradient of φ = ½ S δ² at fixed δmax:
-//   t_n = S <δn>₊ + K_p <δn>₋,   t_t = S β² δt.
-// In compression (δn < 0) a penalty K_p keeps the faces apart (contact); it never damages.
-// Energy at fixed δmax: reversible ½ S δ² + ½ K_p <δn>₋², dissipated
+//   t_n = S <δn>₊ + K_c <δn>₋,   t_t = S β² δt.
+// In compression (δn < 0) the interface pushes back with K_c and is never damaged by it: an
+// interface not yet fully separated (δmax < δc; a closing crack) with its elastic stiffness
+// K_c = K, as in tension, and two fully separated faces in contact with the penalty K_c = K_p.
+// K_p is softer than K by default (5 against 50 E/l0, of the order of the elements' own
+// stiffness E/h): the impact of two fragments then lasts several steps and conserves energy
+// to ~0.5 % (with K_p = K = 50 an impact lasted ~2 steps and gained ~10 %; docs/fem.md).
+// Energy at fixed δmax: reversible ½ S δ² + ½ K_c <δn>₋², dissipated
 //   D(δmax) = σc δc (δmax − δ0) / (2 (δc − δ0))   for δ0 < δmax < δc,  G_c beyond δc,
 // which is the work along the envelope minus the recoverable ½ t(δmax) δmax.
 //
@@ -35,11 +40,11 @@
 namespace ringfrag::fem {
 
 struct CohesiveParameters {
-  double sigma_c = 0.003;           ///< peak traction σc [E]
-  double G_c = 4.5e-6;              ///< mode-I fracture energy G_c [E·l0]
-  double beta = 1.0;                ///< weight β of the tangential opening [1]
-  double stiffness = 50.0;          ///< initial stiffness K [E/l0]
-  double contact_stiffness = 50.0;  ///< penalty K_p against interpenetration [E/l0]
+  double sigma_c = 0.003;          ///< peak traction σc [E]
+  double G_c = 4.5e-6;             ///< mode-I fracture energy G_c [E·l0]
+  double beta = 1.0;               ///< weight β of the tangential opening [1]
+  double stiffness = 50.0;         ///< initial stiffness K [E/l0]
+  double contact_stiffness = 5.0;  ///< penalty K_p between fully separated faces [E/l0]
 
   /// The cohesive.* keys (except cohesive.enabled, which FemParameters binds):
   /// parameter_binding.hpp.
@@ -54,7 +59,9 @@ struct CohesiveParameters {
     b.real("cohesive.stiffness", stiffness, "E/l0", "initial (elastic) stiffness of the interfaces",
            positive);
     b.real("cohesive.contact_stiffness", contact_stiffness, "E/l0",
-           "penalty stiffness against interpenetration", Range{0.0, {}, false, false});
+           "penalty stiffness against the interpenetration of fully separated faces (an interface "
+           "not yet separated resists compression with cohesive.stiffness)",
+           Range{0.0, {}, false, false});
   }
 };
 
@@ -93,8 +100,14 @@ class CohesiveLaw {
     const double effective = std::sqrt(open * open + beta2_ * delta_t * delta_t);
     delta_max = std::max(delta_max, effective);
     const double s = secant(delta_max);
-    t_n = s * open + p_.contact_stiffness * closed;
+    t_n = s * open + compression_stiffness(delta_max) * closed;
     t_t = s * beta2_ * delta_t;
+  }
+
+  /// K_c [E/l0]: K while the interface holds (δmax < δc), the contact penalty K_p once the
+  /// faces are fully separated.
+  double compression_stiffness(double delta_max) const {
+    return delta_max < delta_c_ ? p_.stiffness : p_.contact_stiffness;
   }
 
   /// Recoverable energy per unit length [E·l0] at the openings, for the given δmax.
@@ -102,16 +115,17 @@ class CohesiveLaw {
     const double open = delta_n > 0.0 ? delta_n : 0.0;
     const double closed = delta_n < 0.0 ? delta_n : 0.0;
     return 0.5 * secant(delta_max) * (open * open + beta2_ * delta_t * delta_t) +
-           0.5 * p_.contact_stiffness * closed * closed;
+           0.5 * compression_stiffness(delta_max) * closed * closed;
   }
   /// Recoverable energy [E·l0²] of a point of tributary length `weight` [l0].
   double point_reversible_energy(double weight, double delta_n, double delta_t,
                                  double delta_max) const {
     return weight * reversible_energy(delta_n, delta_t, delta_max);
   }
-  /// Of that, the part held by the contact penalty (compression) [E·l0].
-  double contact_energy(double delta_n) const {
-    return delta_n < 0.0 ? 0.5 * p_.contact_stiffness * delta_n * delta_n : 0.0;
+  /// Of that, the part held in compression (δn < 0: a closed interface or faces in contact)
+  /// [E·l0].
+  double contact_energy(double delta_n, double delta_max) const {
+    return delta_n < 0.0 ? 0.5 * compression_stiffness(delta_max) * delta_n * delta_n : 0.0;
   }
 
   /// Energy dissipated per unit length [E·l0] once δmax has been reached.
@@ -125,7 +139,7 @@ class CohesiveLaw {
   double damage(double delta_max) const { return dissipated_energy(delta_max) / p_.G_c; }
   bool fully_damaged(double delta_max) const { return delta_max >= delta_c_; }
 
-  /// Bound for the time step: max(K, K_p) normal (opening or contact), K β² tangential.
+  /// Bound for the time step: max(K, K_p) normal (opening or compression), K β² tangential.
   InterfaceStiffness stiffness_bound() const;
   /// The law and every parameter it uses, printed exactly.
   std::string cache_key() const;
@@ -169,7 +183,7 @@ class WeldedLaw {
                                  double /*delta_max*/) const {
     return weight * 0.5 * p_.stiffness * (delta_n * delta_n + beta2_ * delta_t * delta_t);
   }
-  double contact_energy(double /*delta_n*/) const { return 0.0; }
+  double contact_energy(double /*delta_n*/, double /*delta_max*/) const { return 0.0; }
   double dissipated_energy(double /*delta_max*/) const { return 0.0; }
   double damage(double /*delta_max*/) const { return 0.0; }
   bool fully_damaged(double /*delta_max*/) const { return false; }

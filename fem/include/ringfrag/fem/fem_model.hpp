@@ -97,6 +97,17 @@ class FemModel {
   void gather_nodal_state(std::vector<double>& displacement, std::vector<double>& velocity) const;
   /// Non-finite displacement or velocity: the first bad node (global id) or -1; collective.
   long first_non_finite_node() const;
+  /// The first element (global triangle id, lowest over the ranks) found inverted (J ≤ 0) by
+  /// the force evaluation, its cell and its J; element −1 when none. Collective.
+  struct InvertedElement {
+    long element = -1;
+    long cell = -1;
+    double jacobian = 0.0;
+  };
+  InvertedElement first_inverted_element() const;
+  /// True once the last step met an inverted element on any rank (then state_finite() is
+  /// false too); the same on all ranks.
+  bool element_inverted() const { return element_inverted_; }
   /// Largest node speed and the node (global) that has it; collective.
   std::pair<double, long> fastest_node() const;
 
@@ -139,15 +150,18 @@ class FemModel {
   void setup_elements();
   void setup_interfaces();
   void compute_time_step();
-  void bulk_forces(double* f, const double* u) const;
+  /// Bulk forces; notes the first inverted element (finite-strain laws) in inverted_element_.
+  void bulk_forces(double* f, const double* u);
   void interface_forces(double* f, const double* u);
   template <class Law>
   void interface_forces(const Law& law, double* f, const double* u);
-  /// A fully separated pair whose faces are more than an element size apart: no interaction.
+  /// A fully separated pair whose copies are farther apart than fem.contact_reach times the
+  /// span of its frame (or whose frame has collapsed: the faces turned away from each other)
+  /// does not interact at all.
   template <class Law>
-  bool separated_far(const Law& law, std::size_t k, const double* u) const;
-  /// The normal opening the law sees: a pair whose contact is disarmed (it came back within an
-  /// element size already overlapping, i.e. the faces passed through each other) gets no
+  bool released(const Law& law, std::size_t k, double dn, double dt, double span) const;
+  /// The normal opening the law sees: a pair whose contact is disarmed (it came back within
+  /// reach already overlapping, i.e. the faces passed through each other) gets no
   /// penalty; contact re-arms once δn ≥ 0. Without this, a pair re-entering deep in overlap
   /// would switch on a penalty energy ½K_p δn² at once (seen: +1.5 % total energy).
   double contact_dn(std::size_t k, double dn);
@@ -195,7 +209,8 @@ class FemModel {
   std::vector<std::size_t> own_link_first_, own_link_last_;
   std::vector<std::uint8_t> own_link_broken_;
   std::size_t n_links_broken_ = 0;
-  bool local_state_finite_ = true, state_finite_ = true;
+  bool local_state_finite_ = true, state_finite_ = true, element_inverted_ = false;
+  long inverted_element_ = -1;  ///< first inverted local element seen (kept: the run stops)
   double last_break_time_ = -1.0;
 
   // Prescribed DoFs (owned local index, velocity) and the work done on them.

@@ -20,6 +20,9 @@ struct FemParameters {
   int elements_per_edge = 2;     ///< element edges per l0 of cell edge [1/l0]
   double min_edge = 0.1;         ///< cell corners closer than this are merged [l0] (fem_mesh.hpp)
   double dt_safety = 0.8;        ///< fraction of the central-difference limit 2/ω_max
+  /// A fully separated pair interacts while |Δ| ≤ ρ·|s| (opening against the span of its frame,
+  /// docs/fem.md "Contact"); bounds the frame terms the time step accounts for [1].
+  double contact_reach = 0.25;
 
   /// fem.* (except fem.wave_speed) and cohesive.*, in the order `ringfrag config` lists them.
   template <class Binder>
@@ -35,6 +38,10 @@ struct FemParameters {
            Range{0.0, 0.5, false, true});
     b.real("fem.dt_safety", dt_safety, "1",
            "time step as a fraction of the central-difference limit 2/omega_max",
+           Range{0.0, 1.0, true, false});
+    b.real("fem.contact_reach", contact_reach, "1",
+           "a fully separated interface pair acts (contact) only while its copies are closer than "
+           "this fraction of the span of its frame",
            Range{0.0, 1.0, true, false});
     b.boolean("cohesive.enabled", cohesive_enabled,
               "cohesive interfaces can open (false: links welded, unbreakable)");

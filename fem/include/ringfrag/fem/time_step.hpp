@@ -28,6 +28,22 @@ using SpringBlock = std::array<double, 3>;
 SpringBlock grounded_interface_spring(const InterfaceStiffness& k, double weight, double sx,
                                       double sy);
 
+/// The frame terms of one interface point (the forces on the neighbours pa, na, pb, nb that make
+/// the interface forces the exact gradient, fem_model.cpp) as grounded isotropic springs, for a
+/// pair whose opening is within |Δ| ≤ ρ|s| of the span |s| of its frame (fem.contact_reach; a
+/// fully separated pair farther out is released). With φ = ½ k_n δn² + ½ k_t δt² in the frame of
+/// angle θ: φ_Δθ = (k_t − k_n)(δt n + δn t), φ_θθ = (k_t − k_n)(δn² − δt²),
+/// φ_θ = (k_t − k_n) δn δt, |∂θ/∂s| = 1/|s|, |∂²θ/∂s²| = 1/|s|², so the Hessian blocks in
+/// (Δ, s) are bounded by k (ΔΔ), kρ (Δs) and 1.5 kρ² (ss), k = max(k_n, k_t). Through
+/// Δ = x_b − x_a and s = ½(x_na + x_nb − x_pa − x_pb), the block row sums (Gershgorin) give
+/// 2 k w (the ΔΔ part, in grounded_interface_spring) + 2ρ k w at a and b, and
+/// (ρ + 1.5ρ²) k w at each of the four neighbours.
+struct FrameSprings {
+  double at_pair = 0.0;       ///< isotropic stiffness added at a and at b [E]
+  double at_neighbour = 0.0;  ///< at each of pa, na, pb, nb [E]
+};
+FrameSprings grounded_frame_springs(const InterfaceStiffness& k, double weight, double reach);
+
 /// The same for the point of a point link (no frame): isotropic, bounded by the stiffer of the
 /// two directions, 2·weight·max(k_n, k_t)·I.
 SpringBlock grounded_point_link_spring(const InterfaceStiffness& k, double weight);
