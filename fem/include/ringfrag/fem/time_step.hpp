@@ -5,8 +5,10 @@
 // (½k(u_a − u_b)² ≤ k u_a² + k u_b²), so the global stiffness is bounded by the block-diagonal
 // one in the PSD sense and λ_max(M⁻¹K) ≤ max over islands of λ_max(M_c⁻¹(K_c + 2k_c)). Each
 // island's eigenproblem is solved exactly (small dense matrix, linear small-strain stiffness =
-// the St. Venant–Kirchhoff tangent at rest). The spring stiffness is the interface law's
-// stiffness bound (cohesive_law.hpp), so the step holds for any state of the interfaces.
+// the tangent of every bulk law at rest). The spring stiffness is the interface law's
+// stiffness bound (cohesive_law.hpp) plus the frame terms of a pair within reach
+// (fem.contact_reach; pairs farther out are released), so the step holds for any state of the
+// interfaces that act.
 // FemModel gathers its elements and interface points and calls these once at set-up.
 #pragma once
 
