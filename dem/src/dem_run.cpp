@@ -23,8 +23,11 @@ namespace ringfrag::dem {
 
 void declare_dem_parameters(ParameterRegistry& r) {
   declare_dem_model_parameters(r);
-  r.declare_integer("run.threads", 0, "",
-                    "OpenMP threads (0 = all cores); results do not depend on it",
+  // One thread unless asked: OpenMP threads that spin while waiting make a run on a busy
+  // machine slower than one thread (docs/dem.md, "Determinism and threads").
+  r.declare_integer("run.threads", 1, "",
+                    "OpenMP threads (0 = all cores; default 1, safe on a shared machine); results "
+                    "do not depend on it",
                     Range{0.0, 1024.0, false, false});
   r.declare_real("dem.wave_speed", 0.0, "l0/t",
                  "elastic wave speed v_e; 0 = measured on the lattice (cached)",
