@@ -3,15 +3,17 @@
 // interfaces (damage update included), link bookkeeping — for the ring R = 60, ΔR/R = 0.1 at
 // the default resolution, loaded at the default normalised rate (interfaces open during the
 // measurement). Run it on 1 and on 2 ranks:
-//   build/bench/bench_fem [steps] [R] [thickness]
-//   mpirun --oversubscribe -np 2 build/bench/bench_fem [steps] [R] [thickness]
-// (defaults 4000, 60, 0.1; e.g. `bench_fem 200 120 1` for the reference disc).
+//   build/bench/bench_fem [steps] [R] [thickness] [bulk_law]
+//   mpirun --oversubscribe -np 2 build/bench/bench_fem [steps] [R] [thickness] [bulk_law]
+// (defaults 4000, 60, 0.1, neo_hookean; e.g. `bench_fem 200 120 1` for the reference disc,
+// `bench_fem 4000 60 0.1 saint_venant_kirchhoff` for the other finite-strain law).
 #include <malloc.h>
 #include <mpi.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/fem/fem_model.hpp"
@@ -29,6 +31,18 @@ int main(int argc, char** argv) {
   mp.thickness = argc > 3 ? std::atof(argv[3]) : 0.1;
   const RingMesh mesh = build_ring_mesh(mp);
   fem::FemParameters p;
+  if (argc > 4) {
+    const std::string law = argv[4];
+    bool known = false;
+    for (const auto l : {fem::BulkLaw::neo_hookean, fem::BulkLaw::saint_venant_kirchhoff,
+                         fem::BulkLaw::small_strain})
+      if (law == fem::to_string(l)) p.elastic.law = l, known = true;
+    if (!known) {
+      std::fprintf(stderr, "bench_fem: unknown bulk law %s\n", argv[4]);
+      MPI_Finalize();
+      return 2;
+    }
+  }
   const auto setup_start = std::chrono::steady_clock::now();
   fem::FemModel model(mesh, p, MPI_COMM_WORLD);
   // Default rate 0.004 R⁻¹ v_e with v_e ≈ 1: v0 = 0.004.
