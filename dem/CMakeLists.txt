@@ -2,6 +2,7 @@
 add_library(ringfrag_dem
   src/beam_law.cpp
   src/gear_integrator.cpp
+  src/verlet_integrator.cpp
   src/contact_geometry.cpp
   src/contact_law.cpp
   src/cell_list.cpp
@@ -13,8 +14,9 @@ add_library(ringfrag_dem
 )
 target_include_directories(ringfrag_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ringfrag_dem PUBLIC ringfrag_common OpenMP::OpenMP_CXX PRIVATE ringfrag_warnings Eigen3::Eigen)
-# The beam and Gear kernels: no FMA contraction, so every instruction-set clone of the beam kernel
+# The beam, Gear and Verlet kernels: no FMA contraction, so every instruction-set clone of the beam kernel
 # (see beam_law.cpp) and every thread count gives bit-identical results; no errno from sqrt and
 # no FP-trap semantics, so the branch-free beam loop vectorises. None of these changes a value.
-set_source_files_properties(src/beam_law.cpp src/gear_integrator.cpp PROPERTIES
+set_source_files_properties(src/beam_law.cpp src/gear_integrator.cpp src/verlet_integrator.cpp
+  PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")

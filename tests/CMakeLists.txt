@@ -40,6 +40,7 @@ endif()
 # dem/
 ringfrag_add_test(test_beam_law unit/test_beam_law.cpp LIBS ringfrag_dem)
 ringfrag_add_test(test_gear unit/test_gear.cpp LIBS ringfrag_dem)
+ringfrag_add_test(test_verlet unit/test_verlet.cpp LIBS ringfrag_dem)
 ringfrag_add_test(test_contact unit/test_contact.cpp LIBS ringfrag_dem CGAL::CGAL)
 ringfrag_add_test(test_dem_physics physics/test_dem_physics.cpp LIBS ringfrag_dem)
 ringfrag_add_test(test_dem_phenomenology physics/test_dem_phenomenology.cpp LIBS ringfrag_dem)

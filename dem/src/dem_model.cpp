@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <variant>
 
 namespace ringfrag::dem {
 
@@ -67,12 +68,18 @@ DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
     omega_max_contact_ = estimate_contact_omega_max(x0, y0);
     omega_max_ = std::max(omega_max_, omega_max_contact_);
   }
-  dt_ = gear6_time_step(omega_max_, parameters.dt_safety);
-  gear_ = GearIntegrator6(3 * n_, dt_);
+  // dt = run.dt_safety × (the integrator's stability limit in ω·dt) / ω_max.
+  if (parameters.integrator == TimeIntegrator::gear6) {
+    dt_ = gear6_time_step(omega_max_, parameters.dt_safety);
+    integrator_ = GearIntegrator6(3 * n_, dt_);
+  } else {
+    dt_ = verlet_time_step(omega_max_, parameters.dt_safety);
+    integrator_ = VelocityVerlet(3 * n_, dt_);
+  }
   std::vector<double> q(3 * n_, 0.0), v(3 * n_, 0.0);
   std::copy(x0.begin(), x0.end(), q.begin());
   std::copy(y0.begin(), y0.end(), q.begin() + static_cast<std::ptrdiff_t>(n_));
-  gear_.initialize(q.data(), v.data());
+  initialize_integrator(q.data(), v.data());  // at rest: the accelerations vanish
   force_x_.assign(n_, 0.0);
   force_y_.assign(n_, 0.0);
   torque_.assign(n_, 0.0);
@@ -202,15 +209,24 @@ void DemModel::set_velocity(const std::vector<double>& vx, const std::vector<dou
   for (std::size_t b = 0; b < n_; ++b)
     if (!std::isfinite(vx[b]) || !std::isfinite(vy[b]) || !std::isfinite(omega[b]))
       throw std::invalid_argument(fmt::format("set_velocity: non-finite velocity of body {}", b));
-  std::vector<double> q(gear_.position(), gear_.position() + 3 * n_), v(3 * n_);
+  std::vector<double> q(positions(), positions() + 3 * n_), v(3 * n_);
   std::copy(vx.begin(), vx.end(), v.begin());
   std::copy(vy.begin(), vy.end(), v.begin() + static_cast<std::ptrdiff_t>(n_));
   std::copy(omega.begin(), omega.end(), v.begin() + static_cast<std::ptrdiff_t>(2 * n_));
+  if (auto* verlet = std::get_if<VelocityVerlet>(&integrator_)) {
+    // Verlet needs q, q' and the accelerations of this state, which its first kick uses.
+    verlet->initialize(q.data(), v.data());
+    compute_forces();
+    verlet->initialize(q.data(), v.data(), acceleration_.data());
+    rebuild_needed_ = true;
+    return;
+  }
+  auto& gear = std::get<GearIntegrator6>(integrator_);
   // Consistent start (see gear_integrator.hpp: a missing r_k costs global order): r2 from the
   // accelerations of the current state, r3 from the jerk da/dt = (a(q + h v) − a(q − h v))/(2h),
   // a central difference along the initial motion with displacements of 1e-7 l0 (truncation
   // O(h²), round-off ~1e-9 relative). r4 = r5 = 0 then limit the start-up error to O(dt³).
-  gear_.initialize(q.data(), v.data());
+  gear.initialize(q.data(), v.data());
   compute_forces();
   const std::vector<double> a0 = acceleration_;
   double v_max = 0;
@@ -221,14 +237,14 @@ void DemModel::set_velocity(const std::vector<double>& vx, const std::vector<dou
     std::vector<double> shifted(3 * n_);
     for (double sign : {1.0, -1.0}) {
       for (std::size_t k = 0; k < 3 * n_; ++k) shifted[k] = q[k] + sign * h * v[k];
-      gear_.initialize(shifted.data(), v.data());
+      gear.initialize(shifted.data(), v.data());
       rebuild_needed_ = true;
       compute_forces();
       for (std::size_t k = 0; k < 3 * n_; ++k) jerk[k] += sign * acceleration_[k] / (2 * h);
     }
   }
-  gear_.initialize(q.data(), v.data(), a0.data());
-  gear_.set_derivative(3, jerk.data());
+  gear.initialize(q.data(), v.data(), a0.data());
+  gear.set_derivative(3, jerk.data());
   acceleration_ = a0;
   rebuild_needed_ = true;
 }
@@ -263,7 +279,7 @@ void DemModel::prescribe_x_velocity(const std::vector<int>& bodies, double speed
 
 void DemModel::rebuild_contact_list() {
   check_finite_positions();
-  const double* q = gear_.position();
+  const double* q = positions();
   const double half_skin = 0.5 * parameters_.contact_skin;
   for (std::size_t b = 0; b < n_; ++b) {
     reference_x_[b] = q[b];
@@ -339,7 +355,7 @@ void DemModel::record_residual_overlaps() {
 }
 
 void DemModel::transform_polygon(std::size_t b, Vec2* out) const {
-  const double* q = gear_.position();
+  const double* q = positions();
   const double s = std::sin(q[2 * n_ + b]), c = std::cos(q[2 * n_ + b]);
   const double cx = q[b], cy = q[n_ + b];
   const std::size_t k0 = mesh_.vertex_offset[b], nv = mesh_.vertex_offset[b + 1] - k0;
@@ -348,21 +364,33 @@ void DemModel::transform_polygon(std::size_t b, Vec2* out) const {
               cy + s * local_x_[k0 + k] + c * local_y_[k0 + k]};
 }
 
+void DemModel::initialize_integrator(const double* q, const double* v, const double* a) {
+  std::visit([&](auto& integrator) { integrator.initialize(q, v, a); }, integrator_);
+}
+
+DemModel::ForceVelocity DemModel::force_velocity() const {
+  if (const auto* verlet = std::get_if<VelocityVerlet>(&integrator_))
+    return {verlet->force_velocity(), 1.0};
+  return {std::get<GearIntegrator6>(integrator_).scaled_derivative(1), 1.0 / dt_};
+}
+
 ContactBody DemModel::contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices,
-                                   Vec2 centroid, const double* r1, double inv_dt) const {
+                                   Vec2 centroid, ForceVelocity velocity) const {
+  const double* v = velocity.values;
+  const double scale = velocity.scale;
   ContactBody c;
   c.vertices = polygon;
   c.n_vertices = n_vertices;
   c.centroid = centroid;
-  c.velocity = {r1[body] * inv_dt, r1[n_ + body] * inv_dt};
-  c.angular_velocity = r1[2 * n_ + body] * inv_dt;
+  c.velocity = {v[body] * scale, v[n_ + body] * scale};
+  c.angular_velocity = v[2 * n_ + body] * scale;
   c.area = area_[body];
   c.mass = mass_[body];
   return c;
 }
 
 void DemModel::compute_contact_forces() {
-  const double* q = gear_.position();
+  const double* q = positions();
   {
     ScopedSectionTimer timer(times_, Section::contact_search);
     if (!rebuild_needed_) {
@@ -384,8 +412,7 @@ void DemModel::compute_contact_forces() {
   }
 
   ScopedSectionTimer timer(times_, Section::contact_forces);
-  const double* r1 = gear_.scaled_derivative(1);
-  const double inv_dt = 1.0 / dt_;
+  const ForceVelocity velocity = force_velocity();
   const auto n_pairs = static_cast<std::ptrdiff_t>(candidates_.size());
   const std::uint8_t* intact = beams_.intact.data();
 #pragma omp parallel for schedule(dynamic, 256)
@@ -412,8 +439,8 @@ void DemModel::compute_contact_forces() {
     for (std::size_t k = 0; k < ni; ++k) max_i = std::max(max_i, dot(poly_i[k] - ci, d));
     for (std::size_t k = 0; k < nj; ++k) min_j = std::min(min_j, dot(poly_j[k] - ci, d));
     if (max_i <= min_j) continue;
-    const ContactBody a = contact_body(i, poly_i, ni, ci, r1, inv_dt);
-    const ContactBody b = contact_body(j, poly_j, nj, cj, r1, inv_dt);
+    const ContactBody a = contact_body(i, poly_i, ni, ci, velocity);
+    const ContactBody b = contact_body(j, poly_j, nj, cj, velocity);
     if (beam < 0) {
       if (contact_force(a, b, parameters_.contact, pair_force_[p])) pair_active_[p] = 1;
       continue;
@@ -451,7 +478,7 @@ void DemModel::compute_contact_forces() {
 void DemModel::compute_forces() {
   {
     ScopedSectionTimer timer(times_, Section::beam_forces);
-    const double* q = gear_.position();
+    const double* q = positions();
     compute_beam_forces(beams_, q, q + n_, q + 2 * n_);
     gather_beam_forces(beams_, force_x_.data(), force_y_.data(), torque_.data(), false);
   }
@@ -468,7 +495,7 @@ void DemModel::compute_forces() {
 }
 
 void DemModel::check_finite_positions() const {
-  const double* q = gear_.position();
+  const double* q = positions();
   for (std::size_t b = 0; b < n_; ++b) {
     if (!std::isfinite(q[b]) || !std::isfinite(q[n_ + b]) || !std::isfinite(q[2 * n_ + b]))
       throw InstabilityError(
@@ -503,7 +530,7 @@ void DemModel::check_finite() const {
 void DemModel::step() {
   {
     ScopedSectionTimer timer(times_, Section::integration);
-    gear_.predict();
+    std::visit([](auto& integrator) { integrator.predict(); }, integrator_);
   }
 
   compute_forces();
@@ -511,17 +538,19 @@ void DemModel::step() {
 
   {
     ScopedSectionTimer timer(times_, Section::integration);
-    gear_.correct(acceleration_.data());
+    std::visit([&](auto& integrator) { integrator.correct(acceleration_.data()); }, integrator_);
     time_ += dt_;
     ++steps_;
     if (!driven_.empty()) {
-      // Piston: overwrite the driven x dofs with the prescribed motion (r2..r5 = 0).
-      for (std::size_t k = 0; k < driven_.size(); ++k) {
-        const auto dof = static_cast<std::size_t>(driven_[k]);
-        gear_.scaled_derivative(0)[dof] = driven_x0_[k] + driven_speed_ * (time_ - driven_since_);
-        gear_.scaled_derivative(1)[dof] = driven_speed_ * dt_;
-        for (int r = 2; r < GearIntegrator6::n_values; ++r) gear_.scaled_derivative(r)[dof] = 0.0;
-      }
+      // Piston: overwrite the driven x dofs with the prescribed motion (no acceleration).
+      std::visit(
+          [&](auto& integrator) {
+            for (std::size_t k = 0; k < driven_.size(); ++k)
+              integrator.set_uniform_motion(static_cast<std::size_t>(driven_[k]),
+                                            driven_x0_[k] + driven_speed_ * (time_ - driven_since_),
+                                            driven_speed_);
+          },
+          integrator_);
     }
     dissipated_contact_ += contact_dissipation_rate_ * dt_;
   }
@@ -550,7 +579,7 @@ double DemModel::kinetic_energy() const {
 double DemModel::elastic_energy() const {
   // Evaluated into nothing but the sum: observing leaves the per-beam results of the latest
   // force evaluation (the predicted state) in place.
-  const double* q = gear_.position();
+  const double* q = positions();
   return total_beam_energy(beams_, q, q + n_, q + 2 * n_);
 }
 

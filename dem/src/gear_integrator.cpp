@@ -122,6 +122,12 @@ void GearIntegrator6::correct(const double* acceleration) {
   }
 }
 
+void GearIntegrator6::set_uniform_motion(std::size_t dof, double position, double velocity) {
+  value_[0][dof] = position;
+  value_[1][dof] = velocity * dt_;
+  for (std::size_t k = 2; k < value_.size(); ++k) value_[k][dof] = 0.0;
+}
+
 void GearIntegrator6::copy_velocity(double* out) const {
   const auto n = static_cast<std::ptrdiff_t>(n_dofs_);
   const double* r1 = value_[1].data();

@@ -181,11 +181,14 @@ double cached_wave_speed(const ModelParameters& material, const MeshParameters& 
                          bool* from_cache) {
   // Everything the probe depends on, printed exactly (shortest round-trip form). The leading
   // version is bumped whenever the model's numerics change, so that no stale value is reused.
-  const std::string key =
+  // The integrator changes the probe's front in the last digits (its dispersion at its own
+  // dt), so Verlet runs get their own entry; the gear6 key is the one used before.
+  std::string key =
       fmt::format("v2 rho={} E={} lattice={} disorder={} min_area={}", material.density,
                   material.beam.young_modulus,
                   lattice.lattice == LatticeType::poisson ? "poisson" : "vectorizable",
                   lattice.disorder, lattice.min_area);
+  if (material.integrator == TimeIntegrator::verlet) key += " integrator=verlet";
   return cached_value(
       key, [&] { return measure_wave_speed(material, lattice); }, from_cache);
 }

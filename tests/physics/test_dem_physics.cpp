@@ -88,6 +88,39 @@ TEST(DemPhysics, UnbreakableRingConservesEnergyOverTenBreathingPeriods) {
   EXPECT_EQ(model.n_beams_broken(), 0u);
 }
 
+TEST(DemPhysics, UnbreakableRingConservesEnergyWithVerlet) {
+  // The same ring with the symplectic velocity Verlet at its default step (ω_max·dt ≈ 0.67, 6.5×
+  // the Gear step). Its energy error does not accumulate: it oscillates with relative amplitude
+  // ~(ω·dt)²/4 of the modes that carry the energy. The radial kick puts it in the breathing mode
+  // (ω·dt ≈ 7·10⁻³: ~10⁻⁵) and in the lattice modes near ω_max that the disordered cells excite
+  // with a small share of the energy; measured 3.0e-6. Bound 1e-4 as for Gear (a force that is
+  // not the gradient of the energy would drift past it), and
+  // the error over the last period must be no larger than over the first few (no drift).
+  const RingMesh mesh = build_ring_mesh(ring(15, 0.2));
+  ModelParameters m = unbreakable();
+  m.integrator = TimeIntegrator::verlet;
+  DemModel model(mesh, m);
+  ModelParameters gear = unbreakable();
+  EXPECT_NEAR(model.time_step() / DemModel(mesh, gear).time_step(), 2.0 / 0.31, 1e-12);
+  model.set_radial_velocity_uniform(1e-3);
+  const double e0 = mechanical_energy(model);
+  const double v_e = 0.925;  // approximate; only sets the run length
+  const double period = 2 * M_PI * (15 - 1.5) / v_e;
+  double worst = 0, worst_early = 0, worst_late = 0;
+  while (model.time() < 10 * period) {
+    model.advance(31);
+    const double error = std::abs(mechanical_energy(model) - e0) / e0;
+    worst = std::max(worst, error);
+    if (model.time() < 2 * period) worst_early = std::max(worst_early, error);
+    if (model.time() > 8 * period) worst_late = std::max(worst_late, error);
+  }
+  std::cout << "Verlet: relative energy error over ten periods: " << worst << " (first two "
+            << worst_early << ", last two " << worst_late << "), " << model.n_steps() << " steps\n";
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_LT(worst_late, 1.5 * worst_early);
+  EXPECT_EQ(model.n_beams_broken(), 0u);
+}
+
 TEST(DemPhysics, MomentumIsConservedWhileTheRingBreaksWithContacts) {
   // Beam and contact forces come in equal and opposite pairs acting at the same point, so the
   // total force and torque vanish at every evaluation. Linear momentum is then conserved by the
@@ -166,6 +199,20 @@ TEST(DemPhysics, MeasuredWaveSpeedMatchesTheStaticModulus) {
   stiff.beam.young_modulus = 2.0;
   stiff.density = 4.0;
   EXPECT_NEAR(measure_wave_speed(stiff, lattice), v_e / std::sqrt(2.0), 1e-6 * v_e);
+}
+
+TEST(DemPhysics, VerletDrivesThePistonToTheSameWaveSpeed) {
+  // The probe's piston dofs with velocity Verlet: the front must travel at the speed the Gear
+  // scheme measures. Both resolve the front (a few hundred steps per l0/v_e at either dt); the
+  // schemes' different dispersion at the lattice scale moves the half-amplitude arrival by
+  // less than 1 %.
+  const MeshParameters lattice;
+  ModelParameters verlet;
+  verlet.integrator = TimeIntegrator::verlet;
+  const double v_gear = measure_wave_speed(ModelParameters{}, lattice);
+  const double v_verlet = measure_wave_speed(verlet, lattice);
+  std::cout << "wave speed: gear6 " << v_gear << ", verlet " << v_verlet << "\n";
+  EXPECT_NEAR(v_verlet, v_gear, 0.01 * v_gear);
 }
 
 TEST(DemPhysics, ThinRingBreathesAtTheMeasuredWaveSpeed) {
@@ -247,11 +294,17 @@ TEST(DemPhysics, NanIsDetectedWithTheStep) {
   }
 }
 
-TEST(DemPhysics, ResultsAreBitIdenticalForOneAndTwoThreads) {
+class DemThreads : public ::testing::TestWithParam<TimeIntegrator> {};
+
+TEST_P(DemThreads, ResultsAreBitIdenticalForOneAndTwoThreads) {
   const RingMesh mesh = build_ring_mesh(ring(20, 0.2, 5));
+  ModelParameters parameters;
+  parameters.integrator = GetParam();
+  parameters.contact.damping = 0.3;  // the velocity-dependent forces too
+  parameters.contact.friction = 0.5;
   auto run = [&](int threads) {
     omp_set_num_threads(threads);
-    DemModel model(mesh, ModelParameters{});
+    DemModel model(mesh, parameters);
     model.set_radial_velocity_uniform(0.02);
     model.advance(3000);
     std::vector<double> state;
@@ -266,3 +319,9 @@ TEST(DemPhysics, ResultsAreBitIdenticalForOneAndTwoThreads) {
   ASSERT_EQ(one.first.size(), two.first.size());
   for (std::size_t k = 0; k < one.first.size(); ++k) ASSERT_EQ(one.first[k], two.first[k]) << k;
 }
+
+INSTANTIATE_TEST_SUITE_P(DemPhysics, DemThreads,
+                         ::testing::Values(TimeIntegrator::gear6, TimeIntegrator::verlet),
+                         [](const ::testing::TestParamInfo<TimeIntegrator>& param) {
+                           return param.param == TimeIntegrator::gear6 ? "gear6" : "verlet";
+                         });

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <variant>
 #include <vector>
 
 #include "ringfrag/common/config.hpp"
@@ -21,8 +22,15 @@
 #include "ringfrag/dem/cell_list.hpp"
 #include "ringfrag/dem/contact_law.hpp"
 #include "ringfrag/dem/gear_integrator.hpp"
+#include "ringfrag/dem/verlet_integrator.hpp"
 
 namespace ringfrag::dem {
+
+/// Time integrator of the rigid polygons (run.integrator; docs/dem.md "Integrators").
+enum class TimeIntegrator {
+  gear6,  ///< 6-value Gear predictor–corrector (gear_integrator.hpp), stable to ω·dt ≈ 0.31
+  verlet  ///< velocity Verlet (verlet_integrator.hpp), symplectic, stable to ω·dt = 2
+};
 
 /// Physical and numerical parameters of the model (no loading, no output). The defaults live
 /// only in the member initialisers; bind() lists every configuration key (see dem_parameters.hpp).
@@ -31,11 +39,17 @@ struct ModelParameters {
   BeamParameters beam;
   bool contact_enabled = true;
   ContactParameters contact;
-  double contact_skin = 0.3;                    ///< Verlet skin of the contact candidate list [l0]
-  double dt_safety = gear6_recommended_safety;  ///< fraction of the Gear stability limit
+  double contact_skin = 0.3;  ///< Verlet skin of the contact candidate list [l0]
+  TimeIntegrator integrator = TimeIntegrator::gear6;
+  /// Fraction of the integrator's stability limit at the stiffest mode: dt = dt_safety ·
+  /// (0.31 for gear6, 2 for verlet)/ω_max. The default is both schemes' recommended value.
+  double dt_safety = gear6_recommended_safety;
+  static_assert(gear6_recommended_safety == verlet_recommended_safety,
+                "one run.dt_safety default serves both integrators");
 
   /// material.density (declared with the mesh's material.* keys, only read here), beam.*,
-  /// contact.*, run.dt_safety, in the order `ringfrag config --defaults` prints them.
+  /// contact.*, run.integrator, run.dt_safety, in the order `ringfrag config --defaults` prints
+  /// them.
   template <class Binder>
   void bind(Binder& b) {
     b.shared_real("material.density", density);
@@ -44,8 +58,13 @@ struct ModelParameters {
     contact.bind(b);
     b.real("contact.skin", contact_skin, "l0", "Verlet skin of the contact candidate list",
            Range{0.0, 5.0, true, false});
+    b.choice("run.integrator", integrator,
+             "time integrator of the polygons: gear6 (Gear predictor-corrector) or verlet "
+             "(symplectic velocity Verlet)",
+             {{TimeIntegrator::gear6, "gear6"}, {TimeIntegrator::verlet, "verlet"}});
     b.real("run.dt_safety", dt_safety, "1",
-           "time step as a fraction of the Gear stability limit at the stiffest mode",
+           "time step as a fraction of the integrator's stability limit at the stiffest mode "
+           "(omega dt = 0.31 for gear6, 2 for verlet)",
            Range{0.0, 1.0, true, false});
   }
 };
@@ -84,12 +103,13 @@ class DemModel {
   double omega_max() const { return omega_max_; }
   double omega_max_beams() const { return omega_max_beams_; }
   double omega_max_contact() const { return omega_max_contact_; }
-  double x(std::size_t b) const { return gear_.position(b); }
-  double y(std::size_t b) const { return gear_.position(n_ + b); }
-  double phi(std::size_t b) const { return gear_.position(2 * n_ + b); }
-  double vx(std::size_t b) const { return gear_.velocity(b); }
-  double vy(std::size_t b) const { return gear_.velocity(n_ + b); }
-  double omega(std::size_t b) const { return gear_.velocity(2 * n_ + b); }
+  TimeIntegrator integrator() const { return parameters_.integrator; }
+  double x(std::size_t b) const { return positions()[b]; }
+  double y(std::size_t b) const { return positions()[n_ + b]; }
+  double phi(std::size_t b) const { return positions()[2 * n_ + b]; }
+  double vx(std::size_t b) const { return velocity(b); }
+  double vy(std::size_t b) const { return velocity(n_ + b); }
+  double omega(std::size_t b) const { return velocity(2 * n_ + b); }
   const std::vector<double>& mass() const { return mass_; }
   const std::vector<double>& inertia() const { return inertia_; }
   const BeamSet& beams() const { return beams_; }
@@ -125,9 +145,26 @@ class DemModel {
   /// Throws InstabilityError naming the first body with a non-finite position.
   void check_finite_positions() const;
   void record_residual_overlaps();
-  /// The contact law's view of a body (r1: scaled velocities of the integrator).
+  /// The velocities the forces see, as values · scale: Gear's predicted r1 with 1/dt, Verlet's v*
+  /// with 1 (see verlet_integrator.hpp).
+  struct ForceVelocity {
+    const double* values;
+    double scale;
+  };
+  ForceVelocity force_velocity() const;
+  /// The contact law's view of a body.
   ContactBody contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices,
-                           Vec2 centroid, const double* r1, double inv_dt) const;
+                           Vec2 centroid, ForceVelocity velocity) const;
+  // The one access to the integrator's state (dofs x[0..n), y[n..2n), φ[2n..3n)).
+  const double* positions() const {
+    return std::visit([](const auto& integrator) { return integrator.position(); }, integrator_);
+  }
+  double velocity(std::size_t dof) const {
+    return std::visit([dof](const auto& integrator) { return integrator.velocity(dof); },
+                      integrator_);
+  }
+  /// Starts the integrator from q, q' (and a when given): see the integrators' initialize.
+  void initialize_integrator(const double* q, const double* v, const double* a = nullptr);
   double estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   double estimate_contact_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   /// Body b's polygon in world coordinates at the current state.
@@ -143,7 +180,8 @@ class DemModel {
   std::vector<Vec2> world_;  // polygons in world coordinates at the last contact rebuild
 
   BeamSet beams_;
-  GearIntegrator6 gear_;  // dofs: x[0..n), y[n..2n), φ[2n..3n)
+  // dofs: x[0..n), y[n..2n), φ[2n..3n); one dispatch per phase of the step, none per dof.
+  std::variant<GearIntegrator6, VelocityVerlet> integrator_;
   double dt_ = 0.0;
   double omega_max_ = 0.0;
   double omega_max_beams_ = 0.0;

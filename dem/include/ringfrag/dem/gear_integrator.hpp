@@ -78,6 +78,10 @@ class GearIntegrator6 {
   /// Corrects with the accelerations a (size()) evaluated at the predicted state. OpenMP.
   void correct(const double* acceleration);
 
+  /// Puts one dof on the path of constant velocity: r0 = q, r1 = dt·q', r2..r5 = 0 (a driven
+  /// dof).
+  void set_uniform_motion(std::size_t dof, double position, double velocity);
+
   /// q (predicted between predict and correct, corrected afterwards).
   const double* position() const { return value_[0].data(); }
   double position(std::size_t dof) const { return value_[0][dof]; }

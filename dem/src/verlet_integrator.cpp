@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Velocity Verlet; see verlet_integrator.hpp for the scheme and its limits.
+#include "ringfrag/dem/verlet_integrator.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <stdexcept>
+
+namespace ringfrag::dem {
+
+namespace {
+
+// Below this many dofs the OpenMP fork costs more than the loop (as for the Gear scheme).
+constexpr std::ptrdiff_t parallel_threshold = 8192;
+
+}  // namespace
+
+double verlet_time_step(double omega_max, double safety) {
+  if (!(omega_max > 0.0) || !std::isfinite(omega_max)) {
+    throw std::invalid_argument("verlet_time_step: omega_max must be finite and > 0");
+  }
+  if (!(safety > 0.0 && safety <= 1.0)) {
+    throw std::invalid_argument("verlet_time_step: safety must be in (0, 1]");
+  }
+  return safety * verlet_max_stable_omega_dt / omega_max;
+}
+
+VelocityVerlet::VelocityVerlet(std::size_t n_dofs, double dt) : n_dofs_(n_dofs) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    std::ostringstream message;
+    message.precision(17);
+    message << "Verlet integrator time step dt = " << dt
+            << " is invalid: it must be finite and > 0";
+    throw std::invalid_argument(message.str());
+  }
+  dt_ = dt;
+  position_.assign(n_dofs, 0.0);
+  velocity_.assign(n_dofs, 0.0);
+  acceleration_.assign(n_dofs, 0.0);
+  force_velocity_.assign(n_dofs, 0.0);
+}
+
+void VelocityVerlet::initialize(const double* position, const double* velocity,
+                                const double* acceleration) {
+  for (std::size_t i = 0; i < n_dofs_; ++i) {
+    position_[i] = position[i];
+    velocity_[i] = velocity[i];
+    acceleration_[i] = acceleration != nullptr ? acceleration[i] : 0.0;
+    force_velocity_[i] = velocity[i];
+  }
+}
+
+void VelocityVerlet::predict() {
+  const auto n = static_cast<std::ptrdiff_t>(n_dofs_);
+  double* q = position_.data();
+  double* v = velocity_.data();
+  double* v_force = force_velocity_.data();
+  const double* a = acceleration_.data();
+  const double dt = dt_, half_dt = 0.5 * dt_;
+#pragma omp parallel for simd schedule(static) if (n >= parallel_threshold)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double kick = half_dt * a[i];
+    v[i] += kick;
+    q[i] += dt * v[i];
+    v_force[i] = v[i] + kick;
+  }
+}
+
+void VelocityVerlet::correct(const double* acceleration) {
+  const auto n = static_cast<std::ptrdiff_t>(n_dofs_);
+  double* v = velocity_.data();
+  double* a = acceleration_.data();
+  const double half_dt = 0.5 * dt_;
+#pragma omp parallel for simd schedule(static) if (n >= parallel_threshold)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    a[i] = acceleration[i];
+    v[i] += half_dt * a[i];
+  }
+}
+
+void VelocityVerlet::set_uniform_motion(std::size_t dof, double position, double velocity) {
+  position_[dof] = position;
+  velocity_[dof] = velocity;
+  acceleration_[dof] = 0.0;
+  force_velocity_[dof] = velocity;
+}
+
+}  // namespace ringfrag::dem
