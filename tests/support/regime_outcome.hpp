@@ -7,6 +7,7 @@
 
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/method.hpp"
@@ -20,9 +21,11 @@ struct RegimeOutcome {
 };
 
 /// Runs the ring R = 30, ΔR/R = 0.1 at normalised `rate` for lattice seeds 1..seeds with the
-/// registered `method` (on this process alone, no outputs kept) and averages. Every run must keep
-/// its energy balance below 1 % (fragmenting runs of both methods stay below a few 1e-3).
-inline RegimeOutcome mean_outcome(const Method& method, double rate, int seeds) {
+/// registered `method` (on this process alone, no outputs kept) and averages; `extra` "key=value"
+/// settings come last and override these. Every run must keep its energy balance below 1 %
+/// (fragmenting runs of both methods stay below a few 1e-3).
+inline RegimeOutcome mean_outcome(const Method& method, double rate, int seeds,
+                                  const std::vector<std::string>& extra = {}) {
   ParameterRegistry registry;
   declare_mesh_parameters(registry);
   declare_run_parameters(registry);
@@ -32,10 +35,11 @@ inline RegimeOutcome mean_outcome(const Method& method, double rate, int seeds) 
   control.communicator = Communicator::self;
   RegimeOutcome mean;
   for (int seed = 1; seed <= seeds; ++seed) {
-    const Config config =
-        load_config(registry, std::nullopt,
-                    {"ring.R=30", "ring.thickness=0.1", "lattice.seed=" + std::to_string(seed),
-                     "load.strain_rate=" + std::to_string(rate), "run.snapshots=0"});
+    std::vector<std::string> settings = {
+        "ring.R=30", "ring.thickness=0.1", "lattice.seed=" + std::to_string(seed),
+        "load.strain_rate=" + std::to_string(rate), "run.snapshots=0"};
+    settings.insert(settings.end(), extra.begin(), extra.end());
+    const Config config = load_config(registry, std::nullopt, settings);
     const RunSummary s = method.run(config, control).summary;
     EXPECT_LT(s.energy.balance_error, 0.01) << "rate " << rate;
     mean.fragments += static_cast<double>(s.fragments.total) / seeds;
@@ -43,6 +47,7 @@ inline RegimeOutcome mean_outcome(const Method& method, double rate, int seeds) 
     mean.fraction_spanning += s.fragments.fraction_spanning / seeds;
     mean.fraction_powder += s.fragments.fraction_powder / seeds;
   }
+  for (const auto& setting : extra) std::cout << setting << " ";
   std::cout << "rate " << rate << ": fragments " << mean.fragments << ", spanning " << mean.spanning
             << ", spanning mass " << mean.fraction_spanning << ", powder mass "
             << mean.fraction_powder << "\n";
