@@ -10,7 +10,7 @@
 
 namespace ringfrag::dem {
 
-/// beam.*, contact.*, run.dt_safety, with the defaults of a default-constructed
+/// beam.*, contact.*, run.integrator, run.dt_safety, with the defaults of a default-constructed
 /// ModelParameters (material.density is declared with the mesh parameters).
 void declare_dem_model_parameters(ParameterRegistry& registry);
 

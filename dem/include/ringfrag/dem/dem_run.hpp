@@ -12,7 +12,7 @@
 
 namespace ringfrag::dem {
 
-/// beam.*, contact.*, run.dt_safety (declare_dem_model_parameters), run.threads and
+/// beam.*, contact.*, run.integrator, run.dt_safety (declare_dem_model_parameters), run.threads and
 /// dem.wave_speed (the shared load.* and run.* keys come from declare_run_parameters).
 /// model_parameters_from_config is in dem_parameters.hpp.
 void declare_dem_parameters(ParameterRegistry& registry);
