@@ -23,10 +23,9 @@
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/method.hpp"
 #include "ringfrag/common/parameters.hpp"
+#include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_result.hpp"
 #include "ringfrag/dem/dem_method.hpp"
-
-#include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/dem/dem_model.hpp"
 
 using namespace ringfrag;
@@ -78,12 +77,12 @@ void run_breaking(const BreakingCase& c, const std::string& integrator, int thre
   declare_mesh_parameters(registry);
   declare_run_parameters(registry);
   method.declare_parameters(registry);
-  const Config config = load_config(
-      registry, std::nullopt,
-      {"ring.R=120", "ring.thickness=" + std::to_string(c.thickness),
-       "load.strain_rate=" + std::to_string(c.rate), "run.t_max=1", "run.t_min=0",
-       "run.snapshots=0", "run.threads=" + std::to_string(threads),
-       "run.integrator=" + integrator});
+  const Config config =
+      load_config(registry, std::nullopt,
+                  {"ring.R=120", "ring.thickness=" + std::to_string(c.thickness),
+                   "load.strain_rate=" + std::to_string(c.rate), "run.t_max=1", "run.t_min=0",
+                   "run.snapshots=0", "run.threads=" + std::to_string(threads),
+                   "run.integrator=" + integrator});
   RunControl control;
   control.keep_outputs = false;
   control.communicator = Communicator::self;
