@@ -17,47 +17,67 @@ namespace {
 /// are read (version 1 summaries carry the DEM key names).
 constexpr std::int64_t kStoreFormatVersion = 3;
 
+/// The grid-point columns of GROUP (/runs, /failed_runs): run_id, thickness,
+/// strain_rate_normalized, realization, seed.
+template <class Map>
+void write_point_columns(Hdf5File& h5, const std::string& group, const Map& runs) {
+  std::vector<std::int64_t> run_id, realization, seed;
+  std::vector<double> thickness, rate;
+  for (const auto& [id, r] : runs) {
+    run_id.push_back(static_cast<std::int64_t>(id));
+    realization.push_back(static_cast<std::int64_t>(r.point.realization));
+    seed.push_back(static_cast<std::int64_t>(r.point.seed));
+    thickness.push_back(r.point.thickness);
+    rate.push_back(r.point.rate);
+  }
+  h5.write(group + "/run_id", run_id);
+  h5.write(group + "/thickness", thickness);
+  h5.write(group + "/strain_rate_normalized", rate);
+  h5.write(group + "/realization", realization);
+  h5.write(group + "/seed", seed);
+}
+
+/// The grid points written by write_point_columns (grid indices are not stored).
+std::vector<SweepPoint> read_point_columns(const Hdf5File& h5, const std::string& group) {
+  const auto run_id = h5.read_integers(group + "/run_id");
+  const auto thickness = h5.read_doubles(group + "/thickness");
+  const auto rate = h5.read_doubles(group + "/strain_rate_normalized");
+  const auto realization = h5.read_integers(group + "/realization");
+  const auto seed = h5.read_integers(group + "/seed");
+  std::vector<SweepPoint> points(run_id.size());
+  for (std::size_t k = 0; k < run_id.size(); ++k) {
+    points[k].run_id = static_cast<std::size_t>(run_id[k]);
+    points[k].thickness = thickness[k];
+    points[k].rate = rate[k];
+    points[k].realization = static_cast<std::size_t>(realization[k]);
+    points[k].seed = static_cast<std::uint64_t>(seed[k]);
+  }
+  return points;
+}
+
 /// /failed_runs: the grid point and wall time of each failed run as columns, its failure fields
 /// (failure_json) as one JSON array.
 void write_failed_runs(Hdf5File& h5, const std::map<std::size_t, FailedRun>& failed) {
-  std::vector<std::int64_t> run_id, realization, seed;
-  std::vector<double> thickness, rate, wall;
+  write_point_columns(h5, "/failed_runs", failed);
+  std::vector<double> wall;
   nlohmann::json failures = nlohmann::json::array();
   for (const auto& [id, f] : failed) {
-    run_id.push_back(static_cast<std::int64_t>(id));
-    realization.push_back(static_cast<std::int64_t>(f.point.realization));
-    seed.push_back(static_cast<std::int64_t>(f.point.seed));
-    thickness.push_back(f.point.thickness);
-    rate.push_back(f.point.rate);
     wall.push_back(f.wall_time_s);
     failures.push_back(failure_json(f));
   }
-  h5.write("/failed_runs/run_id", run_id);
-  h5.write("/failed_runs/thickness", thickness);
-  h5.write("/failed_runs/strain_rate_normalized", rate);
-  h5.write("/failed_runs/realization", realization);
-  h5.write("/failed_runs/seed", seed);
   h5.write("/failed_runs/wall_time_s", wall);
   h5.write_text("/failed_runs/failures", failures.dump());
 }
 
 std::map<std::size_t, FailedRun> read_failed_runs(const Hdf5File& h5) {
   std::map<std::size_t, FailedRun> failed;
-  const auto run_id = h5.read_integers("/failed_runs/run_id");
-  if (run_id.empty()) return failed;
-  const auto thickness = h5.read_doubles("/failed_runs/thickness");
-  const auto rate = h5.read_doubles("/failed_runs/strain_rate_normalized");
-  const auto realization = h5.read_integers("/failed_runs/realization");
-  const auto seed = h5.read_integers("/failed_runs/seed");
+  const std::vector<SweepPoint> points = read_point_columns(h5, "/failed_runs");
+  if (points.empty()) return failed;
   const auto wall = h5.read_doubles("/failed_runs/wall_time_s");
   const auto failures = nlohmann::json::parse(h5.read_text("/failed_runs/failures"));
-  for (std::size_t k = 0; k < run_id.size(); ++k) {
+  for (std::size_t k = 0; k < points.size(); ++k) {
     FailedRun f;
-    f.point.run_id = static_cast<std::size_t>(run_id[k]);
-    f.point.thickness = thickness[k];
-    f.point.rate = rate[k];
-    f.point.realization = static_cast<std::size_t>(realization[k]);
-    f.point.seed = static_cast<std::uint64_t>(seed[k]);
+    f.point = points[k];
     f.wall_time_s = wall[k];
     read_failure_json(failures.at(k), f);
     failed.emplace(f.point.run_id, std::move(f));
@@ -71,17 +91,12 @@ void write_store(const std::string& path, const SweepPlan& plan, const CampaignR
   AtomicFile file(path);
   {
     Hdf5File h5(file.temporary_path(), Hdf5File::Mode::create);
-    std::vector<std::int64_t> run_id, realization, seed, offset{0}, n_fragments, n_links_broken;
-    std::vector<double> thickness, rate, mean_cell_mass, mass, wall, time_step_factor;
+    std::vector<std::int64_t> offset{0}, n_fragments, n_links_broken;
+    std::vector<double> mean_cell_mass, mass, wall, time_step_factor;
     std::vector<std::int32_t> type;
     std::vector<std::uint8_t> powder;
     std::string summaries = "[";
     for (const auto& [id, r] : runs.finished) {
-      run_id.push_back(static_cast<std::int64_t>(id));
-      realization.push_back(static_cast<std::int64_t>(r.point.realization));
-      seed.push_back(static_cast<std::int64_t>(r.point.seed));
-      thickness.push_back(r.point.thickness);
-      rate.push_back(r.point.rate);
       mean_cell_mass.push_back(r.mean_cell_mass);
       wall.push_back(r.wall_time_s);
       time_step_factor.push_back(r.time_step_factor);
@@ -94,11 +109,7 @@ void write_store(const std::string& path, const SweepPlan& plan, const CampaignR
       summaries += (summaries.size() > 1 ? "," : "") + to_json(r.summary, false).dump();
     }
     summaries += "]";
-    h5.write("/runs/run_id", run_id);
-    h5.write("/runs/thickness", thickness);
-    h5.write("/runs/strain_rate_normalized", rate);
-    h5.write("/runs/realization", realization);
-    h5.write("/runs/seed", seed);
+    write_point_columns(h5, "/runs", runs.finished);
     h5.write("/runs/mean_cell_mass", mean_cell_mass);
     h5.write("/runs/wall_time_s", wall);
     h5.write("/runs/time_step_factor", time_step_factor);
@@ -128,29 +139,21 @@ CampaignRuns read_store(const std::string& path) {
   CampaignRuns runs;
   // Versions 1 and 2 have neither failed runs nor retried ones.
   if (h5.exists("/failed_runs/run_id")) runs.failed = read_failed_runs(h5);
-  const auto run_id = h5.read_integers("/runs/run_id");
-  if (run_id.empty()) return runs;
-  const auto thickness = h5.read_doubles("/runs/thickness");
-  const auto rate = h5.read_doubles("/runs/strain_rate_normalized");
-  const auto realization = h5.read_integers("/runs/realization");
-  const auto seed = h5.read_integers("/runs/seed");
+  const std::vector<SweepPoint> points = read_point_columns(h5, "/runs");
+  if (points.empty()) return runs;
   const auto mean_cell_mass = h5.read_doubles("/runs/mean_cell_mass");
   const auto wall = h5.read_doubles("/runs/wall_time_s");
   const auto time_step_factor = h5.exists("/runs/time_step_factor")
                                     ? h5.read_doubles("/runs/time_step_factor")
-                                    : std::vector<double>(run_id.size(), 1.0);
+                                    : std::vector<double>(points.size(), 1.0);
   const auto offset = h5.read_integers("/runs/fragment_offset");
   const auto mass = h5.read_doubles("/fragments/mass");
   const auto type = h5.read_integers("/fragments/type");
   const auto powder = h5.read_integers("/fragments/powder");
   const auto summaries = nlohmann::json::parse(h5.read_text("/runs/summaries"));
-  for (std::size_t k = 0; k < run_id.size(); ++k) {
+  for (std::size_t k = 0; k < points.size(); ++k) {
     RunRecord r;
-    r.point.run_id = static_cast<std::size_t>(run_id[k]);
-    r.point.thickness = thickness[k];
-    r.point.rate = rate[k];
-    r.point.realization = static_cast<std::size_t>(realization[k]);
-    r.point.seed = static_cast<std::uint64_t>(seed[k]);
+    r.point = points[k];
     r.mean_cell_mass = mean_cell_mass[k];
     r.wall_time_s = wall[k];
     r.time_step_factor = time_step_factor[k];

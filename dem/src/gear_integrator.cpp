@@ -4,36 +4,24 @@
 
 #include <cmath>
 #include <cstddef>
-#include <sstream>
 #include <stdexcept>
-#include <string>
+
+#include "integrator_checks.hpp"
 
 namespace ringfrag::dem {
 
 namespace {
 
-// Below this many dofs the OpenMP fork costs more than the loop.
-constexpr std::ptrdiff_t parallel_threshold = 8192;
+constexpr std::ptrdiff_t parallel_threshold = detail::integrator_parallel_threshold;
 
 void check_time_step(double dt) {
-  if (!(dt > 0.0) || !std::isfinite(dt)) {
-    std::ostringstream message;
-    message.precision(17);
-    message << "Gear integrator time step dt = " << dt << " is invalid: it must be finite and > 0";
-    throw std::invalid_argument(message.str());
-  }
+  detail::check_integrator_time_step("Gear", dt);
 }
 
 }  // namespace
 
 double gear6_time_step(double omega_max, double safety) {
-  if (!(omega_max > 0.0) || !std::isfinite(omega_max)) {
-    throw std::invalid_argument("gear6_time_step: omega_max must be finite and > 0");
-  }
-  if (!(safety > 0.0 && safety <= 1.0)) {
-    throw std::invalid_argument("gear6_time_step: safety must be in (0, 1]");
-  }
-  return safety * gear6_max_stable_omega_dt / omega_max;
+  return detail::scheme_time_step("gear6_time_step", gear6_max_stable_omega_dt, omega_max, safety);
 }
 
 GearIntegrator6::GearIntegrator6(std::size_t n_dofs, double dt) : n_dofs_(n_dofs) {

@@ -4,36 +4,24 @@
 
 #include <cmath>
 #include <cstddef>
-#include <sstream>
-#include <stdexcept>
+
+#include "integrator_checks.hpp"
 
 namespace ringfrag::dem {
 
 namespace {
 
-// Below this many dofs the OpenMP fork costs more than the loop (as for the Gear scheme).
-constexpr std::ptrdiff_t parallel_threshold = 8192;
+constexpr std::ptrdiff_t parallel_threshold = detail::integrator_parallel_threshold;
 
 }  // namespace
 
 double verlet_time_step(double omega_max, double safety) {
-  if (!(omega_max > 0.0) || !std::isfinite(omega_max)) {
-    throw std::invalid_argument("verlet_time_step: omega_max must be finite and > 0");
-  }
-  if (!(safety > 0.0 && safety <= 1.0)) {
-    throw std::invalid_argument("verlet_time_step: safety must be in (0, 1]");
-  }
-  return safety * verlet_max_stable_omega_dt / omega_max;
+  return detail::scheme_time_step("verlet_time_step", verlet_max_stable_omega_dt, omega_max,
+                                  safety);
 }
 
 VelocityVerlet::VelocityVerlet(std::size_t n_dofs, double dt) : n_dofs_(n_dofs) {
-  if (!(dt > 0.0) || !std::isfinite(dt)) {
-    std::ostringstream message;
-    message.precision(17);
-    message << "Verlet integrator time step dt = " << dt
-            << " is invalid: it must be finite and > 0";
-    throw std::invalid_argument(message.str());
-  }
+  detail::check_integrator_time_step("Verlet", dt);
   dt_ = dt;
   position_.assign(n_dofs, 0.0);
   velocity_.assign(n_dofs, 0.0);

@@ -550,17 +550,22 @@ double FemModel::kinetic_energy() const {
   return sum_over_ranks(e, comm_);
 }
 
+void FemModel::displacement_gradient(std::size_t k, const double* u, double H[4]) const {
+  H[0] = H[1] = H[2] = H[3] = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double ux = u[e_dof_[a][k]], uy = u[e_dof_[a][k] + 1];
+    const double gx = e_grad_[2 * a][k], gy = e_grad_[2 * a + 1][k];
+    H[0] += ux * gx, H[1] += ux * gy, H[2] += uy * gx, H[3] += uy * gy;
+  }
+}
+
 double FemModel::elastic_energy() const {
   const double* u = u_ptr();
   const double lambda = p_.elastic.lambda(), mu = p_.elastic.mu();
   double e = 0;
   for (std::size_t k = 0; k < element_area_.size(); ++k) {
-    double H[4] = {0, 0, 0, 0};
-    for (int a = 0; a < 3; ++a) {
-      const double ux = u[e_dof_[a][k]], uy = u[e_dof_[a][k] + 1];
-      const double gx = e_grad_[2 * a][k], gy = e_grad_[2 * a + 1][k];
-      H[0] += ux * gx, H[1] += ux * gy, H[2] += uy * gx, H[3] += uy * gy;
-    }
+    double H[4];
+    displacement_gradient(k, u, H);
     double P[4], w;
     first_piola(p_.elastic.law, lambda, mu, H, P, w);
     e += element_area_[k] * w;
@@ -710,25 +715,22 @@ long FemModel::first_non_finite_node() const {
 
 FemModel::InvertedElement FemModel::first_inverted_element() const {
   InvertedElement r;
-  long first = LONG_MAX;
-  if (inverted_element_ >= 0)
-    first = static_cast<long>(mesh_.cell_triangle_offset[cell_begin_]) + inverted_element_;
+  const long mine =
+      inverted_element_ >= 0
+          ? static_cast<long>(mesh_.cell_triangle_offset[cell_begin_]) + inverted_element_
+          : LONG_MAX;
+  long first = mine;
   MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_LONG, MPI_MIN, comm_);
   if (first == LONG_MAX) return r;
   r.element = first;
   r.cell = mesh_.triangle_cell[static_cast<std::size_t>(first)];
   // The owner of the element computes its J; the others contribute 0.
   double J = 0.0;
-  if (inverted_element_ >= 0 &&
-      first == static_cast<long>(mesh_.cell_triangle_offset[cell_begin_]) + inverted_element_) {
+  if (mine == first) {
     const auto k = static_cast<std::size_t>(inverted_element_);
     const double* u = u_ptr();
-    double H[4] = {0, 0, 0, 0};
-    for (int a = 0; a < 3; ++a) {
-      const double ux = u[e_dof_[a][k]], uy = u[e_dof_[a][k] + 1];
-      const double gx = e_grad_[2 * a][k], gy = e_grad_[2 * a + 1][k];
-      H[0] += ux * gx, H[1] += ux * gy, H[2] += uy * gx, H[3] += uy * gy;
-    }
+    double H[4];
+    displacement_gradient(k, u, H);
     J = 1.0 + jacobian_minus_one(H);
   }
   r.jacobian = sum_over_ranks(J, comm_);
@@ -751,12 +753,8 @@ std::pair<double, long> FemModel::fastest_node() const {
 
 std::array<double, 4> FemModel::element_cauchy_stress(std::size_t k) const {
   const double* u = u_ptr();
-  double H[4] = {0, 0, 0, 0};
-  for (int a = 0; a < 3; ++a) {
-    const double ux = u[e_dof_[a][k]], uy = u[e_dof_[a][k] + 1];
-    const double gx = e_grad_[2 * a][k], gy = e_grad_[2 * a + 1][k];
-    H[0] += ux * gx, H[1] += ux * gy, H[2] += uy * gx, H[3] += uy * gy;
-  }
+  double H[4];
+  displacement_gradient(k, u, H);
   double P[4], w;
   first_piola(p_.elastic.law, p_.elastic.lambda(), p_.elastic.mu(), H, P, w);
   if (p_.elastic.law == BulkLaw::small_strain) return {P[0], P[1], P[2], P[3]};

@@ -15,39 +15,12 @@
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/fem/fem_method.hpp"
 #include "ringfrag/fem/fem_model.hpp"
+#include "support/chain_mesh.hpp"
 
 using namespace ringfrag;
 using namespace ringfrag::fem;
 
 namespace {
-
-/// Two unit squares side by side, [0,1]×[0,1] and [1,2]×[0,1], joined by one link along x = 1.
-RingMesh two_squares() {
-  RingMesh m;
-  m.vertex_offset.assign(1, 0);
-  for (int c = 0; c < 2; ++c) {
-    const Vec2 v[4] = {{c + 0.0, 0.0}, {c + 1.0, 0.0}, {c + 1.0, 1.0}, {c + 0.0, 1.0}};
-    m.vertices.insert(m.vertices.end(), v, v + 4);
-    m.vertex_offset.push_back(m.vertices.size());
-    const PolygonMoments pm = polygon_moments(v, 4);
-    m.area.push_back(pm.area);
-    m.centroid.push_back(pm.centroid);
-    m.polar_moment.push_back(pm.polar_moment);
-    m.on_inner_surface.push_back(c == 0);
-    m.on_outer_surface.push_back(c == 1);
-    m.generator.push_back(pm.centroid);
-    m.area_kept += pm.area;
-  }
-  Link l;
-  l.cell_a = 0;
-  l.cell_b = 1;
-  l.edge_begin = {1.0, 0.0};
-  l.edge_end = {1.0, 1.0};
-  l.length = 1.0;
-  m.links.push_back(l);
-  m.area_clipped = m.area_ring = m.area_kept;
-  return m;
-}
 
 /// Strain energy density [E] of the law under the uniaxial stretch F = diag(1, s).
 double uniaxial_energy(BulkLaw law, const ElasticParameters& e, double s) {
@@ -172,7 +145,7 @@ TEST(FemBulk, InvertedElementIsReported) {
 // collision gained 10 %: why K_p is softer than K, docs/fem.md). The faces must not pass
 // through each other: the fragments rebound.
 TEST(FemContact, HeadOnCollisionOfTwoFragmentsConservesEnergy) {
-  const RingMesh pair = two_squares();
+  const RingMesh pair = ringfrag::testing::chain_mesh(2, 0.0, 1);  // [0,1]² and [1,2]×[0,1]
   FemParameters p;
   FemModel model(pair, p, MPI_COMM_SELF);
   const double gap = 0.01, v = 0.1;

@@ -150,6 +150,8 @@ class FemModel {
   void setup_elements();
   void setup_interfaces();
   void compute_time_step();
+  /// H = ∂u/∂X of local element k for the displacements u (row-major, as first_piola takes it).
+  void displacement_gradient(std::size_t k, const double* u, double H[4]) const;
   /// Bulk forces; notes the first inverted element (finite-strain laws) in inverted_element_.
   void bulk_forces(double* f, const double* u);
   void interface_forces(double* f, const double* u);
