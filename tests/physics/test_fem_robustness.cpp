@@ -191,7 +191,7 @@ TEST(FemContact, HeadOnCollisionOfTwoFragmentsConservesEnergy) {
 // The run of the issue that blew up at t ≈ 15.7 R/v_e (fragments colliding long after the
 // breakup: the frame of a broken pair whose faces had turned by 180° on each other collapsed,
 // and its contact force ∝ 1/|s| exploded). It must finish, and its energy balance close to
-// 1e-3 (the issue's bar; measured 7e-7).
+// 1e-3 (the issue's bar; measured 4.9e-7).
 TEST(FemRobustness, FragmentingRingOfRadius60FinishesWithItsEnergyBalanced) {
   ParameterRegistry registry;
   declare_mesh_parameters(registry);
