@@ -38,6 +38,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 if(RINGFRAG_MPI OR RINGFRAG_FEM)
   find_package(MPI REQUIRED COMPONENTS C CXX)
+  # The static solves of the material probe (common/sparse_solver.hpp); without PETSc they fall
+  # back to a direct solve on one process.
+  pkg_check_modules(PETSC IMPORTED_TARGET PETSc)
 endif()
 if(RINGFRAG_FEM)
   find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II)

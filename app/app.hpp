@@ -50,5 +50,10 @@ void add_config_command(CLI::App& app);
 /// says it is missing in a build without the FEM (status 2), and `ringfrag run`, the main job.
 void add_method_commands(CLI::App& app);
 void add_sweep_commands(CLI::App& app);  ///< sweep and analyze
+void add_calibrate_command(CLI::App& app);
+/// `config` with the method's material taken from another method when its calibration key
+/// (e.g. fem.calibration = dem) says so: from the cache, or calibrated now (a line on stderr
+/// says which and what it set). The communicator is the calibration's.
+Config calibrated_config(const Method& method, const Config& config, Communicator communicator);
 
 }  // namespace ringfrag::app

@@ -58,7 +58,11 @@ void add_sweep_commands(CLI::App& app) {
                   "run again the runs that failed in an earlier session (they count as done "
                   "otherwise)");
   sweep->callback([options, retry_failed] {
-    const Config config = options->load();
+    // A calibrated method's material is fixed before the campaign (each process calibrates
+    // alone, so that the values do not depend on the rank count) and recorded in sweep.toml.
+    Config config = options->load();
+    config = calibrated_config(methods().find(config.string("sweep.method")), config,
+                               Communicator::self);
     compare::SweepOptions sweep_options;
     sweep_options.progress = isatty(fileno(stderr)) != 0;
     sweep_options.retry_failed = *retry_failed;

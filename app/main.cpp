@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   ringfrag::app::add_config_command(app);
   ringfrag::app::add_method_commands(app);
   ringfrag::app::add_sweep_commands(app);
+  ringfrag::app::add_calibrate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -18,6 +18,8 @@ add_library(ringfrag_common
   src/run_files.cpp
   src/method.cpp
   src/wave_probe.cpp
+  src/sparse_solver.cpp
+  src/material_probe.cpp
 )
 target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # cairo: picture.cpp (the per-run pictures); the campaign charts are compare/'s.
@@ -30,3 +32,10 @@ if(HDF5_IS_PARALLEL)
   # The MPI flavour of hdf5.h includes mpi.h.
   target_link_libraries(ringfrag_common PUBLIC MPI::MPI_C)
 endif()
+# The static solver: PETSc (CG + GAMG over MPI) when found, else Eigen's direct solver.
+if(PETSC_FOUND)
+  target_link_libraries(ringfrag_common PRIVATE PkgConfig::PETSC MPI::MPI_C)
+  target_compile_definitions(ringfrag_common PRIVATE RINGFRAG_HAVE_PETSC)
+endif()
+# Eigen: the least-squares strain fits of the material probe (and the direct solve without PETSc).
+target_link_libraries(ringfrag_common PRIVATE Eigen3::Eigen)

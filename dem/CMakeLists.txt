@@ -9,6 +9,7 @@ add_library(ringfrag_dem
   src/dem_model.cpp
   src/dem_parameters.cpp
   src/wave_speed.cpp
+  src/dem_material.cpp
   src/dem_run.cpp
   src/dem_method.cpp
 )

@@ -9,6 +9,7 @@ add_library(ringfrag_fem
   src/fem_mesh.cpp
   src/fem_model.cpp
   src/fem_wave_speed.cpp
+  src/fem_material.cpp
   src/fem_run.cpp
   src/fem_method.cpp
 )

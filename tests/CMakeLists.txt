@@ -71,6 +71,23 @@ if(RINGFRAG_MPI)
     RINGFRAG_SWEEP_FAILURES_MPI_WORKER="$<TARGET_FILE:sweep_failures_mpi_worker>")
 endif()
 
+# the material probe of the calibration (common/material_probe.hpp) on both methods
+if(RINGFRAG_FEM)
+  ringfrag_add_test(test_material_probe physics/test_material_probe.cpp
+    LIBS ringfrag_dem ringfrag_fem MPI_MAIN)
+  target_compile_definitions(test_material_probe PRIVATE RINGFRAG_HAVE_FEM)
+  # the static solves over 1 and 2 MPI ranks (PETSc), started by test_material_probe
+  add_executable(material_probe_mpi_worker mpi/material_probe_mpi_worker.cpp)
+  target_link_libraries(material_probe_mpi_worker PRIVATE ringfrag_dem ringfrag_fem
+    ringfrag_warnings MPI::MPI_CXX)
+  ringfrag_add_test(test_material_probe_mpi mpi/test_material_probe_mpi.cpp)
+  add_dependencies(test_material_probe_mpi material_probe_mpi_worker)
+  target_compile_definitions(test_material_probe_mpi PRIVATE
+    RINGFRAG_MATERIAL_PROBE_MPI_WORKER="$<TARGET_FILE:material_probe_mpi_worker>")
+else()
+  ringfrag_add_test(test_material_probe physics/test_material_probe.cpp LIBS ringfrag_dem)
+endif()
+
 # fem/
 if(RINGFRAG_FEM)
   ringfrag_add_test(test_cohesive_law unit/test_cohesive_law.cpp LIBS ringfrag_fem)

@@ -50,49 +50,74 @@ void write_json_file(const std::string& path, const nlohmann::json& document) {
 
 namespace {
 
-std::filesystem::path cache_file() {
-  if (const char* dir = std::getenv("RINGFRAG_CACHE_DIR"))
-    return std::filesystem::path(dir) / "wave_speed.json";
+std::filesystem::path cache_file(const std::string& name) {
+  if (const char* dir = std::getenv("RINGFRAG_CACHE_DIR")) return std::filesystem::path(dir) / name;
   if (const char* xdg = std::getenv("XDG_CACHE_HOME"))
-    return std::filesystem::path(xdg) / "ringfrag/wave_speed.json";
+    return std::filesystem::path(xdg) / "ringfrag" / name;
   if (const char* home = std::getenv("HOME"))
-    return std::filesystem::path(home) / ".cache/ringfrag/wave_speed.json";
+    return std::filesystem::path(home) / ".cache/ringfrag" / name;
   return {};
 }
 
 }  // namespace
 
-double cached_value(const std::string& key, const std::function<double()>& measure,
-                    bool* from_cache) {
-  const auto path = cache_file();
-  nlohmann::json cache = nlohmann::json::object();
-  if (!path.empty()) {
+void store_cached_document(const std::string& file, const std::string& key,
+                           const nlohmann::json& document) {
+  const auto path = cache_file(file);
+  if (path.empty()) return;
+  try {
+    std::filesystem::create_directories(path.parent_path());
     std::ifstream in(path);
+    nlohmann::json cache = nlohmann::json::object();
     if (in) {
       try {
         in >> cache;
       } catch (const std::exception&) {
-        cache = nlohmann::json::object();  // unreadable cache: measure again and rewrite it
+        cache = nlohmann::json::object();  // unreadable: rewritten
       }
     }
-    if (cache.is_object() && cache.contains(key) && cache[key].is_number()) {
-      if (from_cache) *from_cache = true;
-      return cache[key].get<double>();
-    }
+    if (!cache.is_object()) cache = nlohmann::json::object();
+    cache[key] = document;
+    write_json_file(path.string(), cache);
+  } catch (const std::exception&) {
+    // A read-only home is no reason to fail a run: the value is simply measured next time.
   }
-  const double v = measure();
-  if (from_cache) *from_cache = false;
+}
+
+nlohmann::json cached_document(const std::string& file, const std::string& key,
+                               const std::function<nlohmann::json()>& measure, bool* from_cache) {
+  const auto path = cache_file(file);
   if (!path.empty()) {
+    std::ifstream in(path);
+    nlohmann::json cache;
     try {
-      std::filesystem::create_directories(path.parent_path());
-      if (!cache.is_object()) cache = nlohmann::json::object();
-      cache[key] = v;
-      write_json_file(path.string(), cache);
+      if (in) in >> cache;
     } catch (const std::exception&) {
-      // A read-only home is no reason to fail a run: the value is simply measured next time.
+      cache = nullptr;  // unreadable cache: measure again and rewrite it
+    }
+    if (cache.is_object() && cache.contains(key)) {
+      if (from_cache) *from_cache = true;
+      return cache[key];
     }
   }
+  const nlohmann::json v = measure();
+  if (from_cache) *from_cache = false;
+  store_cached_document(file, key, v);
   return v;
+}
+
+double cached_value(const std::string& key, const std::function<double()>& measure,
+                    bool* from_cache) {
+  bool cached = false;
+  const nlohmann::json v = cached_document(
+      "wave_speed.json", key, [&] { return nlohmann::json(measure()); }, &cached);
+  if (v.is_number()) {
+    if (from_cache) *from_cache = cached;
+    return v.get<double>();
+  }
+  // A malformed entry: measure again (and do not keep the bad one).
+  if (from_cache) *from_cache = false;
+  return measure();
 }
 
 }  // namespace ringfrag

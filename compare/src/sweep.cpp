@@ -16,6 +16,7 @@
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
+#include "ringfrag/compare/calibration.hpp"
 
 namespace ringfrag::compare {
 
@@ -52,6 +53,7 @@ ParameterRegistry campaign_parameter_registry(const MethodRegistry& methods) {
   for (const Method& m : methods.all())
     if (m.declare_parameters) m.declare_parameters(r);
   declare_sweep_parameters(r, methods.names());
+  declare_calibration_parameters(r);
   return r;
 }
 

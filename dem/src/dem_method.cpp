@@ -2,6 +2,7 @@
 #include "ringfrag/dem/dem_method.hpp"
 
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/dem/dem_material.hpp"
 #include "ringfrag/dem/dem_run.hpp"
 #include "ringfrag/dem/wave_speed.hpp"
 
@@ -21,7 +22,12 @@ Method dem_method() {
                        }),
           run_dem,
           {"run.threads"},
-          scale_parameter("run.dt_safety")};
+          scale_parameter("run.dt_safety"),
+          [](const Config& c, Communicator) {
+            return dem_material_model(model_parameters_from_config(c));
+          },
+          // The reference material of a calibration: nothing of it is set by one.
+          {"", "", "", "", "dem.wave_speed", ""}};
 }
 
 }  // namespace ringfrag::dem

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <variant>
 
 namespace ringfrag::dem {
@@ -269,8 +270,15 @@ void DemModel::set_radial_velocity_homogeneous(double strain_rate) {
 }
 
 void DemModel::prescribe_x_velocity(const std::vector<int>& bodies, double speed) {
+  prescribe_x_velocity(bodies, std::vector<double>(bodies.size(), speed));
+}
+
+void DemModel::prescribe_x_velocity(const std::vector<int>& bodies,
+                                    const std::vector<double>& speeds) {
+  if (speeds.size() != bodies.size())
+    throw std::invalid_argument("prescribe_x_velocity: one speed per body");
   driven_ = bodies;
-  driven_speed_ = speed;
+  driven_speed_ = speeds;
   driven_since_ = time_;
   driven_x0_.resize(bodies.size());
   for (std::size_t k = 0; k < bodies.size(); ++k)
@@ -546,9 +554,9 @@ void DemModel::step() {
       std::visit(
           [&](auto& integrator) {
             for (std::size_t k = 0; k < driven_.size(); ++k)
-              integrator.set_uniform_motion(static_cast<std::size_t>(driven_[k]),
-                                            driven_x0_[k] + driven_speed_ * (time_ - driven_since_),
-                                            driven_speed_);
+              integrator.set_uniform_motion(
+                  static_cast<std::size_t>(driven_[k]),
+                  driven_x0_[k] + driven_speed_[k] * (time_ - driven_since_), driven_speed_[k]);
           },
           integrator_);
     }

@@ -2,6 +2,7 @@
 #include "ringfrag/fem/fem_method.hpp"
 
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/fem/fem_material.hpp"
 #include "ringfrag/fem/fem_run.hpp"
 
 namespace ringfrag::fem {
@@ -20,7 +21,16 @@ Method fem_method() {
                        }),
           run_fem,
           {},
-          scale_parameter("fem.dt_safety")};
+          scale_parameter("fem.dt_safety"),
+          [](const Config& c, Communicator communicator) {
+            return fem_material_model(
+                fem_parameters_from_config(c),
+                communicator == Communicator::world ? MPI_COMM_WORLD : MPI_COMM_SELF);
+          },
+          // A calibration sets the bulk's E and ν (the interfaces' K stays: the sample's
+          // modulus, interfaces included, is matched) and the cohesive σc and G_c.
+          {"fem.young_modulus", "fem.poisson_ratio", "cohesive.sigma_c", "cohesive.G_c",
+           "fem.wave_speed", "fem.calibration"}};
 }
 
 }  // namespace ringfrag::fem

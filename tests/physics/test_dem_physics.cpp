@@ -9,7 +9,9 @@
 #include <iostream>
 #include <limits>
 
+#include "ringfrag/common/material_probe.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/dem/dem_material.hpp"
 #include "ringfrag/dem/dem_model.hpp"
 #include "ringfrag/dem/wave_speed.hpp"
 
@@ -185,13 +187,11 @@ TEST(DemPhysics, MeasuredWaveSpeedMatchesTheStaticModulus) {
   const MeshParameters lattice;
   const ModelParameters material;
   const double v_e = measure_wave_speed(material, lattice);
-  double y_sum = 0, rho_sum = 0;
-  for (std::uint64_t seed : {1001, 1002, 1003}) {
-    double rho = 0;
-    y_sum += measure_static_modulus(material, lattice, seed, 60, 10, &rho);
-    rho_sum += rho;
-  }
-  const double static_speed = std::sqrt(y_sum / rho_sum);
+  MaterialProbe probe;  // three strips of the wave probe's size
+  probe.width = 10, probe.aspect = 6, probe.samples = 3, probe.first_seed = 1001;
+  const ElasticMeasurement elastic = measure_elastic(
+      probe, lattice, dem_material_model(material).elastic, Communicator::self, false);
+  const double static_speed = elastic.bar_wave_speed();
   std::cout << "v_e = " << v_e << ", sqrt(Y/rho) = " << static_speed << "\n";
   EXPECT_NEAR(v_e, static_speed, 0.05 * static_speed);
   // Scaling: doubling E and quadrupling ρ halves nothing but the speed by √2 · ½ = 1/√2.

@@ -12,10 +12,22 @@
 #include <vector>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/material_probe.hpp"
 #include "ringfrag/common/run_output.hpp"
 #include "ringfrag/common/run_result.hpp"
 
 namespace ringfrag {
+
+/// The keys through which a calibration (compare/calibration.hpp) reads and sets a method's
+/// material. An empty key: the method has no such parameter (it cannot be calibrated in it).
+struct MaterialKeys {
+  std::string young_modulus;    ///< the bulk or beam modulus (multiplied to match E)
+  std::string poisson_ratio;    ///< shifted to match ν
+  std::string strength;         ///< e.g. the cohesive peak traction (multiplied to match σ_f)
+  std::string fracture_energy;  ///< e.g. the cohesive G_c (multiplied to match G_f)
+  std::string wave_speed;       ///< the measured wave speed (0 = measure it)
+  std::string calibration;      ///< names the method whose material this one takes ("none")
+};
 
 struct Method {
   std::string name;         ///< the value of sweep.method and the CLI sub-command, e.g. "dem"
@@ -38,6 +50,12 @@ struct Method {
   /// (in (0, 1]): what a campaign with sweep.retry_halved_step retries a failed run with. Empty:
   /// the method has no such factor.
   std::function<Config(const Config&, double factor)> scale_time_step;
+  /// The method's model solid for the material probe (common/material_probe.hpp), from a
+  /// resolved configuration; collective over `communicator` for an MPI method. Empty: the
+  /// method cannot be measured (nor calibrated).
+  std::function<MaterialModel(const Config&, Communicator)> material;
+  /// The keys of its material (see MaterialKeys).
+  MaterialKeys material_keys;
 };
 
 /// A campaign preparation for a value that every run would otherwise measure: when `key` is 0

@@ -43,4 +43,13 @@ void write_json_file(const std::string& path, const nlohmann::json& document);
 double cached_value(const std::string& key, const std::function<double()>& measure,
                     bool* from_cache = nullptr);
 
+/// The same for a JSON document under `key` in the cache file `file` (e.g. calibration.json):
+/// cached_value is this with file wave_speed.json and a number.
+nlohmann::json cached_document(const std::string& file, const std::string& key,
+                               const std::function<nlohmann::json()>& measure,
+                               bool* from_cache = nullptr);
+/// Puts `document` under `key` into the cache file `file` (replacing an entry there).
+void store_cached_document(const std::string& file, const std::string& key,
+                           const nlohmann::json& document);
+
 }  // namespace ringfrag

@@ -89,6 +89,8 @@ class DemModel {
   /// Drives the x coordinate of `bodies` at constant speed from now on (a piston); their y and
   /// rotation stay free.
   void prescribe_x_velocity(const std::vector<int>& bodies, double speed);
+  /// The same with a speed per body (a sample pulled from both ends).
+  void prescribe_x_velocity(const std::vector<int>& bodies, const std::vector<double>& speeds);
 
   // --- the step ---
   void step();
@@ -209,7 +211,7 @@ class DemModel {
   // Prescribed x velocity.
   std::vector<int> driven_;
   std::vector<double> driven_x0_;
-  double driven_speed_ = 0.0;
+  std::vector<double> driven_speed_;
   double driven_since_ = 0.0;
 
   double time_ = 0.0;

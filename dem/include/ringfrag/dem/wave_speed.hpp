@@ -22,15 +22,6 @@ using WaveProbe = ringfrag::WaveProbe;
 double measure_wave_speed(const ModelParameters& material, const MeshParameters& lattice,
                           const WaveProbe& probe = {});
 
-/// Static uniaxial modulus Y [E] of a strip of the lattice: the linearised beam network is
-/// solved (Eigen sparse LDLᵀ) with the left end held at u_x = 0, the right end pulled by
-/// u_x = 10⁻³·L, y and rotations free (one y fixed against rigid motion). Y = σ/ε with
-/// σ = reaction / width and ε the mean strain between x = L/4 and 3L/4 (away from the ends).
-/// Also returns the effective density ρ·(kept area)/(L·W) in *density_effective if given.
-double measure_static_modulus(const ModelParameters& material, const MeshParameters& lattice,
-                              std::uint64_t seed, double length, double width,
-                              double* density_effective = nullptr);
-
 /// measure_wave_speed through a small cache file keyed by material and lattice
 /// ($RINGFRAG_CACHE_DIR, else $XDG_CACHE_HOME/ringfrag, else ~/.cache/ringfrag; a cache that
 /// cannot be written is silently skipped). *from_cache tells which happened.

@@ -60,6 +60,18 @@ class FemModel {
   /// velocity from now on (tests and the wave probe); the work done on them is tracked.
   template <class Select>
   void prescribe_velocity(Select&& select, int component, double velocity);
+  /// The same for every node of the cells with `cells[c]` set (both copies of a node on an
+  /// edge between a selected and another cell are told apart, unlike by position).
+  void prescribe_cell_velocity(const std::vector<std::uint8_t>& cells, int component,
+                               double velocity) {
+    double* v = v_ptr();
+    for (std::size_t i = 0; i < n_owned_dofs(); i += 2)
+      if (cells[static_cast<std::size_t>(mesh_.node_cell[node_begin_ + i / 2])]) {
+        prescribed_.emplace_back(static_cast<int>(i) + component, velocity);
+        v[i + static_cast<std::size_t>(component)] = velocity;
+        inv_mass_[i + static_cast<std::size_t>(component)] = 0.0;
+      }
+  }
 
   // --- time stepping ----------------------------------------------------------------------
   void step();

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `ringfrag calibrate`: measures the reference method's material and derives the target's
+// parameters (compare/calibration.hpp); writes DIR/calibration.json and DIR/calibration.md and
+// puts the result into the cache that `fem.calibration = dem` reads.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <filesystem>
+
+#include "app.hpp"
+#include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/compare/calibration.hpp"
+
+namespace ringfrag::app {
+
+namespace {
+
+void print_on_root(const std::string& line) {
+  if (world_rank() == 0) fmt::print(stderr, "calibrate: {}\n", line);
+}
+
+std::string cell(const Measured& m, const char* format) {
+  return fmt::format(fmt::runtime(std::string(format) + " ± " + format), m.mean, m.error);
+}
+
+std::string markdown(const compare::Calibration& c, const MaterialProbe& probe) {
+  const auto& ref = c.reference_material;
+  const auto& before = c.target_before;
+  const auto& after = c.target_after;
+  std::string md = fmt::format(
+      "# Calibration of the {} to the {}\n\n"
+      "Every value is the mean ± standard error over the probe's strips (the same lattices for "
+      "both methods). E, ν: static uniaxial stress on {} strips {} × {} l0; M: uniaxial strain; "
+      "v_e: each method's own wave probe; strength and fracture energy: {} strips {} × {} l0 "
+      "pulled apart at ε̇ = {:.3g} /t.\n\n"
+      "| quantity | {} | {} as configured | {} calibrated | calibrated / {} |\n"
+      "|---|---|---|---|---|\n",
+      c.target, c.reference, probe.samples, probe.aspect * probe.width, probe.width,
+      probe.pull_samples, probe.pull_aspect * probe.pull_width, probe.pull_width, ref.strength.rate,
+      c.reference, c.target, c.target, c.reference);
+  const auto row = [&](const char* name, const Measured& r, const Measured* b, const Measured& a,
+                       const char* f) {
+    md += fmt::format("| {} | {} | {} | {} | {:.4f} |\n", name, cell(r, f),
+                      b ? cell(*b, f) : std::string("—"), cell(a, f),
+                      r.mean != 0 ? a.mean / r.mean : 0.0);
+  };
+  row("Young's modulus E [E]", ref.elastic.young, &before.elastic.young, after.elastic.young,
+      "{:.5g}");
+  row("Poisson's ratio ν", ref.elastic.poisson, &before.elastic.poisson, after.elastic.poisson,
+      "{:.4f}");
+  row("uniaxial-strain modulus M [E]", ref.elastic.strain_modulus, &before.elastic.strain_modulus,
+      after.elastic.strain_modulus, "{:.5g}");
+  row("density [ρ]", ref.elastic.density, &before.elastic.density, after.elastic.density, "{:.5g}");
+  md +=
+      fmt::format("| wave speed v_e [l0/t] | {:.5g} | {:.5g} | {:.5g} | {:.4f} |\n", ref.wave_speed,
+                  before.wave_speed, after.wave_speed, after.wave_speed / ref.wave_speed);
+  row("strength [E]", ref.strength.strength, nullptr, after.strength.strength, "{:.4g}");
+  row("fracture energy [E l0]", ref.strength.fracture_energy, nullptr,
+      after.strength.fracture_energy, "{:.4g}");
+  row("strain at the peak", ref.strength.peak_strain, nullptr, after.strength.peak_strain,
+      "{:.4g}");
+  md += fmt::format(
+      "\nDerived parameters of the {} ({} elastic and {} strength iterations, "
+      "tolerance {:g}):\n\n| key | configured | calibrated |\n|---|---|---|\n",
+      c.target, c.elastic_iterations, c.strength_iterations, c.tolerance);
+  for (const auto& p : c.parameters)
+    md += fmt::format("| `{}` | {:.6g} | {:.6g} |\n", p.key, p.before, p.value);
+  md += fmt::format(
+      "\nConvergence of the {}'s static moduli with the strip width:\n\n"
+      "| width [l0] | E | ν | M |\n|---|---|---|---|\n",
+      c.reference);
+  for (const auto& w : ref.elastic.convergence)
+    md += fmt::format("| {:g} | {} | {} | {} |\n", w.width, cell(w.young, "{:.5g}"),
+                      cell(w.poisson, "{:.4f}"), cell(w.strain_modulus, "{:.5g}"));
+  md += fmt::format("\nUse it: `--set fem.calibration={}` (read from the cache). {:.0f} s.\n",
+                    c.reference, c.seconds);
+  return md;
+}
+
+}  // namespace
+
+Config calibrated_config(const Method& method, const Config& config, Communicator communicator) {
+  bool from_cache = false;
+  Config out = compare::apply_calibration(config, methods(), method, communicator, print_on_root,
+                                          &from_cache);
+  const std::string& key = method.material_keys.calibration;
+  if (!key.empty() && config.registry().find(key) && config.string(key) != "none") {
+    std::vector<std::string> set;
+    for (const std::string* k :
+         {&method.material_keys.young_modulus, &method.material_keys.poisson_ratio,
+          &method.material_keys.strength, &method.material_keys.fracture_energy})
+      set.push_back(fmt::format("{}={}", *k, out.value_text(*k)));
+    print_on_root(fmt::format("{} calibrated to {} ({}): {}", method.name, config.string(key),
+                              from_cache ? "from the cache" : "measured now",
+                              fmt::join(set, ", ")));
+  }
+  return out;
+}
+
+void add_calibrate_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "calibrate",
+      "measure the DEM lattice as a material and derive the FEM parameters of the same "
+      "material (calibration.json; cached for fem.calibration=dem)");
+  auto options = std::make_shared<RunOptions>();
+  add_run_options(*cmd, *options, "out/calibration");
+  auto reference = std::make_shared<std::string>("dem");
+  auto target = std::make_shared<std::string>("fem");
+  cmd->add_option("--reference", *reference, "the method whose material is measured")
+      ->capture_default_str();
+  cmd->add_option("--target", *target, "the method whose parameters are derived")
+      ->capture_default_str();
+  cmd->callback([options, reference, target] {
+    const Config config = options->load();
+    const Method& ref = methods().find(*reference, "--reference");
+    const Method& tgt = methods().find(*target, "--target");
+    install_stop_handlers();
+    const compare::Calibration c =
+        compare::calibrate(config, ref, tgt, Communicator::world, print_on_root);
+    const nlohmann::json document = compare::to_json(c);
+    store_cached_document("calibration.json", c.cache_key, document);
+    if (world_rank() != 0) return;
+    std::filesystem::create_directories(options->output_dir);
+    write_text_file(options->output_dir + "/config.toml", config.to_toml(true));
+    write_json_file(options->output_dir + "/calibration.json", document);
+    write_text_file(options->output_dir + "/calibration.md",
+                    markdown(c, compare::material_probe_from_config(config)));
+    const auto& a = document["agreement"];
+    fmt::print(
+        "ringfrag calibrate: {} to {}: E {:+.2f} %, nu {:+.4f}, v_e {:+.2f} %, strength {:+.2f} "
+        "%, fracture energy {:+.2f} % after calibration; {:.0f} s; results in {}\n",
+        c.target, c.reference, 100 * a["young_modulus"].get<double>(),
+        a["poisson_ratio"].get<double>(), 100 * a["wave_speed"].get<double>(),
+        100 * a["strength"].get<double>(), 100 * a["fracture_energy"].get<double>(), c.seconds,
+        options->output_dir);
+  });
+}
+
+}  // namespace ringfrag::app

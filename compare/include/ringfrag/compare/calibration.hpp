@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The calibration of one method's material to another's (SPEC §6): both are measured with the
+// same material probe (common/material_probe.hpp) on the same strips of the same lattice —
+// modulus, Poisson's ratio, strength and fracture energy — plus each method's own wave speed,
+// and the target's parameters named by its MaterialKeys are set so that its *sample*
+// (interfaces included) is the reference's material:
+//
+//   elastic   E_t ← E_t·E_ref/E, ν_t ← ν_t + (ν_ref − ν), repeated until both agree to
+//             calibration.tolerance (the sample's response is nearly linear in both);
+//   strength  σ_t and G_t set from the least-squares gain of all pulls so far
+//             (σ_t ← σ_ref·Σσ_t,i/Σσ_i), repeated until both agree to
+//             calibration.strength_tolerance (2 %: a pull resolves its peak to about 1 %);
+//   check     the calibrated target measured once more, and its wave speed by its own probe.
+//
+// The result is a typed Calibration (written as calibration.json by `ringfrag calibrate`), and
+// the derived parameters are cached per reference material, target configuration and probe
+// (cache file calibration.json), so that `fem.calibration = dem` costs a lookup after the first
+// run. compare/ knows the methods only through Method (material, material_keys).
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "ringfrag/common/config.hpp"
+#include "ringfrag/common/material_probe.hpp"
+#include "ringfrag/common/method.hpp"
+
+namespace ringfrag::compare {
+
+/// calibration.*: the probe's sizes and samples, the pull rate, the tolerance.
+void declare_calibration_parameters(ParameterRegistry& registry);
+MaterialProbe material_probe_from_config(const Config& config);
+
+/// One method's material as measured.
+struct MaterialReport {
+  std::string method;
+  ElasticMeasurement elastic;
+  double wave_speed = 0;  ///< by the method's own wave probe [l0/t]
+  StrengthMeasurement strength;
+};
+
+struct CalibratedParameter {
+  std::string key;
+  double value = 0;
+  double before = 0;  ///< the configured value it replaces
+};
+
+struct Calibration {
+  std::string reference, target;
+  std::string cache_key;  ///< what the result depends on
+  MaterialReport reference_material;
+  MaterialReport target_before;  ///< the target as configured (elastic and wave speed only)
+  MaterialReport target_after;   ///< the calibrated target
+  std::vector<CalibratedParameter> parameters;
+  int elastic_iterations = 0, strength_iterations = 0;
+  double tolerance = 0;
+  double seconds = 0;
+};
+
+using CalibrationLog = std::function<void(const std::string&)>;
+
+/// Measures `reference` and calibrates `target` to it, both from `config` (which holds every
+/// key of both). Collective over `communicator`. Throws ConfigError naming the target's
+/// calibration key when the target has no adjustable material, std::runtime_error when a
+/// measurement fails.
+Calibration calibrate(const Config& config, const Method& reference, const Method& target,
+                      Communicator communicator, const CalibrationLog& log = {});
+
+nlohmann::json to_json(const Calibration& calibration);
+
+/// What the calibration depends on: the reference method's keys, the lattice, the target's keys
+/// except those the calibration sets, and the probe.
+std::string calibration_cache_key(const Config& config, const Method& reference,
+                                  const Method& target);
+
+/// `config` with the target's calibrated parameters set, when the target's calibration key
+/// names a method (else `config` as it is). The parameters come from the cache, or from a
+/// calibration run now (and cached). *from_cache tells which.
+Config apply_calibration(const Config& config, const MethodRegistry& methods, const Method& target,
+                         Communicator communicator, const CalibrationLog& log = {},
+                         bool* from_cache = nullptr);
+
+}  // namespace ringfrag::compare

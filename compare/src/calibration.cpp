@@ -1,0 +1,357 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/compare/calibration.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/ring_mesh.hpp"
+
+namespace ringfrag::compare {
+
+void declare_calibration_parameters(ParameterRegistry& r) {
+  const MaterialProbe d;
+  r.declare_real("calibration.width", d.width, "l0",
+                 "width W of the strips whose static moduli are the calibration's (length 2W)",
+                 Range{4.0, 1000.0, false, false});
+  r.declare_real_list("calibration.convergence_widths", d.convergence_widths, "l0",
+                      "smaller strip widths measured too, for the convergence table",
+                      Range{4.0, 1000.0, false, false});
+  r.declare_integer("calibration.samples", d.samples, "",
+                    "lattices (seeds) per strip width of the static tests", Range{1.0, 1000.0});
+  r.declare_real("calibration.pull_width", d.pull_width, "l0",
+                 "width of the strips pulled to failure (length 2W)",
+                 Range{4.0, 200.0, false, false});
+  r.declare_integer("calibration.pull_samples", d.pull_samples, "",
+                    "lattices (seeds) pulled to failure", Range{1.0, 1000.0});
+  r.declare_real("calibration.pull_rate", d.pull_rate, "1",
+                 "pull speed of the strength test: the ends part at this fraction of v_e "
+                 "(quasi-static: << 1)",
+                 Range{0.0, 0.1, true, false});
+  r.declare_real("calibration.tolerance", 1e-3, "1",
+                 "agreement of E (relative) and nu (absolute) that ends the elastic iteration",
+                 Range{1e-6, 0.1, false, false});
+  r.declare_real("calibration.strength_tolerance", 0.02, "1",
+                 "relative agreement of strength and fracture energy that ends their iteration "
+                 "(the pulls resolve them to about 1 %)",
+                 Range{1e-4, 0.5, false, false});
+}
+
+MaterialProbe material_probe_from_config(const Config& c) {
+  MaterialProbe p;
+  p.width = c.real("calibration.width");
+  p.convergence_widths = c.real_list("calibration.convergence_widths");
+  p.samples = static_cast<int>(c.integer("calibration.samples"));
+  p.pull_width = c.real("calibration.pull_width");
+  p.pull_samples = static_cast<int>(c.integer("calibration.pull_samples"));
+  p.pull_rate = c.real("calibration.pull_rate");
+  return p;
+}
+
+namespace {
+
+/// The keys of a method's own parameters (those its declare_parameters adds).
+std::vector<std::string> method_keys(const Method& m) {
+  ParameterRegistry r;
+  if (m.declare_parameters) m.declare_parameters(r);
+  std::vector<std::string> keys;
+  for (const auto& spec : r.specs()) keys.push_back(spec.name);
+  return keys;
+}
+
+bool starts_with(const std::string& s, const std::string& prefix) {
+  return s.compare(0, prefix.size(), prefix) == 0;
+}
+
+/// The measured wave speed of `method` for `config` (its probe, or the configured value).
+double wave_speed_of(const Method& method, const Config& config) {
+  const std::string& key = method.material_keys.wave_speed;
+  if (key.empty()) return 0.0;
+  if (config.real(key) > 0) return config.real(key);
+  if (!method.prepare_campaign) return 0.0;
+  return method.prepare_campaign(config).real(key);
+}
+
+void set_real(Config& c, const std::string& key, double v) {
+  c.set(key, ParameterValue{v});
+}
+
+double relative(double value, double reference) {
+  return value / reference - 1.0;
+}
+
+}  // namespace
+
+std::string calibration_cache_key(const Config& config, const Method& reference,
+                                  const Method& target) {
+  const MaterialKeys& k = target.material_keys;
+  const std::vector<std::string> set_by_calibration = {
+      k.young_modulus, k.poisson_ratio, k.strength, k.fracture_energy, k.wave_speed, k.calibration};
+  std::vector<std::string> keys = {"lattice.type", "lattice.disorder", "mesh.min_area"};
+  for (const auto& spec : config.registry().specs())
+    if (starts_with(spec.name, "material.") || starts_with(spec.name, "calibration."))
+      keys.push_back(spec.name);
+  for (const Method* m : {&reference, &target})
+    for (const std::string& key : method_keys(*m)) {
+      if (std::find(set_by_calibration.begin(), set_by_calibration.end(), key) !=
+          set_by_calibration.end())
+        continue;
+      if (key == "run.threads") continue;  // changes no result
+      keys.push_back(key);
+    }
+  // The shared integration keys the DEM's pull uses.
+  for (const char* shared : {"run.integrator", "run.dt_safety"})
+    if (config.registry().find(shared)) keys.push_back(shared);
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::string out = fmt::format("v1 {} -> {}", reference.name, target.name);
+  for (const std::string& key : keys)
+    if (config.registry().find(key)) out += fmt::format(" {}={}", key, config.value_text(key));
+  return out;
+}
+
+Calibration calibrate(const Config& config, const Method& reference, const Method& target,
+                      Communicator communicator, const CalibrationLog& log) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto say = [&](const std::string& line) {
+    if (log) log(line);
+  };
+  const MaterialKeys& keys = target.material_keys;
+  if (!reference.material)
+    throw ConfigError(keys.calibration.empty() ? "calibration" : keys.calibration,
+                      fmt::format("method {} cannot be measured as a material", reference.name));
+  if (!target.material || keys.young_modulus.empty() || keys.poisson_ratio.empty() ||
+      keys.strength.empty() || keys.fracture_energy.empty())
+    throw ConfigError(
+        keys.calibration.empty() ? "calibration" : keys.calibration,
+        fmt::format("method {} has no material parameters a calibration can set", target.name));
+  const MaterialProbe probe = material_probe_from_config(config);
+  const MeshParameters lattice = MeshParameters::from_config(config);
+  const double tolerance = config.real("calibration.tolerance");
+
+  Calibration out;
+  out.reference = reference.name;
+  out.target = target.name;
+  out.cache_key = calibration_cache_key(config, reference, target);
+  out.tolerance = tolerance;
+
+  // The reference material.
+  MaterialReport& ref = out.reference_material;
+  ref.method = reference.name;
+  {
+    const MaterialModel model = reference.material(config, communicator);
+    say(fmt::format("{}: static tests on {} strips of widths {} and {} l0", reference.name,
+                    probe.samples, fmt::join(probe.convergence_widths, ", "), probe.width));
+    ref.elastic = measure_elastic(probe, lattice, model.elastic, communicator, true);
+    ref.wave_speed = wave_speed_of(reference, config);
+    say(fmt::format("{}: E = {:.5g} ± {:.2g}, nu = {:.4f} ± {:.4f}, v_e = {:.5g}", reference.name,
+                    ref.elastic.young.mean, ref.elastic.young.error, ref.elastic.poisson.mean,
+                    ref.elastic.poisson.error, ref.wave_speed));
+    say(fmt::format("{}: pulling {} strips of width {} l0 to failure", reference.name,
+                    probe.pull_samples, probe.pull_width));
+    ref.strength = measure_strength(probe, lattice, model.pull, ref.wave_speed, reference.name);
+    say(fmt::format("{}: strength {:.5g} ± {:.2g}, fracture energy {:.5g} ± {:.2g}", reference.name,
+                    ref.strength.strength.mean, ref.strength.strength.error,
+                    ref.strength.fracture_energy.mean, ref.strength.fracture_energy.error));
+  }
+  // The pulls of both methods run at the same ε̇, the reference's.
+  const double pull_wave_speed = ref.wave_speed;
+
+  // The target as configured.
+  Config c = config;
+  out.target_before.method = target.name;
+  out.target_before.elastic = measure_elastic(
+      probe, lattice, target.material(c, communicator).elastic, communicator, false);
+  out.target_before.wave_speed = wave_speed_of(target, c);
+  say(fmt::format("{} as configured: E = {:.5g}, nu = {:.4f}, v_e = {:.5g}", target.name,
+                  out.target_before.elastic.young.mean, out.target_before.elastic.poisson.mean,
+                  out.target_before.wave_speed));
+
+  // Elastic: E and ν of the target's bulk until its sample matches.
+  ElasticMeasurement elastic = out.target_before.elastic;
+  for (int it = 1;; ++it) {
+    const double e_error = relative(elastic.young.mean, ref.elastic.young.mean);
+    const double nu_error = elastic.poisson.mean - ref.elastic.poisson.mean;
+    out.elastic_iterations = it - 1;
+    if (std::abs(e_error) < tolerance && std::abs(nu_error) < tolerance) break;
+    if (it > 12)
+      throw std::runtime_error(fmt::format(
+          "calibration: the elastic iteration did not converge (E off by {:.2g}, nu by {:.2g})",
+          e_error, nu_error));
+    set_real(c, keys.young_modulus, c.real(keys.young_modulus) / (1.0 + e_error));
+    set_real(c, keys.poisson_ratio, std::clamp(c.real(keys.poisson_ratio) - nu_error, -0.9, 0.49));
+    elastic = measure_elastic(probe, lattice, target.material(c, communicator).elastic,
+                              communicator, false);
+    say(fmt::format("{} elastic iteration {}: {} = {:.6g}, {} = {:.5f} -> E = {:.5g}, nu = {:.4f}",
+                    target.name, it, keys.young_modulus, c.real(keys.young_modulus),
+                    keys.poisson_ratio, c.real(keys.poisson_ratio), elastic.young.mean,
+                    elastic.poisson.mean));
+  }
+
+  // Strength and fracture energy of the pulled strips. Both are proportional to the
+  // parameters at fixed elasticity (the cohesive law scales with σc at fixed shape), but
+  // measured with a resolution of ~1 % (the peak of a windowed force, discrete breaks): each
+  // step sets the parameter to reference / (Σ measured / Σ parameter) over all steps so far —
+  // the least-squares gain through the origin — which averages that scatter out instead of
+  // chasing it.
+  const double strength_tolerance = config.real("calibration.strength_tolerance");
+  StrengthMeasurement strength;
+  double sum_sigma = 0, sum_s = 0, sum_g_param = 0, sum_g = 0;
+  for (int it = 1;; ++it) {
+    strength = measure_strength(probe, lattice, target.material(c, communicator).pull,
+                                pull_wave_speed, target.name);
+    const double s_error = relative(strength.strength.mean, ref.strength.strength.mean);
+    const double g_error =
+        relative(strength.fracture_energy.mean, ref.strength.fracture_energy.mean);
+    say(
+        fmt::format("{} strength iteration {}: {} = {:.6g}, {} = {:.6g} -> strength {:.5g} "
+                    "({:+.2f} %), fracture energy {:.5g} ({:+.2f} %)",
+                    target.name, it, keys.strength, c.real(keys.strength), keys.fracture_energy,
+                    c.real(keys.fracture_energy), strength.strength.mean, 100 * s_error,
+                    strength.fracture_energy.mean, 100 * g_error));
+    out.strength_iterations = it - 1;
+    if (std::abs(s_error) < strength_tolerance && std::abs(g_error) < strength_tolerance) break;
+    if (it > 8)
+      throw std::runtime_error(fmt::format(
+          "calibration: the strength iteration did not converge to calibration.strength_tolerance "
+          "= {:g} (strength off by {:.2g}, fracture energy by {:.2g})",
+          strength_tolerance, s_error, g_error));
+    sum_sigma += c.real(keys.strength), sum_s += strength.strength.mean;
+    sum_g_param += c.real(keys.fracture_energy), sum_g += strength.fracture_energy.mean;
+    set_real(c, keys.strength, ref.strength.strength.mean * sum_sigma / sum_s);
+    set_real(c, keys.fracture_energy, ref.strength.fracture_energy.mean * sum_g_param / sum_g);
+  }
+
+  // The calibrated target: its elastic sample (the last iteration), strength, own wave speed.
+  Config measured_target = c;
+  if (!keys.wave_speed.empty()) set_real(measured_target, keys.wave_speed, 0.0);
+  out.target_after.method = target.name;
+  out.target_after.elastic = elastic;
+  out.target_after.strength = strength;
+  out.target_after.wave_speed = wave_speed_of(target, measured_target);
+  say(fmt::format("{} calibrated: v_e = {:.5g} ({:+.2f} % against {})", target.name,
+                  out.target_after.wave_speed,
+                  100 * relative(out.target_after.wave_speed, ref.wave_speed), reference.name));
+  for (const std::string* key :
+       {&keys.young_modulus, &keys.poisson_ratio, &keys.strength, &keys.fracture_energy})
+    out.parameters.push_back({*key, c.real(*key), config.real(*key)});
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+namespace {
+
+nlohmann::json to_json(const Measured& m) {
+  return {{"mean", m.mean}, {"spread", m.spread}, {"error", m.error}, {"n", m.n}};
+}
+
+nlohmann::json to_json(const ElasticMeasurement& e) {
+  nlohmann::json convergence = nlohmann::json::array();
+  for (const ElasticWidth& w : e.convergence)
+    convergence.push_back({{"width", w.width},
+                           {"young_modulus", to_json(w.young)},
+                           {"poisson_ratio", to_json(w.poisson)},
+                           {"strain_modulus", to_json(w.strain_modulus)}});
+  nlohmann::json samples = nlohmann::json::array();
+  for (const ElasticSampleResult& s : e.samples)
+    samples.push_back({{"width", s.width},
+                       {"length", s.length},
+                       {"seed", s.seed},
+                       {"cells", s.cells},
+                       {"dofs", s.dofs},
+                       {"young_modulus", s.young},
+                       {"poisson_ratio", s.poisson},
+                       {"strain_modulus", s.strain_modulus},
+                       {"density", s.density},
+                       {"iterations", s.iterations},
+                       {"seconds", s.seconds},
+                       {"solver", s.solver}});
+  return {{"young_modulus", to_json(e.young)},
+          {"poisson_ratio", to_json(e.poisson)},
+          {"strain_modulus", to_json(e.strain_modulus)},
+          {"density", to_json(e.density)},
+          {"bar_wave_speed", e.bar_wave_speed()},
+          {"convergence", convergence},
+          {"samples", samples}};
+}
+
+nlohmann::json to_json(const StrengthMeasurement& s) {
+  nlohmann::json samples = nlohmann::json::array();
+  for (const StrengthSampleResult& r : s.samples)
+    samples.push_back({{"seed", r.seed},
+                       {"cells", r.cells},
+                       {"strength", r.strength},
+                       {"peak_strain", r.peak_strain},
+                       {"dissipated", r.dissipated},
+                       {"crack_length", r.crack_length},
+                       {"fracture_energy", r.fracture_energy},
+                       {"links_broken", r.links_broken},
+                       {"seconds", r.seconds}});
+  return {{"strength", to_json(s.strength)},
+          {"fracture_energy", to_json(s.fracture_energy)},
+          {"peak_strain", to_json(s.peak_strain)},
+          {"strain_rate", s.rate},
+          {"samples", samples}};
+}
+
+nlohmann::json to_json(const MaterialReport& m, bool with_strength) {
+  nlohmann::json j = {
+      {"method", m.method}, {"elastic", to_json(m.elastic)}, {"wave_speed", m.wave_speed}};
+  if (with_strength) j["strength"] = to_json(m.strength);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const Calibration& c) {
+  nlohmann::json parameters = nlohmann::json::object(), before = nlohmann::json::object();
+  for (const CalibratedParameter& p : c.parameters) {
+    parameters[p.key] = p.value;
+    before[p.key] = p.before;
+  }
+  const auto& ref = c.reference_material;
+  const auto& after = c.target_after;
+  return {{"reference", c.reference},
+          {"target", c.target},
+          {"material", c.cache_key},
+          {"parameters", parameters},
+          {"parameters_before", before},
+          {"agreement",
+           {{"young_modulus", relative(after.elastic.young.mean, ref.elastic.young.mean)},
+            {"poisson_ratio", after.elastic.poisson.mean - ref.elastic.poisson.mean},
+            {"wave_speed", relative(after.wave_speed, ref.wave_speed)},
+            {"strength", relative(after.strength.strength.mean, ref.strength.strength.mean)},
+            {"fracture_energy",
+             relative(after.strength.fracture_energy.mean, ref.strength.fracture_energy.mean)}}},
+          {"reference_material", to_json(ref, true)},
+          {"target_before", to_json(c.target_before, false)},
+          {"target_after", to_json(after, true)},
+          {"elastic_iterations", c.elastic_iterations},
+          {"strength_iterations", c.strength_iterations},
+          {"tolerance", c.tolerance},
+          {"seconds", c.seconds}};
+}
+
+Config apply_calibration(const Config& config, const MethodRegistry& methods, const Method& target,
+                         Communicator communicator, const CalibrationLog& log, bool* from_cache) {
+  if (from_cache) *from_cache = false;
+  const std::string& key = target.material_keys.calibration;
+  if (key.empty() || !config.registry().find(key)) return config;
+  const std::string& name = config.string(key);
+  if (name == "none") return config;
+  if (name == target.name)
+    throw ConfigError(key, fmt::format("method {} cannot be calibrated to itself", name));
+  const Method& reference = methods.find(name, key);
+  const nlohmann::json document = cached_document(
+      "calibration.json", calibration_cache_key(config, reference, target),
+      [&] { return to_json(calibrate(config, reference, target, communicator, log)); }, from_cache);
+  Config out = config;
+  for (const auto& [k, v] : document.at("parameters").items()) set_real(out, k, v.get<double>());
+  return out;
+}
+
+}  // namespace ringfrag::compare
