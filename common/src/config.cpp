@@ -5,11 +5,13 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 namespace ringfrag {
 
@@ -85,6 +87,45 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
+/// The TOML text of a --set value whose type nobody declared (an open table's): booleans,
+/// numbers and lists of numbers as such (in the form Config writes them), a quoted string as it
+/// stands, anything else as a quoted string.
+std::string toml_literal(const std::string& text) {
+  if (text == "true" || text == "false") return text;
+  std::int64_t i = 0;
+  if (parse_integer(text, i)) return format_value(i);
+  double d = 0;
+  if (parse_real(text, d)) return format_value(d);
+  if (text.size() >= 2 && text.front() == '"' && text.back() == '"') return text;
+  if (text.size() >= 2 && text.front() == '[' && text.back() == ']') {
+    std::vector<double> list;
+    std::stringstream stream(text.substr(1, text.size() - 2));
+    std::string item;
+    bool numbers = true;
+    while (numbers && std::getline(stream, item, ',')) {
+      numbers = parse_real(trim(item), d);
+      list.push_back(d);
+    }
+    if (numbers && !list.empty()) return format_value(list);
+  }
+  return format_value(text);
+}
+
+/// A key of an open table as a TOML dotted key: bare components where TOML allows, quoted ones
+/// elsewhere.
+std::string toml_dotted_key(const std::string& key) {
+  std::string out;
+  std::stringstream stream(key);
+  std::string part;
+  while (std::getline(stream, part, '.')) {
+    const bool bare = !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    });
+    out += (out.empty() ? "" : ".") + (bare ? part : format_value(part));
+  }
+  return out;
+}
+
 std::string closest_key(const ParameterRegistry& registry, const std::string& key) {
   // Suggest a declared key with the same last component or the same table, for typos.
   const auto dot = key.rfind('.');
@@ -115,6 +156,8 @@ bool Range::contains(double v) const {
 
 void ParameterRegistry::add(ParameterSpec spec) {
   if (index_.count(spec.name)) throw std::logic_error("parameter declared twice: " + spec.name);
+  if (open_table_of(spec.name))
+    throw std::logic_error("parameter declared inside an open table: " + spec.name);
   index_[spec.name] = specs_.size();
   specs_.push_back(std::move(spec));
 }
@@ -143,6 +186,21 @@ void ParameterRegistry::declare_real_list(const std::string& name,
   add({name, ParameterType::real_list, std::move(default_value), unit, doc, range, {}});
 }
 
+void ParameterRegistry::declare_open_table(const std::string& prefix, const std::string& doc) {
+  for (const OpenTableSpec& t : open_tables_)
+    if (t.prefix == prefix) throw std::logic_error("open table declared twice: " + prefix);
+  for (const ParameterSpec& spec : specs_)
+    if (spec.name.rfind(prefix + ".", 0) == 0)
+      throw std::logic_error("parameter declared inside an open table: " + spec.name);
+  open_tables_.push_back({prefix, doc});
+}
+
+const OpenTableSpec* ParameterRegistry::open_table_of(const std::string& key) const {
+  for (const OpenTableSpec& t : open_tables_)
+    if (key.size() > t.prefix.size() + 1 && key.rfind(t.prefix + ".", 0) == 0) return &t;
+  return nullptr;
+}
+
 const ParameterSpec* ParameterRegistry::find(const std::string& name) const {
   auto it = index_.find(name);
   return it == index_.end() ? nullptr : &specs_[it->second];
@@ -152,7 +210,28 @@ Config::Config(const ParameterRegistry& registry) : registry_(&registry) {
   for (const auto& spec : registry.specs()) values_[spec.name] = spec.default_value;
 }
 
+void Config::set_open(const OpenTableSpec& table, const std::string& key, std::string text) {
+  const std::string below = key.substr(table.prefix.size() + 1);
+  std::vector<OpenTableEntry>& entries = open_values_[table.prefix];
+  for (OpenTableEntry& e : entries)
+    if (e.key == below) {
+      e.text = std::move(text);
+      return;
+    }
+  entries.push_back({below, std::move(text)});
+}
+
+std::vector<OpenTableEntry> Config::open_table(const std::string& prefix) const {
+  bool declared = false;
+  for (const OpenTableSpec& t : registry_->open_tables()) declared = declared || t.prefix == prefix;
+  if (!declared) throw std::logic_error("open table not declared: " + prefix);
+  const auto it = open_values_.find(prefix);
+  return it == open_values_.end() ? std::vector<OpenTableEntry>{} : it->second;
+}
+
 void Config::set(const std::string& key, ParameterValue value) {
+  if (const OpenTableSpec* table = registry_->open_table_of(key))
+    return set_open(*table, key, format_value(value));
   const ParameterSpec* spec = registry_->find(key);
   if (!spec) {
     const std::string hint = closest_key(*registry_, key);
@@ -203,6 +282,8 @@ void Config::set(const std::string& key, ParameterValue value) {
 }
 
 void Config::set_from_string(const std::string& key, const std::string& raw) {
+  if (const OpenTableSpec* table = registry_->open_table_of(key))
+    return set_open(*table, key, toml_literal(trim(raw)));
   const ParameterSpec* spec = registry_->find(key);
   if (!spec) {
     set(key, raw);  // reports the unknown key
@@ -314,6 +395,18 @@ std::string Config::to_toml(bool with_docs) const {
     }
     out += leaf + " = " + format_value(values_.at(spec.name)) + "\n";
   }
+  for (const OpenTableSpec& t : registry_->open_tables()) {
+    const auto it = open_values_.find(t.prefix);
+    const bool empty = it == open_values_.end() || it->second.empty();
+    if (empty) {
+      if (with_docs) out += "\n# [" + t.prefix + "]: " + t.doc + "\n";
+      continue;
+    }
+    out += "\n[" + t.prefix + "]\n";
+    if (with_docs) out += "# " + t.doc + "\n";
+    for (const OpenTableEntry& e : it->second)
+      out += toml_dotted_key(e.key) + " = " + e.text + "\n";
+  }
   return out;
 }
 
@@ -321,9 +414,17 @@ namespace {
 
 void apply_toml_table(Config& config, const toml::table& table, const std::string& prefix,
                       const std::string& file) {
-  for (const auto& [k, node] : table) {
-    const std::string key =
-        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+  // In the order of the file (a toml::table iterates its keys sorted): the entries of an open
+  // table keep the order they were written in (the first arm of compare.arms is the reference).
+  std::vector<std::pair<std::string_view, const toml::node*>> in_file_order;
+  for (const auto& [k, node] : table) in_file_order.emplace_back(k.str(), &node);
+  std::stable_sort(in_file_order.begin(), in_file_order.end(), [](const auto& a, const auto& b) {
+    const toml::source_position pa = a.second->source().begin, pb = b.second->source().begin;
+    return pa.line != pb.line ? pa.line < pb.line : pa.column < pb.column;
+  });
+  for (const auto& [k, node_pointer] : in_file_order) {
+    const toml::node& node = *node_pointer;
+    const std::string key = prefix.empty() ? std::string(k) : prefix + "." + std::string(k);
     if (const auto* sub = node.as_table()) {
       apply_toml_table(config, *sub, key, file);
     } else if (const auto* array = node.as_array()) {

@@ -115,3 +115,52 @@ TEST(Config, ErrorMessageIsOneLineWithTheReason) {
     EXPECT_NE(what.find("(0.0, 1.0]"), std::string::npos);
   }
 }
+
+// --- open tables (keys the user names, e.g. compare.arms) ----------------------------------------
+
+TEST(Config, OpenTableKeepsEntriesInOrderAsTomlText) {
+  auto r = make_registry();
+  r.declare_open_table("test.arms", "arms of a test");
+  const std::string file = write_temp(
+      "[test.arms.b]\nmethod = \"dem\"\n[test.arms.b.set]\n\"ring.R\" = 12\n\"test.rates\" = "
+      "[0.5, 2.0]\n[test.arms.a]\nmethod = \"fem\"\n");
+  // --set after the file: a bare word becomes a string, a number stays one; a key given again
+  // keeps its place and takes the later value.
+  const Config c = load_config(
+      r, file, {"test.arms.b.set.ring.R=14", "test.arms.c.method=dem", "test.arms.c.flag=true"});
+  const std::vector<OpenTableEntry> entries = c.open_table("test.arms");
+  ASSERT_EQ(entries.size(), 6u);
+  EXPECT_EQ(entries[0].key, "b.method");
+  EXPECT_EQ(entries[0].text, "\"dem\"");
+  EXPECT_EQ(entries[1].key, "b.set.ring.R");
+  EXPECT_EQ(entries[1].text, "14");
+  EXPECT_EQ(entries[2].text, "[0.5, 2.0]");
+  EXPECT_EQ(entries[3].key, "a.method");
+  EXPECT_EQ(entries[4].key, "c.method");
+  EXPECT_EQ(entries[4].text, "\"dem\"");
+  EXPECT_EQ(entries[5].text, "true");
+  // Not parameters: the declared ones are untouched, and the table is written back by to_toml.
+  EXPECT_EQ(c.real("ring.R"), 30.0);
+  const std::string resolved = write_temp(c.to_toml(true));
+  const Config back = load_config(r, resolved, {});
+  const std::vector<OpenTableEntry> again = back.open_table("test.arms");
+  ASSERT_EQ(again.size(), entries.size());
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    EXPECT_EQ(again[k].key, entries[k].key);
+    EXPECT_EQ(again[k].text, entries[k].text);
+  }
+  // A key beside the table is still checked.
+  EXPECT_EQ(error_key(r, std::nullopt, {"test.armsx.a=1"}), "test.armsx.a");
+  EXPECT_THROW(c.open_table("test.nothing"), std::logic_error);
+  for (const auto& f : {file, resolved}) std::remove(f.c_str());
+}
+
+TEST(Config, NoParameterInsideAnOpenTable) {
+  ParameterRegistry r;
+  r.declare_real("test.arms.x", 1.0, "1", "a parameter where the table goes");
+  EXPECT_THROW(r.declare_open_table("test.arms", "arms"), std::logic_error);
+  ParameterRegistry s;
+  s.declare_open_table("test.arms", "arms");
+  EXPECT_THROW(s.declare_real("test.arms.x", 1.0, "1", "inside the table"), std::logic_error);
+  EXPECT_THROW(s.declare_open_table("test.arms", "again"), std::logic_error);
+}

@@ -40,6 +40,13 @@ struct ParameterSpec {
   std::vector<std::string> choices;  ///< allowed values of a string parameter (empty: any)
 };
 
+/// A table whose keys the user names (e.g. compare.arms: the arms of a comparison and their
+/// overrides), declared by its owner, who reads and checks its entries (Config::open_table).
+struct OpenTableSpec {
+  std::string prefix;  ///< e.g. "compare.arms": every key "compare.arms.…" belongs to it
+  std::string doc;     ///< one line, printed by `config --defaults`
+};
+
 class ParameterRegistry {
  public:
   void declare_real(const std::string& name, double default_value, const std::string& unit,
@@ -52,24 +59,47 @@ class ParameterRegistry {
   void declare_real_list(const std::string& name, std::vector<double> default_value,
                          const std::string& unit, const std::string& doc, Range range = {});
 
+  /// Declares the open table `prefix`: any key below it is accepted as it stands, kept as TOML
+  /// text in the order given, and left to the owner to check. Throws std::logic_error when a
+  /// parameter lies below the prefix or the table is declared twice.
+  void declare_open_table(const std::string& prefix, const std::string& doc);
+
   const ParameterSpec* find(const std::string& name) const;
   /// In declaration order.
   const std::vector<ParameterSpec>& specs() const { return specs_; }
+  /// The open table that `key` lies below, or nullptr.
+  const OpenTableSpec* open_table_of(const std::string& key) const;
+  const std::vector<OpenTableSpec>& open_tables() const { return open_tables_; }
 
  private:
   void add(ParameterSpec spec);
   std::vector<ParameterSpec> specs_;
   std::map<std::string, std::size_t> index_;
+  std::vector<OpenTableSpec> open_tables_;
+};
+
+/// One entry of an open table: its key below the table's prefix (e.g. "fem.set.cohesive.sigma_c"
+/// of compare.arms) and its value as TOML text (e.g. "0.03", "\"fem\"", "[0.1, 0.2]").
+struct OpenTableEntry {
+  std::string key;
+  std::string text;
 };
 
 class Config {
  public:
   explicit Config(const ParameterRegistry& registry);  ///< all defaults
 
-  /// Sets `key` from a TOML-like text value ("1.5", "true", "poisson", "[0.1, 0.2]").
+  /// Sets `key` from a TOML-like text value ("1.5", "true", "poisson", "[0.1, 0.2]"). A key of
+  /// an open table is kept as the TOML text of the value (a bare word becomes a quoted string).
   void set_from_string(const std::string& key, const std::string& text);
-  /// Sets `key` to a typed value after checking type and range.
+  /// Sets `key` to a typed value after checking type and range (a key of an open table: kept
+  /// as its TOML text, unchecked).
   void set(const std::string& key, ParameterValue value);
+
+  /// The entries of the open table `prefix` in the order they were first given (file, then
+  /// --set); a key given again keeps its place and takes the later value. Throws
+  /// std::logic_error when no such table is declared.
+  std::vector<OpenTableEntry> open_table(const std::string& prefix) const;
 
   double real(const std::string& key) const;
   std::int64_t integer(const std::string& key) const;
@@ -78,7 +108,8 @@ class Config {
   const std::vector<double>& real_list(const std::string& key) const;
 
   /// Every parameter as a TOML document, grouped in tables, each preceded by its doc line
-  /// (unit, range, default) when `with_docs` is set.
+  /// (unit, range, default) when `with_docs` is set; then every open table with entries (and,
+  /// with docs, the doc line of each).
   std::string to_toml(bool with_docs) const;
 
   /// The value of `key` as TOML text (e.g. "0.1", "\"poisson\"", "[1.0, 2.0]").
@@ -90,6 +121,8 @@ class Config {
   const ParameterValue& value(const std::string& key, ParameterType type) const;
   const ParameterRegistry* registry_;
   std::map<std::string, ParameterValue> values_;
+  std::map<std::string, std::vector<OpenTableEntry>> open_values_;  ///< by table prefix
+  void set_open(const OpenTableSpec& table, const std::string& key, std::string text);
 };
 
 /// Defaults, then the TOML file (if given), then each "key=value" override in order.
