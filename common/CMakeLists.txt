@@ -9,6 +9,7 @@ add_library(ringfrag_common
   src/ensemble_statistics.cpp
   src/fits.cpp
   src/characteristic_rates.cpp
+  src/two_sample_tests.cpp
   src/hdf5_file.cpp
   src/mesh_io.cpp
   src/picture.cpp

@@ -4,6 +4,7 @@
 #include "ringfrag/common/characteristic_rates.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "argument_checks.hpp"
 
@@ -15,6 +16,11 @@ using namespace statistics_detail;
 
 std::optional<double> first_crossing(const std::vector<double>& rates,
                                      const std::vector<double>& values, double level, bool rising) {
+  return locate_crossing(rates, values, level, rising).rate;
+}
+
+Crossing locate_crossing(const std::vector<double>& rates, const std::vector<double>& values,
+                         double level, bool rising) {
   constexpr const char* fn = "first_crossing";
   require_same_size(fn, "rates", rates.size(), "values", values.size());
   require_ascending_rates(fn, "rates", rates);
@@ -24,13 +30,14 @@ std::optional<double> first_crossing(const std::vector<double>& rates,
   for (std::size_t j = 0; j < values.size(); ++j) {
     const bool reached = rising ? values[j] >= level : values[j] <= level;
     if (!reached) continue;
-    if (j == 0) return std::nullopt;  // already there at the lowest rate: not bracketed
+    if (j == 0) return {std::nullopt, {0.0, rates[0]}};  // already there: below the grid
     const double t = (level - values[j - 1]) / (values[j] - values[j - 1]);
     const double log_rate =
         std::log(rates[j - 1]) + t * (std::log(rates[j]) - std::log(rates[j - 1]));
-    return std::exp(log_rate);
+    return {std::exp(log_rate), {rates[j - 1], rates[j]}};
   }
-  return std::nullopt;
+  if (rates.empty()) return {};
+  return {std::nullopt, {rates.back(), std::numeric_limits<double>::infinity()}};
 }
 
 CharacteristicRates characteristic_rates(const std::vector<double>& rates,
@@ -44,10 +51,16 @@ CharacteristicRates characteristic_rates(const std::vector<double>& rates,
     big_s.push_back(p.S.mean);
   }
   CharacteristicRates c;
-  c.breakup = first_crossing(rates, broken, kBreakupLevel, true);
-  c.crossover_start = first_crossing(rates, non_spanning, kCrossoverStartLevel, true);
-  c.crossover_end = first_crossing(rates, spanning_count, kCrossoverEndLevel, false);
-  c.shattering = first_crossing(rates, big_s, kShatteringLevel, false);
+  const auto locate = [&](std::optional<double>& rate, RateBracket& bracket,
+                          const std::vector<double>& values, double level, bool rising) {
+    const Crossing crossing = locate_crossing(rates, values, level, rising);
+    rate = crossing.rate;
+    bracket = crossing.bracket;
+  };
+  locate(c.breakup, c.breakup_bracket, broken, kBreakupLevel, true);
+  locate(c.crossover_start, c.crossover_start_bracket, non_spanning, kCrossoverStartLevel, true);
+  locate(c.crossover_end, c.crossover_end_bracket, spanning_count, kCrossoverEndLevel, false);
+  locate(c.shattering, c.shattering_bracket, big_s, kShatteringLevel, false);
   return c;
 }
 

@@ -21,6 +21,7 @@
 #include "ringfrag/common/characteristic_rates.hpp"
 #include "ringfrag/common/ensemble_statistics.hpp"
 #include "ringfrag/common/fits.hpp"
+#include "ringfrag/common/two_sample_tests.hpp"
 
 namespace {
 
@@ -680,6 +681,36 @@ TEST(FirstCrossing, LogInterpolatedAndBracketed) {
   EXPECT_THROW(ringfrag::first_crossing({1.0, 2.0}, {0.0, kNaN}, 0.5, true), std::invalid_argument);
 }
 
+TEST(FirstCrossing, BracketSaysWhereTheCrossingLies) {
+  const std::vector<double> rates = {1.0, 2.0, 4.0, 8.0};
+  const double inf = std::numeric_limits<double>::infinity();
+  // Bracketed: the two samples around it.
+  ringfrag::Crossing c = ringfrag::locate_crossing(rates, {0.0, 0.2, 0.8, 1.0}, 0.5, true);
+  ASSERT_TRUE(c.rate.has_value());
+  EXPECT_EQ(c.bracket.lower, 2.0);
+  EXPECT_EQ(c.bracket.upper, 4.0);
+  EXPECT_FALSE(c.bracket.below_grid() || c.bracket.above_grid());
+  // Exactly at a sample: the interval ends there.
+  c = ringfrag::locate_crossing(rates, {1.0, 0.9, 0.5, 0.1}, 0.5, false);
+  EXPECT_EQ(c.bracket.lower, 2.0);
+  EXPECT_EQ(c.bracket.upper, 4.0);
+  // Already reached at the lowest rate: below the grid, (0, 1].
+  c = ringfrag::locate_crossing(rates, {0.6, 0.7, 0.8, 0.9}, 0.5, true);
+  EXPECT_FALSE(c.rate.has_value());
+  EXPECT_EQ(c.bracket.lower, 0.0);
+  EXPECT_EQ(c.bracket.upper, 1.0);
+  EXPECT_TRUE(c.bracket.below_grid());
+  // Never reached: above the grid, [8, ∞).
+  c = ringfrag::locate_crossing(rates, {0.9, 0.8, 0.7, 0.6}, 0.5, false);
+  EXPECT_FALSE(c.rate.has_value());
+  EXPECT_EQ(c.bracket.lower, 8.0);
+  EXPECT_EQ(c.bracket.upper, inf);
+  EXPECT_TRUE(c.bracket.above_grid());
+  // The same value as first_crossing, always.
+  EXPECT_EQ(*ringfrag::locate_crossing(rates, {0.0, 0.2, 0.8, 1.0}, 0.35, true).rate,
+            *ringfrag::first_crossing(rates, {0.0, 0.2, 0.8, 1.0}, 0.35, true));
+}
+
 TEST(CharacteristicRates, EachRule) {
   // Six rates 1, 10, …, 10⁵ with the four indicators crossing at known places.
   const std::vector<double> rates = {1.0, 10.0, 100.0, 1e3, 1e4, 1e5};
@@ -707,8 +738,67 @@ TEST(CharacteristicRates, EachRule) {
   ASSERT_TRUE(c.shattering.has_value());
   EXPECT_NEAR(*c.shattering, std::pow(10.0, 4.75), 1e-13 * *c.shattering);
 
+  // The brackets of the four rates.
+  EXPECT_EQ(c.breakup_bracket.lower, 10.0);
+  EXPECT_EQ(c.breakup_bracket.upper, 100.0);
+  EXPECT_EQ(c.crossover_end_bracket.lower, 1e3);
+  EXPECT_EQ(c.shattering_bracket.upper, 1e5);
+
   points.pop_back();
   EXPECT_THROW(ringfrag::characteristic_rates(rates, points), std::invalid_argument);
+}
+
+// --- Two-sample tests ---------------------------------------------------------------------------
+
+TEST(Kolmogorov, SurvivalFunctionAtTabulatedPoints) {
+  // The critical values of the Kolmogorov distribution (e.g. Smirnov's table, or Numerical
+  // Recipes §14.3): P(K > 1.2238) = 0.10, P(K > 1.3581) = 0.05, P(K > 1.6276) = 0.01; to the 4
+  // digits the critical values are given with (a change of 1e−4 in λ moves Q by ≈ 3e−5).
+  EXPECT_NEAR(ringfrag::kolmogorov_survival(1.2238), 0.10, 1e-4);
+  EXPECT_NEAR(ringfrag::kolmogorov_survival(1.3581), 0.05, 1e-4);
+  EXPECT_NEAR(ringfrag::kolmogorov_survival(1.6276), 0.01, 1e-4);
+  // Both series forms meet at λ = 1.18 (the switch): Q is continuous there to round-off.
+  EXPECT_NEAR(ringfrag::kolmogorov_survival(std::nextafter(1.18, 0.0)),
+              ringfrag::kolmogorov_survival(1.18), 1e-14);
+  // Q(0.5) = 0.963945 (the theta form far from where the alternating series is usable).
+  EXPECT_NEAR(ringfrag::kolmogorov_survival(0.5), 0.9639452436648751, 1e-12);
+  EXPECT_EQ(ringfrag::kolmogorov_survival(0.0), 1.0);
+  EXPECT_LT(ringfrag::kolmogorov_survival(5.0), 1e-20);
+  EXPECT_THROW(ringfrag::kolmogorov_survival(kNaN), std::invalid_argument);
+}
+
+TEST(KolmogorovSmirnov, IdenticalDisjointAndAWorkedExample) {
+  // Identical samples (ties included): D = 0, p = 1.
+  const std::vector<double> a = {3.0, 1.0, 2.0, 2.0, 5.0};
+  auto t = ringfrag::kolmogorov_smirnov(a, a);
+  ASSERT_TRUE(t.valid);
+  EXPECT_EQ(t.distance, 0.0);
+  EXPECT_EQ(t.p_value, 1.0);
+  // Disjoint: D = 1; with n_a = n_b = 50, λ = (5 + 0.12 + 0.022)·1 and p ≈ 2 e^{−2λ²} ≈ 2e−23.
+  std::vector<double> low(50), high(50);
+  for (int i = 0; i < 50; ++i) low[i] = i, high[i] = 100 + i;
+  t = ringfrag::kolmogorov_smirnov(low, high);
+  EXPECT_EQ(t.distance, 1.0);
+  EXPECT_LT(t.p_value, 1e-20);
+  EXPECT_EQ(t.n_a, 50u);
+  // By hand: a = {1, 2, 3, 4, 5}, b = {3.5, 4.5, 5.5, 6.5, 7.5}. F_a − F_b is 0.6 at x = 3
+  // (3/5 − 0), 4 (4/5 − 1/5) and 5 (1 − 2/5), less elsewhere: D = 0.6. n_e = 2.5, λ =
+  // (√2.5 + 0.12 + 0.11/√2.5)·0.6 = 1.0624 and Q(1.0624) = 0.2090 (the alternating series,
+  // 2(e^{−2.2574} − e^{−9.0300} + e^{−20.3} …): two terms leave 3e−9).
+  t = ringfrag::kolmogorov_smirnov({1, 2, 3, 4, 5}, {3.5, 4.5, 5.5, 6.5, 7.5});
+  EXPECT_NEAR(t.distance, 0.6, 1e-15);
+  const double lambda = (std::sqrt(2.5) + 0.12 + 0.11 / std::sqrt(2.5)) * 0.6;
+  EXPECT_NEAR(t.p_value, 2.0 * (std::exp(-2 * lambda * lambda) - std::exp(-8 * lambda * lambda)),
+              1e-8);
+  EXPECT_NEAR(t.p_value, 0.2090, 1e-4);
+  // Symmetric in the samples, and ties across samples move both distributions at once: {1, 2}
+  // against {2, 3}: after x = 1 the difference is 1/2, after x = 2 it is 1 − 1/2 = 1/2.
+  EXPECT_EQ(ringfrag::kolmogorov_smirnov({3.5, 4.5, 5.5, 6.5, 7.5}, {1, 2, 3, 4, 5}).distance,
+            t.distance);
+  EXPECT_EQ(ringfrag::kolmogorov_smirnov({1, 2}, {2, 3}).distance, 0.5);
+  // An empty sample is no test; a NaN is an error.
+  EXPECT_FALSE(ringfrag::kolmogorov_smirnov({}, {1.0}).valid);
+  EXPECT_THROW(ringfrag::kolmogorov_smirnov({1.0, kNaN}, {1.0}), std::invalid_argument);
 }
 
 }  // namespace

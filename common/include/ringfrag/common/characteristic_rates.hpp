@@ -8,6 +8,8 @@
 // the argument; a crossing that the sampled rates do not bracket is std::nullopt, not an error.
 #pragma once
 
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -28,6 +30,28 @@ namespace ringfrag {
 std::optional<double> first_crossing(const std::vector<double>& rates,
                                      const std::vector<double>& values, double level, bool rising);
 
+/// The rates known to hold a crossing, [lower, upper]: the two sampled rates that bracket it;
+/// (0, lowest rate] when the lowest sample already reaches the level (the crossing lies below
+/// the grid); [highest rate, ∞) when no sample reaches it (above the grid). Without samples
+/// (fewer than two rates), (0, ∞).
+struct RateBracket {
+  double lower = 0.0;
+  double upper = std::numeric_limits<double>::infinity();
+  bool below_grid() const { return lower == 0.0 && std::isfinite(upper); }
+  bool above_grid() const { return lower > 0.0 && !std::isfinite(upper); }
+};
+
+/// A first crossing with its bracket: `rate` as first_crossing gives it (nullopt when not
+/// bracketed), `bracket` where it lies in either case.
+struct Crossing {
+  std::optional<double> rate;
+  RateBracket bracket;
+};
+
+/// first_crossing and where the crossing lies. Same rules and argument checks.
+Crossing locate_crossing(const std::vector<double>& rates, const std::vector<double>& values,
+                         double level, bool rising);
+
 /// The four characteristic rates of one thickness (SPEC §5); each nullopt when not bracketed.
 struct CharacteristicRates {
   /// ε̇_c, onset of breakup: fraction_broken.mean rises to 1/2.
@@ -42,6 +66,10 @@ struct CharacteristicRates {
   std::optional<double> crossover_end;
   /// ε̇_s, shattering: S.mean falls to 1/2 — powder mass reaches non-powder mass.
   std::optional<double> shattering;
+
+  /// Where each lies (RateBracket): the sampled rates around it, or the side of the grid when
+  /// it is not bracketed.
+  RateBracket breakup_bracket, crossover_start_bracket, crossover_end_bracket, shattering_bracket;
 };
 
 inline constexpr double kBreakupLevel = 0.5;         ///< of fraction_broken
