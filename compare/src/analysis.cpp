@@ -157,6 +157,19 @@ CampaignFits fit_campaign(const CampaignStatistics& campaign) {
       fit.alpha_error = power.exponent_error;
     }
 
+    // τ of the planar regime: the non-spanning masses pooled over the rates where (almost)
+    // nothing spans any more, i.e. from the upper end of the ε̇_f bracket on.
+    std::vector<double> planar_masses;
+    fit.tau_planar_rates = 0;
+    if (rates.size() >= 2)
+      for (std::size_t k = 0; k < rates.size(); ++k) {
+        if (!(rates[k] >= cr.crossover_end_bracket.upper)) continue;
+        planar_masses.insert(planar_masses.end(), points[k].masses_non_spanning.begin(),
+                             points[k].masses_non_spanning.end());
+        ++fit.tau_planar_rates;
+      }
+    fit.tau_planar = fit_power_law_cutoff(planar_masses, campaign.tau_min_mass);
+
     // The inputs of ν: S against the rate, and ε̇_s with its error.
     if (rates.size() >= 2) {
       CollapseCurve curve;

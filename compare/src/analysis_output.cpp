@@ -43,6 +43,15 @@ std::string csv(const std::optional<double>& v) {
 
 // --- summary.json -------------------------------------------------------------------------------
 
+/// τ of a fit as quoted: that of the pure power law when the cutoff is not resolved.
+nlohmann::json tau_json(const PowerLawCutoffFit& f) {
+  return {
+      {"value", finite_json(f.valid ? (f.pure_power_law ? f.tau_pure : f.tau) : kNaN)},
+      {"error", finite_json(f.valid ? (f.pure_power_law ? f.tau_pure_error : f.tau_error) : kNaN)},
+      {"n", f.n},
+      {"pure_power_law", f.valid && f.pure_power_law}};
+}
+
 /// The failed runs of a grid point: which realization and why.
 nlohmann::json failed_runs_json(const std::vector<FailedRun>& failed) {
   nlohmann::json list = nlohmann::json::array();
@@ -98,6 +107,8 @@ nlohmann::json summary_json(const CampaignStatistics& statistics, const Campaign
                              {"rate_s", optional_json(cr.shattering)},
                              {"alpha", value_error(fit.alpha, fit.alpha_error)},
                              {"alpha_points", fit.alpha_points},
+                             {"tau_planar", tau_json(fit.tau_planar)},
+                             {"tau_planar_rates", fit.tau_planar_rates},
                              {"points", tau}});
   }
   const CollapseFit& collapse = fits.collapse;

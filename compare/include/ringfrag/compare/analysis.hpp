@@ -67,6 +67,11 @@ struct ThicknessFits {
   CharacteristicRates characteristic;  ///< over the rates with finished runs (from 2 of them)
   double alpha = 0, alpha_error = 0;   ///< ⟨m⟩ ∝ ε̇^−α; NaN from fewer than 3 points
   std::size_t alpha_points = 0;        ///< rates of the segmentation range that entered α
+  /// τ of the planar regime: one fit of the non-spanning masses ≥ tau_min_mass pooled over the
+  /// sampled rates from the upper end of the ε̇_f bracket on (every rate when nothing spans at
+  /// the lowest; none when ε̇_f lies above the grid: then not valid).
+  PowerLawCutoffFit tau_planar;
+  std::size_t tau_planar_rates = 0;  ///< rates pooled into tau_planar
 };
 
 /// What the fit step hands on.
