@@ -50,5 +50,18 @@ void add_config_command(CLI::App& app);
 /// says it is missing in a build without the FEM (status 2), and `ringfrag run`, the main job.
 void add_method_commands(CLI::App& app);
 void add_sweep_commands(CLI::App& app);  ///< sweep and analyze
+void add_compare_command(CLI::App& app);
+
+/// Thrown by a command that ends with a status of its own (`compare --check`: 3 when a verdict
+/// is "disagree"); main returns it. Whatever there was to say has been printed.
+class ExitStatus : public std::exception {
+ public:
+  explicit ExitStatus(int status) : status_(status) {}
+  int status() const { return status_; }
+  const char* what() const noexcept override { return "exit status"; }
+
+ private:
+  int status_;
+};
 
 }  // namespace ringfrag::app

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // ringfrag: explosive fragmentation of brittle rings, DEM and FEM on one Voronoi mesh.
-// Exit status: 0 success, 2 bad input (one line naming the parameter), 1 any other failure.
+// Exit status: 0 success, 2 bad input (one line naming the parameter), 1 any other failure,
+// 130 interrupted, 3 `compare --check` found a disagreement.
 #include <iostream>
 
 #include "app.hpp"
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   ringfrag::app::add_config_command(app);
   ringfrag::app::add_method_commands(app);
   ringfrag::app::add_sweep_commands(app);
+  ringfrag::app::add_compare_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -23,6 +25,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "ringfrag: error: " << e.what() << " (ringfrag --help)\n";
     return 2;
+  } catch (const ringfrag::app::ExitStatus& e) {
+    return e.status();
   } catch (const ringfrag::RunInterrupted& e) {
     std::cerr << "\nringfrag: " << e.what() << "\n";
     return 130;

@@ -7,6 +7,8 @@ add_library(ringfrag_compare
   src/analysis.cpp
   src/analysis_output.cpp
   src/plot.cpp
+  src/comparison.cpp
+  src/comparison_output.cpp
 )
 target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The campaign layer knows methods only through common/method.hpp: no solver is linked here.

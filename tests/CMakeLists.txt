@@ -61,6 +61,9 @@ ringfrag_add_test(test_method_registry unit/test_method_registry.cpp LIBS ringfr
 # a campaign with failing runs (a toy method), also through `ringfrag analyze` and `sweep`
 ringfrag_add_test(test_sweep_failures unit/test_sweep_failures.cpp LIBS ringfrag_compare ringfrag_dem)
 add_dependencies(test_sweep_failures ringfrag)
+# the comparison harness: arms, verdicts, synthetic campaigns, and `ringfrag compare` end to end
+ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_compare ringfrag_dem)
+add_dependencies(test_comparison ringfrag)
 if(RINGFRAG_MPI)
   # the same campaign over two MPI ranks (run_sweep_mpi), started by test_sweep_failures
   add_executable(sweep_failures_mpi_worker mpi/sweep_failures_mpi_worker.cpp)

@@ -16,6 +16,7 @@
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
+#include "ringfrag/compare/comparison.hpp"
 
 namespace ringfrag::compare {
 
@@ -52,6 +53,7 @@ ParameterRegistry campaign_parameter_registry(const MethodRegistry& methods) {
   for (const Method& m : methods.all())
     if (m.declare_parameters) m.declare_parameters(r);
   declare_sweep_parameters(r, methods.names());
+  declare_comparison_parameters(r);
   return r;
 }
 
@@ -103,11 +105,13 @@ Config SweepPlan::run_config(const Config& campaign, const SweepPoint& p) const 
 namespace {
 
 /// Every parameter except those that cannot change a result: the method's (e.g. threads), the
-/// campaign's workers and store interval, and the analysis's (it can be redone with other choices).
+/// campaign's workers and store interval, the analysis's (it can be redone with other choices)
+/// and the comparison's (its tolerances and pictures: an arm's campaign is the same without).
 bool affects_results(const std::string& key, const Method& method) {
   for (const std::string& k : method.keys_without_effect)
     if (key == k) return false;
-  return key != "sweep.workers" && key != "sweep.store_interval" && key.rfind("analysis.", 0) != 0;
+  return key != "sweep.workers" && key != "sweep.store_interval" &&
+         key.rfind("analysis.", 0) != 0 && key.rfind("compare.", 0) != 0;
 }
 
 void check_or_record_configuration(const Config& config, const std::string& dir,

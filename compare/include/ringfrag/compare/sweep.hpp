@@ -23,7 +23,8 @@ void declare_sweep_parameters(ParameterRegistry& registry,
                               const std::vector<std::string>& method_names);
 
 /// Every parameter a program with these methods reads: the shared mesh, load and run keys, each
-/// method's own, the campaign's and the analysis's — each declared once.
+/// method's own, the campaign's, the analysis's and the comparison's (comparison.hpp) — each
+/// declared once.
 ParameterRegistry campaign_parameter_registry(const MethodRegistry& methods);
 
 struct SweepPlan {

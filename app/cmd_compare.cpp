@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `ringfrag compare [FILE] [--set k=v ...] [--check] --out DIR` (also under mpirun): every arm's
+// campaign on the same grid (resumable, one directory per arm), each analysed, then the
+// comparison (comparison.json, comparison.md, plots) and the pictures of compare.pictures;
+// `--check` exits with status 3 and one line per disagreement. `ringfrag compare --point`: one
+// run per arm at the configuration's own point, side by side (point.json, point.md).
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <unistd.h>
+
+#include <iostream>
+
+#include "app.hpp"
+#include "ringfrag/compare/comparison.hpp"
+#include "ringfrag/compare/sweep.hpp"
+
+namespace ringfrag::app {
+
+namespace {
+
+struct CompareOptions {
+  RunOptions run;
+  bool check = false;
+  bool point = false;
+};
+
+void run_point_comparison(const Config& config, const std::vector<compare::Arm>& arms,
+                          const std::string& dir) {
+  std::vector<compare::ArmRun> runs;
+  for (const compare::Arm& arm : arms) {
+    std::cout << fmt::format("ringfrag compare: {} ({}) at dR/R = {}, rate {} ...\n", arm.name,
+                             arm.method, config.real("ring.thickness"),
+                             config.real("load.strain_rate"))
+              << std::flush;
+    Config run_config = compare::arm_config(config, arm);
+    runs.push_back(
+        compare::run_arm_point(arm, run_config, methods(), dir + "/point/" + arm.name, false));
+    const FragmentSummary& f = runs.back().summary.fragments;
+    std::cout << fmt::format(
+        "ringfrag compare: {}: {} fragments ({} spanning, {} powder), S = "
+        "{:.3f}, {} links broken, {:.1f} s\n",
+        arm.name, f.total, f.spanning, f.powder, f.S, runs.back().summary.n_links_broken,
+        runs.back().summary.performance.wall_time_s);
+  }
+  compare::write_point_comparison(dir, config, runs);
+  std::cout << fmt::format("ringfrag compare: one point, {} arms: {}/point.md, point.json\n",
+                           arms.size(), dir);
+}
+
+void run_comparison(const CompareOptions& options) {
+  const Config config = options.run.load();
+  const std::string& dir = options.run.output_dir;
+  const std::vector<compare::Arm> arms = compare::comparison_arms(config, methods());
+  const compare::ComparisonParameters parameters =
+      compare::ComparisonParameters::from_config(config);
+  const std::size_t reference = compare::reference_arm(arms, parameters);
+  if (options.point) {
+    if (world_rank() == 0) run_point_comparison(config, arms, dir);
+    return;
+  }
+  compare::picture_points(config);  // a bad compare.pictures stops here, before any campaign
+
+  // Every arm's campaign, one after the other (each spread over the workers or MPI ranks).
+  const bool mpi = compare::launched_under_mpi();
+  for (const compare::Arm& arm : arms) {
+    const Config arm_config = compare::arm_config(config, arm);
+    compare::SweepOptions sweep_options;
+    sweep_options.progress = isatty(fileno(stderr)) != 0;
+    const std::string arm_dir = dir + "/" + arm.name;
+    if (world_rank() == 0)
+      std::cout << fmt::format("ringfrag compare: arm {} ({}) in {}\n", arm.name, arm.method,
+                               arm_dir)
+                << std::flush;
+    if (mpi)
+      compare::run_sweep_mpi(arm_config, arm_dir, methods(), sweep_options);
+    else
+      compare::run_sweep(arm_config, arm_dir, methods(), sweep_options);
+  }
+  if (world_rank() != 0) return;
+
+  std::vector<compare::ArmResults> results;
+  for (const compare::Arm& arm : arms) {
+    results.push_back(compare::analyze_arm(arm, dir + "/" + arm.name, registry()));
+    const auto& s = results.back().statistics;
+    std::cout << fmt::format("ringfrag compare: arm {}: {} of {} runs done{}\n", arm.name,
+                             s.runs_finished + s.runs_failed, s.plan.points.size(),
+                             s.runs_failed ? fmt::format(", {} failed", s.runs_failed) : "");
+  }
+  const std::vector<compare::ArmRun> pictures = compare::run_pictures(config, arms, methods(), dir);
+  const compare::Comparison comparison = compare::compare_arms(results, reference, parameters);
+  compare::write_comparison(dir, comparison, results, pictures);
+  const std::vector<std::string> failing = compare::disagreements(comparison);
+  std::cout << fmt::format(
+      "ringfrag compare: {} against {}: {} ({} disagreement{}); {}/comparison.md, "
+      "comparison.json and plots/*.png written\n",
+      fmt::join(comparison.arms, ", "), comparison.arms[reference],
+      compare::verdict_name(comparison.overall), failing.size(), failing.size() == 1 ? "" : "s",
+      dir);
+  for (const std::string& line : failing) std::cout << "ringfrag compare: " << line << "\n";
+  if (options.check && !failing.empty()) throw ExitStatus(3);
+}
+
+}  // namespace
+
+void add_compare_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "compare",
+      "compare arms (a method plus overrides) on one campaign grid: boundaries, exponents, "
+      "fragment masses, verdicts (resumable; MPI)");
+  auto options = std::make_shared<CompareOptions>();
+  add_run_options(*cmd, options->run, "out/compare");
+  cmd->add_flag("--check", options->check,
+                "exit with status 3 when any verdict is \"disagree\" (one line each)");
+  cmd->add_flag("--point", options->point,
+                "one run per arm at the configuration's ring.thickness, load.strain_rate and "
+                "lattice.seed, side by side (no campaign): DIR/point.md");
+  cmd->callback([options] { run_comparison(*options); });
+}
+
+}  // namespace ringfrag::app

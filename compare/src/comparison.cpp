@@ -1,0 +1,575 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The comparison harness: the arms, their campaigns' analysis, the verdicts, the single runs with
+// full outputs. The files are written in comparison_output.cpp. Rules: comparison.hpp and
+// docs/compare.md.
+#include "ringfrag/compare/comparison.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/parameter_binding.hpp"
+#include "ringfrag/common/run_files.hpp"
+#include "ringfrag/compare/campaign_store.hpp"
+
+namespace ringfrag::compare {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// The reason of a ConfigError without its "key: " prefix.
+std::string reason_of(const ConfigError& e) {
+  const std::string what = e.what();
+  const std::string prefix = e.key() + ": ";
+  return what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
+}
+
+/// The string a TOML text holds ("\"fem\"" → fem); empty when it is no string.
+std::optional<std::string> toml_string(const std::string& text) {
+  if (text.size() < 2 || text.front() != '"' || text.back() != '"') return std::nullopt;
+  std::string out;
+  for (std::size_t i = 1; i + 1 < text.size(); ++i) {
+    if (text[i] == '\\' && i + 2 < text.size()) ++i;
+    out += text[i];
+  }
+  return out;
+}
+
+bool valid_arm_name(const std::string& name) {
+  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+}
+
+/// Keys an arm may not set: the grid every arm shares, the method (the arm's own key), and the
+/// comparison's own.
+bool shared_by_every_arm(const std::string& key) {
+  for (const char* k : {"sweep.method", "sweep.thicknesses", "sweep.strain_rates",
+                        "sweep.realizations", "sweep.seed"})
+    if (key == k) return true;
+  return key.rfind("compare.", 0) == 0;
+}
+
+constexpr const char* kCalibrationKey = "fem.calibration";
+
+std::string arm_key(const std::string& arm, const std::string& below) {
+  return std::string(kArmsTable) + "." + arm + "." + below;
+}
+
+}  // namespace
+
+ComparisonParameters ComparisonParameters::from_config(const Config& config) {
+  return read_parameters<ComparisonParameters>(config);
+}
+
+void declare_comparison_parameters(ParameterRegistry& registry) {
+  declare_parameters<ComparisonParameters>(registry);
+  registry.declare_open_table(
+      kArmsTable,
+      "the arms: [compare.arms.NAME] method = \"dem\", calibration = \"dem\" (the FEM calibrated "
+      "to the DEM), and [compare.arms.NAME.set] \"key\" = value (overrides applied last)");
+}
+
+// --- arms ---------------------------------------------------------------------------------------
+
+std::vector<Arm> default_arms(const MethodRegistry& methods, const ParameterRegistry& parameters) {
+  // The comparison the project exists for: the DEM against the FEM calibrated to it.
+  std::string missing;
+  if (!methods.contains("dem") || !methods.contains("fem"))
+    missing = "both the dem and the fem method (this build has: " +
+              fmt::format("{}", fmt::join(methods.names(), ", ")) + ")";
+  else if (!parameters.find(kCalibrationKey))
+    missing = std::string("the parameter ") + kCalibrationKey + " (the FEM calibrated to the DEM)";
+  if (!missing.empty())
+    throw ConfigError(
+        kArmsTable,
+        "no arms given, and the default comparison (dem against fem calibrated to it) needs " +
+            missing +
+            "; give two arms, e.g. --set compare.arms.a.method=dem --set compare.arms.b.method=dem "
+            "--set compare.arms.b.set.beam.eps_th=0.006");
+  Arm dem{"dem", "dem", {}};
+  Arm fem{"fem", "fem", {{kCalibrationKey, "\"dem\"", arm_key("fem", "calibration")}}};
+  return {dem, fem};
+}
+
+Config arm_config(const Config& base, const Arm& arm) {
+  Config config = base;
+  config.set("sweep.method", arm.method);
+  for (const ArmOverride& o : arm.overrides) {
+    try {
+      config.set_from_string(o.key, o.text);
+    } catch (const ConfigError& e) {
+      throw ConfigError(o.source, reason_of(e));
+    }
+  }
+  return config;
+}
+
+std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& methods) {
+  const ParameterRegistry& parameters = config.registry();
+  std::vector<Arm> arms;
+  struct Given {
+    std::optional<std::string> method, calibration;
+    std::vector<ArmOverride> set;
+  };
+  std::vector<std::pair<std::string, Given>> given;  // in the order first given
+  for (const OpenTableEntry& e : config.open_table(kArmsTable)) {
+    const std::string source = std::string(kArmsTable) + "." + e.key;
+    const auto dot = e.key.find('.');
+    if (dot == std::string::npos)
+      throw ConfigError(source, "an arm is a table: compare.arms." + e.key +
+                                    ".method = \"dem\" (and .calibration, .set.<key>)");
+    const std::string name = e.key.substr(0, dot), below = e.key.substr(dot + 1);
+    if (!valid_arm_name(name))
+      throw ConfigError(source, "an arm name has letters, digits, '_' and '-' only");
+    auto it =
+        std::find_if(given.begin(), given.end(), [&](const auto& g) { return g.first == name; });
+    if (it == given.end()) it = given.insert(given.end(), {name, Given{}});
+    Given& g = it->second;
+    if (below == "method" || below == "calibration") {
+      const std::optional<std::string> value = toml_string(e.text);
+      if (!value) throw ConfigError(source, "expected a string, got " + e.text);
+      (below == "method" ? g.method : g.calibration) = *value;
+    } else if (below.rfind("set.", 0) == 0 && below.size() > 4) {
+      const std::string key = below.substr(4);
+      if (shared_by_every_arm(key))
+        throw ConfigError(
+            source, key + " is the same for every arm: set it outside " + std::string(kArmsTable));
+      g.set.push_back({key, e.text, source});
+    } else {
+      throw ConfigError(source, "unknown key of an arm (method, calibration, set.<parameter>)");
+    }
+  }
+  for (auto& [name, g] : given) {
+    Arm arm;
+    arm.name = name;
+    if (!g.method)
+      throw ConfigError(arm_key(name, "method"),
+                        "missing: the method of the arm (this build has: " +
+                            fmt::format("{}", fmt::join(methods.names(), ", ")) + ")");
+    arm.method = methods.find(*g.method, arm_key(name, "method")).name;
+    if (g.calibration) {
+      const std::string source = arm_key(name, "calibration");
+      if (!parameters.find(kCalibrationKey))
+        throw ConfigError(source, std::string("this build has no calibrated FEM (no parameter ") +
+                                      kCalibrationKey +
+                                      "); drop the key or build the calibration (ringfrag "
+                                      "calibrate)");
+      arm.overrides.push_back({kCalibrationKey, "\"" + *g.calibration + "\"", source});
+    }
+    arm.overrides.insert(arm.overrides.end(), g.set.begin(), g.set.end());
+    arm_config(config, arm);  // every override checked against the registry now
+    arms.push_back(std::move(arm));
+  }
+  if (arms.empty()) arms = default_arms(methods, parameters);
+  if (arms.size() < 2)
+    throw ConfigError(
+        kArmsTable,
+        "a comparison needs at least two arms (only " + arms.front().name +
+            " given); add one, e.g. --set compare.arms.b.method=" + arms.front().method);
+  reference_arm(arms, ComparisonParameters::from_config(config));
+  return arms;
+}
+
+std::size_t reference_arm(const std::vector<Arm>& arms, const ComparisonParameters& parameters) {
+  if (parameters.reference.empty()) return 0;
+  std::string names;
+  for (std::size_t k = 0; k < arms.size(); ++k) {
+    if (arms[k].name == parameters.reference) return k;
+    names += (k ? ", " : "") + arms[k].name;
+  }
+  throw ConfigError("compare.reference",
+                    "no arm named '" + parameters.reference + "' (the arms: " + names + ")");
+}
+
+// --- the campaigns
+// --------------------------------------------------------------------------------
+
+ArmResults analyze_arm(const Arm& arm, const std::string& dir,
+                       const ParameterRegistry& parameters) {
+  ArmResults results;
+  results.arm = arm;
+  results.dir = dir;
+  results.statistics = collect_campaign(dir, parameters);
+  results.fits = fit_campaign(results.statistics);
+  write_campaign(dir, results.statistics, results.fits);
+  return results;
+}
+
+// --- verdicts
+// -------------------------------------------------------------------------------------
+
+const char* verdict_name(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::agree:
+      return "agree";
+    case Verdict::disagree:
+      return "disagree";
+    case Verdict::not_bracketed:
+      return "not bracketed";
+    case Verdict::not_available:
+      return "not available";
+  }
+  return "?";
+}
+
+Verdict compare_rates(const RateEstimate& a, const RateEstimate& b, double factor, double& ratio) {
+  ratio = kNaN;
+  if (a.value && b.value) {
+    ratio = *b.value / *a.value;
+    return std::max(ratio, 1.0 / ratio) <= factor ? Verdict::agree : Verdict::disagree;
+  }
+  // Each rate lies in [low, high] (its value, its bracket, or a side of the grid); b/a then lies
+  // in [low_b / high_a, high_b / low_a]. A disagreement is certain when that whole range lies
+  // outside [1/f, f].
+  const double inf = std::numeric_limits<double>::infinity();
+  const double low_a = a.value ? *a.value : a.bracket.lower,
+               high_a = a.value ? *a.value : a.bracket.upper;
+  const double low_b = b.value ? *b.value : b.bracket.lower,
+               high_b = b.value ? *b.value : b.bracket.upper;
+  const double smallest = high_a == inf ? 0.0 : low_b / high_a;
+  const double largest = low_a == 0.0 ? inf : high_b / low_a;
+  if (smallest > factor || largest < 1.0 / factor) return Verdict::disagree;
+  return Verdict::not_bracketed;
+}
+
+Verdict compare_values(const ValueError& a, const ValueError& b, double tolerance,
+                       double& allowed) {
+  allowed = kNaN;
+  if (!std::isfinite(a.value) || !std::isfinite(b.value)) return Verdict::not_available;
+  const double ea = std::isfinite(a.error) ? a.error : 0.0,
+               eb = std::isfinite(b.error) ? b.error : 0.0;
+  allowed = tolerance + 2.0 * std::sqrt(ea * ea + eb * eb);
+  return std::abs(b.value - a.value) <= allowed ? Verdict::agree : Verdict::disagree;
+}
+
+// --- the comparison
+// -------------------------------------------------------------------------------
+
+namespace {
+
+/// The four characteristic rates of one thickness, in the order of SPEC §5.
+std::vector<std::pair<const char*, RateEstimate>> rate_estimates(const CharacteristicRates& c) {
+  return {{"rate_c", {c.breakup, c.breakup_bracket}},
+          {"rate_sc", {c.crossover_start, c.crossover_start_bracket}},
+          {"rate_f", {c.crossover_end, c.crossover_end_bracket}},
+          {"rate_s", {c.shattering, c.shattering_bracket}}};
+}
+
+ValueError quoted_tau(const PowerLawCutoffFit& f) {
+  if (!f.valid) return {kNaN, kNaN};
+  return f.pure_power_law ? ValueError{f.tau_pure, f.tau_pure_error}
+                          : ValueError{f.tau, f.tau_error};
+}
+
+ValueError weibull_mu(const WeibullFit& w) {
+  return w.valid ? ValueError{w.shape, w.shape_error} : ValueError{kNaN, kNaN};
+}
+
+/// Every fragment mass of a point [mean cell masses].
+std::vector<double> all_masses(const EnsembleStatistics& s) {
+  std::vector<double> m = s.masses_spanning;
+  m.insert(m.end(), s.masses_non_spanning.begin(), s.masses_non_spanning.end());
+  return m;
+}
+
+FitComparison fit_row(const char* quantity, std::optional<double> thickness,
+                      std::optional<double> rate, ValueError reference, ValueError arm,
+                      double tolerance) {
+  FitComparison f;
+  f.quantity = quantity;
+  f.thickness = thickness;
+  f.rate = rate;
+  f.reference = reference;
+  f.arm = arm;
+  f.difference = arm.value - reference.value;
+  f.tolerance = tolerance;
+  f.verdict = compare_values(reference, arm, tolerance, f.allowed);
+  return f;
+}
+
+/// disagree over not available, agree over not bracketed/available.
+void fold(Verdict& overall, Verdict v) {
+  if (v == Verdict::disagree || overall == Verdict::disagree)
+    overall = Verdict::disagree;
+  else if (v == Verdict::agree)
+    overall = Verdict::agree;
+}
+
+bool same_grid(const SweepPlan& a, const SweepPlan& b) {
+  return a.thicknesses == b.thicknesses && a.rates == b.rates && a.realizations == b.realizations &&
+         a.base_seed == b.base_seed;
+}
+
+ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
+                           const ComparisonParameters& p) {
+  ArmComparison c;
+  c.reference = ref.arm.name;
+  c.arm = arm.arm.name;
+  const SweepPlan& plan = ref.statistics.plan;
+  for (std::size_t t = 0; t < plan.thicknesses.size(); ++t) {
+    const ThicknessFits& fr = ref.fits.per_thickness[t];
+    const ThicknessFits& fa = arm.fits.per_thickness[t];
+    const auto er = rate_estimates(fr.characteristic), ea = rate_estimates(fa.characteristic);
+    for (std::size_t k = 0; k < er.size(); ++k) {
+      RateComparison r;
+      r.quantity = er[k].first;
+      r.thickness = plan.thicknesses[t];
+      r.reference = er[k].second;
+      r.arm = ea[k].second;
+      r.tolerance = p.rate_factor;
+      r.verdict = compare_rates(r.reference, r.arm, p.rate_factor, r.ratio);
+      c.rates.push_back(r);
+    }
+    c.fits.push_back(fit_row("tau_planar", plan.thicknesses[t], std::nullopt,
+                             quoted_tau(fr.tau_planar), quoted_tau(fa.tau_planar),
+                             p.tau_tolerance));
+    c.fits.push_back(fit_row("alpha", plan.thicknesses[t], std::nullopt, {fr.alpha, fr.alpha_error},
+                             {fa.alpha, fa.alpha_error}, p.alpha_tolerance));
+    for (std::size_t q = 0; q < plan.rates.size(); ++q) {
+      const ValueError mr = weibull_mu(fr.points[q].weibull), ma = weibull_mu(fa.points[q].weibull);
+      if (!std::isfinite(mr.value) && !std::isfinite(ma.value)) continue;  // nothing spans
+      const double mean = 0.5 * (std::abs(mr.value) + std::abs(ma.value));
+      c.fits.push_back(fit_row("weibull_mu", plan.thicknesses[t], plan.rates[q], mr, ma,
+                               std::isfinite(mean) ? p.mu_tolerance * mean : p.mu_tolerance));
+    }
+  }
+  const CollapseFit& cr = ref.fits.collapse;
+  const CollapseFit& ca = arm.fits.collapse;
+  c.fits.push_back(fit_row("nu_collapse", std::nullopt, std::nullopt,
+                           cr.valid ? ValueError{cr.nu, cr.nu_error} : ValueError{kNaN, kNaN},
+                           ca.valid ? ValueError{ca.nu, ca.nu_error} : ValueError{kNaN, kNaN},
+                           p.nu_tolerance));
+  c.fits.push_back(fit_row("nu_direct", std::nullopt, std::nullopt,
+                           {ref.fits.nu_direct, ref.fits.nu_direct_error},
+                           {arm.fits.nu_direct, arm.fits.nu_direct_error}, p.nu_tolerance));
+
+  for (std::size_t t = 0; t < plan.thicknesses.size(); ++t)
+    for (std::size_t q = 0; q < plan.rates.size(); ++q) {
+      const EnsembleStatistics& sr = ref.statistics.points[t][q].stats;
+      const EnsembleStatistics& sa = arm.statistics.points[t][q].stats;
+      PointComparison pc;
+      pc.thickness = plan.thicknesses[t];
+      pc.rate = plan.rates[q];
+      pc.realizations_reference = sr.realizations;
+      pc.realizations_arm = sa.realizations;
+      pc.mean_fragments_reference = sr.total.mean;
+      pc.mean_fragments_arm = sa.total.mean;
+      pc.count_ratio = sa.total.mean / sr.total.mean;
+      pc.tolerance = p.ks_p_min;
+      pc.ks = kolmogorov_smirnov(all_masses(sr), all_masses(sa));
+      pc.verdict = !pc.ks.valid                  ? Verdict::not_available
+                   : pc.ks.p_value >= p.ks_p_min ? Verdict::agree
+                                                 : Verdict::disagree;
+      c.points.push_back(pc);
+    }
+  for (const auto& r : c.rates) fold(c.overall, r.verdict);
+  for (const auto& f : c.fits) fold(c.overall, f.verdict);
+  for (const auto& pc : c.points) fold(c.overall, pc.verdict);
+  return c;
+}
+
+std::string format_rate(const RateEstimate& r) {
+  if (r.value)
+    return fmt::format("{:.4g} (between {:.4g} and {:.4g})", *r.value, r.bracket.lower,
+                       r.bracket.upper);
+  if (r.bracket.below_grid()) return fmt::format("below {:.4g} (not bracketed)", r.bracket.upper);
+  if (r.bracket.above_grid()) return fmt::format("above {:.4g} (not bracketed)", r.bracket.lower);
+  return "not determined";
+}
+
+std::string format_value_error(const ValueError& v) {
+  if (!std::isfinite(v.value)) return "not fitted";
+  return std::isfinite(v.error) ? fmt::format("{:.4g} ± {:.2g}", v.value, v.error)
+                                : fmt::format("{:.4g}", v.value);
+}
+
+}  // namespace
+
+Comparison compare_arms(const std::vector<ArmResults>& arms, std::size_t reference,
+                        const ComparisonParameters& parameters) {
+  if (reference >= arms.size()) throw std::invalid_argument("compare_arms: reference out of range");
+  Comparison comparison;
+  comparison.reference = reference;
+  comparison.parameters = parameters;
+  const ArmResults& ref = arms[reference];
+  for (const ArmResults& a : arms) {
+    comparison.arms.push_back(a.arm.name);
+    if (!same_grid(a.statistics.plan, ref.statistics.plan))
+      throw ConfigError(kArmsTable, fmt::format("arm {} ({}) ran another grid than arm {} ({})",
+                                                a.arm.name, a.dir, ref.arm.name, ref.dir));
+  }
+  for (std::size_t k = 0; k < arms.size(); ++k) {
+    if (k == reference) continue;
+    comparison.against_reference.push_back(compare_pair(ref, arms[k], parameters));
+    fold(comparison.overall, comparison.against_reference.back().overall);
+  }
+  return comparison;
+}
+
+std::vector<std::string> disagreements(const Comparison& comparison) {
+  std::vector<std::string> lines;
+  const ComparisonParameters& p = comparison.parameters;
+  for (const ArmComparison& c : comparison.against_reference) {
+    for (const RateComparison& r : c.rates) {
+      if (r.verdict != Verdict::disagree) continue;
+      lines.push_back(fmt::format(
+          "{} at dR/R = {}: {} {}, {} {}; {} (compare.rate_factor = {})", r.quantity, r.thickness,
+          c.reference, format_rate(r.reference), c.arm, format_rate(r.arm),
+          std::isfinite(r.ratio)
+              ? fmt::format("ratio {:.3g} outside [1/{}, {}]", r.ratio, r.tolerance, r.tolerance)
+              : fmt::format("no ratio within [1/{}, {}] possible", r.tolerance, r.tolerance),
+          r.tolerance));
+    }
+    for (const FitComparison& f : c.fits) {
+      if (f.verdict != Verdict::disagree) continue;
+      std::string where = f.thickness ? fmt::format(" at dR/R = {}", *f.thickness) : "";
+      if (f.rate) where += fmt::format(", rate {}", *f.rate);
+      const std::string key = f.quantity == "tau_planar"   ? "compare.tau_tolerance"
+                              : f.quantity == "alpha"      ? "compare.alpha_tolerance"
+                              : f.quantity == "weibull_mu" ? "compare.mu_tolerance"
+                                                           : "compare.nu_tolerance";
+      const double configured = f.quantity == "tau_planar"   ? p.tau_tolerance
+                                : f.quantity == "alpha"      ? p.alpha_tolerance
+                                : f.quantity == "weibull_mu" ? p.mu_tolerance
+                                                             : p.nu_tolerance;
+      lines.push_back(fmt::format(
+          "{}{}: {} {}, {} {}; |difference| {:.3g} > tolerance {:.3g} + 2 errors = {:.3g} ({} = "
+          "{})",
+          f.quantity, where, c.reference, format_value_error(f.reference), c.arm,
+          format_value_error(f.arm), std::abs(f.difference), f.tolerance, f.allowed, key,
+          configured));
+    }
+    for (const PointComparison& pc : c.points) {
+      if (pc.verdict != Verdict::disagree) continue;
+      lines.push_back(
+          fmt::format("fragment masses at dR/R = {}, rate {}: {} {} fragments, {} {} (pooled over "
+                      "the runs); KS "
+                      "distance {:.3g}, p = {:.3g} < {} (compare.ks_p_min)",
+                      pc.thickness, pc.rate, c.reference, pc.ks.n_a, c.arm, pc.ks.n_b,
+                      pc.ks.distance, pc.ks.p_value, pc.tolerance));
+    }
+  }
+  for (std::string& line : lines) line = "disagree: " + line;
+  return lines;
+}
+
+// --- pictures and single runs
+// ---------------------------------------------------------------------
+
+std::vector<PicturePoint> picture_points(const Config& config) {
+  const std::string text = config.string("compare.pictures");
+  std::vector<PicturePoint> points;
+  if (text.find_first_not_of(" \t") == std::string::npos) return points;
+  const SweepPlan plan = SweepPlan::from_config(config);
+  const auto on_grid = [](const std::vector<double>& grid, double v) {
+    for (double g : grid)
+      if (std::abs(g - v) <= 1e-9 * std::abs(g)) return std::optional<double>(g);
+    return std::optional<double>();
+  };
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    std::stringstream fields(item);
+    std::vector<std::string> parts;
+    std::string part;
+    while (std::getline(fields, part, ':')) parts.push_back(part);
+    const auto bad = [&](const std::string& why) {
+      return ConfigError("compare.pictures", fmt::format("'{}': {}", item, why));
+    };
+    if (parts.size() < 2 || parts.size() > 3)
+      throw bad("expected THICKNESS:RATE or THICKNESS:RATE:REALISATION, e.g. \"0.3:0.03\"");
+    std::vector<double> numbers;
+    for (const std::string& p : parts) {
+      std::size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(p, &used);
+      } catch (const std::exception&) {
+        throw bad("'" + p + "' is not a number");
+      }
+      if (p.find_first_not_of(" \t", used) != std::string::npos)
+        throw bad("'" + p + "' is not a number");
+      numbers.push_back(v);
+    }
+    PicturePoint point;
+    const auto t = on_grid(plan.thicknesses, numbers[0]);
+    const auto r = on_grid(plan.rates, numbers[1]);
+    if (!t) throw bad("the thickness is not one of sweep.thicknesses");
+    if (!r) throw bad("the rate is not one of sweep.strain_rates");
+    point.thickness = *t;
+    point.rate = *r;
+    if (numbers.size() == 3) {
+      if (numbers[2] < 0 || numbers[2] != std::floor(numbers[2]) ||
+          numbers[2] >= static_cast<double>(plan.realizations))
+        throw bad(fmt::format("the realisation must be an integer in [0, {})", plan.realizations));
+      point.realization = static_cast<std::size_t>(numbers[2]);
+    }
+    points.push_back(point);
+  }
+  return points;
+}
+
+Config picture_run_config(const Config& arm_configuration, const MethodRegistry& methods,
+                          const PicturePoint& point) {
+  const Method& method = methods.find(arm_configuration.string("sweep.method"));
+  const Config prepared =
+      method.prepare_campaign ? method.prepare_campaign(arm_configuration) : arm_configuration;
+  const SweepPlan plan = SweepPlan::from_config(prepared);
+  SweepPoint p;
+  p.thickness = point.thickness;
+  p.rate = point.rate;
+  p.realization = point.realization;
+  p.seed = plan.base_seed + point.realization;
+  Config run = plan.run_config(prepared, p);
+  run.set("run.snapshots", arm_configuration.integer("run.snapshots"));
+  return run;
+}
+
+ArmRun run_arm_point(const Arm& arm, const Config& run_config, const MethodRegistry& methods,
+                     const std::string& dir, bool reuse) {
+  ArmRun run;
+  run.arm = arm.name;
+  run.dir = dir;
+  if (reuse && std::filesystem::exists(dir + "/summary.json")) {
+    std::ifstream in(dir + "/summary.json");
+    run.summary = run_summary_from_json(nlohmann::json::parse(in));
+    run.reused = true;
+    return run;
+  }
+  const Method& method = methods.find(arm.method, arm_key(arm.name, "method"));
+  begin_run_files(dir, run_config);
+  RunControl control;
+  control.keep_outputs = true;
+  control.communicator = Communicator::self;
+  const RunResult result = method.run(run_config, control);
+  write_run_files(dir, run_config, result);
+  run.summary = result.summary;
+  run.mean_cell_mass = make_record(SweepPoint{}, result).mean_cell_mass;
+  return run;
+}
+
+std::vector<ArmRun> run_pictures(const Config& config, const std::vector<Arm>& arms,
+                                 const MethodRegistry& methods, const std::string& dir) {
+  std::vector<ArmRun> runs;
+  for (const PicturePoint& point : picture_points(config))
+    for (const Arm& arm : arms) {
+      const std::string run_dir = fmt::format("{}/pictures/{}/t{}_rate{}_r{}", dir, arm.name,
+                                              point.thickness, point.rate, point.realization);
+      runs.push_back(run_arm_point(arm, picture_run_config(arm_config(config, arm), methods, point),
+                                   methods, run_dir, true));
+      runs.back().point = point;
+    }
+  return runs;
+}
+
+}  // namespace ringfrag::compare

@@ -1,0 +1,492 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The comparison's files: DIR/comparison.json, DIR/comparison.md (the same as tables, the overlay
+// plots, the pictures side by side), DIR/plots/*.png, and DIR/point.json, DIR/point.md of
+// `compare --point`. Nothing is computed here that a verdict depends on: every number comes from
+// Comparison, ArmResults or ArmRun.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/compare/comparison.hpp"
+#include "ringfrag/compare/plot.hpp"
+
+namespace ringfrag::compare {
+
+namespace {
+
+// --- JSON ---------------------------------------------------------------------------------------
+
+nlohmann::json finite_json(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json rate_json(const RateEstimate& r) {
+  return {{"value", r.value ? nlohmann::json(*r.value) : nlohmann::json(nullptr)},
+          {"lower", finite_json(r.bracket.lower)},
+          {"upper", finite_json(r.bracket.upper)},
+          {"bracketed", r.value.has_value()}};
+}
+
+nlohmann::json value_json(const ValueError& v) {
+  return {{"value", finite_json(v.value)}, {"error", finite_json(v.error)}};
+}
+
+nlohmann::json optional_json(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json tolerances_json(const ComparisonParameters& p) {
+  return {{"rate_factor", p.rate_factor},         {"tau_tolerance", p.tau_tolerance},
+          {"alpha_tolerance", p.alpha_tolerance}, {"mu_tolerance", p.mu_tolerance},
+          {"nu_tolerance", p.nu_tolerance},       {"ks_p_min", p.ks_p_min}};
+}
+
+nlohmann::json arm_comparison_json(const ArmComparison& c) {
+  nlohmann::json rates = nlohmann::json::array(), fits = nlohmann::json::array(),
+                 points = nlohmann::json::array();
+  for (const RateComparison& r : c.rates)
+    rates.push_back({{"quantity", r.quantity},
+                     {"thickness", r.thickness},
+                     {"reference", rate_json(r.reference)},
+                     {"arm", rate_json(r.arm)},
+                     {"ratio", finite_json(r.ratio)},
+                     {"rate_factor", r.tolerance},
+                     {"verdict", verdict_name(r.verdict)}});
+  for (const FitComparison& f : c.fits)
+    fits.push_back({{"quantity", f.quantity},
+                    {"thickness", optional_json(f.thickness)},
+                    {"strain_rate", optional_json(f.rate)},
+                    {"reference", value_json(f.reference)},
+                    {"arm", value_json(f.arm)},
+                    {"difference", finite_json(f.difference)},
+                    {"tolerance", finite_json(f.tolerance)},
+                    {"allowed", finite_json(f.allowed)},
+                    {"verdict", verdict_name(f.verdict)}});
+  for (const PointComparison& p : c.points)
+    points.push_back(
+        {{"thickness", p.thickness},
+         {"strain_rate", p.rate},
+         {"realizations", {{"reference", p.realizations_reference}, {"arm", p.realizations_arm}}},
+         {"mean_fragments",
+          {{"reference", finite_json(p.mean_fragments_reference)},
+           {"arm", finite_json(p.mean_fragments_arm)}}},
+         {"count_ratio", finite_json(p.count_ratio)},
+         {"fragments_pooled", {{"reference", p.ks.n_a}, {"arm", p.ks.n_b}}},
+         {"ks_distance", finite_json(p.ks.distance)},
+         {"ks_p_value", finite_json(p.ks.p_value)},
+         {"ks_p_min", p.tolerance},
+         {"verdict", verdict_name(p.verdict)}});
+  return {{"reference", c.reference},      {"arm", c.arm}, {"overall", verdict_name(c.overall)},
+          {"characteristic_rates", rates}, {"fits", fits}, {"points", points}};
+}
+
+nlohmann::json arms_json(const std::vector<ArmResults>& arms) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const ArmResults& a : arms) {
+    nlohmann::json overrides = nlohmann::json::array();
+    for (const ArmOverride& o : a.arm.overrides)
+      overrides.push_back({{"key", o.key}, {"value", o.text}, {"given_as", o.source}});
+    list.push_back({{"name", a.arm.name},
+                    {"method", a.arm.method},
+                    {"overrides", overrides},
+                    {"campaign", std::filesystem::path(a.dir).filename().string()},
+                    {"n_runs_finished", a.statistics.runs_finished},
+                    {"n_runs_failed", a.statistics.runs_failed}});
+  }
+  return list;
+}
+
+std::string relative_to(const std::string& dir, const std::string& path) {
+  return std::filesystem::relative(path, dir).generic_string();
+}
+
+// --- Markdown -----------------------------------------------------------------------------------
+
+std::string md_number(double v) {
+  return std::isfinite(v) ? fmt::format("{:.4g}", v) : "—";
+}
+
+std::string md_rate(const RateEstimate& r) {
+  if (r.value)
+    return fmt::format("{:.4g} [{:.3g}, {:.3g}]", *r.value, r.bracket.lower, r.bracket.upper);
+  if (r.bracket.below_grid()) return fmt::format("< {:.3g}", r.bracket.upper);
+  if (r.bracket.above_grid()) return fmt::format("> {:.3g}", r.bracket.lower);
+  return "—";
+}
+
+std::string md_value(const ValueError& v) {
+  if (!std::isfinite(v.value)) return "—";
+  return std::isfinite(v.error) ? fmt::format("{:.4g} ± {:.2g}", v.value, v.error)
+                                : fmt::format("{:.4g}", v.value);
+}
+
+std::string md_verdict(Verdict v) {
+  return v == Verdict::disagree ? "**disagree**" : verdict_name(v);
+}
+
+std::string overrides_text(const Arm& arm) {
+  std::string text;
+  for (const ArmOverride& o : arm.overrides)
+    text += (text.empty() ? "" : ", ") + fmt::format("`{} = {}`", o.key, o.text);
+  return text.empty() ? "—" : text;
+}
+
+std::string markdown(const std::string& dir, const Comparison& comparison,
+                     const std::vector<ArmResults>& arms, const std::vector<ArmRun>& pictures) {
+  const ComparisonParameters& p = comparison.parameters;
+  const SweepPlan& plan = arms[comparison.reference].statistics.plan;
+  std::string md = "# Comparison: ";
+  for (std::size_t k = 0; k < arms.size(); ++k) md += (k ? " · " : "") + arms[k].arm.name;
+  md += fmt::format("\n\n**Overall verdict: {}** (every arm against the reference arm `{}`).\n\n",
+                    verdict_name(comparison.overall), comparison.arms[comparison.reference]);
+  md += fmt::format(
+      "Grid: ΔR/R ∈ {{{}}}, normalised rates {{{}}}, {} realisations from seed {} (the same "
+      "lattices in every arm).\n\n",
+      fmt::join(plan.thicknesses, ", "), fmt::join(plan.rates, ", "), plan.realizations,
+      plan.base_seed);
+  md +=
+      "| arm | method | overrides | campaign | runs finished | failed "
+      "|\n|---|---|---|---|---|---|\n";
+  for (const ArmResults& a : arms)
+    md +=
+        fmt::format("| {} | {} | {} | [{}/]({}/summary.json) | {} | {} |\n", a.arm.name,
+                    a.arm.method, overrides_text(a.arm), relative_to(dir, a.dir),
+                    relative_to(dir, a.dir), a.statistics.runs_finished, a.statistics.runs_failed);
+  md += fmt::format(
+      "\nTolerances: `compare.rate_factor` = {}, `compare.tau_tolerance` = {}, "
+      "`compare.alpha_tolerance` = {}, `compare.mu_tolerance` = {} (relative), "
+      "`compare.nu_tolerance` = {}, `compare.ks_p_min` = {}. Rules: docs/compare.md.\n",
+      p.rate_factor, p.tau_tolerance, p.alpha_tolerance, p.mu_tolerance, p.nu_tolerance,
+      p.ks_p_min);
+
+  for (const ArmComparison& c : comparison.against_reference) {
+    md += fmt::format("\n## {} against {}: {}\n\n", c.arm, c.reference, verdict_name(c.overall));
+    md +=
+        "### Characteristic rates\n\nValue [bracketing sampled rates]; `<`/`>`: not bracketed, "
+        "below or above the grid.\n\n";
+    md += fmt::format("| ΔR/R | rate | {} | {} | ratio | factor | verdict |\n", c.reference, c.arm);
+    md += "|---|---|---|---|---|---|---|\n";
+    for (const RateComparison& r : c.rates)
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", r.thickness, r.quantity,
+                        md_rate(r.reference), md_rate(r.arm), md_number(r.ratio), r.tolerance,
+                        md_verdict(r.verdict));
+    md += "\n### Exponents and fits\n\n";
+    md += fmt::format(
+        "| quantity | ΔR/R | rate | {} | {} | difference | tolerance | allowed | "
+        "verdict |\n",
+        c.reference, c.arm);
+    md += "|---|---|---|---|---|---|---|---|---|\n";
+    for (const FitComparison& f : c.fits)
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", f.quantity,
+                        f.thickness ? md_number(*f.thickness) : "all",
+                        f.rate ? md_number(*f.rate) : "—", md_value(f.reference), md_value(f.arm),
+                        md_number(f.difference), md_number(f.tolerance), md_number(f.allowed),
+                        md_verdict(f.verdict));
+    md +=
+        "\n### Fragment masses per grid point\n\nKolmogorov–Smirnov test of every fragment "
+        "mass (in mean cell masses) pooled over the realisations; mean fragment count per "
+        "run.\n\n";
+    md += fmt::format(
+        "| ΔR/R | rate | runs | fragments {} | fragments {} | count ratio | KS "
+        "distance | p | verdict |\n",
+        c.reference, c.arm);
+    md += "|---|---|---|---|---|---|---|---|---|\n";
+    for (const PointComparison& pc : c.points)
+      md += fmt::format("| {} | {} | {} / {} | {} | {} | {} | {} | {} | {} |\n", pc.thickness,
+                        pc.rate, pc.realizations_reference, pc.realizations_arm,
+                        md_number(pc.mean_fragments_reference), md_number(pc.mean_fragments_arm),
+                        md_number(pc.count_ratio), md_number(pc.ks.distance),
+                        md_number(pc.ks.p_value), md_verdict(pc.verdict));
+  }
+
+  md += "\n## Plots\n\n";
+  for (const char* name :
+       {"phase_diagram", "tau_vs_rate", "fractions_vs_rate", "mass_distributions"})
+    md += fmt::format("![{}](plots/{}.png)\n\n", name, name);
+
+  if (!pictures.empty()) {
+    md +=
+        "## Final states side by side\n\nFragments coloured, at their original positions "
+        "(each arm's `fragments.png`; its run files are next to it).\n\n";
+    std::vector<std::string> header;
+    for (const ArmResults& a : arms) header.push_back(a.arm.name);
+    md += fmt::format("| point | {} |\n|---|", fmt::join(header, " | "));
+    for (std::size_t k = 0; k < arms.size(); ++k) md += "---|";
+    md += "\n";
+    for (std::size_t i = 0; i + arms.size() <= pictures.size(); i += arms.size()) {
+      const PicturePoint& pt = *pictures[i].point;
+      md += fmt::format("| ΔR/R = {}, rate {}, realisation {} |", pt.thickness, pt.rate,
+                        pt.realization);
+      for (std::size_t k = 0; k < arms.size(); ++k) {
+        const std::string link = relative_to(dir, pictures[i + k].dir);
+        md += fmt::format(" ![{}]({}/fragments.png) |", pictures[i + k].arm, link);
+      }
+      md += "\n";
+    }
+  }
+  return md;
+}
+
+// --- Plots --------------------------------------------------------------------------------------
+
+Series series(const std::string& label, std::vector<double> x, std::vector<double> y, int color,
+              int marker, std::vector<double> errors = {}) {
+  Series s;
+  s.label = label;
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.y_error = std::move(errors);
+  s.color = color;
+  s.marker = plot_marker(marker);
+  return s;
+}
+
+/// Every arm's four characteristic rates against the thickness: colour = arm, marker = rate.
+void plot_phase_diagrams(const std::string& path, const std::vector<ArmResults>& arms) {
+  Chart c;
+  c.title = "Phase diagrams: characteristic strain rates of every arm";
+  c.x = {"relative thickness dR/R", true, {}, {}};
+  c.y = {"normalised strain rate", true, {}, {}};
+  c.legend_position = "outside right";
+  const char* names[4] = {"rate_c", "rate_sc", "rate_f", "rate_s"};
+  for (std::size_t a = 0; a < arms.size(); ++a)
+    for (int k = 0; k < 4; ++k) {
+      std::vector<double> x, y;
+      for (const ThicknessFits& fit : arms[a].fits.per_thickness) {
+        const CharacteristicRates& cr = fit.characteristic;
+        const std::optional<double> v = k == 0   ? cr.breakup
+                                        : k == 1 ? cr.crossover_start
+                                        : k == 2 ? cr.crossover_end
+                                                 : cr.shattering;
+        if (v) x.push_back(fit.thickness), y.push_back(*v);
+      }
+      c.series.push_back(
+          series(fmt::format("{} {}", arms[a].arm.name, names[k]), x, y, static_cast<int>(a), k));
+    }
+  draw_chart_png(path, c);
+}
+
+/// Per thickness: τ of every grid point of every arm against the rate.
+void plot_tau(const std::string& path, const std::vector<ArmResults>& arms) {
+  const SweepPlan& plan = arms.front().statistics.plan;
+  std::vector<Chart> charts;
+  for (std::size_t t = 0; t < plan.thicknesses.size(); ++t) {
+    Chart c;
+    c.title = fmt::format("tau of the non-spanning masses, dR/R = {}", plan.thicknesses[t]);
+    c.x = {"normalised strain rate", true, {}, {}};
+    c.y = {"tau", false, {}, {}};
+    for (std::size_t a = 0; a < arms.size(); ++a) {
+      std::vector<double> x, y, e;
+      for (std::size_t q = 0; q < plan.rates.size(); ++q) {
+        const PowerLawCutoffFit& f = arms[a].fits.per_thickness[t].points[q].tau;
+        if (!f.valid) continue;
+        x.push_back(plan.rates[q]);
+        y.push_back(f.pure_power_law ? f.tau_pure : f.tau);
+        e.push_back(f.pure_power_law ? f.tau_pure_error : f.tau_error);
+      }
+      c.series.push_back(
+          series(arms[a].arm.name, x, y, static_cast<int>(a), static_cast<int>(a), e));
+    }
+    charts.push_back(c);
+  }
+  draw_charts_png(path, charts, plan.thicknesses.size() > 1 ? 2 : 1);
+}
+
+/// Per thickness: the spanning, non-spanning and powder mass fractions of every arm: colour =
+/// fraction, marker = arm.
+void plot_fractions(const std::string& path, const std::vector<ArmResults>& arms) {
+  const SweepPlan& plan = arms.front().statistics.plan;
+  std::vector<Chart> charts;
+  for (std::size_t t = 0; t < plan.thicknesses.size(); ++t) {
+    Chart c;
+    c.title = fmt::format("mass fractions, dR/R = {}", plan.thicknesses[t]);
+    c.x = {"normalised strain rate", true, {}, {}};
+    c.y = {"mass fraction", false, 0.0, 1.0};
+    c.legend_position = "outside right";
+    for (std::size_t a = 0; a < arms.size(); ++a) {
+      std::vector<double> rates, fs, fs_e, fn, fn_e, fp, fp_e;
+      for (std::size_t q = 0; q < plan.rates.size(); ++q) {
+        const EnsembleStatistics& s = arms[a].statistics.points[t][q].stats;
+        if (s.realizations == 0) continue;
+        rates.push_back(plan.rates[q]);
+        fs.push_back(s.fraction_spanning.mean);
+        fs_e.push_back(s.fraction_spanning.standard_error);
+        fn.push_back(s.fraction_non_spanning.mean);
+        fn_e.push_back(s.fraction_non_spanning.standard_error);
+        fp.push_back(s.fraction_powder.mean);
+        fp_e.push_back(s.fraction_powder.standard_error);
+      }
+      const std::string& name = arms[a].arm.name;
+      const int m = static_cast<int>(a);
+      c.series.push_back(series(name + " spanning", rates, fs, 0, m, fs_e));
+      c.series.push_back(series(name + " non-spanning", rates, fn, 1, m, fn_e));
+      c.series.push_back(series(name + " powder", rates, fp, 2, m, fp_e));
+    }
+    charts.push_back(c);
+  }
+  draw_charts_png(path, charts, plan.thicknesses.size() > 1 ? 2 : 1);
+}
+
+/// The grid points whose mass distributions are drawn: those of compare.pictures, else the
+/// middle rate of each thickness.
+std::vector<std::pair<std::size_t, std::size_t>> distribution_points(
+    const SweepPlan& plan, const std::vector<ArmRun>& pictures) {
+  std::set<std::pair<std::size_t, std::size_t>> chosen;
+  for (const ArmRun& run : pictures) {
+    if (!run.point) continue;
+    for (std::size_t t = 0; t < plan.thicknesses.size(); ++t)
+      for (std::size_t q = 0; q < plan.rates.size(); ++q)
+        if (plan.thicknesses[t] == run.point->thickness && plan.rates[q] == run.point->rate)
+          chosen.insert({t, q});
+  }
+  if (chosen.empty())
+    for (std::size_t t = 0; t < plan.thicknesses.size(); ++t)
+      chosen.insert({t, plan.rates.size() / 2});
+  return {chosen.begin(), chosen.end()};
+}
+
+/// At each chosen grid point: the spanning and non-spanning mass densities of every arm.
+void plot_mass_distributions(const std::string& path, const std::vector<ArmResults>& arms,
+                             const std::vector<ArmRun>& pictures) {
+  const SweepPlan& plan = arms.front().statistics.plan;
+  std::vector<Chart> charts;
+  for (const auto& [t, q] : distribution_points(plan, pictures)) {
+    Chart c;
+    c.title =
+        fmt::format("fragment masses, dR/R = {}, rate {}", plan.thicknesses[t], plan.rates[q]);
+    c.x = {"m [mean cell mass]", true, {}, {}};
+    c.y = {"p(m)", true, {}, {}};
+    for (std::size_t a = 0; a < arms.size(); ++a) {
+      const EnsembleStatistics& s = arms[a].statistics.points[t][q].stats;
+      const auto add = [&](const LogHistogram& h, const std::string& label, int marker) {
+        std::vector<double> x, y;
+        for (std::size_t b = 0; b < h.centers.size(); ++b)
+          if (h.density[b] > 0) x.push_back(h.centers[b]), y.push_back(h.density[b]);
+        c.series.push_back(series(label, x, y, static_cast<int>(a), marker));
+      };
+      add(s.histogram_non_spanning, arms[a].arm.name + " non-spanning", 0);
+      add(s.histogram_spanning, arms[a].arm.name + " spanning", 1);
+    }
+    charts.push_back(c);
+  }
+  draw_charts_png(path, charts, charts.size() > 1 ? 2 : 1);
+}
+
+}  // namespace
+
+nlohmann::json write_comparison(const std::string& dir, const Comparison& comparison,
+                                const std::vector<ArmResults>& arms,
+                                const std::vector<ArmRun>& pictures) {
+  nlohmann::json comparisons = nlohmann::json::array();
+  for (const ArmComparison& c : comparison.against_reference)
+    comparisons.push_back(arm_comparison_json(c));
+  nlohmann::json picture_list = nlohmann::json::array();
+  for (const ArmRun& run : pictures)
+    picture_list.push_back(
+        {{"arm", run.arm},
+         {"thickness", run.point ? nlohmann::json(run.point->thickness) : nlohmann::json(nullptr)},
+         {"strain_rate", run.point ? nlohmann::json(run.point->rate) : nlohmann::json(nullptr)},
+         {"realization",
+          run.point ? nlohmann::json(run.point->realization) : nlohmann::json(nullptr)},
+         {"dir", relative_to(dir, run.dir)}});
+  const nlohmann::json document = {{"arms", arms_json(arms)},
+                                   {"reference", comparison.arms[comparison.reference]},
+                                   {"tolerances", tolerances_json(comparison.parameters)},
+                                   {"overall", verdict_name(comparison.overall)},
+                                   {"comparisons", comparisons},
+                                   {"pictures", picture_list}};
+  write_json_file(dir + "/comparison.json", document);
+  std::filesystem::create_directories(dir + "/plots");
+  plot_phase_diagrams(dir + "/plots/phase_diagram.png", arms);
+  plot_tau(dir + "/plots/tau_vs_rate.png", arms);
+  plot_fractions(dir + "/plots/fractions_vs_rate.png", arms);
+  plot_mass_distributions(dir + "/plots/mass_distributions.png", arms, pictures);
+  write_text_file(dir + "/comparison.md", markdown(dir, comparison, arms, pictures));
+  return document;
+}
+
+nlohmann::json write_point_comparison(const std::string& dir, const Config& config,
+                                      const std::vector<ArmRun>& runs) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const ArmRun& r : runs) {
+    const FragmentSummary& f = r.summary.fragments;
+    const double mean_mass = f.total > 0 && r.mean_cell_mass > 0
+                                 ? f.mass_total / static_cast<double>(f.total) / r.mean_cell_mass
+                                 : std::numeric_limits<double>::quiet_NaN();
+    list.push_back({{"arm", r.arm},
+                    {"method", r.summary.method},
+                    {"dir", relative_to(dir, r.dir)},
+                    {"n_cells", r.summary.n_cells},
+                    {"fragments", to_json(f)},
+                    {"S", f.S},
+                    {"mean_mass_cells", finite_json(mean_mass)},
+                    {"n_links", r.summary.n_links},
+                    {"n_links_broken", r.summary.n_links_broken},
+                    {"strain_rate_normalized", r.summary.strain_rate_normalized},
+                    {"end_reason", r.summary.end_reason},
+                    {"t_end_normalized", r.summary.t_end_normalized},
+                    {"wall_time_s", r.summary.performance.wall_time_s}});
+  }
+  const nlohmann::json document = {{"thickness", config.real("ring.thickness")},
+                                   {"strain_rate", config.real("load.strain_rate")},
+                                   {"lattice_seed", config.integer("lattice.seed")},
+                                   {"runs", list}};
+  write_json_file(dir + "/point.json", document);
+
+  std::string md = "# One point, every arm\n\n";
+  md += fmt::format(
+      "ΔR/R = {}, normalised rate {}, lattice seed {} (each arm's overrides applied last).\n\n",
+      config.real("ring.thickness"), config.real("load.strain_rate"),
+      config.integer("lattice.seed"));
+  std::vector<std::string> names;
+  for (const ArmRun& r : runs) names.push_back(r.arm);
+  md += fmt::format("| | {} |\n|---|", fmt::join(names, " | "));
+  for (std::size_t k = 0; k < runs.size(); ++k) md += "---|";
+  md += "\n";
+  const auto row = [&](const std::string& label, auto cell) {
+    md += "| " + label + " |";
+    for (const ArmRun& r : runs) md += " " + cell(r) + " |";
+    md += "\n";
+  };
+  row("method", [](const ArmRun& r) { return r.summary.method; });
+  row("fragments", [](const ArmRun& r) { return std::to_string(r.summary.fragments.total); });
+  row("spanning", [](const ArmRun& r) { return std::to_string(r.summary.fragments.spanning); });
+  row("inner surface",
+      [](const ArmRun& r) { return std::to_string(r.summary.fragments.inner_surface); });
+  row("outer surface",
+      [](const ArmRun& r) { return std::to_string(r.summary.fragments.outer_surface); });
+  row("bulk", [](const ArmRun& r) { return std::to_string(r.summary.fragments.bulk); });
+  row("powder", [](const ArmRun& r) { return std::to_string(r.summary.fragments.powder); });
+  row("spanning mass fraction",
+      [](const ArmRun& r) { return fmt::format("{:.3f}", r.summary.fragments.fraction_spanning); });
+  row("S", [](const ArmRun& r) { return fmt::format("{:.3f}", r.summary.fragments.S); });
+  row("mean mass [cells]", [](const ArmRun& r) {
+    const FragmentSummary& f = r.summary.fragments;
+    return f.total > 0 && r.mean_cell_mass > 0
+               ? fmt::format("{:.3g}",
+                             f.mass_total / static_cast<double>(f.total) / r.mean_cell_mass)
+               : std::string("—");
+  });
+  row("links broken", [](const ArmRun& r) {
+    return fmt::format("{} of {}", r.summary.n_links_broken, r.summary.n_links);
+  });
+  row("end", [](const ArmRun& r) {
+    return fmt::format("{} at t = {:.2f} R/v_e", r.summary.end_reason, r.summary.t_end_normalized);
+  });
+  row("wall time",
+      [](const ArmRun& r) { return fmt::format("{:.1f} s", r.summary.performance.wall_time_s); });
+  row("final state", [&](const ArmRun& r) {
+    return fmt::format("![{}]({}/fragments.png)", r.arm, relative_to(dir, r.dir));
+  });
+  write_text_file(dir + "/point.md", md);
+  return document;
+}
+
+}  // namespace ringfrag::compare

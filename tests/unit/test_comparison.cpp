@@ -1,0 +1,447 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The comparison harness (compare/comparison.hpp, docs/compare.md): the arms and their errors,
+// the verdict rules, the comparison of synthetic campaigns with known characteristic rates and
+// fragment masses (agree, disagree, not bracketed), and `ringfrag compare` end to end on a tiny
+// ring: the DEM against itself (exit 0) and against the DEM with a ten times larger strain
+// threshold (--check exits 3 naming rate_c), resumed without redoing a run, and --point.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/method.hpp"
+#include "ringfrag/compare/comparison.hpp"
+#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/dem/dem_method.hpp"
+#include "support/ringfrag_cli.hpp"
+
+using namespace ringfrag;
+using namespace ringfrag::compare;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// A stand-in for the FEM of a build with the calibration: only its name and the parameter
+/// fem.calibration (which the calibration work adds to the real FEM); it never runs here.
+Method toy_fem() {
+  Method m;
+  m.name = "fem";
+  m.description = "toy FEM with a calibration key";
+  m.declare_parameters = [](ParameterRegistry& r) {
+    r.declare_string("fem.calibration", "", "toy: the material the FEM is calibrated to",
+                     {"", "dem"});
+  };
+  m.run = [](const Config&, const RunControl&) -> RunResult {
+    throw std::logic_error("the toy FEM does not run");
+  };
+  return m;
+}
+
+struct Program {
+  MethodRegistry methods;
+  ParameterRegistry parameters;
+  explicit Program(bool with_fem)
+      : methods([with_fem] {
+          MethodRegistry r;
+          r.add(dem::dem_method());
+          if (with_fem) r.add(toy_fem());
+          return r;
+        }()),
+        parameters(campaign_parameter_registry(methods)) {}
+  Config config(const std::vector<std::string>& settings) const {
+    return load_config(parameters, std::nullopt, settings);
+  }
+  std::vector<Arm> arms(const std::vector<std::string>& settings) const {
+    return comparison_arms(config(settings), methods);
+  }
+};
+
+/// The key of the ConfigError that `f` throws, and its message.
+template <class F>
+std::pair<std::string, std::string> config_error(F f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return {e.key(), e.what()};
+  }
+  return {"<no error>", ""};
+}
+
+}  // namespace
+
+// --- arms -------------------------------------------------------------------------------------
+
+TEST(ComparisonArms, FromSetInTheOrderGivenWithTheirOverrides) {
+  const Program p(false);
+  const std::vector<Arm> arms =
+      p.arms({"compare.arms.verlet.method=dem", "compare.arms.verlet.set.run.integrator=verlet",
+              "compare.arms.gear.method=dem", "compare.arms.verlet.set.beam.eps_th=0.006"});
+  ASSERT_EQ(arms.size(), 2u);
+  EXPECT_EQ(arms[0].name, "verlet");
+  EXPECT_EQ(arms[1].name, "gear");
+  ASSERT_EQ(arms[0].overrides.size(), 2u);
+  EXPECT_EQ(arms[0].overrides[0].key, "run.integrator");
+  EXPECT_EQ(arms[0].overrides[0].source, "compare.arms.verlet.set.run.integrator");
+  EXPECT_TRUE(arms[1].overrides.empty());
+  const Config c = arm_config(p.config({}), arms[0]);
+  EXPECT_EQ(c.string("run.integrator"), "verlet");
+  EXPECT_EQ(c.real("beam.eps_th"), 0.006);
+  EXPECT_EQ(c.string("sweep.method"), "dem");
+  EXPECT_EQ(reference_arm(arms, ComparisonParameters::from_config(p.config({}))), 0u);
+  EXPECT_EQ(
+      reference_arm(arms, ComparisonParameters::from_config(p.config({"compare.reference=gear"}))),
+      1u);
+}
+
+TEST(ComparisonArms, FromATomlFile) {
+  const Program p(false);
+  const std::string file = ringfrag::testing::scratch_dir("comparison", "arms.toml");
+  // "weak" first: the arms keep the order of the file (the first is the reference), not the
+  // sorted order of the TOML table.
+  std::ofstream(file) << "[compare.arms.weak]\nmethod = \"dem\"\n[compare.arms.weak.set]\n"
+                         "\"beam.eps_th\" = 0.001\n[compare.arms.dem]\nmethod = \"dem\"\n";
+  const std::vector<Arm> arms = comparison_arms(load_config(p.parameters, file, {}), p.methods);
+  std::filesystem::remove(file);
+  ASSERT_EQ(arms.size(), 2u);
+  EXPECT_EQ(arms[0].name, "weak");
+  EXPECT_EQ(arms[1].name, "dem");
+  ASSERT_EQ(arms[0].overrides.size(), 1u);
+  EXPECT_EQ(arm_config(Config(p.parameters), arms[0]).real("beam.eps_th"), 0.001);
+}
+
+TEST(ComparisonArms, EveryBadArmNamesItsKey) {
+  const Program p(false);
+  const std::vector<std::string> two = {"compare.arms.a.method=dem", "compare.arms.b.method=dem"};
+  const auto error = [&](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), two.begin(), two.end());
+    return config_error([&] { p.arms(extra); });
+  };
+  // An unknown parameter in a set table: the key as the user wrote it, and the registry's reason.
+  auto [key, what] = error({"compare.arms.b.set.beam.eps=0.1"});
+  EXPECT_EQ(key, "compare.arms.b.set.beam.eps");
+  EXPECT_NE(what.find("compare.arms.b.set.beam.eps: unknown parameter"), std::string::npos);
+  EXPECT_EQ(error({"compare.arms.b.set.beam.eps_th=-1"}).first, "compare.arms.b.set.beam.eps_th");
+  EXPECT_EQ(error({"compare.arms.b.set.sweep.strain_rates=[1]"}).first,
+            "compare.arms.b.set.sweep.strain_rates");  // the grid is every arm's
+  EXPECT_EQ(error({"compare.arms.b.set.compare.rate_factor=2"}).first,
+            "compare.arms.b.set.compare.rate_factor");
+  EXPECT_EQ(error({"compare.arms.b.methd=dem"}).first, "compare.arms.b.methd");
+  EXPECT_EQ(error({"compare.arms.c.set.beam.eps_th=0.01"}).first, "compare.arms.c.method");
+  EXPECT_EQ(error({"compare.arms.b.method=fem"}).first, "compare.arms.b.method");  // no fem here
+  EXPECT_EQ(error({"compare.arms.b.calibration=dem"}).first, "compare.arms.b.calibration");
+  EXPECT_EQ(error({"compare.arms.x/y.method=dem"}).first, "compare.arms.x/y.method");
+  EXPECT_EQ(error({"compare.reference=c"}).first, "compare.reference");
+  EXPECT_EQ(config_error([&] { p.arms({"compare.arms.a.method=dem"}); }).first, "compare.arms");
+  // No arms in a build without the FEM: the error says which arms to give.
+  auto [default_key, default_what] = config_error([&] { p.arms({}); });
+  EXPECT_EQ(default_key, "compare.arms");
+  EXPECT_NE(default_what.find("give two arms"), std::string::npos);
+}
+
+TEST(ComparisonArms, CalibrationBecomesTheFemCalibrationOverride) {
+  const Program p(true);  // with a method named fem that declares fem.calibration
+  // The default arms: the DEM against the FEM calibrated to it.
+  const std::vector<Arm> defaults = p.arms({});
+  ASSERT_EQ(defaults.size(), 2u);
+  EXPECT_EQ(defaults[0].name, "dem");
+  EXPECT_EQ(defaults[0].method, "dem");
+  EXPECT_EQ(defaults[1].method, "fem");
+  ASSERT_EQ(defaults[1].overrides.size(), 1u);
+  EXPECT_EQ(defaults[1].overrides[0].key, "fem.calibration");
+  EXPECT_EQ(arm_config(p.config({}), defaults[1]).string("fem.calibration"), "dem");
+  EXPECT_EQ(arm_config(p.config({}), defaults[1]).string("sweep.method"), "fem");
+  // Given explicitly, and checked by the registry like any value.
+  const std::vector<Arm> arms = p.arms(
+      {"compare.arms.d.method=dem", "compare.arms.f.method=fem", "compare.arms.f.calibration=dem"});
+  EXPECT_EQ(arm_config(p.config({}), arms[1]).string("fem.calibration"), "dem");
+  EXPECT_EQ(config_error([&] {
+              p.arms({"compare.arms.d.method=dem", "compare.arms.f.method=fem",
+                      "compare.arms.f.calibration=granite"});
+            }).first,
+            "compare.arms.f.calibration");
+}
+
+TEST(ComparisonArms, PicturePointsMustLieOnTheGrid) {
+  const Program p(false);
+  const std::vector<std::string> grid = {"sweep.thicknesses=[0.1,0.3]",
+                                         "sweep.strain_rates=[0.01,0.1]", "sweep.realizations=2"};
+  auto with = [&](const std::string& pictures) {
+    std::vector<std::string> s = grid;
+    s.push_back("compare.pictures=" + pictures);
+    return p.config(s);
+  };
+  const std::vector<PicturePoint> points = picture_points(with("0.3:0.01, 0.1:0.1:1"));
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0].thickness, 0.3);
+  EXPECT_EQ(points[0].rate, 0.01);
+  EXPECT_EQ(points[0].realization, 0u);
+  EXPECT_EQ(points[1].realization, 1u);
+  EXPECT_TRUE(picture_points(p.config(grid)).empty());
+  for (const char* bad : {"0.2:0.01", "0.3:0.02", "0.3:0.01:2", "0.3", "0.3:x", "0.3:0.01:0.5"})
+    EXPECT_EQ(config_error([&] { picture_points(with(bad)); }).first, "compare.pictures") << bad;
+}
+
+// --- verdict rules ----------------------------------------------------------------------------
+
+TEST(ComparisonVerdicts, RatesByTheirRatioOrTheirIntervals) {
+  double ratio = 0;
+  const RateEstimate a{0.1, {0.05, 0.2}};
+  EXPECT_EQ(compare_rates(a, {0.14, {0.05, 0.2}}, 1.5, ratio), Verdict::agree);
+  EXPECT_NEAR(ratio, 1.4, 1e-12);
+  EXPECT_EQ(compare_rates(a, {0.16, {0.05, 0.2}}, 1.5, ratio), Verdict::disagree);
+  EXPECT_EQ(compare_rates(a, {0.07, {0.05, 0.2}}, 1.5, ratio), Verdict::agree);  // 1/1.43
+  EXPECT_EQ(compare_rates(a, {0.06, {0.05, 0.2}}, 1.5, ratio), Verdict::disagree);
+  // One above the grid [2, ∞): at least 20 times a, certainly outside the factor.
+  EXPECT_EQ(compare_rates(a, {std::nullopt, {2.0, kInf}}, 1.5, ratio), Verdict::disagree);
+  EXPECT_TRUE(std::isnan(ratio));
+  // Above [0.12, ∞): could be 0.12–0.15, within the factor: not decided.
+  EXPECT_EQ(compare_rates(a, {std::nullopt, {0.12, kInf}}, 1.5, ratio), Verdict::not_bracketed);
+  // Below the grid (0, 0.01]: at most a tenth of a.
+  EXPECT_EQ(compare_rates(a, {std::nullopt, {0.0, 0.01}}, 1.5, ratio), Verdict::disagree);
+  EXPECT_EQ(compare_rates(a, {std::nullopt, {0.0, 0.09}}, 1.5, ratio), Verdict::not_bracketed);
+  // Both on the same side of the grid: nothing to say; on opposite sides: disagree.
+  const RateEstimate above{std::nullopt, {10.0, kInf}}, below{std::nullopt, {0.0, 0.001}};
+  EXPECT_EQ(compare_rates(above, above, 1.5, ratio), Verdict::not_bracketed);
+  EXPECT_EQ(compare_rates(below, below, 1.5, ratio), Verdict::not_bracketed);
+  EXPECT_EQ(compare_rates(below, above, 1.5, ratio), Verdict::disagree);
+  EXPECT_EQ(compare_rates(above, below, 1.5, ratio), Verdict::disagree);
+  // Nothing known (fewer than two rates ran): (0, ∞).
+  EXPECT_EQ(compare_rates(RateEstimate{}, a, 1.5, ratio), Verdict::not_bracketed);
+}
+
+TEST(ComparisonVerdicts, FittedNumbersByTheirDifferenceToleranceAndErrors) {
+  double allowed = 0;
+  // 0.1 + 2·√(0.03² + 0.04²) = 0.2.
+  EXPECT_EQ(compare_values({1.5, 0.03}, {1.69, 0.04}, 0.1, allowed), Verdict::agree);
+  EXPECT_NEAR(allowed, 0.2, 1e-12);
+  EXPECT_EQ(compare_values({1.5, 0.03}, {1.71, 0.04}, 0.1, allowed), Verdict::disagree);
+  EXPECT_EQ(compare_values({1.5, 0.03}, {1.29, 0.04}, 0.1, allowed), Verdict::disagree);
+  // An unknown error counts as none; a value that is not fitted decides nothing.
+  EXPECT_EQ(compare_values({1.5, kNaN}, {1.65, kNaN}, 0.1, allowed), Verdict::disagree);
+  EXPECT_NEAR(allowed, 0.1, 1e-15);
+  EXPECT_EQ(compare_values({kNaN, kNaN}, {1.5, 0.1}, 0.1, allowed), Verdict::not_available);
+}
+
+// --- synthetic campaigns ----------------------------------------------------------------------
+
+namespace {
+
+const std::vector<double> kRates = {0.01, 0.1, 1.0, 10.0};
+
+/// One arm of one thickness (0.3) over kRates: the fraction of broken realisations and S at each
+/// rate as given (nothing non-spanning, one spanning piece: ε̇_sc and ε̇_f lie above the grid),
+/// and at each rate the same `masses` (non-spanning, in cell masses) scaled by `mass_scale`.
+ArmResults synthetic_arm(const std::string& name, const std::vector<double>& broken,
+                         const std::vector<double>& big_s, double mass_scale = 1.0) {
+  ArmResults a;
+  a.arm = {name, "dem", {}};
+  a.dir = "synthetic/" + name;
+  CampaignStatistics& s = a.statistics;
+  s.plan.method = "dem";
+  s.plan.thicknesses = {0.3};
+  s.plan.rates = kRates;
+  s.plan.realizations = 4;
+  s.tau_min_mass = 2;
+  s.points.assign(1, std::vector<PointStatistics>(kRates.size()));
+  for (std::size_t q = 0; q < kRates.size(); ++q) {
+    PointStatistics& p = s.points[0][q];
+    p.thickness = 0.3;
+    p.rate = kRates[q];
+    p.complete = true;
+    p.stats.realizations = 4;
+    p.stats.fraction_broken.mean = broken[q];
+    p.stats.fraction_non_spanning.mean = 0.0;
+    p.stats.spanning.mean = 1.0;
+    p.stats.S.mean = big_s[q];
+    p.stats.total.mean = 10.0 * mass_scale;
+    for (int k = 1; k <= 200; ++k)
+      p.stats.masses_non_spanning.push_back(mass_scale * (1.0 + 0.05 * k));
+  }
+  a.fits = fit_campaign(s);
+  return a;
+}
+
+const RateComparison& rate_row(const ArmComparison& c, const std::string& quantity) {
+  for (const RateComparison& r : c.rates)
+    if (r.quantity == quantity) return r;
+  throw std::logic_error("no row " + quantity);
+}
+
+}  // namespace
+
+TEST(ComparisonOfCampaigns, AgreeDisagreeAndNotBracketed) {
+  const ComparisonParameters parameters;  // the defaults: factor 1.5, p_min 0.01
+  // Breakup: ε̇_c = 10^−1.5 in the reference (broken 0 → 1 between 0.01 and 0.1), 10^−1.375 in
+  // "close" (0 → 0.8: 5/8 of the way), ratio 10^0.125 = 1.33; 10^−0.5 in "strong" (0 → 1
+  // between 0.1 and 1), ratio 10. Shattering: never in the reference (S = 1: above the grid);
+  // "close" crosses between 1 and 10 at 10^(0.5/0.55) = 8.1, which the reference's > 10 allows
+  // within 1.5 (not bracketed); "strong" at 10^0.5 = 3.2, more than 1.5 below 10 (disagree).
+  const std::vector<ArmResults> arms = {
+      synthetic_arm("ref", {0, 1, 1, 1}, {1, 1, 1, 1}),
+      synthetic_arm("close", {0, 0.8, 1, 1}, {1, 1, 1, 0.45}),
+      synthetic_arm("strong", {0, 0, 1, 1}, {1, 1, 1, 0}, 3.0),
+  };
+  EXPECT_NEAR(*arms[0].fits.per_thickness[0].characteristic.breakup, std::pow(10.0, -1.5), 1e-12);
+  const Comparison c = compare_arms(arms, 0, parameters);
+  ASSERT_EQ(c.against_reference.size(), 2u);
+  const ArmComparison& close = c.against_reference[0];
+  const ArmComparison& strong = c.against_reference[1];
+  EXPECT_EQ(close.arm, "close");
+
+  EXPECT_EQ(rate_row(close, "rate_c").verdict, Verdict::agree);
+  EXPECT_NEAR(rate_row(close, "rate_c").ratio, std::pow(10.0, 0.125), 1e-9);
+  EXPECT_EQ(rate_row(close, "rate_s").verdict, Verdict::not_bracketed);
+  EXPECT_EQ(rate_row(close, "rate_sc").verdict, Verdict::not_bracketed);  // both above the grid
+  EXPECT_EQ(rate_row(strong, "rate_c").verdict, Verdict::disagree);
+  EXPECT_NEAR(rate_row(strong, "rate_c").ratio, 10.0, 1e-9);
+  EXPECT_EQ(rate_row(strong, "rate_s").verdict, Verdict::disagree);
+
+  // The fragment masses: the same in "close" (D = 0), three times larger in "strong".
+  ASSERT_EQ(close.points.size(), kRates.size());
+  EXPECT_EQ(close.points[1].ks.distance, 0.0);
+  EXPECT_EQ(close.points[1].verdict, Verdict::agree);
+  EXPECT_EQ(strong.points[1].verdict, Verdict::disagree);
+  EXPECT_LT(strong.points[1].ks.p_value, 1e-10);
+  EXPECT_NEAR(strong.points[1].count_ratio, 3.0, 1e-12);
+  EXPECT_EQ(close.overall, Verdict::agree);
+  EXPECT_EQ(strong.overall, Verdict::disagree);
+  EXPECT_EQ(c.overall, Verdict::disagree);
+
+  // One line per disagreement, naming the quantity, where, both values and the tolerance.
+  const std::vector<std::string> lines = disagreements(c);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_NE(lines[0].find("rate_c at dR/R = 0.3: ref 0.03162"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("strong 0.3162"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("compare.rate_factor = 1.5"), std::string::npos) << lines[0];
+  bool ks_line = false;
+  for (const std::string& l : lines)
+    ks_line = ks_line || (l.find("fragment masses at dR/R = 0.3, rate 0.1:") != std::string::npos &&
+                          l.find("compare.ks_p_min") != std::string::npos);
+  EXPECT_TRUE(ks_line);
+  for (const std::string& l : lines) EXPECT_EQ(l.find("close"), std::string::npos) << l;
+
+  // A tighter factor turns the close breakup rates (ratio 1.33) into a disagreement.
+  ComparisonParameters tight;
+  tight.rate_factor = 1.3;
+  EXPECT_EQ(rate_row(compare_arms(arms, 0, tight).against_reference[0], "rate_c").verdict,
+            Verdict::disagree);
+  // The same arm against itself agrees everywhere it can be compared.
+  const Comparison self = compare_arms({arms[1], arms[1]}, 0, parameters);
+  EXPECT_EQ(self.overall, Verdict::agree);
+  EXPECT_TRUE(disagreements(self).empty());
+}
+
+TEST(ComparisonOfCampaigns, ArmsMustShareTheGrid) {
+  ArmResults other = synthetic_arm("other", {0, 1, 1, 1}, {1, 1, 1, 1});
+  other.statistics.plan.base_seed = 7;
+  EXPECT_EQ(config_error([&] {
+              compare_arms({synthetic_arm("ref", {0, 1, 1, 1}, {1, 1, 1, 1}), other}, 0, {});
+            }).first,
+            "compare.arms");
+}
+
+// --- `ringfrag compare` end to end ------------------------------------------------------------
+
+namespace {
+
+/// A tiny grid: R = 8 (≈ 135 cells), ΔR/R = 0.3, rates 0.001 (intact), 0.01, 0.1, 1, two
+/// realisations, runs of at most 4 R/v_e: 8 runs per arm, a few seconds in all.
+const std::string kTinyGrid =
+    "--set ring.R=8 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.001,0.01,0.1,1]' "
+    "--set sweep.realizations=2 --set run.t_max=4 --set sweep.workers=1";
+
+nlohmann::json read_json(const std::string& path) {
+  nlohmann::json j;
+  std::ifstream(path) >> j;
+  return j;
+}
+
+}  // namespace
+
+TEST(CompareCommand, TenTimesTheStrainThresholdFailsTheCheckOnBreakup) {
+  const std::string dir = ringfrag::testing::scratch_dir("compare", "threshold");
+  // beam.eps_th 0.003 (the default) against 0.03: the ring breaks at ≈ ten times the rate.
+  const std::string args = "compare " + kTinyGrid +
+                           " --set compare.arms.dem.method=dem --set compare.arms.strong.method=dem"
+                           " --set compare.arms.strong.set.beam.eps_th=0.03"
+                           " --set compare.pictures=0.3:0.1 --check --out " +
+                           dir;
+  const auto r = ringfrag::testing::run_ringfrag_captured(args);
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("disagree: rate_c at dR/R = 0.3: dem "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("compare.rate_factor = 1.5"), std::string::npos) << r.output;
+  const nlohmann::json c = read_json(dir + "/comparison.json");
+  EXPECT_EQ(c["overall"], "disagree");
+  EXPECT_EQ(c["reference"], "dem");
+  const nlohmann::json& rate_c = c["comparisons"][0]["characteristic_rates"][0];
+  EXPECT_EQ(rate_c["quantity"], "rate_c");
+  EXPECT_EQ(rate_c["verdict"], "disagree");
+  EXPECT_GT(rate_c["ratio"].get<double>(), 1.5);
+  for (const char* f :
+       {"comparison.md", "plots/phase_diagram.png", "plots/tau_vs_rate.png",
+        "plots/fractions_vs_rate.png", "plots/mass_distributions.png", "dem/summary.json",
+        "strong/summary.json", "pictures/dem/t0.3_rate0.1_r0/fragments.png",
+        "pictures/strong/t0.3_rate0.1_r0/run.h5"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+
+  // Resumed into the same directory: nothing is run again, the verdicts are the same.
+  const auto again = ringfrag::testing::run_ringfrag_captured(args);
+  EXPECT_EQ(again.status, 3) << again.output;
+  for (const char* arm : {"dem", "strong"})
+    EXPECT_EQ(read_json(dir + "/" + arm + "/timing.json")["runs_this_session"], 0) << arm;
+  EXPECT_EQ(read_json(dir + "/comparison.json")["comparisons"], c["comparisons"]);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CompareCommand, TheSameArmTwiceAgrees) {
+  const std::string dir = ringfrag::testing::scratch_dir("compare", "same");
+  const auto r = ringfrag::testing::run_ringfrag_captured(
+      "compare " + kTinyGrid +
+      " --set compare.arms.a.method=dem --set compare.arms.b.method=dem --check --out " + dir);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("a, b against a: agree (0 disagreements)"), std::string::npos)
+      << r.output;
+  const nlohmann::json c = read_json(dir + "/comparison.json");
+  EXPECT_EQ(c["overall"], "agree");
+  for (const auto& point : c["comparisons"][0]["points"]) EXPECT_EQ(point["ks_distance"], 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CompareCommand, OnePointPerArmSideBySide) {
+  const std::string dir = ringfrag::testing::scratch_dir("compare", "point");
+  const auto r = ringfrag::testing::run_ringfrag_captured(
+      "compare --point --set ring.R=8 --set ring.thickness=0.3 --set load.strain_rate=0.1 "
+      "--set run.t_max=3 --set compare.arms.dem.method=dem --set compare.arms.strong.method=dem "
+      "--set compare.arms.strong.set.beam.eps_th=0.03 --out " +
+      dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json p = read_json(dir + "/point.json");
+  ASSERT_EQ(p["runs"].size(), 2u);
+  EXPECT_EQ(p["runs"][0]["arm"], "dem");
+  // The stronger lattice breaks fewer links at the same rate.
+  EXPECT_LT(p["runs"][1]["n_links_broken"].get<int>(), p["runs"][0]["n_links_broken"].get<int>());
+  for (const char* f : {"point.md", "point/dem/fragments.png", "point/strong/fragments.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CompareCommand, ABadSetKeyIsOneLineNamingIt) {
+  const std::string dir = ringfrag::testing::scratch_dir("compare", "bad");
+  const auto r = ringfrag::testing::run_ringfrag_captured(
+      "compare --set compare.arms.a.method=dem --set compare.arms.b.method=dem "
+      "--set compare.arms.b.set.beam.epsth=0.1 --out " +
+      dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("compare.arms.b.set.beam.epsth: unknown parameter"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/a"));  // refused before any campaign
+  std::filesystem::remove_all(dir);
+}
