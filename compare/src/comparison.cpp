@@ -61,6 +61,9 @@ bool shared_by_every_arm(const std::string& key) {
 
 constexpr const char* kCalibrationKey = "fem.calibration";
 
+/// The mean number of spanning pieces per run from which a point's Weibull μ is compared.
+constexpr double kMinSegmentsForWeibull = 2.0;
+
 std::string arm_key(const std::string& arm, const std::string& below) {
   return std::string(kArmsTable) + "." + arm + "." + below;
 }
@@ -336,11 +339,19 @@ ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
     c.fits.push_back(fit_row("alpha", plan.thicknesses[t], std::nullopt, {fr.alpha, fr.alpha_error},
                              {fa.alpha, fa.alpha_error}, p.alpha_tolerance));
     for (std::size_t q = 0; q < plan.rates.size(); ++q) {
-      const ValueError mr = weibull_mu(fr.points[q].weibull), ma = weibull_mu(fa.points[q].weibull);
-      if (!std::isfinite(mr.value) && !std::isfinite(ma.value)) continue;  // nothing spans
+      // μ describes the masses of the segments of a ring in pieces: at a point where an arm's
+      // rings stay whole (fewer than two spanning pieces per run on average), its μ is that of
+      // nearly equal whole-ring masses and means nothing.
+      const auto segments_mu = [&](const ArmResults& a, const ThicknessFits& f) {
+        return a.statistics.points[t][q].stats.spanning.mean >= kMinSegmentsForWeibull
+                   ? weibull_mu(f.points[q].weibull)
+                   : ValueError{kNaN, kNaN};
+      };
+      const ValueError mr = segments_mu(ref, fr), ma = segments_mu(arm, fa);
+      if (!std::isfinite(mr.value) && !std::isfinite(ma.value)) continue;  // no segments
       const double mean = 0.5 * (std::abs(mr.value) + std::abs(ma.value));
       c.fits.push_back(fit_row("weibull_mu", plan.thicknesses[t], plan.rates[q], mr, ma,
-                               std::isfinite(mean) ? p.mu_tolerance * mean : p.mu_tolerance));
+                               p.mu_tolerance * mean));  // NaN when either is not fitted
     }
   }
   const CollapseFit& cr = ref.fits.collapse;

@@ -339,6 +339,33 @@ TEST(ComparisonOfCampaigns, AgreeDisagreeAndNotBracketed) {
   EXPECT_TRUE(disagreements(self).empty());
 }
 
+TEST(ComparisonOfCampaigns, WeibullMuOnlyWhereTheRingsAreInSegments) {
+  // At rate 0.1 both arms have segments (3 spanning pieces per run) with the same masses, the
+  // second arm's rings stay whole at rate 10 (one spanning piece), and neither has segments
+  // at the other rates: one row that agrees, one "not available", no others.
+  std::vector<ArmResults> arms = {synthetic_arm("a", {0, 1, 1, 1}, {1, 1, 1, 1}),
+                                  synthetic_arm("b", {0, 1, 1, 1}, {1, 1, 1, 1})};
+  for (std::size_t k = 0; k < arms.size(); ++k) {
+    for (std::size_t q : {1u, 3u}) {
+      EnsembleStatistics& s = arms[k].statistics.points[0][q].stats;
+      s.spanning.mean = (q == 3 && k == 1) ? 1.0 : 3.0;
+      for (int i = 1; i <= 12; ++i) s.masses_spanning.push_back(10.0 + i * (i % 3 + 1));
+    }
+    arms[k].fits = fit_campaign(arms[k].statistics);
+  }
+  const ArmComparison c = compare_arms(arms, 0, {}).against_reference[0];
+  std::vector<const FitComparison*> mu;
+  for (const FitComparison& f : c.fits)
+    if (f.quantity == "weibull_mu") mu.push_back(&f);
+  ASSERT_EQ(mu.size(), 2u);
+  EXPECT_EQ(*mu[0]->rate, 0.1);
+  EXPECT_EQ(mu[0]->verdict, Verdict::agree);
+  EXPECT_EQ(mu[0]->difference, 0.0);
+  EXPECT_EQ(*mu[1]->rate, 10.0);
+  EXPECT_EQ(mu[1]->verdict, Verdict::not_available);
+  EXPECT_TRUE(std::isnan(mu[1]->arm.value));
+}
+
 TEST(ComparisonOfCampaigns, ArmsMustShareTheGrid) {
   ArmResults other = synthetic_arm("other", {0, 1, 1, 1}, {1, 1, 1, 1});
   other.statistics.plan.base_seed = 7;

@@ -181,8 +181,9 @@ struct FitComparison {
   std::optional<double> thickness, rate;  ///< where it was fitted (ν: over every thickness)
   ValueError reference, arm;
   double difference = 0;  ///< arm − reference
-  double tolerance = 0;   ///< the absolute tolerance used (μ: compare.mu_tolerance × mean μ)
-  double allowed = 0;     ///< tolerance + 2 combined errors
+  double tolerance = 0;  ///< the absolute tolerance used (μ: compare.mu_tolerance × mean μ, NaN if
+                         ///< one is not fitted)
+  double allowed = 0;  ///< tolerance + 2 combined errors
   Verdict verdict = Verdict::not_available;
 };
 
@@ -198,7 +199,10 @@ struct PointComparison {
   Verdict verdict = Verdict::not_available;
 };
 
-/// One arm against the reference arm.
+/// One arm against the reference arm. `fits` holds, per thickness, tau_planar and alpha, then
+/// weibull_mu at every rate where an arm's rings are in segments (≥ 2 spanning pieces per run
+/// on average; the other arm's μ is "not fitted" there if its rings are not); then nu_collapse
+/// and nu_direct.
 struct ArmComparison {
   std::string reference, arm;
   std::vector<RateComparison> rates;  ///< thickness-major, then rate_c, rate_sc, rate_f, rate_s
