@@ -285,10 +285,14 @@ std::vector<double> all_masses(const EnsembleStatistics& s) {
   return m;
 }
 
+/// A fitted number of both arms with its verdict; `tolerance` is absolute, `key` and `setting`
+/// the parameter it comes from.
 FitComparison fit_row(const char* quantity, std::optional<double> thickness,
                       std::optional<double> rate, ValueError reference, ValueError arm,
-                      double tolerance) {
+                      const char* key, double setting, double tolerance) {
   FitComparison f;
+  f.tolerance_key = key;
+  f.tolerance_setting = setting;
   f.quantity = quantity;
   f.thickness = thickness;
   f.rate = rate;
@@ -335,9 +339,10 @@ ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
     }
     c.fits.push_back(fit_row("tau_planar", plan.thicknesses[t], std::nullopt,
                              quoted_tau(fr.tau_planar), quoted_tau(fa.tau_planar),
-                             p.tau_tolerance));
+                             "compare.tau_tolerance", p.tau_tolerance, p.tau_tolerance));
     c.fits.push_back(fit_row("alpha", plan.thicknesses[t], std::nullopt, {fr.alpha, fr.alpha_error},
-                             {fa.alpha, fa.alpha_error}, p.alpha_tolerance));
+                             {fa.alpha, fa.alpha_error}, "compare.alpha_tolerance",
+                             p.alpha_tolerance, p.alpha_tolerance));
     for (std::size_t q = 0; q < plan.rates.size(); ++q) {
       // μ describes the masses of the segments of a ring in pieces: at a point where an arm's
       // rings stay whole (fewer than two spanning pieces per run on average), its μ is that of
@@ -351,6 +356,7 @@ ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
       if (!std::isfinite(mr.value) && !std::isfinite(ma.value)) continue;  // no segments
       const double mean = 0.5 * (std::abs(mr.value) + std::abs(ma.value));
       c.fits.push_back(fit_row("weibull_mu", plan.thicknesses[t], plan.rates[q], mr, ma,
+                               "compare.mu_tolerance", p.mu_tolerance,
                                p.mu_tolerance * mean));  // NaN when either is not fitted
     }
   }
@@ -359,10 +365,11 @@ ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
   c.fits.push_back(fit_row("nu_collapse", std::nullopt, std::nullopt,
                            cr.valid ? ValueError{cr.nu, cr.nu_error} : ValueError{kNaN, kNaN},
                            ca.valid ? ValueError{ca.nu, ca.nu_error} : ValueError{kNaN, kNaN},
-                           p.nu_tolerance));
+                           "compare.nu_tolerance", p.nu_tolerance, p.nu_tolerance));
   c.fits.push_back(fit_row("nu_direct", std::nullopt, std::nullopt,
                            {ref.fits.nu_direct, ref.fits.nu_direct_error},
-                           {arm.fits.nu_direct, arm.fits.nu_direct_error}, p.nu_tolerance));
+                           {arm.fits.nu_direct, arm.fits.nu_direct_error}, "compare.nu_tolerance",
+                           p.nu_tolerance, p.nu_tolerance));
 
   for (std::size_t t = 0; t < plan.thicknesses.size(); ++t)
     for (std::size_t q = 0; q < plan.rates.size(); ++q) {
@@ -429,7 +436,6 @@ Comparison compare_arms(const std::vector<ArmResults>& arms, std::size_t referen
 
 std::vector<std::string> disagreements(const Comparison& comparison) {
   std::vector<std::string> lines;
-  const ComparisonParameters& p = comparison.parameters;
   for (const ArmComparison& c : comparison.against_reference) {
     for (const RateComparison& r : c.rates) {
       if (r.verdict != Verdict::disagree) continue;
@@ -445,20 +451,12 @@ std::vector<std::string> disagreements(const Comparison& comparison) {
       if (f.verdict != Verdict::disagree) continue;
       std::string where = f.thickness ? fmt::format(" at dR/R = {}", *f.thickness) : "";
       if (f.rate) where += fmt::format(", rate {}", *f.rate);
-      const std::string key = f.quantity == "tau_planar"   ? "compare.tau_tolerance"
-                              : f.quantity == "alpha"      ? "compare.alpha_tolerance"
-                              : f.quantity == "weibull_mu" ? "compare.mu_tolerance"
-                                                           : "compare.nu_tolerance";
-      const double configured = f.quantity == "tau_planar"   ? p.tau_tolerance
-                                : f.quantity == "alpha"      ? p.alpha_tolerance
-                                : f.quantity == "weibull_mu" ? p.mu_tolerance
-                                                             : p.nu_tolerance;
       lines.push_back(fmt::format(
           "{}{}: {} {}, {} {}; |difference| {:.3g} > tolerance {:.3g} + 2 errors = {:.3g} ({} = "
           "{})",
           f.quantity, where, c.reference, format_value_error(f.reference), c.arm,
-          format_value_error(f.arm), std::abs(f.difference), f.tolerance, f.allowed, key,
-          configured));
+          format_value_error(f.arm), std::abs(f.difference), f.tolerance, f.allowed,
+          f.tolerance_key, f.tolerance_setting));
     }
     for (const PointComparison& pc : c.points) {
       if (pc.verdict != Verdict::disagree) continue;

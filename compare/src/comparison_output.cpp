@@ -67,6 +67,8 @@ nlohmann::json arm_comparison_json(const ArmComparison& c) {
                     {"arm", value_json(f.arm)},
                     {"difference", finite_json(f.difference)},
                     {"tolerance", finite_json(f.tolerance)},
+                    {"tolerance_key", f.tolerance_key},
+                    {"tolerance_setting", f.tolerance_setting},
                     {"allowed", finite_json(f.allowed)},
                     {"verdict", verdict_name(f.verdict)}});
   for (const PointComparison& p : c.points)

@@ -366,6 +366,35 @@ TEST(ComparisonOfCampaigns, WeibullMuOnlyWhereTheRingsAreInSegments) {
   EXPECT_TRUE(std::isnan(mu[1]->arm.value));
 }
 
+TEST(ComparisonOfCampaigns, FitsByTheirToleranceAndErrors) {
+  // α and τ of the planar regime set directly on the fits: α 0.50 ± 0.02 against 0.60 ± 0.02
+  // (allowed 0.1 + 2·0.028 = 0.157: agree) and against 0.70 ± 0.02 (disagree).
+  std::vector<ArmResults> arms = {synthetic_arm("a", {0, 1, 1, 1}, {1, 1, 1, 1}),
+                                  synthetic_arm("b", {0, 1, 1, 1}, {1, 1, 1, 1}),
+                                  synthetic_arm("c", {0, 1, 1, 1}, {1, 1, 1, 1})};
+  const double alpha[] = {0.5, 0.6, 0.7};
+  for (std::size_t k = 0; k < 3; ++k) {
+    arms[k].fits.per_thickness[0].alpha = alpha[k];
+    arms[k].fits.per_thickness[0].alpha_error = 0.02;
+  }
+  const Comparison c = compare_arms(arms, 0, {});
+  const auto alpha_row = [](const ArmComparison& a) {
+    for (const FitComparison& f : a.fits)
+      if (f.quantity == "alpha") return f;
+    throw std::logic_error("no alpha row");
+  };
+  EXPECT_EQ(alpha_row(c.against_reference[0]).verdict, Verdict::agree);
+  const FitComparison far = alpha_row(c.against_reference[1]);
+  EXPECT_EQ(far.verdict, Verdict::disagree);
+  EXPECT_NEAR(far.allowed, 0.1 + 2 * std::sqrt(2.0) * 0.02, 1e-12);
+  EXPECT_EQ(far.tolerance_key, "compare.alpha_tolerance");
+  const std::vector<std::string> lines = disagreements(c);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NE(lines[0].find("alpha at dR/R = 0.3: a 0.5 ± 0.02, c 0.7 ± 0.02"), std::string::npos)
+      << lines[0];
+  EXPECT_NE(lines[0].find("compare.alpha_tolerance = 0.1"), std::string::npos) << lines[0];
+}
+
 TEST(ComparisonOfCampaigns, ArmsMustShareTheGrid) {
   ArmResults other = synthetic_arm("other", {0, 1, 1, 1}, {1, 1, 1, 1});
   other.statistics.plan.base_seed = 7;

@@ -183,7 +183,9 @@ struct FitComparison {
   double difference = 0;  ///< arm − reference
   double tolerance = 0;  ///< the absolute tolerance used (μ: compare.mu_tolerance × mean μ, NaN if
                          ///< one is not fitted)
-  double allowed = 0;  ///< tolerance + 2 combined errors
+  double allowed = 0;            ///< tolerance + 2 combined errors
+  std::string tolerance_key;     ///< the parameter of the tolerance, e.g. compare.tau_tolerance
+  double tolerance_setting = 0;  ///< its value (μ: the relative one)
   Verdict verdict = Verdict::not_available;
 };
 
