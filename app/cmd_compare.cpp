@@ -59,6 +59,7 @@ void run_comparison(const CompareOptions& options) {
     return;
   }
   compare::picture_points(config);  // a bad compare.pictures stops here, before any campaign
+  if (world_rank() == 0) compare::begin_comparison(dir, config);
 
   // Every arm's campaign, one after the other (each spread over the workers or MPI ranks).
   const bool mpi = compare::launched_under_mpi();

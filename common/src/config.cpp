@@ -221,12 +221,23 @@ void Config::set_open(const OpenTableSpec& table, const std::string& key, std::s
   entries.push_back({below, std::move(text)});
 }
 
+namespace {
+void require_open_table(const ParameterRegistry& registry, const std::string& prefix) {
+  for (const OpenTableSpec& t : registry.open_tables())
+    if (t.prefix == prefix) return;
+  throw std::logic_error("open table not declared: " + prefix);
+}
+}  // namespace
+
 std::vector<OpenTableEntry> Config::open_table(const std::string& prefix) const {
-  bool declared = false;
-  for (const OpenTableSpec& t : registry_->open_tables()) declared = declared || t.prefix == prefix;
-  if (!declared) throw std::logic_error("open table not declared: " + prefix);
+  require_open_table(*registry_, prefix);
   const auto it = open_values_.find(prefix);
   return it == open_values_.end() ? std::vector<OpenTableEntry>{} : it->second;
+}
+
+void Config::clear_open_table(const std::string& prefix) {
+  require_open_table(*registry_, prefix);
+  open_values_.erase(prefix);
 }
 
 void Config::set(const std::string& key, ParameterValue value) {

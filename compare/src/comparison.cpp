@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameter_binding.hpp"
 #include "ringfrag/common/run_files.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
@@ -106,6 +107,7 @@ std::vector<Arm> default_arms(const MethodRegistry& methods, const ParameterRegi
 
 Config arm_config(const Config& base, const Arm& arm) {
   Config config = base;
+  config.clear_open_table(kArmsTable);  // a plain campaign configuration: the arm's own
   config.set("sweep.method", arm.method);
   for (const ArmOverride& o : arm.overrides) {
     try {
@@ -195,6 +197,11 @@ std::size_t reference_arm(const std::vector<Arm>& arms, const ComparisonParamete
 }
 
 // --- the campaigns
+
+void begin_comparison(const std::string& dir, const Config& config) {
+  prepare_output_dir(dir);
+  write_text_file(dir + "/compare.toml", config.to_toml(true));
+}
 // --------------------------------------------------------------------------------
 
 ArmResults analyze_arm(const Arm& arm, const std::string& dir,

@@ -95,6 +95,7 @@ TEST(ComparisonArms, FromSetInTheOrderGivenWithTheirOverrides) {
   EXPECT_EQ(c.string("run.integrator"), "verlet");
   EXPECT_EQ(c.real("beam.eps_th"), 0.006);
   EXPECT_EQ(c.string("sweep.method"), "dem");
+  EXPECT_TRUE(c.open_table("compare.arms").empty());  // an arm's campaign keeps no arms
   EXPECT_EQ(reference_arm(arms, ComparisonParameters::from_config(p.config({}))), 0u);
   EXPECT_EQ(
       reference_arm(arms, ComparisonParameters::from_config(p.config({"compare.reference=gear"}))),
@@ -442,7 +443,7 @@ TEST(CompareCommand, TenTimesTheStrainThresholdFailsTheCheckOnBreakup) {
   EXPECT_EQ(rate_c["verdict"], "disagree");
   EXPECT_GT(rate_c["ratio"].get<double>(), 1.5);
   for (const char* f :
-       {"comparison.md", "plots/phase_diagram.png", "plots/tau_vs_rate.png",
+       {"comparison.md", "compare.toml", "plots/phase_diagram.png", "plots/tau_vs_rate.png",
         "plots/fractions_vs_rate.png", "plots/mass_distributions.png", "dem/summary.json",
         "strong/summary.json", "pictures/dem/t0.3_rate0.1_r0/fragments.png",
         "pictures/strong/t0.3_rate0.1_r0/run.h5"})

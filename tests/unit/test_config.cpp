@@ -152,6 +152,10 @@ TEST(Config, OpenTableKeepsEntriesInOrderAsTomlText) {
   // A key beside the table is still checked.
   EXPECT_EQ(error_key(r, std::nullopt, {"test.armsx.a=1"}), "test.armsx.a");
   EXPECT_THROW(c.open_table("test.nothing"), std::logic_error);
+  Config cleared = c;
+  cleared.clear_open_table("test.arms");
+  EXPECT_TRUE(cleared.open_table("test.arms").empty());
+  EXPECT_EQ(c.open_table("test.arms").size(), 6u);
   for (const auto& f : {file, resolved}) std::remove(f.c_str());
 }
 

@@ -100,6 +100,9 @@ class Config {
   /// --set); a key given again keeps its place and takes the later value. Throws
   /// std::logic_error when no such table is declared.
   std::vector<OpenTableEntry> open_table(const std::string& prefix) const;
+  /// Drops every entry of the open table `prefix` (e.g. a configuration derived for one arm
+  /// keeps no arms). Throws std::logic_error when no such table is declared.
+  void clear_open_table(const std::string& prefix);
 
   double real(const std::string& key) const;
   std::int64_t integer(const std::string& key) const;

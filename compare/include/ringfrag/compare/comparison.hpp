@@ -108,13 +108,19 @@ std::vector<Arm> default_arms(const MethodRegistry& methods, const ParameterRegi
 std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& methods);
 
 /// `base` with sweep.method = the arm's method and its overrides applied in order (ConfigError
-/// naming the override's source key for a bad one).
+/// naming the override's source key for a bad one), without the compare.arms table: the
+/// configuration `ringfrag sweep` would run for this arm (its campaign's sweep.toml).
 Config arm_config(const Config& base, const Arm& arm);
 
 /// The index of the reference arm (compare.reference, or 0).
 std::size_t reference_arm(const std::vector<Arm>& arms, const ComparisonParameters& parameters);
 
 // --- the campaigns
+
+/// Creates DIR (ConfigError("--out", …) if impossible) and writes DIR/compare.toml, the resolved
+/// configuration of the comparison (the base of every arm and the arms as given): the command
+/// `ringfrag compare DIR/compare.toml --out DIR` resumes it.
+void begin_comparison(const std::string& dir, const Config& config);
 // --------------------------------------------------------------------------------
 
 /// An arm with its analysed campaign.
