@@ -475,7 +475,7 @@ std::vector<std::string> disagreements(const Comparison& comparison) {
                       pc.ks.distance, pc.ks.p_value, pc.tolerance));
     }
   }
-  for (std::string& line : lines) line = "disagree: " + line;
+  for (std::string& line : lines) line.insert(0, "disagree: ");
   return lines;
 }
 

@@ -398,12 +398,12 @@ nlohmann::json write_comparison(const std::string& dir, const Comparison& compar
          {"realization",
           run.point ? nlohmann::json(run.point->realization) : nlohmann::json(nullptr)},
          {"dir", relative_to(dir, run.dir)}});
-  const nlohmann::json document = {{"arms", arms_json(arms)},
-                                   {"reference", comparison.arms[comparison.reference]},
-                                   {"tolerances", tolerances_json(comparison.parameters)},
-                                   {"overall", verdict_name(comparison.overall)},
-                                   {"comparisons", comparisons},
-                                   {"pictures", picture_list}};
+  nlohmann::json document = {{"arms", arms_json(arms)},
+                             {"reference", comparison.arms[comparison.reference]},
+                             {"tolerances", tolerances_json(comparison.parameters)},
+                             {"overall", verdict_name(comparison.overall)},
+                             {"comparisons", comparisons},
+                             {"pictures", picture_list}};
   write_json_file(dir + "/comparison.json", document);
   std::filesystem::create_directories(dir + "/plots");
   plot_phase_diagrams(dir + "/plots/phase_diagram.png", arms);
@@ -436,10 +436,10 @@ nlohmann::json write_point_comparison(const std::string& dir, const Config& conf
                     {"t_end_normalized", r.summary.t_end_normalized},
                     {"wall_time_s", r.summary.performance.wall_time_s}});
   }
-  const nlohmann::json document = {{"thickness", config.real("ring.thickness")},
-                                   {"strain_rate", config.real("load.strain_rate")},
-                                   {"lattice_seed", config.integer("lattice.seed")},
-                                   {"runs", list}};
+  nlohmann::json document = {{"thickness", config.real("ring.thickness")},
+                             {"strain_rate", config.real("load.strain_rate")},
+                             {"lattice_seed", config.integer("lattice.seed")},
+                             {"runs", list}};
   write_json_file(dir + "/point.json", document);
 
   std::string md = "# One point, every arm\n\n";
