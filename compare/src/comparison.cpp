@@ -65,6 +65,12 @@ constexpr const char* kCalibrationKey = "fem.calibration";
 /// The mean number of spanning pieces per run from which a point's Weibull μ is compared.
 constexpr double kMinSegmentsForWeibull = 2.0;
 
+std::vector<std::string> default_arm_names(const std::vector<Arm>& arms) {
+  std::vector<std::string> names;
+  for (const Arm& a : arms) names.push_back(a.name);
+  return names;
+}
+
 std::string arm_key(const std::string& arm, const std::string& below) {
   return std::string(kArmsTable) + "." + arm + "." + below;
 }
@@ -154,14 +160,33 @@ std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& met
       throw ConfigError(source, "unknown key of an arm (method, calibration, set.<parameter>)");
     }
   }
-  for (auto& [name, g] : given) {
-    Arm arm;
-    arm.name = name;
-    if (!g.method)
-      throw ConfigError(arm_key(name, "method"),
-                        "missing: the method of the arm (this build has: " +
-                            fmt::format("{}", fmt::join(methods.names(), ", ")) + ")");
-    arm.method = methods.find(*g.method, arm_key(name, "method")).name;
+  // Without any method in the table the arms are the default ones, each modified by what the
+  // table gives for it (e.g. --set compare.arms.fem.set.cohesive.sigma_c=…); with one, the table
+  // is the whole list and every arm gives its method.
+  const bool any_method =
+      std::any_of(given.begin(), given.end(), [](const auto& g) { return g.second.method; });
+  if (!any_method) arms = default_arms(methods, parameters);
+  for (auto& [given_name, g] : given) {
+    const std::string& name = given_name;  // a lambda may not capture a structured binding (C++17)
+    Arm* arm = nullptr;
+    if (any_method) {
+      if (!g.method)
+        throw ConfigError(arm_key(name, "method"),
+                          "missing: the method of the arm (this build has: " +
+                              fmt::format("{}", fmt::join(methods.names(), ", ")) + ")");
+      arm = &arms.emplace_back();
+      arm->name = name;
+      arm->method = methods.find(*g.method, arm_key(name, "method")).name;
+    } else {
+      const auto it =
+          std::find_if(arms.begin(), arms.end(), [&](const Arm& a) { return a.name == name; });
+      if (it == arms.end())
+        throw ConfigError(arm_key(name, "method"),
+                          "missing: no arm gives a method, so the arms are the default ones (" +
+                              fmt::format("{}", fmt::join(default_arm_names(arms), ", ")) +
+                              "), and this is not one of them; give every arm its method");
+      arm = &*it;
+    }
     if (g.calibration) {
       const std::string source = arm_key(name, "calibration");
       if (!parameters.find(kCalibrationKey))
@@ -169,13 +194,17 @@ std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& met
                                       kCalibrationKey +
                                       "); drop the key or build the calibration (ringfrag "
                                       "calibrate)");
-      arm.overrides.push_back({kCalibrationKey, "\"" + *g.calibration + "\"", source});
+      // Replaces the default arm's calibration.
+      auto& o = arm->overrides;
+      o.erase(std::remove_if(o.begin(), o.end(),
+                             [](const ArmOverride& x) { return x.key == kCalibrationKey; }),
+              o.end());
+      arm->overrides.insert(arm->overrides.begin(),
+                            {kCalibrationKey, "\"" + *g.calibration + "\"", source});
     }
-    arm.overrides.insert(arm.overrides.end(), g.set.begin(), g.set.end());
-    arm_config(config, arm);  // every override checked against the registry now
-    arms.push_back(std::move(arm));
+    arm->overrides.insert(arm->overrides.end(), g.set.begin(), g.set.end());
   }
-  if (arms.empty()) arms = default_arms(methods, parameters);
+  for (const Arm& arm : arms) arm_config(config, arm);  // every override checked now
   if (arms.size() < 2)
     throw ConfigError(
         kArmsTable,

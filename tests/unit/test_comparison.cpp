@@ -170,6 +170,28 @@ TEST(ComparisonArms, CalibrationBecomesTheFemCalibrationOverride) {
             "compare.arms.f.calibration");
 }
 
+TEST(ComparisonArms, WithoutAnyMethodTheTableChangesTheDefaultArms) {
+  // The "FEM arm made ten times stronger": an override of the default fem arm alone.
+  const Program p(true);
+  const std::vector<Arm> arms = p.arms({"compare.arms.fem.set.run.t_max=3"});
+  ASSERT_EQ(arms.size(), 2u);
+  EXPECT_EQ(arms[0].name, "dem");
+  EXPECT_TRUE(arms[0].overrides.empty());
+  ASSERT_EQ(arms[1].overrides.size(), 2u);
+  EXPECT_EQ(arms[1].overrides[0].key, "fem.calibration");  // the default's, kept
+  EXPECT_EQ(arms[1].overrides[1].key, "run.t_max");
+  const Config fem = arm_config(p.config({}), arms[1]);
+  EXPECT_EQ(fem.real("run.t_max"), 3.0);
+  EXPECT_EQ(fem.string("fem.calibration"), "dem");
+  EXPECT_EQ(arm_config(p.config({}), arms[0]).real("run.t_max"), 20.0);  // the dem arm: default
+  // An arm that is not a default one needs its method.
+  EXPECT_EQ(config_error([&] { p.arms({"compare.arms.other.set.run.t_max=3"}); }).first,
+            "compare.arms.other.method");
+  // Without the FEM there are no default arms to change.
+  EXPECT_EQ(config_error([&] { Program(false).arms({"compare.arms.fem.set.run.t_max=3"}); }).first,
+            "compare.arms");
+}
+
 TEST(ComparisonArms, PicturePointsMustLieOnTheGrid) {
   const Program p(false);
   const std::vector<std::string> grid = {"sweep.thicknesses=[0.1,0.3]",

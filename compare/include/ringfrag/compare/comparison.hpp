@@ -103,8 +103,12 @@ std::vector<Arm> default_arms(const MethodRegistry& methods, const ParameterRegi
 /// fem.calibration (ConfigError naming compare.arms.<arm>.calibration when that is no
 /// parameter); every `set` key a registered parameter with a valid value (ConfigError naming
 /// compare.arms.<arm>.set.<key>), and not one of the grid's (sweep.thicknesses, strain_rates,
-/// realizations, seed, method) or the comparison's own. The default arms when the table is
-/// empty. Also checks that compare.reference names an arm and that there are at least two.
+/// realizations, seed, method) or the comparison's own. When no arm of the table gives a
+/// method, the arms are the default ones, each with what the table gives for it (its `set`
+/// overrides added, its calibration replaced; another arm name is an error naming
+/// compare.arms.<arm>.method) — so `--set compare.arms.fem.set.cohesive.sigma_c=…` changes the
+/// default comparison. Also checks that compare.reference names an arm and that there are at
+/// least two.
 std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& methods);
 
 /// `base` with sweep.method = the arm's method and its overrides applied in order (ConfigError
