@@ -102,7 +102,8 @@ std::vector<Arm> default_arms(const MethodRegistry& methods, const ParameterRegi
   if (!missing.empty())
     throw ConfigError(
         kArmsTable,
-        "no arms given, and the default comparison (dem against fem calibrated to it) needs " +
+        "no arm with a method given, and the default arms (dem against fem calibrated to it) "
+        "need " +
             missing +
             "; give two arms, e.g. --set compare.arms.a.method=dem --set compare.arms.b.method=dem "
             "--set compare.arms.b.set.beam.eps_th=0.006");
