@@ -55,5 +55,18 @@ void add_calibrate_command(CLI::App& app);
 /// (e.g. fem.calibration = dem) says so: from the cache, or calibrated now (a line on stderr
 /// says which and what it set). The communicator is the calibration's.
 Config calibrated_config(const Method& method, const Config& config, Communicator communicator);
+void add_compare_command(CLI::App& app);
+
+/// Thrown by a command that ends with a status of its own (`compare --check`: 3 when a verdict
+/// is "disagree"); main returns it. Whatever there was to say has been printed.
+class ExitStatus : public std::exception {
+ public:
+  explicit ExitStatus(int status) : status_(status) {}
+  int status() const { return status_; }
+  const char* what() const noexcept override { return "exit status"; }
+
+ private:
+  int status_;
+};
 
 }  // namespace ringfrag::app
