@@ -84,6 +84,9 @@ if(RINGFRAG_FEM)
   target_link_libraries(material_probe_mpi_worker PRIVATE ringfrag_dem ringfrag_fem
     ringfrag_warnings MPI::MPI_CXX)
   ringfrag_add_test(test_material_probe_mpi mpi/test_material_probe_mpi.cpp)
+  # the FEM calibrated to the DEM (compare/calibration.hpp)
+  ringfrag_add_test(test_calibration physics/test_calibration.cpp
+    LIBS ringfrag_compare ringfrag_dem ringfrag_fem MPI_MAIN)
   add_dependencies(test_material_probe_mpi material_probe_mpi_worker)
   target_compile_definitions(test_material_probe_mpi PRIVATE
     RINGFRAG_MATERIAL_PROBE_MPI_WORKER="$<TARGET_FILE:material_probe_mpi_worker>")

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The calibration of the FEM to the DEM (compare/calibration.hpp) on small strips: after it the
+// FEM sample — interfaces included — has the DEM lattice's modulus and Poisson's ratio to the
+// elastic tolerance, its strength and fracture energy to the strength tolerance, and its own
+// wave probe then measures the DEM's wave speed within 1 % (nothing in the calibration fits the
+// wave speed: it follows from E, ν and ρ if both models are the same elastic solid). The
+// cached result is what fem.calibration = dem applies.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "ringfrag/common/parameters.hpp"
+#include "ringfrag/compare/calibration.hpp"
+#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/dem/dem_method.hpp"
+#include "ringfrag/fem/fem_method.hpp"
+
+namespace {
+
+using namespace ringfrag;
+
+MethodRegistry both_methods() {
+  MethodRegistry m;
+  m.add(dem::dem_method());
+  m.add(fem::fem_method());
+  return m;
+}
+
+/// Small strips: 2 lattices of 24 × 12 l0 (and 16 × 8 l0) for the moduli, 2 of 16 × 8 l0 pulled.
+Config small_calibration(const ParameterRegistry& registry) {
+  Config c(registry);
+  c.set("calibration.width", 12.0);
+  c.set("calibration.convergence_widths", std::vector<double>{8.0});
+  c.set("calibration.samples", std::int64_t{2});
+  c.set("calibration.pull_width", 8.0);
+  c.set("calibration.pull_samples", std::int64_t{2});
+  return c;
+}
+
+TEST(Calibration, TheCalibratedFemIsTheDemMaterial) {
+  const MethodRegistry methods = both_methods();
+  const ParameterRegistry registry = compare::campaign_parameter_registry(methods);
+  const Config config = small_calibration(registry);
+  const compare::Calibration c =
+      compare::calibrate(config, methods.find("dem"), methods.find("fem"), Communicator::self,
+                         [](const std::string& line) { std::cout << line << "\n"; });
+  const auto& ref = c.reference_material;
+  const auto& fem = c.target_after;
+  const double tol = config.real("calibration.tolerance");
+  const double strength_tol = config.real("calibration.strength_tolerance");
+  EXPECT_NEAR(fem.elastic.young.mean, ref.elastic.young.mean, tol * ref.elastic.young.mean);
+  EXPECT_NEAR(fem.elastic.poisson.mean, ref.elastic.poisson.mean, tol);
+  EXPECT_NEAR(fem.strength.strength.mean, ref.strength.strength.mean,
+              strength_tol * ref.strength.strength.mean);
+  EXPECT_NEAR(fem.strength.fracture_energy.mean, ref.strength.fracture_energy.mean,
+              strength_tol * ref.strength.fracture_energy.mean);
+  // Not fitted: the wave speeds of the two methods' own probes.
+  EXPECT_NEAR(fem.wave_speed, ref.wave_speed, 0.01 * ref.wave_speed);
+  // Before it they differ (so that this test can fail): the FEM's defaults are stiffer.
+  EXPECT_GT(std::abs(c.target_before.wave_speed / ref.wave_speed - 1), 0.03);
+  ASSERT_EQ(c.parameters.size(), 4u);
+  EXPECT_EQ(c.parameters[0].key, "fem.young_modulus");
+}
+
+TEST(Calibration, FemCalibrationDemAppliesTheCachedParameters) {
+  const MethodRegistry methods = both_methods();
+  const ParameterRegistry registry = compare::campaign_parameter_registry(methods);
+  Config config = small_calibration(registry);
+  config.set("fem.calibration", std::string("dem"));
+  bool from_cache = false;
+  const Config first = compare::apply_calibration(config, methods, methods.find("fem"),
+                                                  Communicator::self, {}, &from_cache);
+  const Config second = compare::apply_calibration(config, methods, methods.find("fem"),
+                                                   Communicator::self, {}, &from_cache);
+  EXPECT_TRUE(from_cache);  // the first call measured (or found) it, the second reads it
+  for (const char* key :
+       {"fem.young_modulus", "fem.poisson_ratio", "cohesive.sigma_c", "cohesive.G_c"}) {
+    EXPECT_EQ(first.real(key), second.real(key)) << key;
+    EXPECT_NE(first.real(key), config.real(key)) << key;
+  }
+  // "none" changes nothing; the DEM has no calibration key.
+  config.set("fem.calibration", std::string("none"));
+  EXPECT_EQ(compare::apply_calibration(config, methods, methods.find("fem"), Communicator::self)
+                .real("fem.young_modulus"),
+            config.real("fem.young_modulus"));
+}
+
+}  // namespace
