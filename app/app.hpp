@@ -53,8 +53,10 @@ void add_sweep_commands(CLI::App& app);  ///< sweep and analyze
 void add_calibrate_command(CLI::App& app);
 /// `config` with the method's material taken from another method when its calibration key
 /// (e.g. fem.calibration = dem) says so: from the cache, or calibrated now (a line on stderr
-/// says which and what it set). The communicator is the calibration's.
-Config calibrated_config(const Method& method, const Config& config, Communicator communicator);
+/// says which and what it set); the command line's `overrides` are then applied again, so that
+/// an explicit --set wins. The communicator is the calibration's.
+Config calibrated_config(const Method& method, const Config& config, Communicator communicator,
+                         const std::vector<std::string>& overrides);
 void add_compare_command(CLI::App& app);
 
 /// Thrown by a command that ends with a status of its own (`compare --check`: 3 when a verdict

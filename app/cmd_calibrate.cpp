@@ -79,10 +79,16 @@ std::string markdown(const compare::Calibration& c, const MaterialProbe& probe) 
 
 }  // namespace
 
-Config calibrated_config(const Method& method, const Config& config, Communicator communicator) {
+Config calibrated_config(const Method& method, const Config& config, Communicator communicator,
+                         const std::vector<std::string>& overrides) {
   bool from_cache = false;
   Config out = compare::apply_calibration(config, methods(), method, communicator, print_on_root,
                                           &from_cache);
+  // What the command line sets explicitly stays set (over a calibrated value too).
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq != std::string::npos) out.set_from_string(o.substr(0, eq), o.substr(eq + 1));
+  }
   const std::string& key = method.material_keys.calibration;
   if (!key.empty() && config.registry().find(key) && config.string(key) != "none") {
     std::vector<std::string> set;

@@ -33,7 +33,8 @@ void print_headline(const RunSummary& s, double wall_time_s, const std::string& 
 }
 
 void run_method_command(const Method& method, const RunOptions& options) {
-  const Config config = calibrated_config(method, options.load(), Communicator::world);
+  const Config config =
+      calibrated_config(method, options.load(), Communicator::world, options.overrides);
   const bool root = world_rank() == 0;
   if (root) begin_run_files(options.output_dir, config);
   RunControl control;

@@ -62,7 +62,7 @@ void add_sweep_commands(CLI::App& app) {
     // alone, so that the values do not depend on the rank count) and recorded in sweep.toml.
     Config config = options->load();
     config = calibrated_config(methods().find(config.string("sweep.method")), config,
-                               Communicator::self);
+                               Communicator::self, options->overrides);
     compare::SweepOptions sweep_options;
     sweep_options.progress = isatty(fileno(stderr)) != 0;
     sweep_options.retry_failed = *retry_failed;

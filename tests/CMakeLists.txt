@@ -87,6 +87,9 @@ if(RINGFRAG_FEM)
   # the FEM calibrated to the DEM (compare/calibration.hpp)
   ringfrag_add_test(test_calibration physics/test_calibration.cpp
     LIBS ringfrag_compare ringfrag_dem ringfrag_fem MPI_MAIN)
+  # DEM against the calibrated FEM through `ringfrag compare`
+  ringfrag_add_test(test_compare_methods physics/test_compare_methods.cpp LIBS ringfrag_common)
+  add_dependencies(test_compare_methods ringfrag)
   add_dependencies(test_material_probe_mpi material_probe_mpi_worker)
   target_compile_definitions(test_material_probe_mpi PRIVATE
     RINGFRAG_MATERIAL_PROBE_MPI_WORKER="$<TARGET_FILE:material_probe_mpi_worker>")

@@ -127,6 +127,16 @@ Config arm_config(const Config& base, const Arm& arm) {
   return config;
 }
 
+Config arm_run_config(const Config& base, const Arm& arm, const MethodRegistry& methods,
+                      Communicator communicator, const CalibrationLog& log) {
+  // The calibration (named by the arm's overrides) first, then the overrides once more: an
+  // arm's set table is applied last, also over the calibrated parameters.
+  const Config calibrated =
+      apply_calibration(arm_config(base, arm), methods,
+                        methods.find(arm.method, arm_key(arm.name, "method")), communicator, log);
+  return arm_config(calibrated, arm);
+}
+
 std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& methods) {
   const ParameterRegistry& parameters = config.registry();
   std::vector<Arm> arms;

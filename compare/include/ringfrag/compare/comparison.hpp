@@ -6,6 +6,7 @@
 //
 //   comparison_arms     the compare.arms table (or the default arms) → Arm, checked
 //   arm_config          the base configuration with an arm's method and overrides
+//   arm_run_config      … and a calibrated arm's material, overrides applied last
 //   analyze_arm         an arm's campaign directory → ArmResults (collect, fit, write)
 //   compare_arms        ArmResults → Comparison (pure computation)
 //   write_comparison    → DIR/comparison.json, DIR/comparison.md, DIR/plots/*.png
@@ -15,6 +16,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -115,6 +117,12 @@ std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& met
 /// naming the override's source key for a bad one), without the compare.arms table: the
 /// configuration `ringfrag sweep` would run for this arm (its campaign's sweep.toml).
 Config arm_config(const Config& base, const Arm& arm);
+/// What an arm runs with: arm_config, with the material of a calibrated arm (fem.calibration =
+/// dem: compare/calibration.hpp, from the cache or measured now) and then the arm's overrides
+/// again, so that they apply last.
+Config arm_run_config(const Config& base, const Arm& arm, const MethodRegistry& methods,
+                      Communicator communicator,
+                      const std::function<void(const std::string&)>& log = {});
 
 /// The index of the reference arm (compare.reference, or 0).
 std::size_t reference_arm(const std::vector<Arm>& arms, const ComparisonParameters& parameters);

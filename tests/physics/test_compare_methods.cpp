@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The cross-method comparison end to end (`ringfrag compare`, docs/compare.md): the DEM
+// against the FEM calibrated to it on a small ring agree on the onset of breakup ε̇_c within
+// the default factor; the same comparison with the FEM arm ten times stronger (σc and G_c ten
+// times the calibrated values, which keeps the cohesive law's shape) makes --check exit 3
+// naming ε̇_c. The calibration runs on small strips (seconds), cached in the build tree.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "support/ringfrag_cli.hpp"
+
+namespace {
+
+const std::string kSmallCalibration =
+    " --set calibration.width=12 --set 'calibration.convergence_widths=[8]'"
+    " --set calibration.samples=2 --set calibration.pull_width=8 --set calibration.pull_samples=2";
+const std::string kGrid =
+    " --set ring.R=10 --set 'sweep.thicknesses=[0.3]'"
+    " --set 'sweep.strain_rates=[0.0007,0.001,0.0015,0.002,0.003,0.005,0.01]'"
+    " --set sweep.realizations=2 --set run.t_max=8 --set sweep.workers=2";
+
+nlohmann::json read_json(const std::string& path) {
+  nlohmann::json j;
+  std::ifstream(path) >> j;
+  return j;
+}
+
+/// `key = value` of a [table] in a resolved configuration file.
+double toml_value(const std::string& path, const std::string& table, const std::string& key) {
+  std::ifstream in(path);
+  std::string line, current;
+  while (std::getline(in, line)) {
+    if (line.rfind("[", 0) == 0) current = line.substr(1, line.find(']') - 1);
+    if (current == table && line.rfind(key + " = ", 0) == 0)
+      return std::stod(line.substr(key.size() + 3));
+  }
+  return 0.0;
+}
+
+nlohmann::json rate_verdict(const nlohmann::json& comparison, const std::string& quantity) {
+  for (const auto& r : comparison["comparisons"][0]["characteristic_rates"])
+    if (r["quantity"] == quantity) return r;
+  return {};
+}
+
+TEST(CompareMethods, CalibratedFemBreaksUpWhereTheDemDoesAndATenTimesStrongerOneDoesNot) {
+  const std::string calibrated = ringfrag::testing::scratch_dir("compare_methods", "calibrated");
+  const auto r = ringfrag::testing::run_ringfrag_captured("compare" + kSmallCalibration + kGrid +
+                                                          " --out " + calibrated);
+  ASSERT_EQ(r.status, 0) << r.output;  // without --check the verdicts only inform
+  const nlohmann::json c = read_json(calibrated + "/comparison.json");
+  const nlohmann::json onset = rate_verdict(c, "rate_c");
+  EXPECT_EQ(onset["verdict"], "agree") << onset.dump();
+  const double sigma_c = toml_value(calibrated + "/fem/sweep.toml", "cohesive", "sigma_c");
+  const double g_c = toml_value(calibrated + "/fem/sweep.toml", "cohesive", "G_c");
+  ASSERT_GT(sigma_c, 0.0);
+  EXPECT_NE(sigma_c, 0.003);  // the calibrated value, not the default
+
+  const std::string strong = ringfrag::testing::scratch_dir("compare_methods", "strong");
+  std::ostringstream set;
+  set.precision(17);
+  set << " --set compare.arms.fem.set.cohesive.sigma_c=" << 10 * sigma_c
+      << " --set compare.arms.fem.set.cohesive.G_c=" << 10 * g_c;
+  const auto s = ringfrag::testing::run_ringfrag_captured("compare" + kSmallCalibration + kGrid +
+                                                          set.str() + " --check --out " + strong);
+  EXPECT_EQ(s.status, 3) << s.output;
+  EXPECT_NE(s.output.find("disagree: rate_c at dR/R = 0.3"), std::string::npos) << s.output;
+  EXPECT_NEAR(toml_value(strong + "/fem/sweep.toml", "cohesive", "sigma_c"), 10 * sigma_c,
+              1e-12 * sigma_c);  // the arm's set applies over the calibration
+  std::filesystem::remove_all(calibrated);
+  std::filesystem::remove_all(strong);
+}
+
+}  // namespace
