@@ -3,9 +3,13 @@
 // against the FEM calibrated to it on a small ring agree on the onset of breakup ε̇_c within
 // the default factor; the same comparison with the FEM arm ten times stronger (σc and G_c ten
 // times the calibrated values, which keeps the cohesive law's shape) makes --check exit 3
-// naming ε̇_c. The calibration runs on small strips (seconds), cached in the build tree.
+// naming ε̇_c. Every verdict of the first comparison is also a regression: it must equal the
+// committed tests/regression/expected/compare_dem_fem_small.json (regenerate with
+// RINGFRAG_UPDATE_EXPECTED=1 and commit it with the reason). The calibration runs on small
+// strips (seconds), cached in the build tree.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -23,6 +27,15 @@ const std::string kGrid =
     " --set ring.R=10 --set 'sweep.thicknesses=[0.3]'"
     " --set 'sweep.strain_rates=[0.0007,0.001,0.0015,0.002,0.003,0.005,0.01]'"
     " --set sweep.realizations=2 --set run.t_max=8 --set sweep.workers=2";
+
+std::string fmt_line(const std::string& quantity, const nlohmann::json& thickness,
+                     const nlohmann::json& rate, const nlohmann::json& verdict) {
+  std::ostringstream line;
+  line << quantity << " dR/R=" << thickness.dump();
+  if (!rate.is_null()) line << " rate=" << rate.dump();
+  line << ": " << verdict.get<std::string>();
+  return line.str();
+}
 
 nlohmann::json read_json(const std::string& path) {
   nlohmann::json j;
@@ -42,6 +55,22 @@ double toml_value(const std::string& path, const std::string& table, const std::
   return 0.0;
 }
 
+/// Every verdict of the first arm against the reference, one line each.
+nlohmann::json verdicts(const nlohmann::json& comparison) {
+  nlohmann::json out = nlohmann::json::array();
+  const nlohmann::json& c = comparison["comparisons"][0];
+  for (const auto& r : c["characteristic_rates"])
+    out.push_back(
+        fmt_line(r["quantity"].get<std::string>(), r["thickness"], nullptr, r["verdict"]));
+  for (const auto& f : c["fits"])
+    out.push_back(
+        fmt_line(f["quantity"].get<std::string>(), f["thickness"], f["strain_rate"], f["verdict"]));
+  for (const auto& p : c["points"])
+    out.push_back(fmt_line("fragment masses", p["thickness"], p["strain_rate"], p["verdict"]));
+  out.push_back("overall " + comparison["overall"].get<std::string>());
+  return out;
+}
+
 nlohmann::json rate_verdict(const nlohmann::json& comparison, const std::string& quantity) {
   for (const auto& r : comparison["comparisons"][0]["characteristic_rates"])
     if (r["quantity"] == quantity) return r;
@@ -56,6 +85,14 @@ TEST(CompareMethods, CalibratedFemBreaksUpWhereTheDemDoesAndATenTimesStrongerOne
   const nlohmann::json c = read_json(calibrated + "/comparison.json");
   const nlohmann::json onset = rate_verdict(c, "rate_c");
   EXPECT_EQ(onset["verdict"], "agree") << onset.dump();
+  const std::string expected_path =
+      std::string(RINGFRAG_SOURCE_DIR) + "/tests/regression/expected/compare_dem_fem_small.json";
+  const nlohmann::json now = verdicts(c);
+  if (std::getenv("RINGFRAG_UPDATE_EXPECTED")) {
+    std::ofstream(expected_path) << now.dump(2) << "\n";
+  } else {
+    EXPECT_EQ(now, read_json(expected_path)) << "the verdicts changed:\n" << now.dump(2);
+  }
   const double sigma_c = toml_value(calibrated + "/fem/sweep.toml", "cohesive", "sigma_c");
   const double g_c = toml_value(calibrated + "/fem/sweep.toml", "cohesive", "G_c");
   ASSERT_GT(sigma_c, 0.0);
