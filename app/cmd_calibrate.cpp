@@ -84,11 +84,6 @@ Config calibrated_config(const Method& method, const Config& config, Communicato
   bool from_cache = false;
   Config out = compare::apply_calibration(config, methods(), method, communicator, print_on_root,
                                           &from_cache);
-  // What the command line sets explicitly stays set (over a calibrated value too).
-  for (const std::string& o : overrides) {
-    const auto eq = o.find('=');
-    if (eq != std::string::npos) out.set_from_string(o.substr(0, eq), o.substr(eq + 1));
-  }
   const std::string& key = method.material_keys.calibration;
   if (!key.empty() && config.registry().find(key) && config.string(key) != "none") {
     std::vector<std::string> set;
@@ -99,6 +94,16 @@ Config calibrated_config(const Method& method, const Config& config, Communicato
     print_on_root(fmt::format("{} calibrated to {} ({}): {}", method.name, config.string(key),
                               from_cache ? "from the cache" : "measured now",
                               fmt::join(set, ", ")));
+  }
+  // What the command line sets explicitly stays set (over a calibrated value too).
+  const Config calibrated = out;
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string k = o.substr(0, eq);
+    out.set_from_string(k, o.substr(eq + 1));
+    if (out.value_text(k) != calibrated.value_text(k))
+      print_on_root(fmt::format("{} = {} as given on the command line", k, out.value_text(k)));
   }
   return out;
 }

@@ -131,9 +131,14 @@ Config arm_run_config(const Config& base, const Arm& arm, const MethodRegistry& 
                       Communicator communicator, const CalibrationLog& log) {
   // The calibration (named by the arm's overrides) first, then the overrides once more: an
   // arm's set table is applied last, also over the calibrated parameters.
+  bool from_cache = false;
+  const Config configured = arm_config(base, arm);
   const Config calibrated =
-      apply_calibration(arm_config(base, arm), methods,
-                        methods.find(arm.method, arm_key(arm.name, "method")), communicator, log);
+      apply_calibration(configured, methods, methods.find(arm.method, arm_key(arm.name, "method")),
+                        communicator, log, &from_cache);
+  if (log && from_cache)
+    log(fmt::format("arm {}: the calibration {} read from the cache", arm.name,
+                    configured.value_text(kCalibrationKey)));
   return arm_config(calibrated, arm);
 }
 
