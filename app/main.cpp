@@ -18,6 +18,22 @@ int main(int argc, char** argv) {
   ringfrag::app::add_calibrate_command(app);
   ringfrag::app::add_compare_command(app);
   try {
+    // A first word that is no option and no sub-command: name it (CLI11 would only say that a
+    // sub-command is required).
+    if (argc > 1 && argv[1][0] != '-') {
+      const auto known = app.get_subcommands([](const CLI::App*) { return true; });
+      std::string names;
+      bool found = false;
+      for (const CLI::App* c : known) {
+        found = found || c->get_name() == argv[1];
+        names += (names.empty() ? "" : ", ") + c->get_name();
+      }
+      if (!found) {
+        std::cerr << "ringfrag: error: unknown sub-command '" << argv[1] << "' (one of " << names
+                  << "; ringfrag --help)\n";
+        return 2;
+      }
+    }
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

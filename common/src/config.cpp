@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string_view>
@@ -467,6 +468,10 @@ Config load_config(const ParameterRegistry& registry, const std::optional<std::s
                    const std::vector<std::string>& overrides) {
   Config config(registry);
   if (file) {
+    // A directory opens as a stream on Linux and reads as empty: it would run the defaults.
+    std::error_code status;
+    if (std::filesystem::is_directory(*file, status))
+      throw ConfigError(*file, "is a directory, not a configuration file");
     std::ifstream stream(*file);
     if (!stream) throw ConfigError(*file, "cannot read the configuration file");
     std::stringstream buffer;

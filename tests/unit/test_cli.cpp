@@ -47,6 +47,11 @@ TEST(Cli, BadInputExitsWithStatusTwoNamingTheKey) {
   expect_bad_input("mesh --set lattice.seed=-1" + out, "lattice.seed");
   expect_bad_input("mesh --set mesh.min_area=2" + out, "mesh.min_area");
   expect_bad_input("mesh /nonexistent/input.toml" + out, "/nonexistent/input.toml");
+  const std::string directory = temp_dir("a_directory");
+  std::filesystem::create_directories(directory);
+  expect_bad_input("mesh " + directory + out, "is a directory");
+  std::filesystem::remove_all(directory);
+  expect_bad_input("frobnicate --out x", "unknown sub-command 'frobnicate'");
   expect_bad_input("mesh --set ring.thickness=0.001" + out,
                    "ring.thickness");  // impossible geometry
   const std::string file = temp_dir("bad.toml");
