@@ -55,6 +55,8 @@ void add_calibrate_command(CLI::App& app);
 /// (e.g. fem.calibration = dem) says so: from the cache, or calibrated now (a line on stderr
 /// says which and what it set); the command line's `overrides` are then applied again, so that
 /// an explicit --set wins. The communicator is the calibration's.
+/// A line of the calibration's progress on stderr (rank 0 only), "calibrate: …".
+void print_calibration_line(const std::string& line);
 Config calibrated_config(const Method& method, const Config& config, Communicator communicator,
                          const std::vector<std::string>& overrides);
 void add_compare_command(CLI::App& app);

@@ -15,10 +15,6 @@ namespace ringfrag::app {
 
 namespace {
 
-void print_on_root(const std::string& line) {
-  if (world_rank() == 0) fmt::print(stderr, "calibrate: {}\n", line);
-}
-
 std::string cell(const Measured& m, const char* format) {
   return fmt::format(fmt::runtime(std::string(format) + " ± " + format), m.mean, m.error);
 }
@@ -79,21 +75,23 @@ std::string markdown(const compare::Calibration& c, const MaterialProbe& probe) 
 
 }  // namespace
 
+void print_calibration_line(const std::string& line) {
+  if (world_rank() == 0) fmt::print(stderr, "calibrate: {}\n", line);
+}
+
 Config calibrated_config(const Method& method, const Config& config, Communicator communicator,
                          const std::vector<std::string>& overrides) {
   bool from_cache = false;
-  Config out = compare::apply_calibration(config, methods(), method, communicator, print_on_root,
-                                          &from_cache);
+  Config out = compare::apply_calibration(config, methods(), method, communicator,
+                                          print_calibration_line, &from_cache);
   const std::string& key = method.material_keys.calibration;
   if (!key.empty() && config.registry().find(key) && config.string(key) != "none") {
     std::vector<std::string> set;
-    for (const std::string* k :
-         {&method.material_keys.young_modulus, &method.material_keys.poisson_ratio,
-          &method.material_keys.strength, &method.material_keys.fracture_energy})
-      set.push_back(fmt::format("{}={}", *k, out.value_text(*k)));
-    print_on_root(fmt::format("{} calibrated to {} ({}): {}", method.name, config.string(key),
-                              from_cache ? "from the cache" : "measured now",
-                              fmt::join(set, ", ")));
+    for (const std::string& k : method.material_keys.calibrated())
+      set.push_back(fmt::format("{}={}", k, out.value_text(k)));
+    print_calibration_line(
+        fmt::format("{} calibrated to {} ({}): {}", method.name, config.string(key),
+                    from_cache ? "from the cache" : "measured now", fmt::join(set, ", ")));
   }
   // What the command line sets explicitly stays set (over a calibrated value too).
   const Config calibrated = out;
@@ -103,7 +101,8 @@ Config calibrated_config(const Method& method, const Config& config, Communicato
     const std::string k = o.substr(0, eq);
     out.set_from_string(k, o.substr(eq + 1));
     if (out.value_text(k) != calibrated.value_text(k))
-      print_on_root(fmt::format("{} = {} as given on the command line", k, out.value_text(k)));
+      print_calibration_line(
+          fmt::format("{} = {} as given on the command line", k, out.value_text(k)));
   }
   return out;
 }
@@ -127,7 +126,7 @@ void add_calibrate_command(CLI::App& app) {
     const Method& tgt = methods().find(*target, "--target");
     install_stop_handlers();
     const compare::Calibration c =
-        compare::calibrate(config, ref, tgt, Communicator::world, print_on_root);
+        compare::calibrate(config, ref, tgt, Communicator::world, print_calibration_line);
     const nlohmann::json document = compare::to_json(c);
     store_cached_document("calibration.json", c.cache_key, document);
     if (world_rank() != 0) return;

@@ -18,10 +18,6 @@ namespace ringfrag::app {
 
 namespace {
 
-void print_calibration(const std::string& line) {
-  if (world_rank() == 0) std::cerr << "calibrate: " << line << "\n";
-}
-
 struct CompareOptions {
   RunOptions run;
   bool check = false;
@@ -37,7 +33,7 @@ void run_point_comparison(const Config& config, const std::vector<compare::Arm>&
                              config.real("load.strain_rate"))
               << std::flush;
     const Config run_config =
-        compare::arm_run_config(config, arm, methods(), Communicator::self, print_calibration);
+        compare::arm_run_config(config, arm, methods(), Communicator::self, print_calibration_line);
     runs.push_back(
         compare::run_arm_point(arm, run_config, methods(), dir + "/point/" + arm.name, false));
     const FragmentSummary& f = runs.back().summary.fragments;
@@ -72,7 +68,7 @@ void run_comparison(const CompareOptions& options) {
     // A calibrated arm (fem.calibration = dem) takes its material before its campaign; each
     // process calibrates alone, so that the values do not depend on the rank count.
     const Config arm_config =
-        compare::arm_run_config(config, arm, methods(), Communicator::self, print_calibration);
+        compare::arm_run_config(config, arm, methods(), Communicator::self, print_calibration_line);
     compare::SweepOptions sweep_options;
     sweep_options.progress = isatty(fileno(stderr)) != 0;
     const std::string arm_dir = dir + "/" + arm.name;

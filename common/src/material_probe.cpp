@@ -34,19 +34,6 @@ std::pair<double, double> plane_slopes(const std::vector<Vec2>& at, const std::v
   return {p(1), p(2)};
 }
 
-struct StripGeometry {
-  double length = 0, width = 0;
-};
-
-StripGeometry geometry_of(const RingMesh& strip) {
-  StripGeometry g;
-  for (const Vec2& v : strip.vertices) {
-    g.length = std::max(g.length, v.x);
-    g.width = std::max(g.width, 2.0 * std::abs(v.y));
-  }
-  return g;
-}
-
 /// One static test: the ends held in x (the right one stretched), one left-end cell held in
 /// y, and with `hold_sides` the side cells too. Returns σ, ε_xx, ε_yy and the solution's
 /// iterations and solver.
@@ -56,10 +43,9 @@ struct StaticTest {
   std::string solver;
 };
 
-StaticTest static_test(const RingMesh& strip, const ElasticSample& sample, LinearSystem system,
-                       double strain, bool hold_sides, Communicator communicator) {
-  const StripGeometry g = geometry_of(strip);
-  const StripBoundary boundary = strip_boundary(strip);
+StaticTest static_test(const RingMesh& strip, const StripBoundary& boundary,
+                       const ElasticSample& sample, LinearSystem system, double strain,
+                       bool hold_sides, Communicator communicator) {
   const std::size_t n = strip.n_cells();
   std::vector<std::size_t> dofs;
   std::vector<double> weights;
@@ -74,7 +60,7 @@ StaticTest static_test(const RingMesh& strip, const ElasticSample& sample, Linea
       if (anchor == n || std::abs(strip.centroid[c].y) < std::abs(strip.centroid[anchor].y))
         anchor = c;
     }
-    if (boundary.right[c]) hold(c, 0, strain * g.length);
+    if (boundary.right[c]) hold(c, 0, strain * boundary.length);
     if (hold_sides && boundary.sides[c]) hold(c, 1, 0.0);
   }
   if (anchor == n) throw std::runtime_error("material probe: the strip has no left end");
@@ -92,7 +78,7 @@ StaticTest static_test(const RingMesh& strip, const ElasticSample& sample, Linea
     if (boundary.right[c])
       for (const std::size_t d : dofs) force += solution.reaction[d];
     const double x = strip.centroid[c].x;
-    if (x < 0.25 * g.length || x > 0.75 * g.length) continue;
+    if (x < 0.25 * boundary.length || x > 0.75 * boundary.length) continue;
     double mx = 0, my = 0;
     for (std::size_t k = 0; k < dofs.size(); ++k) mx += weights[k] * solution.displacement[dofs[k]];
     sample.cell_dofs(c, 1, dofs, weights);
@@ -103,7 +89,7 @@ StaticTest static_test(const RingMesh& strip, const ElasticSample& sample, Linea
   }
   if (at.size() < 3)
     throw std::runtime_error("material probe: too few cells in the strip's middle");
-  out.stress = force / g.width;
+  out.stress = force / boundary.width;
   out.strain_xx = plane_slopes(at, ux).first;
   out.strain_yy = plane_slopes(at, uy).second;
   return out;
@@ -127,19 +113,22 @@ Measured measured(const std::vector<double>& values) {
 }
 
 StripBoundary strip_boundary(const RingMesh& strip) {
-  const StripGeometry g = geometry_of(strip);
   StripBoundary b;
+  for (const Vec2& v : strip.vertices) {
+    b.length = std::max(b.length, v.x);
+    b.width = std::max(b.width, 2.0 * std::abs(v.y));
+  }
   const std::size_t n = strip.n_cells();
   b.left.assign(n, 0), b.right.assign(n, 0), b.sides.assign(n, 0);
-  const double tolerance = 1e-9 * std::max(1.0, g.length);
+  const double tolerance = 1e-9 * std::max(1.0, b.length);
   for (std::size_t c = 0; c < n; ++c) {
     // By the vertices, not by the cut's edge tags: a Voronoi edge that lies exactly on the
     // strip's outline (a regular lattice) is not cut, and its cell would go untagged.
     for (std::size_t k = strip.vertex_offset[c]; k < strip.vertex_offset[c + 1]; ++k) {
       const Vec2 v = strip.vertices[k];
       if (v.x < tolerance) b.left[c] = 1;
-      if (v.x > g.length - tolerance) b.right[c] = 1;
-      if (std::abs(std::abs(v.y) - 0.5 * g.width) < tolerance) b.sides[c] = 1;
+      if (v.x > b.length - tolerance) b.right[c] = 1;
+      if (std::abs(std::abs(v.y) - 0.5 * b.width) < tolerance) b.sides[c] = 1;
     }
   }
   return b;
@@ -167,10 +156,11 @@ ElasticMeasurement measure_elastic(const MaterialProbe& probe, const MeshParamet
       const RingMesh strip = build_strip_mesh(p, length, width);
       const auto sample = make(strip);
       const LinearSystem system = sample->stiffness();
+      const StripBoundary boundary = strip_boundary(strip);
       const StaticTest stress =
-          static_test(strip, *sample, system, probe.strain, false, communicator);
+          static_test(strip, boundary, *sample, system, probe.strain, false, communicator);
       const StaticTest strain =
-          static_test(strip, *sample, system, probe.strain, true, communicator);
+          static_test(strip, boundary, *sample, system, probe.strain, true, communicator);
       ElasticSampleResult r;
       r.width = width, r.length = length, r.seed = p.seed;
       r.cells = strip.n_cells(), r.dofs = system.n_dofs;
@@ -220,8 +210,8 @@ StrengthMeasurement measure_strength(const MaterialProbe& probe, const MeshParam
     p.seed = probe.first_seed + static_cast<std::uint64_t>(s);
     const RingMesh strip = build_strip_mesh(p, length, probe.pull_width);
     const StripBoundary ends = strip_boundary(strip);
-    const auto sample = make(strip, ends.left, ends.right, out.rate);
-    const double width = geometry_of(strip).width;
+    const auto sample = make(strip, ends, out.rate);
+    const double width = ends.width;
 
     StrengthSampleResult r;
     r.seed = p.seed, r.cells = strip.n_cells();

@@ -89,8 +89,9 @@ double relative(double value, double reference) {
 std::string calibration_cache_key(const Config& config, const Method& reference,
                                   const Method& target) {
   const MaterialKeys& k = target.material_keys;
-  const std::vector<std::string> set_by_calibration = {
-      k.young_modulus, k.poisson_ratio, k.strength, k.fracture_energy, k.wave_speed, k.calibration};
+  std::vector<std::string> set_by_calibration = k.calibrated();
+  set_by_calibration.push_back(k.wave_speed);
+  set_by_calibration.push_back(k.calibration);
   std::vector<std::string> keys = {"lattice.type", "lattice.disorder", "mesh.min_area"};
   for (const auto& spec : config.registry().specs())
     if (starts_with(spec.name, "material.") || starts_with(spec.name, "calibration."))
@@ -236,9 +237,8 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
   say(fmt::format("{} calibrated: v_e = {:.5g} ({:+.2f} % against {})", target.name,
                   out.target_after.wave_speed,
                   100 * relative(out.target_after.wave_speed, ref.wave_speed), reference.name));
-  for (const std::string* key :
-       {&keys.young_modulus, &keys.poisson_ratio, &keys.strength, &keys.fracture_energy})
-    out.parameters.push_back({*key, c.real(*key), config.real(*key)});
+  for (const std::string& key : keys.calibrated())
+    out.parameters.push_back({key, c.real(key), config.real(key)});
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

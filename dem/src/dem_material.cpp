@@ -98,12 +98,12 @@ class DemElasticSample : public ElasticSample {
 /// the two ends and over the steps since the last call.
 class DemPullSample : public PullSample {
  public:
-  DemPullSample(const RingMesh& strip, const ModelParameters& material,
-                const std::vector<std::uint8_t>& left, const std::vector<std::uint8_t>& right,
+  DemPullSample(const RingMesh& strip, const ModelParameters& material, const StripBoundary& ends,
                 double rate)
       : model_(strip, material) {
-    double length = 0;
-    for (const Vec2& v : strip.vertices) length = std::max(length, v.x);
+    const double length = ends.length;
+    const std::vector<std::uint8_t>& left = ends.left;
+    const std::vector<std::uint8_t>& right = ends.right;
     const std::size_t n = strip.n_cells();
     std::vector<double> vx(n), zero(n, 0.0);
     std::vector<int> driven;
@@ -163,10 +163,9 @@ MaterialModel dem_material_model(const ModelParameters& material) {
   m.elastic = [material](const RingMesh& strip) -> std::unique_ptr<ElasticSample> {
     return std::make_unique<DemElasticSample>(strip, material);
   };
-  m.pull = [material](const RingMesh& strip, const std::vector<std::uint8_t>& left,
-                      const std::vector<std::uint8_t>& right,
+  m.pull = [material](const RingMesh& strip, const StripBoundary& ends,
                       double rate) -> std::unique_ptr<PullSample> {
-    return std::make_unique<DemPullSample>(strip, material, left, right, rate);
+    return std::make_unique<DemPullSample>(strip, material, ends, rate);
   };
   return m;
 }

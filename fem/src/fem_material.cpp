@@ -141,19 +141,17 @@ class FemElasticSample : public ElasticSample {
 class FemPullSample : public PullSample {
  public:
   FemPullSample(const RingMesh& strip, const FemParameters& p, MPI_Comm comm,
-                const std::vector<std::uint8_t>& left, const std::vector<std::uint8_t>& right,
-                double rate)
+                const StripBoundary& ends, double rate)
       : model_(strip, p, comm) {
-    double length = 0;
-    for (const Vec2& v : strip.vertices) length = std::max(length, v.x);
+    const double length = ends.length;
     relative_speed_ = rate * length;
     model_.set_state([&](double X, double, double du[2], double dv[2]) {
       du[0] = du[1] = 0.0;
       dv[0] = rate * (X - 0.5 * length);
       dv[1] = 0.0;
     });
-    model_.prescribe_cell_velocity(left, 0, -0.5 * relative_speed_);
-    model_.prescribe_cell_velocity(right, 0, 0.5 * relative_speed_);
+    model_.prescribe_cell_velocity(ends.left, 0, -0.5 * relative_speed_);
+    model_.prescribe_cell_velocity(ends.right, 0, 0.5 * relative_speed_);
   }
 
   void step() override { model_.step(); }
@@ -185,10 +183,9 @@ MaterialModel fem_material_model(const FemParameters& parameters, MPI_Comm commu
   m.elastic = [parameters, communicator](const RingMesh& strip) -> std::unique_ptr<ElasticSample> {
     return std::make_unique<FemElasticSample>(strip, parameters, communicator);
   };
-  m.pull = [parameters, communicator](const RingMesh& strip, const std::vector<std::uint8_t>& left,
-                                      const std::vector<std::uint8_t>& right,
+  m.pull = [parameters, communicator](const RingMesh& strip, const StripBoundary& ends,
                                       double rate) -> std::unique_ptr<PullSample> {
-    return std::make_unique<FemPullSample>(strip, parameters, communicator, left, right, rate);
+    return std::make_unique<FemPullSample>(strip, parameters, communicator, ends, rate);
   };
   return m;
 }

@@ -84,11 +84,12 @@ class PullSample {
   virtual std::vector<double> cell_mass() = 0;
 };
 
+struct StripBoundary;
+
 /// Builds a method's PullSample: every cell given v_x = rate·(x − L/2), v_y = 0, and the cells
-/// with left_end / right_end set then driven in x at −rate·L/2 / +rate·L/2.
+/// of ends.left / ends.right then driven in x at −rate·L/2 / +rate·L/2 (L = ends.length).
 using MakePullSample = std::function<std::unique_ptr<PullSample>(
-    const RingMesh& strip, const std::vector<std::uint8_t>& left_end,
-    const std::vector<std::uint8_t>& right_end, double rate)>;
+    const RingMesh& strip, const StripBoundary& ends, double rate)>;
 
 /// What a method offers to be measured.
 struct MaterialModel {
@@ -162,8 +163,10 @@ StrengthMeasurement measure_strength(const MaterialProbe& probe, const MeshParam
                                      const MakePullSample& make, double wave_speed,
                                      const std::string& method);
 
-/// The cells of a strip that touch its left end, its right end, and its sides.
+/// The extent of a strip (x ∈ [0, L], y ∈ [−W/2, W/2]) and the cells that touch its left end,
+/// its right end, and its sides.
 struct StripBoundary {
+  double length = 0, width = 0;
   std::vector<std::uint8_t> left, right, sides;
 };
 StripBoundary strip_boundary(const RingMesh& strip);

@@ -27,6 +27,10 @@ struct MaterialKeys {
   std::string fracture_energy;  ///< e.g. the cohesive G_c (multiplied to match G_f)
   std::string wave_speed;       ///< the measured wave speed (0 = measure it)
   std::string calibration;      ///< names the method whose material this one takes ("none")
+  /// The four keys a calibration sets, in this order (empty ones included).
+  std::vector<std::string> calibrated() const {
+    return {young_modulus, poisson_ratio, strength, fracture_energy};
+  }
 };
 
 struct Method {

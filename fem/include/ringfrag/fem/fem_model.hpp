@@ -64,13 +64,11 @@ class FemModel {
   /// edge between a selected and another cell are told apart, unlike by position).
   void prescribe_cell_velocity(const std::vector<std::uint8_t>& cells, int component,
                                double velocity) {
-    double* v = v_ptr();
-    for (std::size_t i = 0; i < n_owned_dofs(); i += 2)
-      if (cells[static_cast<std::size_t>(mesh_.node_cell[node_begin_ + i / 2])]) {
-        prescribed_.emplace_back(static_cast<int>(i) + component, velocity);
-        v[i + static_cast<std::size_t>(component)] = velocity;
-        inv_mass_[i + static_cast<std::size_t>(component)] = 0.0;
-      }
+    prescribe_owned_dofs(
+        [&](std::size_t i) {
+          return cells[static_cast<std::size_t>(mesh_.node_cell[node_begin_ + i / 2])] != 0;
+        },
+        component, velocity);
   }
 
   // --- time stepping ----------------------------------------------------------------------
@@ -236,6 +234,10 @@ class FemModel {
   std::uint64_t n_steps_ = 0;
   SectionTimes times_{{"update", "ghosts", "bulk", "cohesive", "links"}};
 
+  /// Holds DoF `component` of every owned node whose local x-DoF index i has select(i) true.
+  template <class SelectDof>
+  void prescribe_owned_dofs(SelectDof&& select, int component, double velocity);
+
   double* u_ptr();
   double* v_ptr();
   double* f_ptr();
@@ -259,9 +261,15 @@ void FemModel::set_state(F&& displacement_and_velocity) {
 
 template <class Select>
 void FemModel::prescribe_velocity(Select&& select, int component, double velocity) {
+  prescribe_owned_dofs([&](std::size_t i) { return select(X_[i], X_[i + 1]); }, component,
+                       velocity);
+}
+
+template <class SelectDof>
+void FemModel::prescribe_owned_dofs(SelectDof&& select, int component, double velocity) {
   double* v = v_ptr();
   for (std::size_t i = 0; i < n_owned_dofs(); i += 2)
-    if (select(X_[i], X_[i + 1])) {
+    if (select(i)) {
       prescribed_.emplace_back(static_cast<int>(i) + component, velocity);
       v[i + static_cast<std::size_t>(component)] = velocity;
       inv_mass_[i + static_cast<std::size_t>(component)] = 0.0;  // the kicks leave it alone
