@@ -1,12 +1,19 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-add_executable(ringfrag main.cpp registry.cpp methods.cpp cmd_mesh.cpp cmd_config.cpp cmd_run.cpp cmd_sweep.cpp
-  cmd_calibrate.cpp cmd_compare.cpp)
-target_link_libraries(ringfrag PRIVATE ringfrag_compare ringfrag_dem ringfrag_common ringfrag_warnings CLI11::CLI11)
+# ringfrag-program: the command line itself. ringfrag: what users run, a launcher that blocks
+# SIGINT / SIGTERM and execs ringfrag-program next to it (launcher.cpp says why).
+add_executable(ringfrag_program main.cpp registry.cpp methods.cpp cmd_mesh.cpp cmd_config.cpp
+  cmd_run.cpp cmd_sweep.cpp cmd_calibrate.cpp cmd_compare.cpp)
+set_target_properties(ringfrag_program PROPERTIES OUTPUT_NAME ringfrag-program)
+target_link_libraries(ringfrag_program PRIVATE ringfrag_compare ringfrag_dem ringfrag_common ringfrag_warnings CLI11::CLI11)
 if(RINGFRAG_MPI OR RINGFRAG_FEM)
-  target_link_libraries(ringfrag PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(ringfrag PRIVATE RINGFRAG_HAVE_MPI)
+  target_link_libraries(ringfrag_program PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(ringfrag_program PRIVATE RINGFRAG_HAVE_MPI)
 endif()
 if(RINGFRAG_FEM)
-  target_link_libraries(ringfrag PRIVATE ringfrag_fem)
-  target_compile_definitions(ringfrag PRIVATE RINGFRAG_HAVE_FEM)
+  target_link_libraries(ringfrag_program PRIVATE ringfrag_fem)
+  target_compile_definitions(ringfrag_program PRIVATE RINGFRAG_HAVE_FEM)
 endif()
+
+add_executable(ringfrag launcher.cpp)
+target_link_libraries(ringfrag PRIVATE ringfrag_warnings)
+add_dependencies(ringfrag ringfrag_program)

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <csignal>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +28,10 @@ struct MpiSession {
 };
 /// This process's rank in MPI_COMM_WORLD (0 without MPI).
 int world_rank();
+int world_size();  ///< processes in MPI_COMM_WORLD (1 without MPI)
+/// " on rank N" under an MPI launch of more than one process, else empty: a failure that only
+/// some ranks have says where it happened.
+std::string rank_suffix();
 
 /// The options shared by the run-like sub-commands: [FILE] [--set k=v ...] --out DIR.
 struct RunOptions {
@@ -38,11 +41,6 @@ struct RunOptions {
   Config load() const;
 };
 void add_run_options(CLI::App& command, RunOptions& options, const std::string& default_out);
-
-/// Set by SIGINT / SIGTERM once install_stop_handlers() ran: a run finishes its step, removes
-/// its partial files and the command exits with status 130.
-extern volatile std::sig_atomic_t stop_requested;
-void install_stop_handlers();
 
 void add_mesh_command(CLI::App& app);
 void add_config_command(CLI::App& app);

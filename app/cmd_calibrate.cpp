@@ -124,7 +124,6 @@ void add_calibrate_command(CLI::App& app) {
     const Config config = options->load();
     const Method& ref = methods().find(*reference, "--reference");
     const Method& tgt = methods().find(*target, "--target");
-    install_stop_handlers();
     const compare::Calibration c =
         compare::calibrate(config, ref, tgt, Communicator::world, print_calibration_line);
     const nlohmann::json document = compare::to_json(c);

@@ -39,9 +39,8 @@ void run_method_command(const Method& method, const RunOptions& options) {
   if (root) begin_run_files(options.output_dir, config);
   RunControl control;
   control.progress = isatty(fileno(stderr)) != 0;
-  // Ctrl-C / SIGTERM: finish the current step, leave no results, exit with status 130.
-  control.stop_requested = &stop_requested;
-  install_stop_handlers();
+  // Ctrl-C / SIGTERM (common/interruption.hpp, polled through control.stop_requested): finish
+  // the current step, leave no results, exit with status 130.
   const RunResult result = method.run(config, control);
   if (!root) return;
   const double output_seconds = write_run_files(options.output_dir, config, result);

@@ -5,8 +5,12 @@
 #include <iostream>
 
 #include "app.hpp"
+#include "ringfrag/common/interruption.hpp"
 
 int main(int argc, char** argv) {
+  // Before anything else, so that a signal during the start-up is honoured and every thread
+  // (MPI's, OpenMP's, the campaign's) inherits the blocked SIGINT / SIGTERM.
+  ringfrag::install_interruption_handling();
   const ringfrag::app::MpiSession mpi;
   CLI::App app{
       "ringfrag: explosive fragmentation of brittle rings (DEM and FEM on one Voronoi mesh)"};
@@ -45,13 +49,20 @@ int main(int argc, char** argv) {
   } catch (const ringfrag::app::ExitStatus& e) {
     return e.status();
   } catch (const ringfrag::RunInterrupted& e) {
-    std::cerr << "\nringfrag: " << e.what() << "\n";
+    // Agreed by every rank (the stop is combined, the input is the same): said once.
+    if (ringfrag::app::world_rank() == 0) std::cerr << "\nringfrag: " << e.what() << "\n";
+    ringfrag::interruption_reported();
     return 130;
   } catch (const ringfrag::ConfigError& e) {
-    std::cerr << "ringfrag: error: " << e.what() << "\n";
+    if (ringfrag::app::world_rank() == 0) std::cerr << "ringfrag: error: " << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "ringfrag: failed: out of memory" << ringfrag::app::rank_suffix()
+              << " (the mesh or the run does not fit this machine's memory or memory limit; "
+                 "use a smaller ring.R or mesh, or more ranks)\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "ringfrag: failed: " << e.what() << "\n";
+    std::cerr << "ringfrag: failed" << ringfrag::app::rank_suffix() << ": " << e.what() << "\n";
     return 1;
   }
   return 0;

@@ -9,19 +9,6 @@
 
 namespace ringfrag::app {
 
-volatile std::sig_atomic_t stop_requested = 0;
-
-namespace {
-extern "C" void request_stop(int) {
-  stop_requested = 1;
-}
-}  // namespace
-
-void install_stop_handlers() {
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
-}
-
 const ParameterRegistry& registry() {
   static const ParameterRegistry all = compare::campaign_parameter_registry(methods());
   return all;
@@ -44,13 +31,25 @@ int world_rank() {
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   return rank;
 }
+int world_size() {
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  return size;
+}
 #else
 MpiSession::MpiSession() = default;
 MpiSession::~MpiSession() = default;
 int world_rank() {
   return 0;
 }
+int world_size() {
+  return 1;
+}
 #endif
+
+std::string rank_suffix() {
+  return world_size() > 1 ? " on rank " + std::to_string(world_rank()) : std::string();
+}
 
 Config RunOptions::load() const {
   return load_config(registry(),

@@ -14,6 +14,8 @@ add_library(ringfrag_common
   src/mesh_io.cpp
   src/picture.cpp
   src/output_dir.cpp
+  src/interruption.cpp
+  src/memory_limit.cpp
   src/run_output.cpp
   src/run_result.cpp
   src/run_files.cpp
@@ -38,5 +40,8 @@ if(PETSC_FOUND)
   target_link_libraries(ringfrag_common PRIVATE PkgConfig::PETSC MPI::MPI_C)
   target_compile_definitions(ringfrag_common PRIVATE RINGFRAG_HAVE_PETSC)
 endif()
+# The thread that waits for SIGINT / SIGTERM (interruption.cpp).
+find_package(Threads REQUIRED)
+target_link_libraries(ringfrag_common PRIVATE Threads::Threads)
 # Eigen: the least-squares strain fits of the material probe (and the direct solve without PETSc).
 target_link_libraries(ringfrag_common PRIVATE Eigen3::Eigen)

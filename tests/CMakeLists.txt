@@ -36,6 +36,12 @@ add_dependencies(test_cli ringfrag)
 if(RINGFRAG_FEM)
   target_compile_definitions(test_cli PRIVATE RINGFRAG_HAVE_FEM)
 endif()
+# SIGINT / SIGTERM at start-up, in set-up that cannot poll, in a campaign
+ringfrag_add_test(test_interruption unit/test_interruption.cpp LIBS ringfrag_common)
+add_dependencies(test_interruption ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_interruption PRIVATE RINGFRAG_HAVE_FEM)
+endif()
 
 # dem/
 ringfrag_add_test(test_beam_law unit/test_beam_law.cpp LIBS ringfrag_dem)

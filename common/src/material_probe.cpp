@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "ringfrag/common/fragments.hpp"
+#include "ringfrag/common/interruption.hpp"
 
 namespace ringfrag {
 
@@ -218,6 +219,7 @@ StrengthMeasurement measure_strength(const MaterialProbe& probe, const MeshParam
     double peak = 0, t_peak = 0, next = window;
     const double t_limit = 0.2 / out.rate;
     for (;;) {
+      check_interruption("the material probe's pull test");
       sample->step();
       const double t = sample->time();
       if (t < next) continue;

@@ -13,7 +13,7 @@ void declare_mesh_parameters(ParameterRegistry& registry) {
 void declare_run_parameters(ParameterRegistry& r) {
   const Range positive{0.0, {}, true, false};
   r.declare_real("material.density", 1.0, "rho", "mass density of the solid (the unit of mass)",
-                 positive);
+                 material_scale());
   r.declare_real("load.strain_rate", 0.004, "1",
                  "normalised loading rate eps_dot * R / v_e (the raw rate is reported)",
                  Range{0.0, 1000.0, true, false});

@@ -19,6 +19,7 @@
 
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/lattice.hpp"
+#include "ringfrag/common/memory_limit.hpp"
 
 namespace ringfrag {
 
@@ -130,10 +131,22 @@ void remove_zero_edges(TaggedPolygon& poly, double tolerance) {
   poly = std::move(clean);
 }
 
+/// Peak memory of building a mesh per generator of the lattice square (Delaunay triangulation,
+/// Voronoi cells, the mesh): 580 bytes measured with /usr/bin/time on `ringfrag mesh` of discs
+/// of R = 50 and 150 (docs/performance.md); a little less here, so that only a mesh that surely
+/// cannot fit is refused.
+constexpr double kMeshBytesPerLatticePoint = 500.0;
+
 void check_geometry(const MeshParameters& p) {
   if (!(p.outer_radius >= 2.0))
     throw ConfigError("ring.R",
                       fmt::format("R = {} l0 is too small (at least 2 l0)", p.outer_radius));
+  // The lattice covers the square around the ring (build_tessellation), whatever its thickness.
+  const double side = 2.0 * (std::ceil(p.outer_radius) + 8.0);
+  check_fits_in_memory(
+      side * side * kMeshBytesPerLatticePoint,
+      fmt::format("a mesh of R = {} l0 ({:.2g} lattice points)", p.outer_radius, side * side),
+      "ring.R");
   const double dr = p.outer_radius * p.thickness;
   if (dr < 1.0)
     throw ConfigError(

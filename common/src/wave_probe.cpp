@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "ringfrag/common/interruption.hpp"
+
 namespace ringfrag {
 
 namespace {
@@ -48,6 +50,7 @@ double measure_wave_speed(const WaveProbe& probe, const MeshParameters& lattice,
     // Generous bound: a front slower than 0.05 l0/t would mean a broken model.
     const double t_limit = probe.station_2 / 0.05;
     while (detector[1].arrival < 0) {
+      check_interruption("the wave-speed probe");
       model->step();
       model->cell_mass_and_x_velocity(mass, vx);
       for (int k = 0; k < 2; ++k) {

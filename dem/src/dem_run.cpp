@@ -31,7 +31,7 @@ void declare_dem_parameters(ParameterRegistry& r) {
                     Range{0.0, 1024.0, false, false});
   r.declare_real("dem.wave_speed", 0.0, "l0/t",
                  "elastic wave speed v_e; 0 = measured on the lattice (cached)",
-                 Range{0.0, {}, false, false});
+                 material_scale(true));
 }
 
 namespace {

@@ -110,6 +110,35 @@ TEST(Cli, DemBadInputNamesTheKey) {
       "dem --set beam.threshold_distribution=uniform --set beam.threshold_spread=1.5" + out,
       "beam.threshold_spread");
   expect_bad_input("run --set run.dt_safety=2" + out, "run.dt_safety");
+  // Inside the range the registry once documented, refused by the model with status 1.
+  expect_bad_input("dem --set beam.threshold_spread=10" + out, "beam.threshold_spread");
+  // Scales of the material far beyond a double's reach used to fail inside a solver.
+  expect_bad_input("dem --set material.density=1e300" + out, "material.density");
+  expect_bad_input("dem --set contact.stiffness=1e300" + out, "contact.stiffness");
+#ifdef RINGFRAG_HAVE_FEM
+  expect_bad_input("fem --set cohesive.beta=1e300" + out, "cohesive.beta");
+  expect_bad_input("fem --set cohesive.stiffness=1e300" + out, "cohesive.stiffness");
+#endif
+}
+
+// A ring that cannot fit in memory is refused before it starts, naming ring.R (it used to end in
+// a bare std::bad_alloc).
+TEST(Cli, MeshBeyondTheMemoryLimitIsRefusedNamingTheKey) {
+  const std::string out = " --out " + temp_dir("too_big");
+  // Under an address-space limit of 3 GB (the program with its libraries starts in less).
+  const std::string command = "ulimit -v 3000000; " + std::string(RINGFRAG_BINARY) +
+                              " mesh --set ring.R=5000 --set ring.thickness=1" + out + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int raw = pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(raw)) << output;
+  EXPECT_EQ(WEXITSTATUS(raw), 2) << output;
+  EXPECT_NE(output.find("ring.R"), std::string::npos) << output;
+  EXPECT_NE(output.find("ulimit -v"), std::string::npos) << output;
+  // And on this machine without a limit: 46 GiB is more than its memory.
+  expect_bad_input("mesh --set ring.R=5000 --set ring.thickness=1" + out, "ring.R");
 }
 
 TEST(Cli, DemWritesTheDocumentedOutputs) {

@@ -30,6 +30,14 @@ struct Range {
   bool contains(double v) const;
 };
 
+/// The range of a parameter that sets a scale of the material in the units of the model (l0, ρ,
+/// E): twelve decades either way of the unit, so that no product of a few of them overflows or
+/// underflows a double (1e300 is refused naming the key, not by a solver on the way); `zero`
+/// lets 0 in (e.g. "0 = measured").
+inline Range material_scale(bool zero = false) {
+  return Range{zero ? 0.0 : 1e-12, 1e12, false, false};
+}
+
 struct ParameterSpec {
   std::string name;  ///< dotted key, e.g. "ring.R"
   ParameterType type = ParameterType::real;

@@ -15,6 +15,7 @@
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
+#include "ringfrag/common/interruption.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_result.hpp"
 
@@ -84,8 +85,9 @@ struct RunControl {
   bool progress = false;  ///< progress line on stderr (the CLI sets it on a terminal)
   bool keep_outputs =
       true;  ///< keep snapshots and the method's final-state arrays for the run files
-  /// Polled while the run goes; when it turns true the run stops with RunInterrupted.
-  const volatile std::sig_atomic_t* stop_requested = nullptr;
+  /// Polled while the run goes; when it turns true the run stops with RunInterrupted. The
+  /// process's stop flag (common/interruption.hpp) unless a caller gives its own.
+  const volatile std::sig_atomic_t* stop_requested = interruption_flag();
   Communicator communicator = Communicator::world;
   bool show_progress_here = true;  ///< false on the ranks that do not print (set by the method)
 };

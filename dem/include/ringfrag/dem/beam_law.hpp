@@ -88,16 +88,16 @@ struct BeamParameters {
   /// `ringfrag config --defaults` prints them.
   template <class Binder>
   void bind(Binder& b) {
-    const Range positive{0.0, {}, true, false};
     b.real("beam.young_modulus", young_modulus, "E",
-           "Young's modulus of the beams (the unit of stress)", positive);
-    b.real("beam.eps_th", eps_th, "1", "axial strain threshold of the breaking rule", positive);
+           "Young's modulus of the beams (the unit of stress)", material_scale());
+    b.real("beam.eps_th", eps_th, "1", "axial strain threshold of the breaking rule",
+           material_scale());
     b.real("beam.theta_th", theta_th, "rad", "end-rotation threshold of the breaking rule",
-           positive);
+           material_scale());
     b.boolean("beam.tension_only", tension_only, "only tensile strain counts in the breaking rule");
     b.real("beam.threshold_spread", threshold_spread, "1",
            "spread of per-beam strain thresholds (0 = all equal; see docs/dem.md)",
-           Range{0.0, 10.0, false, false});
+           Range{0.0, 5.0, false, false});
     b.choice(
         "beam.threshold_distribution", threshold_distribution, "law of the per-beam thresholds",
         {{ThresholdDistribution::weibull, "weibull"}, {ThresholdDistribution::uniform, "uniform"}});

@@ -60,7 +60,7 @@ struct ContactParameters {
   template <class Binder>
   void bind(Binder& b) {
     b.real("contact.stiffness", stiffness, "E", "contact modulus E_c of F = E_c A_ov / l_c",
-           Range{0.0, {}, true, false});
+           material_scale());
     b.real("contact.damping", damping, "1", "normal damping ratio of a contact (1 = critical)",
            Range{0.0, 10.0, false, false});
     b.real("contact.friction", friction, "1", "Coulomb friction coefficient",

@@ -55,9 +55,8 @@ struct ElasticParameters {
   /// fem.young_modulus, fem.poisson_ratio, fem.plane, fem.bulk_law: parameter_binding.hpp.
   template <class Binder>
   void bind(Binder& b) {
-    const Range positive{0.0, {}, true, false};
     b.real("fem.young_modulus", young_modulus, "E",
-           "Young's modulus of the bulk (the unit of stress)", positive);
+           "Young's modulus of the bulk (the unit of stress)", material_scale());
     b.real("fem.poisson_ratio", poisson_ratio, "1", "Poisson's ratio of the bulk",
            Range{-1.0, 0.5, true, true});
     b.choice("fem.plane", plane_stress, "2D idealisation of the bulk",

@@ -50,18 +50,18 @@ struct CohesiveParameters {
   /// parameter_binding.hpp.
   template <class Binder>
   void bind(Binder& b) {
-    const Range positive{0.0, {}, true, false};
-    b.real("cohesive.sigma_c", sigma_c, "E", "peak traction of the cohesive law", positive);
+    b.real("cohesive.sigma_c", sigma_c, "E", "peak traction of the cohesive law", material_scale());
     b.real("cohesive.G_c", G_c, "E l0",
-           "mode-I fracture energy (area under the traction-separation curve)", positive);
+           "mode-I fracture energy (area under the traction-separation curve)", material_scale());
+    // β² scales the tangential stiffness, hence the time step: 10 is already 100 times stiffer.
     b.real("cohesive.beta", beta, "1", "weight of the tangential opening in the effective opening",
-           positive);
+           Range{0.0, 10.0, true, false});
     b.real("cohesive.stiffness", stiffness, "E/l0", "initial (elastic) stiffness of the interfaces",
-           positive);
+           material_scale());
     b.real("cohesive.contact_stiffness", contact_stiffness, "E/l0",
            "penalty stiffness against the interpenetration of fully separated faces (an interface "
            "not yet separated resists compression with cohesive.stiffness)",
-           Range{0.0, {}, false, false});
+           material_scale(true));
   }
 };
 

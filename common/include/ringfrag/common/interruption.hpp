@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The user's request to stop (Ctrl-C, SIGTERM), one place for the whole process. SIGINT and
+// SIGTERM are blocked in every thread and taken by one waiting thread (sigwait: no handler that a
+// library could replace, no spinning), which raises the stop flag that runs, probes and campaigns
+// poll. A command that is inside a call that cannot poll (gmsh meshing, a PETSc solve, a Voronoi
+// construction) is ended by that thread after a grace period with status 130: the temporaries of
+// the files being written are removed first, and no file under a final name is touched.
+#pragma once
+
+#include <chrono>
+#include <csignal>
+#include <string>
+
+namespace ringfrag {
+
+/// Blocks SIGINT and SIGTERM and starts the waiting thread; call it first thing in main, before
+/// any other thread exists (threads inherit the blocked set). A second call does nothing.
+/// `grace`: how long a raised stop may go unanswered before the process ends itself.
+void install_interruption_handling(
+    std::chrono::milliseconds grace = std::chrono::milliseconds(1000));
+
+/// The flag (0 or 1) runs poll through RunControl::stop_requested.
+const volatile std::sig_atomic_t* interruption_flag();
+bool interruption_requested();
+/// The signal that raised the flag (0 if none).
+int interruption_signal();
+
+/// Throws RunInterrupted("interrupted during <during>; no results written") when a stop was
+/// requested: the polling point of set-up work (probes, calibration) outside the time loop.
+/// Cheap enough for every step (one read of the flag).
+[[noreturn]] void throw_interrupted(const char* during);
+inline void check_interruption(const char* during) {
+  if (interruption_requested()) throw_interrupted(during);
+}
+
+/// Said by the command when it has printed why it stops, so that the waiting thread, should the
+/// grace period end during the rest of the shutdown, ends the process without a second message.
+void interruption_reported();
+
+/// Files being written now (the temporaries of AtomicFile): removed by the waiting thread when it
+/// has to end the process.
+void register_temporary_file(const std::string& path);
+void unregister_temporary_file(const std::string& path);
+
+}  // namespace ringfrag

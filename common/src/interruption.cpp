@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ringfrag/common/interruption.hpp"
+
+#include <pthread.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "ringfrag/common/errors.hpp"
+
+namespace ringfrag {
+
+namespace {
+
+volatile std::sig_atomic_t stop_flag = 0;
+std::atomic<int> stop_signal{0};
+std::atomic<bool> reported{false};
+
+std::mutex temporaries_mutex;
+std::vector<std::string>& temporaries() {
+  static std::vector<std::string> files;
+  return files;
+}
+
+[[noreturn]] void end_process_now() {
+  {
+    std::lock_guard<std::mutex> lock(temporaries_mutex);
+    for (const std::string& path : temporaries()) ::unlink(path.c_str());
+  }
+  if (!reported.load()) {
+    char line[160];
+    const int n = std::snprintf(line, sizeof line,
+                                "\nringfrag: interrupted (signal %d); no results written\n",
+                                stop_signal.load());
+    if (n > 0) {
+      const ssize_t written = ::write(STDERR_FILENO, line, static_cast<std::size_t>(n));
+      (void)written;
+    }
+  }
+  std::_Exit(130);
+}
+
+}  // namespace
+
+void install_interruption_handling(std::chrono::milliseconds grace) {
+  static std::once_flag once;
+  std::call_once(once, [grace] {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+    std::thread([set, grace] {
+      int signal = 0;
+      while (sigwait(&set, &signal) != 0) {
+      }
+      stop_signal = signal;
+      stop_flag = 1;
+      std::this_thread::sleep_for(grace);
+      // Still alive: the command is inside a call that does not poll the flag.
+      end_process_now();
+    }).detach();
+  });
+}
+
+const volatile std::sig_atomic_t* interruption_flag() {
+  return &stop_flag;
+}
+
+bool interruption_requested() {
+  return stop_flag != 0;
+}
+
+int interruption_signal() {
+  return stop_signal.load();
+}
+
+void throw_interrupted(const char* during) {
+  throw RunInterrupted(std::string("interrupted during ") + during + "; no results written");
+}
+
+void interruption_reported() {
+  reported = true;
+}
+
+void register_temporary_file(const std::string& path) {
+  std::lock_guard<std::mutex> lock(temporaries_mutex);
+  temporaries().push_back(path);
+}
+
+void unregister_temporary_file(const std::string& path) {
+  std::lock_guard<std::mutex> lock(temporaries_mutex);
+  auto& files = temporaries();
+  const auto it = std::find(files.begin(), files.end(), path);
+  if (it != files.end()) files.erase(it);
+}
+
+}  // namespace ringfrag
