@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "app.hpp"
@@ -85,25 +86,28 @@ Config calibrated_config(const Method& method, const Config& config, Communicato
   Config out = compare::apply_calibration(config, methods(), method, communicator,
                                           print_calibration_line, &from_cache);
   const std::string& key = method.material_keys.calibration;
-  if (!key.empty() && config.registry().find(key) && config.string(key) != "none") {
-    std::vector<std::string> set;
-    for (const std::string& k : method.material_keys.calibrated())
-      set.push_back(fmt::format("{}={}", k, out.value_text(k)));
-    print_calibration_line(
-        fmt::format("{} calibrated to {} ({}): {}", method.name, config.string(key),
-                    from_cache ? "from the cache" : "measured now", fmt::join(set, ", ")));
-  }
-  // What the command line sets explicitly stays set (over a calibrated value too).
+  if (key.empty() || !config.registry().find(key) || config.string(key) == "none") return out;
+  std::vector<std::string> set;
+  for (const std::string& k : method.material_keys.calibrated())
+    set.push_back(fmt::format("{}={}", k, out.value_text(k)));
+  print_calibration_line(
+      fmt::format("{} calibrated to {} ({}): {}", method.name, config.string(key),
+                  from_cache ? "from the cache" : "measured now", fmt::join(set, ", ")));
+  // What the command line sets explicitly stays set (over a calibrated value too), in its order;
+  // each key it changed from the calibrated value said once, with its final value.
   const Config calibrated = out;
+  std::vector<std::string> given;
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
     if (eq == std::string::npos) continue;
     const std::string k = o.substr(0, eq);
     out.set_from_string(k, o.substr(eq + 1));
+    if (std::find(given.begin(), given.end(), k) == given.end()) given.push_back(k);
+  }
+  for (const std::string& k : given)
     if (out.value_text(k) != calibrated.value_text(k))
       print_calibration_line(
           fmt::format("{} = {} as given on the command line", k, out.value_text(k)));
-  }
   return out;
 }
 

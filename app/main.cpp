@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const ringfrag::app::ExitStatus& e) {
     return e.status();
+  } catch (const ringfrag::FailedOnAnotherRank& e) {
+    return e.status();  // rank 0 has said why
   } catch (const ringfrag::RunInterrupted& e) {
     // Agreed by every rank (the stop is combined, the input is the same): said once.
     if (ringfrag::app::world_rank() == 0) std::cerr << "\nringfrag: " << e.what() << "\n";

@@ -4,9 +4,13 @@
 // of blocking in MPI_Recv, because a blocking receive spins and would steal a core from the runs.
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <exception>
+#include <string>
 #include <thread>
 
+#include "ringfrag/common/errors.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
 #ifdef RINGFRAG_HAVE_MPI
@@ -31,6 +35,58 @@ namespace {
 constexpr int kRequest = 11;
 constexpr int kReply = 12;
 
+/// An error as it crosses the ranks: the exit status it ends the command with, and for a
+/// ConfigError its key and reason (else the message).
+struct SharedError {
+  int status = 1;
+  std::string key;
+  std::string text;
+};
+
+SharedError share(const std::exception_ptr& failure) {
+  try {
+    std::rethrow_exception(failure);
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    const std::string prefix = e.key() + ": ";
+    return {2, e.key(), what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what};
+  } catch (const RunInterrupted& e) {
+    return {130, "", e.what()};
+  } catch (const FailedOnAnotherRank& e) {
+    return {e.status(), "", e.what()};
+  } catch (const std::exception& e) {
+    return {1, "", e.what()};
+  } catch (...) {
+    return {1, "", "unknown error"};
+  }
+}
+
+[[noreturn]] void rethrow_shared(const SharedError& e, int from_rank) {
+  if (e.status == 2) throw ConfigError(e.key, e.text);
+  if (e.status == 130) throw RunInterrupted(e.text);
+  throw std::runtime_error(
+      from_rank == 0 ? e.text : e.text + " (on rank " + std::to_string(from_rank) + ")");
+}
+
+/// SweepOptions::agree over MPI_COMM_WORLD.
+void agree_over_ranks(const std::exception_ptr& failure, int rank, int size) {
+  int first = failure ? rank : size;
+  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (first == size) return;
+  SharedError e;
+  if (rank == first) e = share(failure);
+  int header[3] = {e.status, static_cast<int>(e.key.size()), static_cast<int>(e.text.size())};
+  MPI_Bcast(header, 3, MPI_INT, first, MPI_COMM_WORLD);
+  e.status = header[0];
+  e.key.resize(static_cast<std::size_t>(header[1]));
+  e.text.resize(static_cast<std::size_t>(header[2]));
+  MPI_Bcast(e.key.data(), header[1], MPI_CHAR, first, MPI_COMM_WORLD);
+  MPI_Bcast(e.text.data(), header[2], MPI_CHAR, first, MPI_COMM_WORLD);
+  if (rank == 0 && first == 0) std::rethrow_exception(failure);
+  if (rank == 0) rethrow_shared(e, first);
+  throw FailedOnAnotherRank(e.status);
+}
+
 }  // namespace
 
 int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods,
@@ -52,6 +108,11 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
   options.rank = rank;
   options.n_ranks = size;
   options.barrier = [] { MPI_Barrier(MPI_COMM_WORLD); };
+  options.agree = [rank, size](std::exception_ptr failure) {
+    agree_over_ranks(failure, rank, size);
+  };
+  bool set_up = true;  // until the set-up is agreed, an error is every rank's: no abort
+  options.started = [&set_up] { set_up = false; };
   if (rank == 0) {
     options.next_index = [&](long n_pending) {
       if (!coordinator_started.exchange(true)) {
@@ -107,13 +168,25 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
     };
   }
   // A failed run does not get here (run_sweep journals it and goes on); what does stops the
-  // campaign on every rank.
+  // campaign on every rank. In the set-up every rank has the agreed error (SweepOptions::agree)
+  // and ends normally with it; later only this rank has it: it says why (nobody else can), then
+  // ends every rank with the status the error has without MPI.
   try {
     run_sweep(config, dir, methods, options);
   } catch (...) {
+    if (set_up) throw;
     if (coordinator.joinable()) coordinator.detach();
-    MPI_Abort(MPI_COMM_WORLD, 1);
-    throw;
+    const SharedError e = share(std::current_exception());
+    const std::string where = size > 1 ? " on rank " + std::to_string(rank) : "";
+    if (e.status == 2)
+      std::fprintf(stderr, "ringfrag: error%s: %s: %s\n", where.c_str(), e.key.c_str(),
+                   e.text.c_str());
+    else if (e.status == 130)
+      std::fprintf(stderr, "\nringfrag%s: %s\n", where.c_str(), e.text.c_str());
+    else
+      std::fprintf(stderr, "ringfrag: failed%s: %s\n", where.c_str(), e.text.c_str());
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, e.status);
   }
   return rank;
 }

@@ -26,6 +26,18 @@ class RunInterrupted : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Under MPI: the command failed on every rank, and rank 0 has said why (one line for the whole
+/// launch); the other ranks end with the same exit status, silently.
+class FailedOnAnotherRank : public std::runtime_error {
+ public:
+  explicit FailedOnAnotherRank(int status)
+      : std::runtime_error("failed; the reason is printed by rank 0"), status_(status) {}
+  int status() const { return status_; }
+
+ private:
+  int status_;
+};
+
 /// NaN or blow-up of a solver, with the step and the body or node where it showed.
 class InstabilityError : public std::runtime_error {
  public:

@@ -58,6 +58,13 @@ struct SweepOptions {
   std::function<void(void)> finish;
   /// Returns when every rank has reached it.
   std::function<void(void)> barrier;
+  /// Collective: every rank passes what stopped its set-up (null if nothing) and every rank
+  /// leaves with the same outcome — returns if no rank failed; else rank 0 throws the error of
+  /// the lowest failing rank (so that rank 0 says it, once) and the others FailedOnAnotherRank.
+  /// Empty: rethrows `failure` if there is one.
+  std::function<void(std::exception_ptr failure)> agree;
+  /// Called by every rank when the set-up is agreed and the runs begin.
+  std::function<void(void)> started;
 };
 
 /// What a sweep did (rank 0; the other ranks see only their own share).
