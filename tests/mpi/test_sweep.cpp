@@ -137,3 +137,24 @@ TEST(Sweep, AnotherConfigurationInAnExistingDirectoryIsRefused) {
   EXPECT_EQ(run("sweep --set 'sweep.strain_rates=[0.1,0.01]' --out " + fresh_dir("unsorted")), 2);
   std::filesystem::remove_all(dir);
 }
+
+// Under mpirun a refused sweep used to end in the MPI_ABORT banner alone: now rank 0 says why,
+// once, and every rank ends with the status a refusal has without MPI.
+TEST(Sweep, RefusedUnderMpiSaysWhyOnce) {
+  const std::string dir = fresh_dir("refuse_mpi");
+  const std::string small =
+      " --set ring.R=12 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.01]'"
+      " --set sweep.realizations=1";
+  ASSERT_EQ(run("sweep" + small + " --out " + dir), 0);
+  const ringfrag::testing::CliResult r = ringfrag::testing::run_captured(
+      "mpirun --oversubscribe --allow-run-as-root -np 2 " + std::string(RINGFRAG_BINARY) +
+      " sweep" + small + " --set ring.R=13 --out " + dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(r.output.find("MPI_ABORT"), std::string::npos) << r.output;
+  const std::string line = "ringfrag: error: --out: " + dir + " holds a sweep with another";
+  const auto first = r.output.find(line);
+  EXPECT_NE(first, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(line, first + 1), std::string::npos) << "said more than once\n"
+                                                               << r.output;
+  std::filesystem::remove_all(dir);
+}

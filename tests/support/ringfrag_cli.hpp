@@ -19,16 +19,21 @@ struct CliResult {
   std::string output;  ///< stdout and stderr together
 };
 
-/// Runs `ringfrag ARGS` through the shell and captures its output.
-inline CliResult run_ringfrag_captured(const std::string& args) {
+/// Runs a shell command and captures its output (stdout and stderr).
+inline CliResult run_captured(const std::string& shell_command) {
   CliResult r;
-  const std::string command = std::string(RINGFRAG_BINARY) + " " + args + " 2>&1";
+  const std::string command = shell_command + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::array<char, 4096> buffer{};
   while (std::fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
   const int raw = pclose(pipe);
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return r;
+}
+
+/// Runs `ringfrag ARGS` through the shell and captures its output.
+inline CliResult run_ringfrag_captured(const std::string& args) {
+  return run_captured(std::string(RINGFRAG_BINARY) + " " + args);
 }
 
 /// Runs `ringfrag ARGS` through the shell, output discarded; returns the exit status.

@@ -126,17 +126,14 @@ TEST(Cli, DemBadInputNamesTheKey) {
 TEST(Cli, MeshBeyondTheMemoryLimitIsRefusedNamingTheKey) {
   const std::string out = " --out " + temp_dir("too_big");
   // Under an address-space limit of 3 GB (the program with its libraries starts in less).
-  const std::string command = "ulimit -v 3000000; " + std::string(RINGFRAG_BINARY) +
-                              " mesh --set ring.R=5000 --set ring.thickness=1" + out + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int raw = pclose(pipe);
-  ASSERT_TRUE(WIFEXITED(raw)) << output;
-  EXPECT_EQ(WEXITSTATUS(raw), 2) << output;
-  EXPECT_NE(output.find("ring.R"), std::string::npos) << output;
-  EXPECT_NE(output.find("ulimit -v"), std::string::npos) << output;
+  const Result r =
+      ringfrag::testing::run_captured("ulimit -v 3000000; " + std::string(RINGFRAG_BINARY) +
+                                      " mesh --set ring.R=5000 --set "
+                                      "ring.thickness=1" +
+                                      out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("ring.R"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ulimit -v"), std::string::npos) << r.output;
   // And on this machine without a limit: 46 GiB is more than its memory.
   expect_bad_input("mesh --set ring.R=5000 --set ring.thickness=1" + out, "ring.R");
 }
