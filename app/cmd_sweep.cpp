@@ -28,8 +28,14 @@ std::string failed_run_line(double thickness, double rate, const nlohmann::json&
   return line;
 }
 
-void analyze_and_print(const std::string& dir) {
-  const nlohmann::json s = compare::analyze_campaign(dir, registry());
+/// The analysis of DIR and its report; `warn`: first one line per journal with invalid lines
+/// (the sweep has said so before it ran them again).
+void analyze_and_print(const std::string& dir, bool warn) {
+  const compare::CampaignStatistics statistics = compare::collect_campaign(dir, registry());
+  if (warn)
+    for (const std::string& warning : statistics.journal_warnings) std::cerr << warning << "\n";
+  const nlohmann::json s =
+      compare::write_campaign(dir, statistics, compare::fit_campaign(statistics));
   const std::size_t finished = s.value("n_runs_finished", 0u),
                     failed = s.value("n_runs_failed", 0u);
   std::cout << fmt::format(
@@ -72,14 +78,14 @@ void add_sweep_commands(CLI::App& app) {
     } else {
       compare::run_sweep(config, options->output_dir, methods(), sweep_options);
     }
-    analyze_and_print(options->output_dir);
+    analyze_and_print(options->output_dir, false);
   });
 
   auto* analyze = app.add_subcommand(
       "analyze", "recompute statistics, fits, boundaries and plots of a campaign");
   auto dir = std::make_shared<std::string>();
   analyze->add_option("dir", *dir, "campaign directory (from ringfrag sweep)")->required();
-  analyze->callback([dir] { analyze_and_print(*dir); });
+  analyze->callback([dir] { analyze_and_print(*dir, true); });
 }
 
 }  // namespace ringfrag::app

@@ -4,6 +4,7 @@ add_library(ringfrag_compare
   src/journal.cpp
   src/store.cpp
   src/sweep_mpi.cpp
+  src/sweep_lock.cpp
   src/analysis.cpp
   src/analysis_output.cpp
   src/plot.cpp

@@ -61,6 +61,9 @@ ringfrag_add_test(test_method_registry unit/test_method_registry.cpp LIBS ringfr
 # a campaign with failing runs (a toy method), also through `ringfrag analyze` and `sweep`
 ringfrag_add_test(test_sweep_failures unit/test_sweep_failures.cpp LIBS ringfrag_compare ringfrag_dem)
 add_dependencies(test_sweep_failures ringfrag)
+# a campaign owns its runs: identity in the journals, journal lines checked, the directory lock
+ringfrag_add_test(test_campaign_identity unit/test_campaign_identity.cpp LIBS ringfrag_common)
+add_dependencies(test_campaign_identity ringfrag)
 # the comparison harness: arms, verdicts, synthetic campaigns, and `ringfrag compare` end to end
 ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_compare ringfrag_dem)
 add_dependencies(test_comparison ringfrag)

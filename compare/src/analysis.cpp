@@ -66,10 +66,15 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
 
   // The finished and failed runs: the journals are the record; a store written by an older
   // session may hold runs whose journal was removed, so both are merged (a finished record
-  // supersedes a failure of the same run wherever either was found).
+  // supersedes a failure of the same run wherever either was found). Journal lines that are no
+  // valid record of the plan are skipped, and said so.
   CampaignRuns runs;
   if (std::filesystem::exists(dir + "/store.h5")) runs = read_store(dir + "/store.h5");
-  runs.merge(read_journals(dir));
+  JournalContents journals = read_journals(dir, plan);
+  runs.merge(std::move(journals.runs));
+  for (const JournalFile& file : journals.files)
+    if (std::string warning = invalid_lines_warning(file); !warning.empty())
+      campaign.journal_warnings.push_back(std::move(warning));
   campaign.runs_finished = runs.finished.size();
   campaign.runs_failed = runs.failed.size();
 

@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The campaign's records: one per finished or failed run, kept in per-rank journals (JSON lines).
 #include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
 #include "ringfrag/compare/campaign_store.hpp"
+#include "ringfrag/compare/sweep.hpp"
 
 namespace ringfrag::compare {
 
@@ -86,15 +90,55 @@ nlohmann::json point_json(const SweepPoint& p) {
           {"seed", p.seed}};
 }
 
-/// The grid point of a journal line; the indices follow from run_id and the plan, which the
-/// journal does not know, and are not needed by its readers.
-SweepPoint point_from_json(const nlohmann::json& j) {
-  SweepPoint p;
-  p.run_id = j.at("run_id").get<std::size_t>();
-  p.thickness = j.at("thickness").get<double>();
-  p.rate = j.at("rate").get<double>();
-  p.realization = j.at("realization").get<std::size_t>();
-  p.seed = j.at("seed").get<std::uint64_t>();
+/// A line that is not a valid record of the plan: why.
+struct InvalidLine : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const nlohmann::json& field(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw InvalidLine(fmt::format("no {}", key));
+  return *it;
+}
+
+std::uint64_t unsigned_field(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = field(j, key);
+  if (!v.is_number_unsigned()) throw InvalidLine(fmt::format("{} is no non-negative integer", key));
+  return v.get<std::uint64_t>();
+}
+
+double finite_field(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = field(j, key);
+  if (!v.is_number() || !std::isfinite(v.get<double>()))
+    throw InvalidLine(fmt::format("{} is no finite number", key));
+  return v.get<double>();
+}
+
+const nlohmann::json& array_field(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = field(j, key);
+  if (!v.is_array()) throw InvalidLine(fmt::format("{} is no array", key));
+  return v;
+}
+
+/// The grid point of a journal line: the plan's point of its run_id, once the line's thickness,
+/// rate, realization and seed are checked to be that point's (so the indices come from the plan).
+SweepPoint point_from_json(const nlohmann::json& j, const SweepPlan& plan) {
+  const std::uint64_t id = unsigned_field(j, "run_id");
+  if (id >= plan.points.size())
+    throw InvalidLine(
+        fmt::format("run_id {} is not in the plan ({} runs)", id, plan.points.size()));
+  const SweepPoint& p = plan.points[id];
+  const auto differs = [&](const char* key, const auto& theirs, const auto& ours) {
+    return InvalidLine(
+        fmt::format("{} {} is not the plan's {} for run {}", key, theirs, ours, p.run_id));
+  };
+  if (const double t = finite_field(j, "thickness"); t != p.thickness)
+    throw differs("thickness", t, p.thickness);
+  if (const double r = finite_field(j, "rate"); r != p.rate) throw differs("rate", r, p.rate);
+  if (const auto z = unsigned_field(j, "realization"); z != p.realization)
+    throw differs("realization", z, p.realization);
+  if (const auto seed = unsigned_field(j, "seed"); seed != p.seed)
+    throw differs("seed", seed, p.seed);
   return p;
 }
 
@@ -119,26 +163,124 @@ nlohmann::json to_journal(const FailedRun& f) {
   return j;
 }
 
-RunRecord record_from_journal(const nlohmann::json& j) {
+double optional_finite_field(const nlohmann::json& j, const char* key, double otherwise) {
+  return j.contains(key) ? finite_field(j, key) : otherwise;
+}
+
+RunRecord record_from_journal(const nlohmann::json& j, const SweepPlan& plan) {
   RunRecord r;
-  r.point = point_from_json(j);
-  r.mean_cell_mass = j.at("mean_cell_mass").get<double>();
-  r.wall_time_s = j.value("wall_time_s", 0.0);
-  r.time_step_factor = j.value("time_step_factor", 1.0);
-  r.fragment_mass = j.at("fragment_mass").get<std::vector<double>>();
-  r.fragment_type = j.at("fragment_type").get<std::vector<std::int8_t>>();
-  r.fragment_powder = j.at("fragment_powder").get<std::vector<std::uint8_t>>();
-  r.summary = run_summary_from_json(j.at("summary"));
+  r.point = point_from_json(j, plan);
+  r.mean_cell_mass = finite_field(j, "mean_cell_mass");
+  r.wall_time_s = optional_finite_field(j, "wall_time_s", 0.0);
+  r.time_step_factor = optional_finite_field(j, "time_step_factor", 1.0);
+  if (!(r.time_step_factor > 0 && r.time_step_factor <= 1))
+    throw InvalidLine(fmt::format("time_step_factor {} is not in (0, 1]", r.time_step_factor));
+  const nlohmann::json& mass = array_field(j, "fragment_mass");
+  const nlohmann::json& type = array_field(j, "fragment_type");
+  const nlohmann::json& powder = array_field(j, "fragment_powder");
+  if (type.size() != mass.size() || powder.size() != mass.size())
+    throw InvalidLine(
+        fmt::format("fragment_mass, fragment_type and fragment_powder have {}, {} "
+                    "and {} entries",
+                    mass.size(), type.size(), powder.size()));
+  constexpr auto kLastType = static_cast<std::uint64_t>(FragmentType::bulk);
+  for (std::size_t f = 0; f < mass.size(); ++f) {
+    if (!mass[f].is_number() || !std::isfinite(mass[f].get<double>()) || mass[f].get<double>() < 0)
+      throw InvalidLine(fmt::format("fragment_mass[{}] is no finite non-negative number", f));
+    if (!type[f].is_number_unsigned() || type[f].get<std::uint64_t>() > kLastType)
+      throw InvalidLine(
+          fmt::format("fragment_type[{}] is no fragment type (0 to {})", f, kLastType));
+    if (!powder[f].is_number_unsigned() || powder[f].get<std::uint64_t>() > 1)
+      throw InvalidLine(fmt::format("fragment_powder[{}] is neither 0 nor 1", f));
+    r.fragment_mass.push_back(mass[f].get<double>());
+    r.fragment_type.push_back(static_cast<std::int8_t>(type[f].get<std::uint64_t>()));
+    r.fragment_powder.push_back(static_cast<std::uint8_t>(powder[f].get<std::uint64_t>()));
+  }
+  r.summary = run_summary_from_json(field(j, "summary"));
   r.summary.fragments = summarize_record(r);
   return r;
 }
 
-FailedRun failure_from_journal(const nlohmann::json& j) {
+FailedRun failure_from_journal(const nlohmann::json& j, const SweepPlan& plan) {
   FailedRun f;
-  f.point = point_from_json(j);
+  f.point = point_from_json(j, plan);
   read_failure_json(j, f);
-  f.wall_time_s = j.value("wall_time_s", 0.0);
+  f.wall_time_s = optional_finite_field(j, "wall_time_s", 0.0);
   return f;
+}
+
+/// The campaign of a header line {"campaign": {key: text, …}}, or nothing for any other line.
+std::optional<std::map<std::string, std::string>> header_identity(const nlohmann::json& j) {
+  if (!j.is_object() || j.size() != 1 || !j.contains("campaign")) return std::nullopt;
+  const nlohmann::json& campaign = j.at("campaign");
+  if (!campaign.is_object()) throw InvalidLine("the campaign header is no table");
+  std::map<std::string, std::string> identity;
+  for (const auto& [key, value] : campaign.items()) {
+    if (!value.is_string()) throw InvalidLine(fmt::format("campaign header: {} is no text", key));
+    identity.emplace(key, value.get<std::string>());
+  }
+  return identity;
+}
+
+nlohmann::json header_json(const CampaignIdentity& identity) {
+  nlohmann::json campaign = nlohmann::json::object();
+  for (const auto& [key, text] : identity) campaign[key] = text;
+  return {{"campaign", campaign}};
+}
+
+std::string read_whole_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read the sweep journal " + path.string());
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw std::runtime_error("cannot read the sweep journal " + path.string());
+  return text;
+}
+
+/// One journal file's header and runs.
+void read_journal_file(const std::filesystem::path& path, const SweepPlan& plan, CampaignRuns& runs,
+                       JournalFile& file) {
+  std::error_code status;
+  if (!std::filesystem::is_regular_file(path, status))
+    throw std::runtime_error("cannot read the sweep journal " + path.string() + ": not a file");
+  const std::string text = read_whole_file(path);
+  std::size_t begin = 0, number = 0;
+  while (begin < text.size()) {
+    const std::size_t end = text.find('\n', begin);
+    const bool cut_short = end == std::string::npos;  // the last line, unfinished by a kill
+    const std::string line = text.substr(begin, cut_short ? std::string::npos : end - begin);
+    begin = cut_short ? text.size() : end + 1;
+    ++number;
+    if (line.empty()) continue;
+    bool run_line = false;  // counted in file.run_lines
+    try {
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(line);
+      } catch (const nlohmann::json::parse_error&) {
+        if (cut_short) return;
+        throw InvalidLine("not JSON");
+      }
+      if (!j.is_object()) throw InvalidLine("no JSON object");
+      if (auto identity = header_identity(j)) {
+        if (number != 1) throw InvalidLine("a campaign header after the first line");
+        file.identity = std::move(identity);
+        continue;
+      }
+      run_line = true;
+      ++file.run_lines;
+      const nlohmann::json& status_field = j.contains("status") ? j.at("status") : nlohmann::json();
+      if (status_field.is_string() && status_field.get<std::string>() == "failed")
+        runs.add(failure_from_journal(j, plan));
+      else if (status_field.is_null())
+        runs.add(record_from_journal(j, plan));
+      else
+        throw InvalidLine("status is neither absent nor \"failed\"");
+    } catch (const std::exception& e) {
+      if (!run_line) ++file.run_lines;
+      if (file.invalid_lines++ == 0)
+        file.first_invalid = fmt::format("line {}: {}", number, e.what());
+    }
+  }
 }
 
 }  // namespace
@@ -160,7 +302,7 @@ RunRecord make_record(const SweepPoint& point, const RunResult& result) {
   return record;
 }
 
-Journal::Journal(const std::string& path) : path_(path) {
+Journal::Journal(const std::string& path, const CampaignIdentity& identity) : path_(path) {
   // Drop a partial last line left by a kill.
   if (std::filesystem::exists(path)) {
     std::ifstream in(path, std::ios::binary);
@@ -171,6 +313,15 @@ Journal::Journal(const std::string& path) : path_(path) {
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot open the sweep journal " + path);
+  struct stat file_status {};
+  if (::fstat(fd_, &file_status) == 0 && file_status.st_size == 0) {
+    try {
+      append_line(header_json(identity).dump() + "\n");
+    } catch (...) {
+      ::close(fd_);
+      throw;
+    }
+  }
 }
 
 Journal::~Journal() {
@@ -198,9 +349,9 @@ void Journal::append_line(const std::string& line) {
   ::fsync(fd_);
 }
 
-CampaignRuns read_journals(const std::string& dir) {
-  CampaignRuns runs;
-  if (!std::filesystem::is_directory(dir)) return runs;
+JournalContents read_journals(const std::string& dir, const SweepPlan& plan) {
+  JournalContents contents;
+  if (!std::filesystem::is_directory(dir)) return contents;
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
@@ -208,23 +359,20 @@ CampaignRuns read_journals(const std::string& dir) {
       files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
-  for (const auto& file : files) {
-    std::ifstream in(file);
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty()) continue;
-      try {
-        const nlohmann::json j = nlohmann::json::parse(line);
-        if (j.value("status", "finished") == "failed")
-          runs.add(failure_from_journal(j));
-        else
-          runs.add(record_from_journal(j));
-      } catch (const std::exception&) {
-        // A line cut short by a kill: that run is simply not finished.
-      }
-    }
+  for (const auto& path : files) {
+    JournalFile file;
+    file.path = path.string();
+    read_journal_file(path, plan, contents.runs, file);
+    contents.files.push_back(std::move(file));
   }
-  return runs;
+  return contents;
+}
+
+std::string invalid_lines_warning(const JournalFile& file) {
+  if (file.invalid_lines == 0) return {};
+  return fmt::format("ringfrag: warning: {}: {} invalid journal line{} skipped (the first, {})",
+                     file.path, file.invalid_lines, file.invalid_lines == 1 ? "" : "s",
+                     file.first_invalid);
 }
 
 }  // namespace ringfrag::compare

@@ -116,23 +116,48 @@ bool affects_results(const std::string& key, const Method& method) {
          key.rfind("analysis.", 0) != 0 && key.rfind("compare.", 0) != 0;
 }
 
-void check_or_record_configuration(const Config& config, const std::string& dir,
-                                   const Method& method) {
+ConfigError another_configuration(const std::string& dir, const std::string& key,
+                                  const std::string& there, const std::string& here) {
+  return ConfigError(
+      "--out", fmt::format("{} holds a sweep with another configuration ({} = {} there, {} here); "
+                           "use another --out directory or the same configuration",
+                           dir, key, there, here));
+}
+
+/// Refuses DIR when its sweep.toml (the configuration as given, before the campaign's
+/// preparation) differs from `config` in a key that can change a result.
+void check_recorded_configuration(const Config& config, const std::string& dir,
+                                  const Method& method) {
   const std::string path = dir + "/sweep.toml";
-  if (!std::filesystem::exists(path)) {
-    write_text_file(path, config.to_toml(true));
-    return;
-  }
+  if (!std::filesystem::exists(path)) return;
   const Config previous = load_config(config.registry(), path, {});
   for (const auto& spec : config.registry().specs()) {
     if (!affects_results(spec.name, method)) continue;
     if (previous.value_text(spec.name) != config.value_text(spec.name))
-      throw ConfigError(
-          "--out",
-          fmt::format("{} holds a sweep with another configuration ({} = {} there, {} here); "
-                      "use another --out directory or the same configuration",
-                      dir, spec.name, previous.value_text(spec.name),
-                      config.value_text(spec.name)));
+      throw another_configuration(dir, spec.name, previous.value_text(spec.name),
+                                  config.value_text(spec.name));
+  }
+}
+
+/// Refuses DIR when a journal's header holds another identity (a key missing there, written by
+/// a version that did not have it, counts as its default), and when journals without a header
+/// (of an earlier version) are there but no sweep.toml says which campaign they belong to.
+void check_journal_identity(const JournalContents& journals, const CampaignIdentity& identity,
+                            const Config& defaults, const std::string& dir, bool recorded) {
+  for (const JournalFile& file : journals.files) {
+    if (!file.identity) {
+      if (!recorded && file.run_lines > 0)
+        throw ConfigError(
+            "--out", fmt::format("{} holds runs of an unknown campaign ({} has no campaign header "
+                                 "and sweep.toml is missing); use another --out directory",
+                                 dir, file.path));
+      continue;
+    }
+    for (const auto& [key, here] : identity) {
+      const auto it = file.identity->find(key);
+      const std::string there = it != file.identity->end() ? it->second : defaults.value_text(key);
+      if (there != here) throw another_configuration(dir, key, there, here);
+    }
   }
 }
 
@@ -179,6 +204,14 @@ std::string format_eta(double s) {
 
 }  // namespace
 
+CampaignIdentity campaign_identity(const Config& prepared, const Method& method) {
+  CampaignIdentity identity;
+  for (const auto& spec : prepared.registry().specs())
+    if (affects_results(spec.name, method))
+      identity.emplace_back(spec.name, prepared.value_text(spec.name));
+  return identity;
+}
+
 SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
                        const MethodRegistry& methods, SweepOptions options) {
   const SweepPlan plan = SweepPlan::from_config(campaign_config);
@@ -189,19 +222,37 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
                       fmt::format("method {} has no time-step safety factor to halve; set it to "
                                   "false",
                                   method.name));
+  // Rank 0 owns the directory for the whole sweep (a second sweep of it is refused) and checks
+  // the configuration as given against sweep.toml before anything expensive.
+  std::optional<SweepLock> directory_lock;
+  const std::string recorded_configuration = dir + "/sweep.toml";
+  bool recorded = false;
   if (options.rank == 0) {
     prepare_output_dir(dir);
-    check_or_record_configuration(campaign_config, dir, method);
+    directory_lock.emplace(dir);
+    recorded = std::filesystem::exists(recorded_configuration);
+    check_recorded_configuration(campaign_config, dir, method);
   }
-  if (options.barrier) options.barrier();  // the directory and sweep.toml exist for everyone
+  if (options.barrier) options.barrier();  // the directory exists for everyone
 
-  // Whatever every run would otherwise redo (the wave-speed probe), done once for the campaign.
+  // Whatever every run would otherwise redo (the wave-speed probe), done once for the campaign:
+  // part of its identity.
   const Config config =
       method.prepare_campaign ? method.prepare_campaign(campaign_config) : campaign_config;
+  const CampaignIdentity identity = campaign_identity(config, method);
 
   // What is left to do; every rank computes the same list before anyone appends. A failed run is
-  // done (deterministic: it would fail again) unless the caller asks for it again.
-  const CampaignRuns before = read_journals(dir);
+  // done (deterministic: it would fail again) unless the caller asks for it again. An invalid
+  // journal line is no run done: it is reported and its run is done again.
+  const JournalContents journals = read_journals(dir, plan);
+  if (options.rank == 0) {
+    check_journal_identity(journals, identity, Config(config.registry()), dir, recorded);
+    if (!recorded) write_text_file(recorded_configuration, campaign_config.to_toml(true));
+    for (const JournalFile& file : journals.files)
+      if (const std::string warning = invalid_lines_warning(file); !warning.empty())
+        std::fprintf(stderr, "%s\n", warning.c_str());
+  }
+  const CampaignRuns& before = journals.runs;
   const std::size_t failed_before = options.retry_failed ? 0 : before.failed.size();
   std::vector<SweepPoint> pending;
   for (const SweepPoint& p : plan.points)
@@ -210,7 +261,7 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
       pending.push_back(p);
   if (options.barrier) options.barrier();
 
-  Journal journal(fmt::format("{}/journal.{}.jsonl", dir, options.rank));
+  Journal journal(fmt::format("{}/journal.{}.jsonl", dir, options.rank), identity);
   std::atomic<long> local_next{0};
   const long n_pending = static_cast<long>(pending.size());
   std::function<long(void)> next = [&] {
@@ -298,7 +349,7 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
         std::lock_guard<std::mutex> lock(store_mutex);
         if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_store).count() >
             store_interval) {
-          write_store(dir + "/store.h5", plan, read_journals(dir));
+          write_store(dir + "/store.h5", plan, read_journals(dir, plan).runs);
           last_store = std::chrono::steady_clock::now();
         }
       }
@@ -327,7 +378,7 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
   outcome.runs_this_session = pending.size();
   outcome.failures_this_session = std::move(failed_here);
   if (options.rank != 0) return outcome;
-  const CampaignRuns runs = read_journals(dir);
+  const CampaignRuns runs = read_journals(dir, plan).runs;
   outcome.runs_failed = runs.failed.size();
   write_store(dir + "/store.h5", plan, runs);
   const double wall =

@@ -37,7 +37,8 @@ std::size_t journal_lines(const std::string& dir) {
     if (e.path().extension() != ".jsonl") continue;
     std::ifstream in(e.path());
     std::string line;
-    while (std::getline(in, line)) n += !line.empty();
+    while (std::getline(in, line))
+      n += !line.empty() && line.rfind("{\"campaign\"", 0) != 0;  // runs, not the header
   }
   return n;
 }

@@ -435,8 +435,8 @@ TEST(SweepFailures, JournalSuccessSupersedesFailureAndDuplicatesCollapse) {
     return r;
   };
   {
-    compare::Journal rank0(dir + "/journal.0.jsonl");
-    compare::Journal rank1(dir + "/journal.1.jsonl");
+    compare::Journal rank0(dir + "/journal.0.jsonl", {});
+    compare::Journal rank1(dir + "/journal.1.jsonl", {});
     rank0.append(failure(0, "first"));  // run 0: failure, then success in the same journal
     rank0.append(record(0));
     rank1.append(failure(1, "early"));  // run 1: success on rank 0, failure later on rank 1
@@ -444,7 +444,14 @@ TEST(SweepFailures, JournalSuccessSupersedesFailureAndDuplicatesCollapse) {
     rank0.append(failure(2, "a"));  // run 2: failed twice
     rank1.append(failure(2, "b"));
   }
-  const compare::CampaignRuns runs = compare::read_journals(dir);
+  // The plan of these points: one thickness and rate, three realisations (run_id = realisation).
+  MethodRegistry methods;
+  methods.add(dem::dem_method());
+  const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
+  const compare::SweepPlan plan = compare::SweepPlan::from_config(load_config(
+      parameters, std::nullopt,
+      {"sweep.thicknesses=[0.3]", "sweep.strain_rates=[0.05]", "sweep.realizations=3"}));
+  const compare::CampaignRuns runs = compare::read_journals(dir, plan).runs;
   EXPECT_EQ(runs.finished.size(), 2u);
   EXPECT_EQ(runs.finished.count(0), 1u);
   EXPECT_EQ(runs.finished.count(1), 1u);
@@ -540,7 +547,8 @@ TEST(SweepFailures, TwoMpiRanksJournalTheirFailuresAndGoOn) {
     for (const auto& e : std::filesystem::directory_iterator(dir)) {
       if (e.path().extension() != ".jsonl") continue;
       std::ifstream in(e.path());
-      for (std::string line; std::getline(in, line);) n += !line.empty();
+      for (std::string line; std::getline(in, line);)
+        n += !line.empty() && line.rfind("{\"campaign\"", 0) != 0;  // runs, not the header
     }
     return n;
   };

@@ -45,6 +45,8 @@ struct CampaignStatistics {
   std::size_t runs_finished = 0;                     ///< runs found in the journals and the store
   std::size_t runs_failed = 0;                       ///< failed runs (without a finished record)
   std::vector<std::vector<PointStatistics>> points;  ///< [thickness index][rate index]
+  /// One line per journal file with lines skipped as invalid (invalid_lines_warning).
+  std::vector<std::string> journal_warnings;
 };
 
 /// Reads DIR/sweep.toml with `parameters` and the finished runs (journals and store.h5) and

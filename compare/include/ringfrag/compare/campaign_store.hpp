@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ringfrag/common/run_result.hpp"
@@ -93,12 +94,20 @@ FragmentSummary summarize_record(const RunRecord& record);
 /// The record of a run that has just finished.
 RunRecord make_record(const SweepPoint& point, const RunResult& result);
 
-/// Append-only journal of one rank, DIR/journal.<rank>.jsonl: each finished or failed run is one
-/// JSON line, written with a single write() and fsync'ed, so a kill leaves at most one incomplete
-/// last line (cut off when the journal is opened again). Thread-safe.
+/// A campaign's identity: every resolved parameter that can change a result, after the method's
+/// campaign preparation (so the measured wave speed is one of them), as (key, TOML value text) in
+/// declaration order. The first line of every journal, {"campaign": {key: text, …}}, keeps it.
+using CampaignIdentity = std::vector<std::pair<std::string, std::string>>;
+
+/// Append-only journal of one rank, DIR/journal.<rank>.jsonl: the campaign's identity as its first
+/// line, then each finished or failed run as one JSON line, each written with a single write() and
+/// fsync'ed, so a kill leaves at most one incomplete last line (cut off when the journal is opened
+/// again). Thread-safe.
 class Journal {
  public:
-  explicit Journal(const std::string& path);
+  /// Opens the journal at `path`; a new (or empty) one begins with the header line of `identity`.
+  /// A journal of an earlier version (no header) is appended to as it is.
+  Journal(const std::string& path, const CampaignIdentity& identity);
   ~Journal();
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
@@ -112,10 +121,34 @@ class Journal {
   std::mutex mutex_;
 };
 
-/// Every finished and failed run found in DIR's journals, journal by journal in rank order (a
-/// line cut short by a kill is ignored; of several failure lines of one run the last read is
-/// kept).
-CampaignRuns read_journals(const std::string& dir);
+/// What one journal file held.
+struct JournalFile {
+  std::string path;
+  /// The campaign of its header line; empty for a journal written before journals had one.
+  std::optional<std::map<std::string, std::string>> identity;
+  std::size_t run_lines = 0;      ///< lines of runs, valid or not (a line cut short by a kill not)
+  std::size_t invalid_lines = 0;  ///< of those, the ones skipped
+  std::string first_invalid;      ///< "line N: reason" of the first one skipped
+};
+
+/// The runs of DIR's journals and what each journal file held.
+struct JournalContents {
+  CampaignRuns runs;
+  std::vector<JournalFile> files;  ///< in rank order
+};
+
+/// Every finished and failed run found in DIR's journals, journal by journal in rank order, each
+/// line checked against `plan`: a line is valid when it parses, its run_id is one of the plan's,
+/// its thickness, rate, realization and seed are those of that run of the plan, and a finished
+/// run's fragment arrays have one length, finite non-negative masses and known fragment types.
+/// Invalid lines are skipped and counted (their runs are not done); a last line cut short by a
+/// kill is ignored without counting. Of several failure lines of one run the last read is kept.
+/// Never throws for what a file holds (only when a journal cannot be read at all).
+JournalContents read_journals(const std::string& dir, const SweepPlan& plan);
+
+/// The warning about the invalid lines of one journal file: "ringfrag: warning: FILE: N invalid
+/// journal line(s) skipped (the first, line K: REASON)", or empty when it has none.
+std::string invalid_lines_warning(const JournalFile& file);
 
 /// Writes store.h5 atomically from the finished runs (/runs, in run_id order) and the failed ones
 /// (/failed_runs), format version 3.

@@ -1,0 +1,234 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A campaign owns its runs (docs/campaigns.md), through the executable: the journals keep the
+// campaign's identity (the measured wave speed included), so that neither a missing sweep.toml
+// nor another cached wave speed lets another configuration adopt them; journal lines that are no
+// valid record of the plan are reported and their runs redone; a second sweep of a directory is
+// refused while the first lives, and the lock of a dead one is taken over.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ringfrag/common/hdf5_file.hpp"
+#include "support/ringfrag_cli.hpp"
+
+namespace {
+
+// A small ring; one thickness, one rate, three realisations: runs 0, 1, 2 (seeds 1, 2, 3).
+const std::string kSmall =
+    " --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=2 --set run.t_min=0"
+    " --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.05]'"
+    " --set sweep.realizations=3 --set sweep.workers=1";
+
+std::string fresh_dir(const std::string& name) {
+  return ringfrag::testing::scratch_dir("campaign_identity", name);
+}
+
+ringfrag::testing::CliResult run(const std::string& args) {
+  return ringfrag::testing::run_ringfrag_captured(args);
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+void write_lines(const std::string& path, const std::vector<std::string>& lines) {
+  std::ofstream out(path, std::ios::trunc);
+  for (const std::string& line : lines) out << line << "\n";
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+}  // namespace
+
+// Before: with sweep.toml deleted, a sweep with another ring.R took the old runs as its own.
+TEST(CampaignIdentity, AMissingSweepTomlDoesNotLetAnotherRingAdoptTheRuns) {
+  const std::string dir = fresh_dir("missing_toml");
+  ASSERT_EQ(run("sweep" + kSmall + " --out " + dir).status, 0);
+  std::filesystem::remove(dir + "/sweep.toml");
+
+  const auto other = run("sweep" + kSmall + " --set ring.R=9 --out " + dir);
+  EXPECT_EQ(other.status, 2) << other.output;
+  EXPECT_TRUE(contains(other.output, "ring.R = 8.0 there, 9.0 here")) << other.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/sweep.toml")) << "a refused sweep records nothing";
+
+  // The same campaign resumes (nothing left to run) and records sweep.toml again.
+  const auto same = run("sweep" + kSmall + " --out " + dir);
+  EXPECT_EQ(same.status, 0) << same.output;
+  EXPECT_TRUE(contains(same.output, "3 of 3 runs done;")) << same.output;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/sweep.toml"));
+  std::filesystem::remove_all(dir);
+}
+
+// Journals of an earlier version (no header line) and no sweep.toml: nobody can tell whose runs
+// they are, so they are refused; with sweep.toml they are that campaign's.
+TEST(CampaignIdentity, HeaderlessJournalsAreTheCampaignOfSweepToml) {
+  const std::string dir = fresh_dir("legacy");
+  ASSERT_EQ(run("sweep" + kSmall + " --out " + dir).status, 0);
+  std::vector<std::string> lines = lines_of(dir + "/journal.0.jsonl");
+  ASSERT_EQ(lines.size(), 4u);
+  ASSERT_EQ(lines[0].rfind("{\"campaign\":", 0), 0u) << lines[0];
+  lines.erase(lines.begin());
+  write_lines(dir + "/journal.0.jsonl", lines);
+
+  const auto resumed = run("sweep" + kSmall + " --out " + dir);
+  EXPECT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_TRUE(contains(resumed.output, "3 of 3 runs done;")) << resumed.output;
+  EXPECT_EQ(lines_of(dir + "/journal.0.jsonl").size(), 3u) << "nothing run again, no header added";
+
+  std::filesystem::remove(dir + "/sweep.toml");
+  const auto unknown = run("sweep" + kSmall + " --out " + dir);
+  EXPECT_EQ(unknown.status, 2) << unknown.output;
+  EXPECT_TRUE(contains(unknown.output, "runs of an unknown campaign")) << unknown.output;
+  std::filesystem::remove_all(dir);
+}
+
+// Before: resuming with another cached wave speed mixed two wave speeds in one campaign.
+TEST(CampaignIdentity, AnotherCachedWaveSpeedIsAnotherCampaign) {
+  const std::string dir = fresh_dir("wave_speed"), cache = fresh_dir("wave_speed_cache");
+  std::filesystem::create_directories(cache);
+  const std::string env = "RINGFRAG_CACHE_DIR=" + cache + " ";
+  // The shell sets the cache of the one command (the assignment before the binary's path).
+  const auto with_cache = [&](const std::string& args) {
+    ringfrag::testing::CliResult r;
+    const std::string command = env + RINGFRAG_BINARY + " " + args + " --out " + dir + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
+    const int raw = pclose(pipe);
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    return r;
+  };
+  ASSERT_EQ(with_cache("sweep" + kSmall).status, 0);
+  const std::string cache_file = cache + "/wave_speed.json";
+  ASSERT_TRUE(std::filesystem::exists(cache_file));
+  nlohmann::json speeds;
+  std::ifstream(cache_file) >> speeds;
+  ASSERT_FALSE(speeds.empty());
+  for (auto& [key, value] : speeds.items()) value = value.get<double>() * 1.01;
+  std::ofstream(cache_file, std::ios::trunc) << speeds.dump();
+
+  const auto resumed = with_cache("sweep" + kSmall);
+  EXPECT_EQ(resumed.status, 2) << resumed.output;
+  EXPECT_TRUE(contains(resumed.output, "dem.wave_speed =")) << resumed.output;
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(cache);
+}
+
+// Before: run_id 999 counted as a 13th of 12 runs; a line with another thickness or with fragment
+// arrays of different lengths was stored as written.
+TEST(CampaignIdentity, InvalidJournalLinesAreReportedAndTheirRunsRedone) {
+  const std::string dir = fresh_dir("invalid_lines"), whole = fresh_dir("invalid_whole");
+  ASSERT_EQ(run("sweep" + kSmall + " --out " + whole).status, 0);
+  ASSERT_EQ(run("sweep" + kSmall + " --out " + dir).status, 0);
+  std::vector<std::string> lines = lines_of(dir + "/journal.0.jsonl");
+  ASSERT_EQ(lines.size(), 4u);
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    nlohmann::json j = nlohmann::json::parse(lines[k]);
+    switch (j.at("run_id").get<int>()) {
+      case 0:
+        j["run_id"] = 999;
+        break;
+      case 1:
+        j["thickness"] = 0.5;
+        break;
+      default:
+        j["fragment_type"].push_back(0);
+    }
+    lines[k] = j.dump();
+  }
+  write_lines(dir + "/journal.0.jsonl", lines);
+  std::filesystem::remove(dir + "/store.h5");  // it holds the runs as they were written first
+
+  const auto analyzed = run("analyze " + dir);
+  EXPECT_EQ(analyzed.status, 0) << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "journal.0.jsonl: 3 invalid journal lines skipped"))
+      << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "0 of 3 runs done;")) << analyzed.output;
+
+  const auto resumed = run("sweep" + kSmall + " --out " + dir);
+  EXPECT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_TRUE(contains(resumed.output, "3 invalid journal lines skipped")) << resumed.output;
+  EXPECT_TRUE(contains(resumed.output, "3 of 3 runs done;")) << resumed.output;
+  EXPECT_EQ(lines_of(dir + "/journal.0.jsonl").size(), 7u) << "each run once more";
+  // The redone runs are the runs of the campaign, bit for bit.
+  ringfrag::Hdf5File a(whole + "/store.h5", ringfrag::Hdf5File::Mode::read);
+  ringfrag::Hdf5File b(dir + "/store.h5", ringfrag::Hdf5File::Mode::read);
+  EXPECT_EQ(a.read_integers("/runs/run_id"), b.read_integers("/runs/run_id"));
+  EXPECT_EQ(a.read_doubles("/runs/thickness"), b.read_doubles("/runs/thickness"));
+  EXPECT_EQ(a.read_doubles("/fragments/mass"), b.read_doubles("/fragments/mass"));
+  EXPECT_EQ(a.read_integers("/fragments/type"), b.read_integers("/fragments/type"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(whole);
+}
+
+// Before: two sweeps started at once in one directory both ran everything.
+TEST(CampaignIdentity, ASecondSweepIsRefusedWhileTheFirstRunsAndADeadOnesLockIsTakenOver) {
+  const std::string dir = fresh_dir("lock");
+  const std::string many = kSmall + " --set sweep.realizations=12";
+  const pid_t first = fork();
+  if (first == 0) {
+    execl("/bin/sh", "sh", "-c",
+          (std::string("exec ") + RINGFRAG_BINARY + " sweep" + many + " --out " + dir +
+           " > /dev/null 2>&1")
+              .c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for the first to have begun its runs (its journal exists: it holds the lock).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+  while (!std::filesystem::exists(dir + "/journal.0.jsonl") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const auto second = run("sweep" + many + " --out " + dir);
+  int status = 0;
+  const bool first_still_running = waitpid(first, &status, WNOHANG) == 0;
+  EXPECT_EQ(second.status, 2) << second.output;
+  EXPECT_TRUE(contains(second.output, "is being swept by process " + std::to_string(first)))
+      << second.output;
+  ASSERT_TRUE(first_still_running) << "the first sweep ended before the second was tried";
+
+  // Killed hard, the first leaves its lock file; the next sweep takes it over and finishes.
+  kill(first, SIGKILL);
+  waitpid(first, &status, 0);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/sweep.lock"));
+  const auto resumed = run("sweep" + many + " --out " + dir);
+  EXPECT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_TRUE(contains(resumed.output, "12 of 12 runs done;")) << resumed.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/sweep.lock")) << "released at the end";
+  std::filesystem::remove_all(dir);
+}
+
+// A lock file naming a process that no longer exists (no flock held on it) is taken over.
+TEST(CampaignIdentity, AStaleLockFileIsTakenOver) {
+  const std::string dir = fresh_dir("stale_lock");
+  std::filesystem::create_directories(dir);
+  const pid_t gone = fork();
+  if (gone == 0) _exit(0);
+  waitpid(gone, nullptr, 0);
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  std::ofstream(dir + "/sweep.lock")
+      << nlohmann::json{{"host", host}, {"pid", static_cast<long>(gone)}}.dump() << "\n";
+  const auto swept = run("sweep" + kSmall + " --out " + dir);
+  EXPECT_EQ(swept.status, 0) << swept.output;
+  EXPECT_TRUE(contains(swept.output, "3 of 3 runs done;")) << swept.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/sweep.lock"));
+  std::filesystem::remove_all(dir);
+}
