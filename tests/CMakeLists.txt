@@ -64,6 +64,15 @@ add_dependencies(test_sweep_failures ringfrag)
 # a campaign owns its runs: identity in the journals, journal lines checked, the directory lock
 ringfrag_add_test(test_campaign_identity unit/test_campaign_identity.cpp LIBS ringfrag_common)
 add_dependencies(test_campaign_identity ringfrag)
+# the configuration and journal readers on random and mutated inputs (fixed seed)
+if(RINGFRAG_FEM)
+  ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp
+    LIBS ringfrag_compare ringfrag_dem ringfrag_fem)
+  target_compile_definitions(test_fuzz_readers PRIVATE RINGFRAG_HAVE_FEM)
+else()
+  ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp LIBS ringfrag_compare ringfrag_dem)
+endif()
+add_dependencies(test_fuzz_readers ringfrag)
 # the comparison harness: arms, verdicts, synthetic campaigns, and `ringfrag compare` end to end
 ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_compare ringfrag_dem)
 add_dependencies(test_comparison ringfrag)
