@@ -6,11 +6,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
+#include "ringfrag/common/errors.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
@@ -241,7 +244,9 @@ void read_journal_file(const std::filesystem::path& path, const SweepPlan& plan,
                        JournalFile& file) {
   std::error_code status;
   if (!std::filesystem::is_regular_file(path, status))
-    throw std::runtime_error("cannot read the sweep journal " + path.string() + ": not a file");
+    throw ConfigError("--out", fmt::format("{} is not a file, so not a sweep journal; remove it or "
+                                           "use another --out directory",
+                                           path.string()));
   const std::string text = read_whole_file(path);
   std::size_t begin = 0, number = 0;
   while (begin < text.size()) {
@@ -312,7 +317,9 @@ Journal::Journal(const std::string& path, const CampaignIdentity& identity) : pa
     if (keep != text.size()) std::filesystem::resize_file(path, keep);
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot open the sweep journal " + path);
+  if (fd_ < 0)
+    throw std::runtime_error(
+        fmt::format("cannot open the sweep journal {}: {}", path, std::strerror(errno)));
   struct stat file_status {};
   if (::fstat(fd_, &file_status) == 0 && file_status.st_size == 0) {
     try {

@@ -222,36 +222,59 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
                       fmt::format("method {} has no time-step safety factor to halve; set it to "
                                   "false",
                                   method.name));
+  // The set-up's errors are agreed between the ranks (SweepOptions::agree, collective like a
+  // barrier): every rank ends with the same one, said once by rank 0, and no MPI abort.
+  auto agreed = [&options](const std::function<void()>& step) {
+    std::exception_ptr failure;
+    try {
+      step();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    if (options.agree)
+      options.agree(failure);
+    else if (failure)
+      std::rethrow_exception(failure);
+  };
+
   // Rank 0 owns the directory for the whole sweep (a second sweep of it is refused) and checks
   // the configuration as given against sweep.toml before anything expensive.
   std::optional<SweepLock> directory_lock;
   const std::string recorded_configuration = dir + "/sweep.toml";
   bool recorded = false;
-  if (options.rank == 0) {
+  agreed([&] {
+    if (options.rank != 0) return;
     prepare_output_dir(dir);
     directory_lock.emplace(dir);
     recorded = std::filesystem::exists(recorded_configuration);
     check_recorded_configuration(campaign_config, dir, method);
-  }
-  if (options.barrier) options.barrier();  // the directory exists for everyone
+  });  // the directory exists for everyone
 
-  // Whatever every run would otherwise redo (the wave-speed probe), done once for the campaign:
-  // part of its identity.
-  const Config config =
-      method.prepare_campaign ? method.prepare_campaign(campaign_config) : campaign_config;
-  const CampaignIdentity identity = campaign_identity(config, method);
-
-  // What is left to do; every rank computes the same list before anyone appends. A failed run is
-  // done (deterministic: it would fail again) unless the caller asks for it again. An invalid
-  // journal line is no run done: it is reported and its run is done again.
-  const JournalContents journals = read_journals(dir, plan);
-  if (options.rank == 0) {
-    check_journal_identity(journals, identity, Config(config.registry()), dir, recorded);
-    if (!recorded) write_text_file(recorded_configuration, campaign_config.to_toml(true));
-    for (const JournalFile& file : journals.files)
-      if (const std::string warning = invalid_lines_warning(file); !warning.empty())
-        std::fprintf(stderr, "%s\n", warning.c_str());
-  }
+  std::optional<Config> prepared;
+  CampaignIdentity identity;
+  JournalContents journals;
+  std::optional<Journal> journal;
+  agreed([&] {
+    // Whatever every run would otherwise redo (the wave-speed probe), done once for the
+    // campaign: part of its identity.
+    prepared = method.prepare_campaign ? method.prepare_campaign(campaign_config) : campaign_config;
+    identity = campaign_identity(*prepared, method);
+    // What is left to do; every rank computes the same list before anyone appends. A failed run
+    // is done (deterministic: it would fail again) unless the caller asks for it again. An
+    // invalid journal line is no run done: it is reported and its run is done again.
+    journals = read_journals(dir, plan);
+    if (options.rank == 0) {
+      check_journal_identity(journals, identity, Config(prepared->registry()), dir, recorded);
+      if (!recorded) write_text_file(recorded_configuration, campaign_config.to_toml(true));
+      for (const JournalFile& file : journals.files)
+        if (const std::string warning = invalid_lines_warning(file); !warning.empty())
+          std::fprintf(stderr, "%s\n", warning.c_str());
+    }
+  });
+  // Every rank's journal opens only once every check passed (rank 0 wrote its header first).
+  agreed([&] { journal.emplace(fmt::format("{}/journal.{}.jsonl", dir, options.rank), identity); });
+  if (options.started) options.started();
+  const Config& config = *prepared;
   const CampaignRuns& before = journals.runs;
   const std::size_t failed_before = options.retry_failed ? 0 : before.failed.size();
   std::vector<SweepPoint> pending;
@@ -261,7 +284,6 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
       pending.push_back(p);
   if (options.barrier) options.barrier();
 
-  Journal journal(fmt::format("{}/journal.{}.jsonl", dir, options.rank), identity);
   std::atomic<long> local_next{0};
   const long n_pending = static_cast<long>(pending.size());
   std::function<long(void)> next = [&] {
@@ -286,7 +308,7 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
     const Config run_config = plan.run_config(config, point);
     const Attempt attempt = attempt_run(method, run_config);
     if (attempt.result) {
-      journal.append(make_record(point, *attempt.result));
+      journal->append(make_record(point, *attempt.result));
       return std::nullopt;
     }
     FailedRun failed{point, attempt.failure, std::nullopt, 0.0};
@@ -296,14 +318,14 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
       if (retry.result) {
         RunRecord record = make_record(point, *retry.result);
         record.time_step_factor = kRetryTimeStepFactor;
-        journal.append(record);
+        journal->append(record);
         return std::nullopt;
       }
       failed.retry = retry.failure;
     }
     failed.wall_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    journal.append(failed);
+    journal->append(failed);
     return failed;
   };
 

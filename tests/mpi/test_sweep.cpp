@@ -159,3 +159,17 @@ TEST(Sweep, RefusedUnderMpiSaysWhyOnce) {
                                                                << r.output;
   std::filesystem::remove_all(dir);
 }
+
+// A journal that is a directory is input the user can fix: status 2 naming it (it was an unnamed
+// stream error with status 1).
+TEST(Sweep, AJournalThatIsADirectoryIsNamed) {
+  const std::string dir = fresh_dir("journal_dir");
+  std::filesystem::create_directories(dir + "/journal.0.jsonl");
+  const ringfrag::testing::CliResult r = ringfrag::testing::run_ringfrag_captured(
+      "sweep --set ring.R=12 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.01]' "
+      "--set sweep.realizations=1 --out " +
+      dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(dir + "/journal.0.jsonl is not a file"), std::string::npos) << r.output;
+  std::filesystem::remove_all(dir);
+}
