@@ -124,17 +124,20 @@ void add_calibrate_command(CLI::App& app) {
     const Config config = options->load();
     const Method& ref = methods().find(*reference, "--reference");
     const Method& tgt = methods().find(*target, "--target");
+    // Refused before the measurement, not after it.
+    if (world_rank() == 0) claim_output_dir(options->output_dir, OutputKind::calibration);
     install_stop_handlers();
     const compare::Calibration c =
         compare::calibrate(config, ref, tgt, Communicator::world, print_calibration_line);
     const nlohmann::json document = compare::to_json(c);
     store_cached_document("calibration.json", c.cache_key, document);
     if (world_rank() != 0) return;
-    std::filesystem::create_directories(options->output_dir);
-    write_text_file(options->output_dir + "/config.toml", config.to_toml(true));
-    write_json_file(options->output_dir + "/calibration.json", document);
-    write_text_file(options->output_dir + "/calibration.md",
+    OutputStage stage(options->output_dir, {"config.toml", "calibration.json", "calibration.md"});
+    write_text_file(stage.path() + "/config.toml", config.to_toml(true));
+    write_json_file(stage.path() + "/calibration.json", document);
+    write_text_file(stage.path() + "/calibration.md",
                     markdown(c, compare::material_probe_from_config(config)));
+    stage.publish();
     const auto& a = document["agreement"];
     fmt::print(
         "ringfrag calibrate: {} to {}: E {:+.2f} %, nu {:+.4f}, v_e {:+.2f} %, strength {:+.2f} "

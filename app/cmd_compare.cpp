@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "app.hpp"
+#include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/comparison.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
@@ -26,6 +27,7 @@ struct CompareOptions {
 
 void run_point_comparison(const Config& config, const std::vector<compare::Arm>& arms,
                           const std::string& dir) {
+  claim_output_dir(dir, OutputKind::comparison);  // its point/<arm> directories hold runs
   std::vector<compare::ArmRun> runs;
   for (const compare::Arm& arm : arms) {
     std::cout << fmt::format("ringfrag compare: {} ({}) at dR/R = {}, rate {} ...\n", arm.name,

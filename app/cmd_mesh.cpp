@@ -19,8 +19,11 @@ namespace {
 void run_mesh(const RunOptions& options) {
   const Config config = options.load();
   const MeshParameters parameters = MeshParameters::from_config(config);
-  prepare_output_dir(options.output_dir);
-  const std::string dir = options.output_dir + "/";
+  claim_output_dir(options.output_dir, OutputKind::mesh);
+  // The files appear together, when all are written (a failure leaves the directory as it was).
+  OutputStage stage(options.output_dir,
+                    {"config.toml", "mesh.h5", "mesh.xdmf", "mesh.png", "summary.json"});
+  const std::string dir = stage.path() + "/";
   write_text_file(dir + "config.toml", config.to_toml(true));
 
   const auto start = std::chrono::steady_clock::now();
@@ -29,12 +32,9 @@ void run_mesh(const RunOptions& options) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   {
-    AtomicFile h5(dir + "mesh.h5");
-    {
-      Hdf5File file(h5.temporary_path(), Hdf5File::Mode::create);
-      write_mesh(file, "/mesh", mesh);
-    }
-    h5.commit();
+    Hdf5File file(dir + "mesh.h5", Hdf5File::Mode::create);
+    write_mesh(file, "/mesh", mesh);
+    file.close();
   }
   XdmfGrid grid;
   grid.name = "mesh";
@@ -66,6 +66,7 @@ void run_mesh(const RunOptions& options) {
       {"wall_time_s", wall},
   };
   write_json_file(dir + "summary.json", summary);
+  stage.publish();
   std::cout << fmt::format(
       "ringfrag mesh: {} cells, {} links, kept area {:.6g} of {:.6g} (dropped {:.2e}), "
       "meshed in {:.3f} s; results in {}\n",

@@ -36,7 +36,7 @@ void run_method_command(const Method& method, const RunOptions& options) {
   const Config config =
       calibrated_config(method, options.load(), Communicator::world, options.overrides);
   const bool root = world_rank() == 0;
-  if (root) begin_run_files(options.output_dir, config);
+  if (root) begin_run_files(options.output_dir);
   RunControl control;
   control.progress = isatty(fileno(stderr)) != 0;
   // Ctrl-C / SIGTERM: finish the current step, leave no results, exit with status 130.

@@ -37,6 +37,13 @@ if(RINGFRAG_FEM)
   target_compile_definitions(test_cli PRIVATE RINGFRAG_HAVE_FEM)
 endif()
 
+# failed writes at every output file (RINGFRAG_FAIL_WRITE), directory ownership
+ringfrag_add_test(test_output_faults unit/test_output_faults.cpp LIBS ringfrag_common)
+add_dependencies(test_output_faults ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_output_faults PRIVATE RINGFRAG_HAVE_FEM)
+endif()
+
 # dem/
 ringfrag_add_test(test_beam_law unit/test_beam_law.cpp LIBS ringfrag_dem)
 ringfrag_add_test(test_gear unit/test_gear.cpp LIBS ringfrag_dem)

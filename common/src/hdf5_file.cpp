@@ -5,6 +5,8 @@
 
 #include <stdexcept>
 
+#include "ringfrag/common/output_dir.hpp"
+
 namespace ringfrag {
 
 namespace {
@@ -23,18 +25,44 @@ hid_t link_creation_plist() {
 
 Hdf5File::Hdf5File(const std::string& path, Mode mode) : path_(path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions
-  file_ = mode == Mode::create ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
-                               : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  // Closing the file closes whatever is still open in it: no id outlives the file.
+  H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+  if (mode == Mode::create) {
+    // Built in memory (no backing store): HDF5 never writes to the disk, so a full disk cannot
+    // fail inside it (nor later, when the library shuts down); close() writes the image.
+    H5Pset_fapl_core(fapl, std::size_t{1} << 20, 0);
+    file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  } else {
+    file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl);
+  }
+  H5Pclose(fapl);
   if (file_ < 0) throw std::runtime_error("HDF5: cannot open " + path);
+  creating_ = mode == Mode::create;
 }
 
 Hdf5File::~Hdf5File() {
-  close();
+  // Not closed by close(): an exception is on its way; nothing is written.
+  if (file_ >= 0) H5Fclose(file_);
 }
 
 void Hdf5File::close() {
-  if (file_ >= 0) H5Fclose(file_);
-  file_ = -1;
+  if (file_ < 0) return;
+  const hid_t file = file_;
+  file_ = -1;  // closed once, whatever happens below
+  if (!creating_) {
+    check(H5Fclose(file), "cannot close " + path_);
+    return;
+  }
+  // The image is complete only once the metadata cache is flushed into it.
+  const herr_t flushed = H5Fflush(file, H5F_SCOPE_GLOBAL);
+  const ssize_t size = flushed < 0 ? -1 : H5Fget_file_image(file, nullptr, 0);
+  std::vector<char> image(size > 0 ? static_cast<std::size_t>(size) : 0);
+  const ssize_t copied = size > 0 ? H5Fget_file_image(file, image.data(), image.size()) : -1;
+  const herr_t closed = H5Fclose(file);
+  if (size <= 0 || copied != size || closed < 0)
+    throw std::runtime_error("HDF5: cannot complete " + path_);
+  write_file(path_, image.data(), image.size());
 }
 
 template <typename T>

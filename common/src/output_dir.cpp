@@ -1,10 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ringfrag/common/output_dir.hpp"
 
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <system_error>
 
 #include "ringfrag/common/config.hpp"
@@ -19,6 +27,50 @@ void prepare_output_dir(const std::string& dir) {
                                    (ec ? ": " + ec.message() : std::string()));
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kMarker = ".ringfrag";
+/// The staging directory of an OutputStage, inside the directory it publishes to.
+constexpr const char* kStage = ".stage.tmp";
+
+/// The name a file will have once published: a file written into a stage is reported under
+/// the name the user will look for.
+std::string published_name(const std::string& path) {
+  const std::string stage = std::string("/") + kStage + "/";
+  const auto at = path.find(stage);
+  return at == std::string::npos ? path : path.substr(0, at) + "/" + path.substr(at + stage.size());
+}
+
+[[noreturn]] void throw_write_error(const std::string& path, int error) {
+  throw std::runtime_error("cannot write " + published_name(path) + ": " + std::strerror(error));
+}
+
+/// The test hook: RINGFRAG_FAIL_WRITE=<substring> fails every file whose name contains it.
+bool write_fault_injected(const std::string& path) {
+  const char* pattern = std::getenv("RINGFRAG_FAIL_WRITE");
+  return pattern && *pattern && published_name(path).find(pattern) != std::string::npos;
+}
+
+/// fsync of a file or directory; returns 0 or the errno.
+int sync_path(const std::string& path, int flags) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) return errno;
+  int error = ::fsync(fd) == 0 ? 0 : errno;
+  if (::close(fd) != 0 && error == 0) error = errno;
+  return error;
+}
+
+void sync_directory_of(const std::string& path) {
+  // The rename is durable once the directory is synced; a file system that cannot sync a
+  // directory (EINVAL) still has the file complete under its final name.
+  const fs::path parent = fs::path(path).parent_path();
+  sync_path(parent.empty() ? "." : parent.string(), O_RDONLY | O_DIRECTORY);
+}
+
+}  // namespace
+
 AtomicFile::AtomicFile(std::string final_path)
     : final_(std::move(final_path)), temporary_(final_ + ".tmp") {}
 
@@ -27,25 +79,151 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::commit() {
+  if (write_fault_injected(final_)) {
+    std::remove(temporary_.c_str());
+    throw_write_error(final_, ENOSPC);
+  }
+  if (const int error = sync_path(temporary_, O_RDONLY)) {
+    std::remove(temporary_.c_str());
+    throw_write_error(final_, error);
+  }
   std::error_code ec;
-  std::filesystem::rename(temporary_, final_, ec);
-  if (ec) throw std::runtime_error("cannot move " + temporary_ + " into place: " + ec.message());
+  fs::rename(temporary_, final_, ec);
+  if (ec) {
+    std::remove(temporary_.c_str());
+    throw std::runtime_error("cannot move " + temporary_ + " into place: " + ec.message());
+  }
   committed_ = true;
+  sync_directory_of(final_);
+}
+
+void write_file(const std::string& path, const void* data, std::size_t size) {
+  AtomicFile file(path);
+  const int fd =
+      ::open(file.temporary_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw_write_error(path, errno);
+  const char* p = static_cast<const char*>(data);
+  std::size_t left = size;
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int error = n < 0 ? errno : EIO;
+      ::close(fd);
+      throw_write_error(path, error);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) throw_write_error(path, errno);
+  file.commit();
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  AtomicFile file(path);
-  {
-    std::ofstream out(file.temporary_path());
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + path);
-  }
-  file.commit();
+  write_file(path, text.data(), text.size());
 }
 
 void write_json_file(const std::string& path, const nlohmann::json& document) {
   write_text_file(path, document.dump(2) + "\n");
+}
+
+// --- output directories
+
+std::string output_kind_name(OutputKind kind) {
+  switch (kind) {
+    case OutputKind::run:
+      return "run";
+    case OutputKind::campaign:
+      return "campaign";
+    case OutputKind::comparison:
+      return "comparison";
+    case OutputKind::calibration:
+      return "calibration";
+    case OutputKind::mesh:
+      return "mesh";
+  }
+  return "?";
+}
+
+namespace {
+
+/// What `dir` holds, and the file that tells; nothing for an empty or unknown directory.
+std::optional<std::pair<OutputKind, std::string>> held_kind(const fs::path& dir) {
+  std::error_code ec;
+  if (std::ifstream in(dir / kMarker); in) {
+    std::string name;
+    std::getline(in, name);
+    for (OutputKind k : {OutputKind::run, OutputKind::campaign, OutputKind::comparison,
+                         OutputKind::calibration, OutputKind::mesh})
+      if (name == output_kind_name(k)) return std::pair{k, std::string(kMarker)};
+  }
+  // Directories written before the marker existed.
+  if (fs::exists(dir / "sweep.toml", ec)) return std::pair{OutputKind::campaign, "sweep.toml"};
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("journal.", 0) == 0 && entry.path().extension() == ".jsonl")
+      return std::pair{OutputKind::campaign, name};
+  }
+  for (const auto& [file, kind] : std::vector<std::pair<std::string, OutputKind>>{
+           {"compare.toml", OutputKind::comparison},
+           {"calibration.json", OutputKind::calibration},
+           {"mesh.h5", OutputKind::mesh},
+           {"run.h5", OutputKind::run},
+           {"summary.json", OutputKind::run}})
+    if (fs::exists(dir / file, ec)) return std::pair{kind, file};
+  return std::nullopt;
+}
+
+}  // namespace
+
+void claim_output_dir(const std::string& dir, OutputKind kind) {
+  prepare_output_dir(dir);
+  const auto held = held_kind(dir);
+  if (held && held->first != kind)
+    throw ConfigError("--out", fmt::format("{} holds a {} ({}); use another --out directory", dir,
+                                           output_kind_name(held->first), held->second));
+  if (!held || held->second != kMarker)
+    write_text_file((fs::path(dir) / kMarker).string(), output_kind_name(kind) + "\n");
+}
+
+// --- stages
+
+OutputStage::OutputStage(std::string dir, std::vector<std::string> owned_names)
+    : dir_(std::move(dir)),
+      stage_((fs::path(dir_) / kStage).string()),
+      owned_names_(std::move(owned_names)) {
+  std::error_code ec;
+  fs::remove_all(stage_, ec);  // left by a process that was killed
+  fs::create_directories(stage_, ec);
+  if (ec) throw std::runtime_error("cannot create " + stage_ + ": " + ec.message());
+}
+
+OutputStage::~OutputStage() {
+  std::error_code ec;
+  fs::remove_all(stage_, ec);
+}
+
+void OutputStage::publish() {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(stage_))
+    names.push_back(entry.path().filename().string());
+  // summary.json last: a directory that has it has the rest of the result.
+  std::sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
+    return std::pair(a == "summary.json", a) < std::pair(b == "summary.json", b);
+  });
+  for (const std::string& name : names) {
+    std::error_code ec;
+    fs::rename(fs::path(stage_) / name, fs::path(dir_) / name, ec);
+    if (ec)
+      throw std::runtime_error("cannot move " + (fs::path(dir_) / name).string() +
+                               " into place: " + ec.message());
+  }
+  for (const std::string& name : owned_names_) {
+    if (std::find(names.begin(), names.end(), name) != names.end()) continue;
+    std::error_code ec;
+    fs::remove(fs::path(dir_) / name, ec);  // a file of the previous result this one lacks
+  }
+  sync_path(dir_, O_RDONLY | O_DIRECTORY);
 }
 
 namespace {

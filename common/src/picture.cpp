@@ -98,13 +98,28 @@ void draw_cells_png(const std::string& path, const RingMesh& mesh, const std::ve
   }
 
   cairo_surface_flush(surface);
-  AtomicFile file(path);
-  const cairo_status_t status = cairo_surface_write_to_png(surface, file.temporary_path().c_str());
   cairo_destroy(cr);
+  try {
+    write_png_file(path, surface);
+  } catch (...) {
+    cairo_surface_destroy(surface);
+    throw;
+  }
   cairo_surface_destroy(surface);
+}
+
+void write_png_file(const std::string& path, cairo_surface_t* surface) {
+  std::string png;
+  const cairo_status_t status = cairo_surface_write_to_png_stream(
+      surface,
+      [](void* closure, const unsigned char* data, unsigned int length) {
+        static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+        return CAIRO_STATUS_SUCCESS;
+      },
+      &png);
   if (status != CAIRO_STATUS_SUCCESS)
     throw std::runtime_error("cannot write " + path + ": " + cairo_status_to_string(status));
-  file.commit();
+  write_file(path, png.data(), png.size());
 }
 
 void draw_mesh_png(const std::string& path, const RingMesh& mesh) {

@@ -13,19 +13,23 @@
 
 namespace ringfrag {
 
-void begin_run_files(const std::string& dir, const Config& config) {
-  prepare_output_dir(dir);
-  write_text_file(dir + "/config.toml", config.to_toml(true));
+void begin_run_files(const std::string& dir) {
+  claim_output_dir(dir, OutputKind::run);
 }
 
-double write_run_files(const std::string& dir, const Config& config, const RunResult& result) {
+double write_run_files(const std::string& run_dir, const Config& config, const RunResult& result) {
   const auto start = std::chrono::steady_clock::now();
+  // Written into a stage and published together: a failure leaves the directory as it was, and
+  // a completed run replaces every file of the previous one.
+  OutputStage stage(run_dir, {"config.toml", "run.h5", "run.xdmf", "fragments.xdmf",
+                              "fragments.png", "summary.json"});
+  const std::string& dir = stage.path();
+  write_text_file(dir + "/config.toml", config.to_toml(true));
   const RingMesh& mesh = *result.mesh;
   const RunSummary& s = result.summary;
   nlohmann::json summary = to_json(s);
   {
-    AtomicFile file(dir + "/run.h5");
-    Hdf5File h5(file.temporary_path(), Hdf5File::Mode::create);
+    Hdf5File h5(dir + "/run.h5", Hdf5File::Mode::create);
     write_mesh(h5, "/mesh", mesh);
     if (result.method_output) result.method_output->write_h5(h5);
     write_fragment_table(h5, result.fragments);
@@ -44,7 +48,6 @@ double write_run_files(const std::string& dir, const Config& config, const RunRe
     h5.set_attribute("/", "method", s.method);
     h5.set_attribute("/", "summary", summary.dump());
     h5.close();
-    file.commit();
   }
   if (result.method_output) result.method_output->write_xdmf(dir, mesh);
   XdmfGrid final_grid;
@@ -66,6 +69,7 @@ double write_run_files(const std::string& dir, const Config& config, const RunRe
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary["wall_time_s"] = s.performance.wall_time_s + seconds;
   write_json_file(dir + "/summary.json", summary);
+  stage.publish();
   return seconds;
 }
 

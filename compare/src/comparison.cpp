@@ -245,7 +245,7 @@ std::size_t reference_arm(const std::vector<Arm>& arms, const ComparisonParamete
 // --- the campaigns
 
 void begin_comparison(const std::string& dir, const Config& config) {
-  prepare_output_dir(dir);
+  claim_output_dir(dir, OutputKind::comparison);
   write_text_file(dir + "/compare.toml", config.to_toml(true));
 }
 // --------------------------------------------------------------------------------
@@ -609,7 +609,7 @@ ArmRun run_arm_point(const Arm& arm, const Config& run_config, const MethodRegis
     return run;
   }
   const Method& method = methods.find(arm.method, arm_key(arm.name, "method"));
-  begin_run_files(dir, run_config);
+  begin_run_files(dir);
   RunControl control;
   control.keep_outputs = true;
   control.communicator = Communicator::self;

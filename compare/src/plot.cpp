@@ -1216,12 +1216,7 @@ void write_png(const std::string& path, int width, int height, const std::string
     throw std::runtime_error(fmt::format("{}: drawing {} failed: {}", who, path,
                                          cairo_status_to_string(cairo_status(cr.get()))));
   cairo_surface_flush(surface.get());
-  AtomicFile file(path);
-  const cairo_status_t status =
-      cairo_surface_write_to_png(surface.get(), file.temporary_path().c_str());
-  if (status != CAIRO_STATUS_SUCCESS)
-    throw std::runtime_error("cannot write " + path + ": " + cairo_status_to_string(status));
-  file.commit();
+  write_png_file(path, surface.get());
 }
 
 }  // namespace

@@ -88,9 +88,8 @@ std::map<std::size_t, FailedRun> read_failed_runs(const Hdf5File& h5) {
 }  // namespace
 
 void write_store(const std::string& path, const SweepPlan& plan, const CampaignRuns& runs) {
-  AtomicFile file(path);
   {
-    Hdf5File h5(file.temporary_path(), Hdf5File::Mode::create);
+    Hdf5File h5(path, Hdf5File::Mode::create);
     std::vector<std::int64_t> offset{0}, n_fragments, n_links_broken;
     std::vector<double> mean_cell_mass, mass, wall, time_step_factor;
     std::vector<std::int32_t> type;
@@ -130,8 +129,8 @@ void write_store(const std::string& path, const SweepPlan& plan, const CampaignR
     h5.write("/grid/strain_rates", plan.rates);
     h5.set_attribute("/grid", "realizations", static_cast<std::int64_t>(plan.realizations));
     h5.set_attribute("/grid", "seed", static_cast<std::int64_t>(plan.base_seed));
+    h5.close();  // store.h5 appears, complete, here
   }
-  file.commit();
 }
 
 CampaignRuns read_store(const std::string& path) {

@@ -190,7 +190,7 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
                                   "false",
                                   method.name));
   if (options.rank == 0) {
-    prepare_output_dir(dir);
+    claim_output_dir(dir, OutputKind::campaign);
     check_or_record_configuration(campaign_config, dir, method);
   }
   if (options.barrier) options.barrier();  // the directory and sweep.toml exist for everyone

@@ -10,6 +10,7 @@
 
 namespace ringfrag {
 
+/// Mode::create builds the file in memory and writes it on close(), as AtomicFile does.
 class Hdf5File {
  public:
   enum class Mode { create, read };
@@ -41,6 +42,9 @@ class Hdf5File {
   std::string read_text(const std::string& name) const;
   bool exists(const std::string& name) const;
 
+  /// For a file opened with Mode::create: writes it, atomically (the file appears under its
+  /// name, complete, only here; a failure throws std::runtime_error naming the file and the
+  /// reason). A file destroyed without close() — an exception on its way — is not written.
   void close();
 
  private:
@@ -49,6 +53,7 @@ class Hdf5File {
                    std::int64_t memory_type);
   std::int64_t file_ = -1;
   std::string path_;
+  bool creating_ = false;
 };
 
 }  // namespace ringfrag

@@ -1,19 +1,37 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Results are written so that an interrupted run never leaves a corrupt file: each file is
-// written to "<name>.tmp" and renamed into place only when complete (rename is atomic on POSIX).
+// Results are written so that a failed or interrupted command never leaves a corrupt file: each
+// file is written to "<name>.tmp", every write checked, synced, and renamed into place only when
+// complete (rename is atomic on POSIX). A failed write removes its temporary and throws
+// std::runtime_error naming the file and the reason. Commands whose files belong together (a run,
+// a mesh, a calibration) write them into an OutputStage and publish them together at the end, so
+// that a failure leaves their directory as it was. Each output directory is marked with the kind
+// of result it holds (.ringfrag), so that one command never overwrites another's files.
 #pragma once
 
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace ringfrag {
 
 /// Creates `dir` (and parents) if needed; throws ConfigError("--out", ...) if impossible.
 void prepare_output_dir(const std::string& dir);
 
+/// What an output directory holds; its name is the one line of the marker file DIR/.ringfrag.
+enum class OutputKind { run, campaign, comparison, calibration, mesh };
+std::string output_kind_name(OutputKind kind);
+
+/// Creates `dir` if needed and marks it as holding `kind`. A directory that holds another kind
+/// (by its marker or, written before markers existed, by its files: sweep.toml or journals, a
+/// campaign; compare.toml, a comparison; calibration.json, a calibration; mesh.h5, a mesh;
+/// run.h5 or summary.json, a run) is refused with ConfigError("--out", …).
+void claim_output_dir(const std::string& dir, OutputKind kind);
+
 /// A file that appears under its final name only on commit(); otherwise its temporary is
-/// removed when the object dies.
+/// removed when the object dies. commit() syncs the temporary and renames it; it is also where
+/// the test hook RINGFRAG_FAIL_WRITE=<substring> makes the write of every file whose final name
+/// contains the substring fail as on a full disk (docs/output.md).
 class AtomicFile {
  public:
   explicit AtomicFile(std::string final_path);
@@ -30,10 +48,32 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+/// Writes `size` bytes as the file `path`, atomically (through AtomicFile), every write checked.
+void write_file(const std::string& path, const void* data, std::size_t size);
 /// Writes a text file atomically.
 void write_text_file(const std::string& path, const std::string& text);
 /// Writes a JSON document (indented) atomically.
 void write_json_file(const std::string& path, const nlohmann::json& document);
+
+/// The files of one result (a run, a mesh, a calibration) written together: they are written
+/// into path() (a staging directory inside `dir`) and moved into `dir` only by publish(), which
+/// also removes those of `owned_names` (the files such a result can have) that this one did not
+/// write. Without publish() — a failure or an interruption — the stage is removed and `dir`
+/// keeps its previous contents.
+class OutputStage {
+ public:
+  OutputStage(std::string dir, std::vector<std::string> owned_names);
+  ~OutputStage();
+  OutputStage(const OutputStage&) = delete;
+  OutputStage& operator=(const OutputStage&) = delete;
+  const std::string& path() const { return stage_; }
+  void publish();
+
+ private:
+  std::string dir_;
+  std::string stage_;
+  std::vector<std::string> owned_names_;
+};
 
 /// A measured number (such as a wave speed) kept in a small JSON cache under `key`:
 /// $RINGFRAG_CACHE_DIR/wave_speed.json, else $XDG_CACHE_HOME/ringfrag/, else ~/.cache/ringfrag/.

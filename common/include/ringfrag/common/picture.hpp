@@ -9,7 +9,13 @@
 
 #include "ringfrag/common/ring_mesh.hpp"
 
+struct _cairo_surface;  // cairo_surface_t
+
 namespace ringfrag {
+
+/// Encodes `surface` as PNG in memory (cairo's status checked) and writes it with write_file:
+/// atomically, every write checked; failures throw std::runtime_error naming `path`.
+void write_png_file(const std::string& path, _cairo_surface* surface);
 
 struct Rgb {
   double r = 0, g = 0, b = 0;  ///< in [0, 1]

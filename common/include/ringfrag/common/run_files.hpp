@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The files of one run, for any method (docs/output.md): config.toml when the run starts;
-// run.h5, run.xdmf, fragments.xdmf, fragments.png and summary.json from its RunResult when it has
-// ended. Simulation never writes files; this is the one place that does.
+// The files of one run, for any method (docs/output.md): config.toml, run.h5, run.xdmf,
+// fragments.xdmf, fragments.png and summary.json from its RunResult, all when it has ended.
+// Simulation never writes files; this is the one place that does.
 #pragma once
 
 #include <string>
@@ -11,13 +11,15 @@
 
 namespace ringfrag {
 
-/// Creates DIR (ConfigError("--out", …) if impossible) and writes the resolved configuration to
-/// DIR/config.toml, before the run starts.
-void begin_run_files(const std::string& dir, const Config& config);
+/// Before the run: creates DIR and claims it for a run (claim_output_dir; ConfigError("--out", …)
+/// if impossible or if DIR holds a campaign, a comparison, …). Writes nothing else: a run that
+/// fails or is interrupted leaves DIR as it was.
+void begin_run_files(const std::string& dir);
 
-/// Writes run.h5 (atomically: under its final name only when complete), run.xdmf, fragments.xdmf,
-/// fragments.png and, last, summary.json (its wall time including this writing). Returns the
-/// seconds the writing took.
+/// Writes config.toml (the resolved configuration), run.h5, run.xdmf, fragments.xdmf,
+/// fragments.png and summary.json (its wall time including this writing) into a stage and
+/// publishes them together into DIR, replacing the previous run's files (OutputStage): DIR
+/// changes only if every file was written. Returns the seconds the writing took.
 double write_run_files(const std::string& dir, const Config& config, const RunResult& result);
 
 }  // namespace ringfrag
