@@ -102,7 +102,8 @@ TEST(Regression, EveryExampleRuns) {
     const std::string file = entry.path().string();
     const std::string dir = temp_dir(entry.path().stem().string());
     EXPECT_EQ(run("config " + file), 0) << file;
-    EXPECT_EQ(run("mesh " + file + " --out " + dir), 0) << file;
+    // A mesh directory is not a run directory (docs/output.md, "Who owns a directory").
+    EXPECT_EQ(run("mesh " + file + " --out " + dir + "_mesh"), 0) << file;
     // A short piece of the explosion: the input is valid for the DEM and the run starts.
     EXPECT_EQ(run("dem " + file +
                   " --set run.t_max=0.02 --set run.t_min=0 --set run.snapshots=0 --out " + dir),
@@ -118,6 +119,7 @@ TEST(Regression, EveryExampleRuns) {
     }
 #endif
     std::filesystem::remove_all(dir);
+    std::filesystem::remove_all(dir + "_mesh");
   }
   EXPECT_GE(n, 3u);
 }

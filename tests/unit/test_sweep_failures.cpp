@@ -515,6 +515,7 @@ TEST(SweepFailures, StoreKeepsFailuresAndReadsFormatTwo) {
     h5.write("/fragments/powder", std::vector<std::uint8_t>{0});
     h5.write_text("/runs/summaries", "[" + to_json(RunSummary{}, false).dump() + "]");
     h5.set_attribute("/", "format_version", std::int64_t{2});
+    h5.close();  // written here
   }
   const compare::CampaignRuns old = compare::read_store(dir + "/v2.h5");
   EXPECT_EQ(old.finished.size(), 1u);
