@@ -154,6 +154,22 @@ void expect_complete(const std::string& path) {
   }
 }
 
+/// Removes this process's scratch directories when the tests end.
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const std::string suffix = "_" + std::to_string(static_cast<long>(getpid()));
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("ringfrag_faults_", 0) == 0 && name.size() > suffix.size() &&
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+        fs::remove_all(e.path(), ec);
+    }
+  }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
 }  // namespace
 
 TEST(OutputFaults, MeshFailedWriteLeavesNoFile) {
