@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -30,7 +31,10 @@ std::vector<std::string>& temporaries() {
 [[noreturn]] void end_process_now() {
   {
     std::lock_guard<std::mutex> lock(temporaries_mutex);
-    for (const std::string& path : temporaries()) ::unlink(path.c_str());
+    for (const std::string& path : temporaries()) {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);  // a file, or a stage directory
+    }
   }
   if (!reported.load()) {
     char line[160];

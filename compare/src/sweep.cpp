@@ -244,7 +244,7 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
   bool recorded = false;
   agreed([&] {
     if (options.rank != 0) return;
-    prepare_output_dir(dir);
+    claim_output_dir(dir, OutputKind::campaign);
     directory_lock.emplace(dir);
     recorded = std::filesystem::exists(recorded_configuration);
     check_recorded_configuration(campaign_config, dir, method);

@@ -192,9 +192,10 @@ void expect_interrupt_leaves_no_results(const std::string& method) {
           "run.t_min=1000", "--out", dir.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Wait until the run is under way (its resolved configuration is written before the loop).
-  for (int k = 0; k < 600 && !std::filesystem::exists(dir + "/config.toml"); ++k) usleep(20000);
-  usleep(500000);
+  // Wait until the run is under way: its directory is claimed (the marker) before the set-up,
+  // and the set-up of these defaults takes well under two seconds.
+  for (int k = 0; k < 600 && !std::filesystem::exists(dir + "/.ringfrag"); ++k) usleep(20000);
+  usleep(2000000);
   kill(child, SIGINT);
   int status = 0;
   waitpid(child, &status, 0);
@@ -202,6 +203,7 @@ void expect_interrupt_leaves_no_results(const std::string& method) {
   EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_FALSE(std::filesystem::exists(dir + "/run.h5"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/config.toml"));  // a run writes only at its end
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
   std::filesystem::remove_all(dir);

@@ -37,8 +37,8 @@ inline void check_interruption(const char* during) {
 /// grace period end during the rest of the shutdown, ends the process without a second message.
 void interruption_reported();
 
-/// Files being written now (the temporaries of AtomicFile): removed by the waiting thread when it
-/// has to end the process.
+/// Files and directories being written now (the temporaries of AtomicFile, an OutputStage):
+/// removed by the waiting thread when it has to end the process.
 void register_temporary_file(const std::string& path);
 void unregister_temporary_file(const std::string& path);
 
