@@ -26,6 +26,11 @@ void prepare_output_dir(const std::string& dir) {
   if (ec || !std::filesystem::is_directory(dir))
     throw ConfigError("--out", "cannot create the output directory '" + dir + "'" +
                                    (ec ? ": " + ec.message() : std::string()));
+  // A directory the user may not write (its permissions, a read-only filesystem) is input to fix,
+  // said before any work; a disk that fills up later is a failure of the run (status 1).
+  if (::access(dir.c_str(), W_OK | X_OK) != 0 && (errno == EACCES || errno == EROFS))
+    throw ConfigError("--out", fmt::format("the output directory '{}' cannot be written: {}", dir,
+                                           std::strerror(errno)));
 }
 
 namespace {

@@ -220,3 +220,26 @@ TEST(Cli, InterruptedFemRunLeavesNoResults) {
   expect_interrupt_leaves_no_results("fem");
 }
 #endif
+
+// An output directory that exists but may not be written is input to fix: status 2 naming --out
+// (it was status 1 after the run). As root, whom permissions do not stop, the program runs as
+// the user nobody (setpriv) so that the directory's mode applies.
+TEST(Cli, AnOutputDirectoryThatCannotBeWrittenIsNamed) {
+  const std::string dir = temp_dir("read_only");
+  std::filesystem::create_directories(dir);
+  std::filesystem::permissions(
+      dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec |
+               std::filesystem::perms::group_read | std::filesystem::perms::group_exec |
+               std::filesystem::perms::others_read | std::filesystem::perms::others_exec);
+  const std::string as_user =
+      geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+  const Result r = ringfrag::testing::run_captured(as_user + std::string(RINGFRAG_BINARY) +
+                                                   " dem --set ring.R=8 --set ring.thickness=0.3 " +
+                                                   "--out " + dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--out: the output directory '" + dir + "' cannot be written"),
+            std::string::npos)
+      << r.output;
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
+  std::filesystem::remove_all(dir);
+}
