@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/interruption.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
 #ifdef RINGFRAG_HAVE_MPI
@@ -124,6 +125,8 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
             MPI_Status status;
             MPI_Iprobe(MPI_ANY_SOURCE, kRequest, MPI_COMM_WORLD, &flag, &status);
             if (!flag) {
+              // Interrupted: every rank got the signal (mpirun forwards it) and asks no more.
+              if (interruption_requested()) break;
               std::this_thread::sleep_for(std::chrono::milliseconds(5));
               continue;
             }
@@ -173,6 +176,17 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
   // ends every rank with the status the error has without MPI.
   try {
     run_sweep(config, dir, methods, options);
+  } catch (const RunInterrupted&) {
+    // A signal reaches every rank (mpirun forwards it): each stops its runs and ends with 130,
+    // rank 0 saying so; no abort. (An interruption that is this rank's alone is no signal.)
+    if (set_up || interruption_requested()) {
+      if (coordinator.joinable()) coordinator.join();
+      throw;
+    }
+    if (coordinator.joinable()) coordinator.detach();
+    std::fprintf(stderr, "\nringfrag on rank %d: interrupted\n", rank);
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, 130);
   } catch (...) {
     if (set_up) throw;
     if (coordinator.joinable()) coordinator.detach();
