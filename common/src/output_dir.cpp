@@ -106,23 +106,27 @@ void AtomicFile::commit() {
   sync_directory_of(final_);
 }
 
-void write_file(const std::string& path, const void* data, std::size_t size) {
-  AtomicFile file(path);
-  const int fd =
-      ::open(file.temporary_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw_write_error(path, errno);
+int write_all(int fd, const void* data, std::size_t size) {
   const char* p = static_cast<const char*>(data);
   std::size_t left = size;
   while (left > 0) {
     const ssize_t n = ::write(fd, p, left);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int error = n < 0 ? errno : EIO;
-      ::close(fd);
-      throw_write_error(path, error);
-    }
+    if (n <= 0) return n < 0 ? errno : EIO;
     p += n;
     left -= static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
+void write_file(const std::string& path, const void* data, std::size_t size) {
+  AtomicFile file(path);
+  const int fd =
+      ::open(file.temporary_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw_write_error(path, errno);
+  if (const int error = write_all(fd, data, size)) {
+    ::close(fd);
+    throw_write_error(path, error);
   }
   if (::close(fd) != 0) throw_write_error(path, errno);
   file.commit();

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
@@ -345,14 +346,8 @@ void Journal::append(const FailedRun& failure) {
 
 void Journal::append_line(const std::string& line) {
   std::lock_guard<std::mutex> lock(mutex_);
-  const char* p = line.data();
-  std::size_t left = line.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd_, p, left);
-    if (n < 0) throw std::runtime_error("cannot write the sweep journal " + path_);
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  if (write_all(fd_, line.data(), line.size()) != 0)
+    throw std::runtime_error("cannot write the sweep journal " + path_);
   ::fsync(fd_);
 }
 

@@ -282,7 +282,6 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
     if (!before.finished.count(p.run_id) &&
         (options.retry_failed || !before.failed.count(p.run_id)))
       pending.push_back(p);
-  if (options.barrier) options.barrier();
 
   std::atomic<long> local_next{0};
   const long n_pending = static_cast<long>(pending.size());

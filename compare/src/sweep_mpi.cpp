@@ -176,21 +176,15 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
   // ends every rank with the status the error has without MPI.
   try {
     run_sweep(config, dir, methods, options);
-  } catch (const RunInterrupted&) {
+  } catch (...) {
+    const SharedError e = share(std::current_exception());
     // A signal reaches every rank (mpirun forwards it): each stops its runs and ends with 130,
-    // rank 0 saying so; no abort. (An interruption that is this rank's alone is no signal.)
-    if (set_up || interruption_requested()) {
+    // rank 0 saying so, no abort. (An interruption of this rank alone is no signal: aborted.)
+    if (set_up || (e.status == 130 && interruption_requested())) {
       if (coordinator.joinable()) coordinator.join();
       throw;
     }
     if (coordinator.joinable()) coordinator.detach();
-    std::fprintf(stderr, "\nringfrag on rank %d: interrupted\n", rank);
-    std::fflush(stderr);
-    MPI_Abort(MPI_COMM_WORLD, 130);
-  } catch (...) {
-    if (set_up) throw;
-    if (coordinator.joinable()) coordinator.detach();
-    const SharedError e = share(std::current_exception());
     const std::string where = size > 1 ? " on rank " + std::to_string(rank) : "";
     if (e.status == 2)
       std::fprintf(stderr, "ringfrag: error%s: %s: %s\n", where.c_str(), e.key.c_str(),

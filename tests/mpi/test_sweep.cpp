@@ -22,6 +22,10 @@ namespace {
 const std::string kGrid =
     " --set ring.R=12 --set 'sweep.thicknesses=[0.2,0.5]' --set 'sweep.strain_rates=[0.001,0.05,2]'"
     " --set sweep.realizations=2 --set sweep.store_interval=0.2";
+/// One run: the campaign of the refusal tests.
+const std::string kOneRun =
+    " --set ring.R=12 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.01]'"
+    " --set sweep.realizations=1";
 
 int run(const std::string& args) {
   return ringfrag::testing::run_ringfrag(args);
@@ -127,13 +131,10 @@ TEST(Sweep, OneAndTwoMpiRanksGiveIdenticalRuns) {
 
 TEST(Sweep, AnotherConfigurationInAnExistingDirectoryIsRefused) {
   const std::string dir = fresh_dir("refuse");
-  const std::string small =
-      " --set ring.R=12 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.01]'"
-      " --set sweep.realizations=1";
-  ASSERT_EQ(run("sweep" + small + " --out " + dir), 0);
-  EXPECT_EQ(run("sweep" + small + " --set beam.eps_th=0.004 --out " + dir), 2);
+  ASSERT_EQ(run("sweep" + kOneRun + " --out " + dir), 0);
+  EXPECT_EQ(run("sweep" + kOneRun + " --set beam.eps_th=0.004 --out " + dir), 2);
   // Settings that cannot change a result are not a different configuration.
-  EXPECT_EQ(run("sweep" + small + " --set sweep.workers=1 --set run.threads=2 --out " + dir), 0);
+  EXPECT_EQ(run("sweep" + kOneRun + " --set sweep.workers=1 --set run.threads=2 --out " + dir), 0);
   EXPECT_EQ(run("analyze /nonexistent/campaign"), 2);
   EXPECT_EQ(run("sweep --set 'sweep.strain_rates=[0.1,0.01]' --out " + fresh_dir("unsorted")), 2);
   std::filesystem::remove_all(dir);
@@ -143,13 +144,10 @@ TEST(Sweep, AnotherConfigurationInAnExistingDirectoryIsRefused) {
 // once, and every rank ends with the status a refusal has without MPI.
 TEST(Sweep, RefusedUnderMpiSaysWhyOnce) {
   const std::string dir = fresh_dir("refuse_mpi");
-  const std::string small =
-      " --set ring.R=12 --set 'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.01]'"
-      " --set sweep.realizations=1";
-  ASSERT_EQ(run("sweep" + small + " --out " + dir), 0);
+  ASSERT_EQ(run("sweep" + kOneRun + " --out " + dir), 0);
   const ringfrag::testing::CliResult r = ringfrag::testing::run_captured(
       "mpirun --oversubscribe --allow-run-as-root -np 2 " + std::string(RINGFRAG_BINARY) +
-      " sweep" + small + " --set ring.R=13 --out " + dir);
+      " sweep" + kOneRun + " --set ring.R=13 --out " + dir);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_EQ(r.output.find("MPI_ABORT"), std::string::npos) << r.output;
   const std::string line = "ringfrag: error: --out: " + dir + " holds a sweep with another";

@@ -48,6 +48,9 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+/// Writes all `size` bytes to the open file `fd` (retrying short and interrupted writes); returns
+/// 0, or the errno of the write that failed (EIO for one that wrote nothing).
+int write_all(int fd, const void* data, std::size_t size);
 /// Writes `size` bytes as the file `path`, atomically (through AtomicFile), every write checked.
 void write_file(const std::string& path, const void* data, std::size_t size);
 /// Writes a text file atomically.
