@@ -10,6 +10,7 @@
 
 #include "app.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/provenance.hpp"
 #include "ringfrag/compare/calibration.hpp"
 
 namespace ringfrag::app {
@@ -136,8 +137,12 @@ void add_calibrate_command(CLI::App& app) {
     store_cached_document("calibration.json", c.cache_key, document);
     if (world_rank() != 0) return;
     OutputStage stage(options->output_dir, {"config.toml", "calibration.json", "calibration.md"});
-    write_text_file(stage.path() + "/config.toml", config.to_toml(true));
-    write_json_file(stage.path() + "/calibration.json", document);
+    const Provenance provenance = current_provenance();
+    write_text_file(stage.path() + "/config.toml",
+                    provenance_toml_header(provenance) + config.to_toml(true));
+    nlohmann::json written = document;
+    written["provenance"] = provenance_json(provenance);
+    write_json_file(stage.path() + "/calibration.json", written);
     write_text_file(stage.path() + "/calibration.md",
                     markdown(c, compare::material_probe_from_config(config)));
     stage.publish();

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app.hpp"
+#include "ringfrag/common/provenance.hpp"
 
 namespace ringfrag::app {
 
@@ -16,7 +17,8 @@ void add_config_command(CLI::App& app) {
   cmd->add_flag("--defaults", *defaults, "print every parameter with its default and doc");
   cmd->callback([options, defaults] {
     const Config config = *defaults ? Config(registry()) : options->load();
-    std::cout << "# ringfrag configuration: every parameter, its unit, range and "
+    std::cout << provenance_toml_header(current_provenance())
+              << "# ringfrag configuration: every parameter, its unit, range and "
               << (*defaults ? "default" : "resolved value") << "\n"
               << config.to_toml(true);
   });

@@ -10,6 +10,7 @@
 #include "ringfrag/common/mesh_io.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/picture.hpp"
+#include "ringfrag/common/provenance.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 
 namespace ringfrag::app {
@@ -24,7 +25,8 @@ void run_mesh(const RunOptions& options) {
   OutputStage stage(options.output_dir,
                     {"config.toml", "mesh.h5", "mesh.xdmf", "mesh.png", "summary.json"});
   const std::string dir = stage.path() + "/";
-  write_text_file(dir + "config.toml", config.to_toml(true));
+  const Provenance provenance = current_provenance();
+  write_text_file(dir + "config.toml", provenance_toml_header(provenance) + config.to_toml(true));
 
   const auto start = std::chrono::steady_clock::now();
   const RingMesh mesh = build_ring_mesh(parameters);
@@ -34,6 +36,7 @@ void run_mesh(const RunOptions& options) {
   {
     Hdf5File file(dir + "mesh.h5", Hdf5File::Mode::create);
     write_mesh(file, "/mesh", mesh);
+    write_provenance(file, provenance);
     file.close();
   }
   XdmfGrid grid;
@@ -64,6 +67,7 @@ void run_mesh(const RunOptions& options) {
       {"mesh_time_s", mesh_seconds},
       {"cells_per_s", static_cast<double>(mesh.n_cells()) / mesh_seconds},
       {"wall_time_s", wall},
+      {"provenance", provenance_json(provenance)},
   };
   write_json_file(dir + "summary.json", summary);
   stage.publish();

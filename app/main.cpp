@@ -6,6 +6,7 @@
 
 #include "app.hpp"
 #include "ringfrag/common/interruption.hpp"
+#include "ringfrag/common/provenance.hpp"
 
 int main(int argc, char** argv) {
   // Before anything else, so that a signal during the start-up is honoured and every thread
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   const ringfrag::app::MpiSession mpi;
   CLI::App app{
       "ringfrag: explosive fragmentation of brittle rings (DEM and FEM on one Voronoi mesh)"};
+  app.set_version_flag("--version", ringfrag::version_text());
   app.require_subcommand(1);
   ringfrag::app::add_mesh_command(app);
   ringfrag::app::add_config_command(app);
@@ -42,6 +44,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "ringfrag: error: " << e.what() << " (ringfrag --help)\n";

@@ -23,8 +23,21 @@ add_library(ringfrag_common
   src/wave_probe.cpp
   src/sparse_solver.cpp
   src/material_probe.cpp
+  src/provenance.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/build_commit.cpp
 )
+# The commit of the tree, looked up at every build (cmake/build_info.cmake rewrites the file only
+# when it changes); version and build type are configure-time facts.
+add_custom_target(ringfrag_build_commit
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/build_commit.cpp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/build_commit.cpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  COMMENT "ringfrag: looking up the commit of the tree" VERBATIM)
+add_dependencies(ringfrag_common ringfrag_build_commit)
 target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+set_source_files_properties(src/provenance.cpp PROPERTIES COMPILE_DEFINITIONS
+  "RINGFRAG_VERSION=\"${PROJECT_VERSION}\";RINGFRAG_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 # cairo: picture.cpp (the per-run pictures); the campaign charts are compare/'s.
 target_link_libraries(ringfrag_common
   PUBLIC nlohmann_json::nlohmann_json fmt::fmt

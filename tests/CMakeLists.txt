@@ -36,6 +36,14 @@ add_dependencies(test_cli ringfrag)
 if(RINGFRAG_FEM)
   target_compile_definitions(test_cli PRIVATE RINGFRAG_HAVE_FEM)
 endif()
+# --version, provenance in every result, units on every dataset
+ringfrag_add_test(test_provenance unit/test_provenance.cpp LIBS ringfrag_common)
+add_dependencies(test_provenance ringfrag)
+target_compile_definitions(test_provenance PRIVATE RINGFRAG_PROJECT_VERSION="${PROJECT_VERSION}"
+  RINGFRAG_BUILD_TYPE_NAME="${CMAKE_BUILD_TYPE}")
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_provenance PRIVATE RINGFRAG_HAVE_FEM)
+endif()
 # SIGINT / SIGTERM at start-up, in set-up that cannot poll, in a campaign
 ringfrag_add_test(test_interruption unit/test_interruption.cpp LIBS ringfrag_common)
 add_dependencies(test_interruption ringfrag)

@@ -66,7 +66,8 @@ void Hdf5File::close() {
 }
 
 template <typename T>
-void Hdf5File::write_typed(const std::string& name, const std::vector<T>& data, std::size_t columns,
+void Hdf5File::write_typed(const std::string& name, const std::vector<T>& data,
+                           const std::string& units, std::size_t columns,
                            std::int64_t memory_type) {
   const hsize_t cols = columns == 0 ? 1 : columns;
   const hsize_t dims[2] = {data.size() / cols, cols};
@@ -81,23 +82,24 @@ void Hdf5File::write_typed(const std::string& name, const std::vector<T>& data, 
       data.empty() ? 0 : H5Dwrite(dset, memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
   H5Dclose(dset);
   check(status, "cannot write dataset " + name);
+  set_attribute(name, "units", units);
 }
 
 void Hdf5File::write(const std::string& name, const std::vector<double>& data,
-                     std::size_t columns) {
-  write_typed(name, data, columns, H5T_NATIVE_DOUBLE);
+                     const std::string& units, std::size_t columns) {
+  write_typed(name, data, units, columns, H5T_NATIVE_DOUBLE);
 }
 void Hdf5File::write(const std::string& name, const std::vector<std::int32_t>& data,
-                     std::size_t columns) {
-  write_typed(name, data, columns, H5T_NATIVE_INT32);
+                     const std::string& units, std::size_t columns) {
+  write_typed(name, data, units, columns, H5T_NATIVE_INT32);
 }
 void Hdf5File::write(const std::string& name, const std::vector<std::int64_t>& data,
-                     std::size_t columns) {
-  write_typed(name, data, columns, H5T_NATIVE_INT64);
+                     const std::string& units, std::size_t columns) {
+  write_typed(name, data, units, columns, H5T_NATIVE_INT64);
 }
 void Hdf5File::write(const std::string& name, const std::vector<std::uint8_t>& data,
-                     std::size_t columns) {
-  write_typed(name, data, columns, H5T_NATIVE_UINT8);
+                     const std::string& units, std::size_t columns) {
+  write_typed(name, data, units, columns, H5T_NATIVE_UINT8);
 }
 
 namespace {
@@ -179,7 +181,7 @@ std::string Hdf5File::read_string_attribute(const std::string& object,
 }
 
 void Hdf5File::write_text(const std::string& name, const std::string& text) {
-  write(name, std::vector<std::uint8_t>(text.begin(), text.end()));
+  write(name, std::vector<std::uint8_t>(text.begin(), text.end()), "text");
 }
 
 std::string Hdf5File::read_text(const std::string& name) const {
@@ -192,6 +194,24 @@ std::vector<double> Hdf5File::read_doubles(const std::string& name) const {
 }
 std::vector<std::int64_t> Hdf5File::read_integers(const std::string& name) const {
   return read_dataset<std::int64_t>(file_, name, H5T_NATIVE_INT64);
+}
+
+namespace {
+
+herr_t collect_dataset(hid_t, const char* name, const H5O_info_t* info, void* names) {
+  if (info->type == H5O_TYPE_DATASET)
+    static_cast<std::vector<std::string>*>(names)->push_back(std::string("/") + name);
+  return 0;
+}
+
+}  // namespace
+
+std::vector<std::string> Hdf5File::dataset_names() const {
+  std::vector<std::string> names;
+  // The HDF5 1.10 form (Debian 12); 1.12 adds a fields argument.
+  check(H5Ovisit(file_, H5_INDEX_NAME, H5_ITER_INC, collect_dataset, &names),
+        "cannot list the datasets");
+  return names;
 }
 
 }  // namespace ringfrag

@@ -40,14 +40,14 @@ std::vector<std::int64_t> mixed_topology(const RingMesh& mesh) {
 void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh) {
   const std::string g = group.empty() || group.back() != '/' ? group + "/" : group;
   std::vector<std::int64_t> offsets(mesh.vertex_offset.begin(), mesh.vertex_offset.end());
-  file.write(g + "cells/vertex_offset", offsets);
-  file.write(g + "cells/vertices", flatten(mesh.vertices), 2);
-  file.write(g + "cells/area", mesh.area);
-  file.write(g + "cells/centroid", flatten(mesh.centroid), 2);
-  file.write(g + "cells/polar_moment", mesh.polar_moment);
-  file.write(g + "cells/on_inner_surface", mesh.on_inner_surface);
-  file.write(g + "cells/on_outer_surface", mesh.on_outer_surface);
-  file.write(g + "cells/generator", flatten(mesh.generator), 2);
+  file.write(g + "cells/vertex_offset", offsets, "1");
+  file.write(g + "cells/vertices", flatten(mesh.vertices), "l0", 2);
+  file.write(g + "cells/area", mesh.area, "l0^2");
+  file.write(g + "cells/centroid", flatten(mesh.centroid), "l0", 2);
+  file.write(g + "cells/polar_moment", mesh.polar_moment, "l0^4");
+  file.write(g + "cells/on_inner_surface", mesh.on_inner_surface, "1");
+  file.write(g + "cells/on_outer_surface", mesh.on_outer_surface, "1");
+  file.write(g + "cells/generator", flatten(mesh.generator), "l0", 2);
   std::vector<std::int32_t> link_cells;
   std::vector<double> link_edge, link_length;
   for (const Link& l : mesh.links) {
@@ -55,13 +55,13 @@ void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh) 
     link_edge.insert(link_edge.end(), {l.edge_begin.x, l.edge_begin.y, l.edge_end.x, l.edge_end.y});
     link_length.push_back(l.length);
   }
-  file.write(g + "links/cells", link_cells, 2);
-  file.write(g + "links/edge", link_edge, 4);
-  file.write(g + "links/length", link_length);
-  file.write(g + "xdmf/topology", mixed_topology(mesh));
+  file.write(g + "links/cells", link_cells, "1", 2);
+  file.write(g + "links/edge", link_edge, "l0", 4);
+  file.write(g + "links/length", link_length, "l0");
+  file.write(g + "xdmf/topology", mixed_topology(mesh), "1");
   std::vector<std::int64_t> cell_id(mesh.n_cells());
   for (std::size_t c = 0; c < cell_id.size(); ++c) cell_id[c] = static_cast<std::int64_t>(c);
-  file.write(g + "cells/id", cell_id);
+  file.write(g + "cells/id", cell_id, "1");
 
   const std::string obj = g.substr(0, g.size() - 1);
   const MeshParameters& p = mesh.parameters;

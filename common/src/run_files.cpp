@@ -9,6 +9,7 @@
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/mesh_io.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/provenance.hpp"
 #include "ringfrag/common/run_output.hpp"
 
 namespace ringfrag {
@@ -24,10 +25,12 @@ double write_run_files(const std::string& run_dir, const Config& config, const R
   OutputStage stage(run_dir, {"config.toml", "run.h5", "run.xdmf", "fragments.xdmf",
                               "fragments.png", "summary.json"});
   const std::string& dir = stage.path();
-  write_text_file(dir + "/config.toml", config.to_toml(true));
+  const Provenance provenance = current_provenance();
+  write_text_file(dir + "/config.toml", provenance_toml_header(provenance) + config.to_toml(true));
   const RingMesh& mesh = *result.mesh;
   const RunSummary& s = result.summary;
   nlohmann::json summary = to_json(s);
+  summary["provenance"] = provenance_json(provenance);
   {
     Hdf5File h5(dir + "/run.h5", Hdf5File::Mode::create);
     write_mesh(h5, "/mesh", mesh);
@@ -38,14 +41,15 @@ double write_run_files(const std::string& run_dir, const Config& config, const R
       position.insert(position.end(), {result.cell_position[c].x, result.cell_position[c].y});
       velocity.insert(velocity.end(), {result.cell_velocity[c].x, result.cell_velocity[c].y});
     }
-    h5.write("/final/position", position, 2);
-    h5.write("/final/velocity", velocity, 2);
-    h5.write("/final/link_intact", result.link_intact);
-    h5.write("/time_series/time", result.time_series.time);
+    h5.write("/final/position", position, "l0", 2);
+    h5.write("/final/velocity", velocity, "l0/t", 2);
+    h5.write("/final/link_intact", result.link_intact, "1");
+    h5.write("/time_series/time", result.time_series.time, "t");
     for (const EnergySeries& e : result.time_series.energies)
-      h5.write("/time_series/" + e.name, e.values);
-    h5.write("/time_series/broken_links", result.time_series.links_broken);
+      h5.write("/time_series/" + e.name, e.values, "E*l0^2");
+    h5.write("/time_series/broken_links", result.time_series.links_broken, "1");
     h5.set_attribute("/", "method", s.method);
+    write_provenance(h5, provenance);
     h5.set_attribute("/", "summary", summary.dump());
     h5.close();
   }

@@ -115,13 +115,13 @@ void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {
     f_com.insert(f_com.end(), {fr.center_of_mass.x, fr.center_of_mass.y});
     f_vel.insert(f_vel.end(), {fr.velocity.x, fr.velocity.y});
   }
-  h5.write("/fragments/cell_fragment", cell_fragment);
-  h5.write("/fragments/mass", f_mass);
-  h5.write("/fragments/n_cells", f_cells);
-  h5.write("/fragments/type", f_type);
-  h5.write("/fragments/powder", f_powder);
-  h5.write("/fragments/center_of_mass", f_com, 2);
-  h5.write("/fragments/velocity", f_vel, 2);
+  h5.write("/fragments/cell_fragment", cell_fragment, "1");
+  h5.write("/fragments/mass", f_mass, "rho*l0^2");
+  h5.write("/fragments/n_cells", f_cells, "1");
+  h5.write("/fragments/type", f_type, "1");
+  h5.write("/fragments/powder", f_powder, "1");
+  h5.write("/fragments/center_of_mass", f_com, "l0", 2);
+  h5.write("/fragments/velocity", f_vel, "l0/t", 2);
   h5.set_attribute("/fragments", "type_names",
                    std::string("0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk"));
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/provenance.hpp"
 #include "ringfrag/compare/analysis.hpp"
 #include "ringfrag/compare/plot.hpp"
 
@@ -419,6 +420,7 @@ void plot_collapse(const std::string& path, const CampaignFits& fits) {
 nlohmann::json write_campaign(const std::string& dir, const CampaignStatistics& statistics,
                               const CampaignFits& fits) {
   nlohmann::json summary = summary_json(statistics, fits);
+  summary["provenance"] = provenance_json(current_provenance());
   write_json_file(dir + "/summary.json", summary);
   write_tables(dir, statistics, fits);
   std::filesystem::create_directories(dir + "/plots");

@@ -18,6 +18,7 @@
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameter_binding.hpp"
+#include "ringfrag/common/provenance.hpp"
 #include "ringfrag/common/run_files.hpp"
 #include "ringfrag/compare/calibration.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
@@ -246,7 +247,8 @@ std::size_t reference_arm(const std::vector<Arm>& arms, const ComparisonParamete
 
 void begin_comparison(const std::string& dir, const Config& config) {
   claim_output_dir(dir, OutputKind::comparison);
-  write_text_file(dir + "/compare.toml", config.to_toml(true));
+  write_text_file(dir + "/compare.toml",
+                  provenance_toml_header(current_provenance()) + config.to_toml(true));
 }
 // --------------------------------------------------------------------------------
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/provenance.hpp"
 #include "ringfrag/compare/comparison.hpp"
 #include "ringfrag/compare/plot.hpp"
 
@@ -403,7 +404,8 @@ nlohmann::json write_comparison(const std::string& dir, const Comparison& compar
                              {"tolerances", tolerances_json(comparison.parameters)},
                              {"overall", verdict_name(comparison.overall)},
                              {"comparisons", comparisons},
-                             {"pictures", picture_list}};
+                             {"pictures", picture_list},
+                             {"provenance", provenance_json(current_provenance())}};
   write_json_file(dir + "/comparison.json", document);
   std::filesystem::create_directories(dir + "/plots");
   plot_phase_diagrams(dir + "/plots/phase_diagram.png", arms);
@@ -439,7 +441,8 @@ nlohmann::json write_point_comparison(const std::string& dir, const Config& conf
   nlohmann::json document = {{"thickness", config.real("ring.thickness")},
                              {"strain_rate", config.real("load.strain_rate")},
                              {"lattice_seed", config.integer("lattice.seed")},
-                             {"runs", list}};
+                             {"runs", list},
+                             {"provenance", provenance_json(current_provenance())}};
   write_json_file(dir + "/point.json", document);
 
   std::string md = "# One point, every arm\n\n";

@@ -5,6 +5,7 @@
 
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/provenance.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
@@ -30,11 +31,11 @@ void write_point_columns(Hdf5File& h5, const std::string& group, const Map& runs
     thickness.push_back(r.point.thickness);
     rate.push_back(r.point.rate);
   }
-  h5.write(group + "/run_id", run_id);
-  h5.write(group + "/thickness", thickness);
-  h5.write(group + "/strain_rate_normalized", rate);
-  h5.write(group + "/realization", realization);
-  h5.write(group + "/seed", seed);
+  h5.write(group + "/run_id", run_id, "1");
+  h5.write(group + "/thickness", thickness, "1");
+  h5.write(group + "/strain_rate_normalized", rate, "1");
+  h5.write(group + "/realization", realization, "1");
+  h5.write(group + "/seed", seed, "1");
 }
 
 /// The grid points written by write_point_columns (grid indices are not stored).
@@ -65,7 +66,7 @@ void write_failed_runs(Hdf5File& h5, const std::map<std::size_t, FailedRun>& fai
     wall.push_back(f.wall_time_s);
     failures.push_back(failure_json(f));
   }
-  h5.write("/failed_runs/wall_time_s", wall);
+  h5.write("/failed_runs/wall_time_s", wall, "s");
   h5.write_text("/failed_runs/failures", failures.dump());
 }
 
@@ -109,24 +110,25 @@ void write_store(const std::string& path, const SweepPlan& plan, const CampaignR
     }
     summaries += "]";
     write_point_columns(h5, "/runs", runs.finished);
-    h5.write("/runs/mean_cell_mass", mean_cell_mass);
-    h5.write("/runs/wall_time_s", wall);
-    h5.write("/runs/time_step_factor", time_step_factor);
-    h5.write("/runs/n_fragments", n_fragments);
-    h5.write("/runs/n_links_broken", n_links_broken);
-    h5.write("/runs/fragment_offset", offset);
-    h5.write("/fragments/mass", mass);
-    h5.write("/fragments/type", type);
-    h5.write("/fragments/powder", powder);
+    h5.write("/runs/mean_cell_mass", mean_cell_mass, "rho*l0^2");
+    h5.write("/runs/wall_time_s", wall, "s");
+    h5.write("/runs/time_step_factor", time_step_factor, "1");
+    h5.write("/runs/n_fragments", n_fragments, "1");
+    h5.write("/runs/n_links_broken", n_links_broken, "1");
+    h5.write("/runs/fragment_offset", offset, "1");
+    h5.write("/fragments/mass", mass, "rho*l0^2");
+    h5.write("/fragments/type", type, "1");
+    h5.write("/fragments/powder", powder, "1");
     h5.write_text("/runs/summaries", summaries);
     write_failed_runs(h5, runs.failed);
     h5.set_attribute("/", "format_version", kStoreFormatVersion);
     h5.set_attribute("/", "method", plan.method);
+    write_provenance(h5, current_provenance());
     h5.set_attribute("/", "n_runs_planned", static_cast<std::int64_t>(plan.points.size()));
     h5.set_attribute("/", "n_runs_finished", static_cast<std::int64_t>(runs.finished.size()));
     h5.set_attribute("/", "n_runs_failed", static_cast<std::int64_t>(runs.failed.size()));
-    h5.write("/grid/thicknesses", plan.thicknesses);
-    h5.write("/grid/strain_rates", plan.rates);
+    h5.write("/grid/thicknesses", plan.thicknesses, "1");
+    h5.write("/grid/strain_rates", plan.rates, "1");
     h5.set_attribute("/grid", "realizations", static_cast<std::int64_t>(plan.realizations));
     h5.set_attribute("/grid", "seed", static_cast<std::int64_t>(plan.base_seed));
     h5.close();  // store.h5 appears, complete, here

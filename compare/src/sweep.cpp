@@ -16,6 +16,7 @@
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
+#include "ringfrag/common/provenance.hpp"
 #include "ringfrag/compare/calibration.hpp"
 #include "ringfrag/compare/comparison.hpp"
 
@@ -265,7 +266,9 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
     journals = read_journals(dir, plan);
     if (options.rank == 0) {
       check_journal_identity(journals, identity, Config(prepared->registry()), dir, recorded);
-      if (!recorded) write_text_file(recorded_configuration, campaign_config.to_toml(true));
+      if (!recorded)
+        write_text_file(recorded_configuration, provenance_toml_header(current_provenance()) +
+                                                    campaign_config.to_toml(true));
       for (const JournalFile& file : journals.files)
         if (const std::string warning = invalid_lines_warning(file); !warning.empty())
           std::fprintf(stderr, "%s\n", warning.c_str());

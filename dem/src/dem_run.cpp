@@ -54,13 +54,13 @@ class DemOutput : public MethodOutput {
     for (std::size_t k = 0; k < snapshots.size(); ++k) {
       const DemSnapshot& s = snapshots[k];
       const std::string g = group(k);
-      h5.write(g + "/vertices", s.vertices, 2);
-      h5.write(g + "/velocity", s.velocity, 3);
-      h5.write(g + "/angle", s.angle);
+      h5.write(g + "/vertices", s.vertices, "l0", 2);
+      h5.write(g + "/velocity", s.velocity, "l0/t", 3);
+      h5.write(g + "/angle", s.angle, "rad");
       h5.set_attribute(g, "time", s.time);
     }
-    h5.write("/final/angle", final_angle);
-    h5.write("/final/angular_velocity", final_angular_velocity);
+    h5.write("/final/angle", final_angle, "rad");
+    h5.write("/final/angular_velocity", final_angular_velocity, "1/t");
   }
 
   void write_xdmf(const std::string& dir, const RingMesh& mesh) const override {

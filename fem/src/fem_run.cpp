@@ -104,27 +104,27 @@ class FemOutput : public MethodOutput {
   std::vector<double> final_displacement, final_velocity, final_damage;
 
   void write_h5(Hdf5File& h5) const override {
-    h5.write("/fem/nodes", nodes, 2);
-    h5.write("/fem/node_cell", node_cell);
-    h5.write("/fem/triangles", triangles, 3);
-    h5.write("/fem/triangle_cell", triangle_cell);
-    h5.write("/fem/interfaces/nodes", pair_nodes, 2);
-    h5.write("/fem/interfaces/link", point_link);
-    h5.write("/fem/interfaces/weight", point_weight);
-    h5.write("/fem/interfaces/segments", segments, 2);
+    h5.write("/fem/nodes", nodes, "l0", 2);
+    h5.write("/fem/node_cell", node_cell, "1");
+    h5.write("/fem/triangles", triangles, "1", 3);
+    h5.write("/fem/triangle_cell", triangle_cell, "1");
+    h5.write("/fem/interfaces/nodes", pair_nodes, "1", 2);
+    h5.write("/fem/interfaces/link", point_link, "1");
+    h5.write("/fem/interfaces/weight", point_weight, "l0");
+    h5.write("/fem/interfaces/segments", segments, "1", 2);
     for (std::size_t k = 0; k < snapshots.size(); ++k) {
       const FemSnapshot& s = snapshots[k];
       const std::string g = group(k);
-      h5.write(g + "/position", s.position, 2);
-      h5.write(g + "/displacement", s.displacement, 3);
-      h5.write(g + "/velocity", s.velocity, 3);
-      h5.write(g + "/interface_position", s.interface_position, 2);
-      h5.write(g + "/damage", s.damage);
+      h5.write(g + "/position", s.position, "l0", 2);
+      h5.write(g + "/displacement", s.displacement, "l0", 3);
+      h5.write(g + "/velocity", s.velocity, "l0/t", 3);
+      h5.write(g + "/interface_position", s.interface_position, "l0", 2);
+      h5.write(g + "/damage", s.damage, "1");
       h5.set_attribute(g, "time", s.time);
     }
-    h5.write("/final/node_displacement", final_displacement, 2);
-    h5.write("/final/node_velocity", final_velocity, 2);
-    h5.write("/final/damage", final_damage);
+    h5.write("/final/node_displacement", final_displacement, "l0", 2);
+    h5.write("/final/node_velocity", final_velocity, "l0/t", 2);
+    h5.write("/final/damage", final_damage, "1");
   }
 
   void write_xdmf(const std::string& dir, const RingMesh&) const override {

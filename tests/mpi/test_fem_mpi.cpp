@@ -86,10 +86,11 @@ TEST(FemSweep, ThreadsAndMpiRanksGiveTheSameCampaign) {
       ringfrag::testing::run_ringfrag("sweep" + grid + " --set sweep.workers=2 --out " + threads),
       0);
   ASSERT_EQ(mpirun(2, "sweep" + grid + " --out " + ranks), 0);
-  const nlohmann::json a = read_json(threads + "/summary.json"),
-                       b = read_json(ranks + "/summary.json");
+  nlohmann::json a = read_json(threads + "/summary.json"), b = read_json(ranks + "/summary.json");
   EXPECT_EQ(a["method"], "fem");
   EXPECT_EQ(a["n_runs_finished"], 6);
+  a.erase("provenance");  // the date and host of the writing
+  b.erase("provenance");
   EXPECT_EQ(a, b);
   // The store's links-broken column holds the FEM's broken links, run by run as in the runs'
   // summaries (it was all zeros while the store read the DEM's key), and the rings do break.

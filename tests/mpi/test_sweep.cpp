@@ -67,6 +67,13 @@ nlohmann::json read_json(const std::string& path) {
   return j;
 }
 
+/// A campaign's summary.json without its provenance (the date and host of the writing).
+nlohmann::json read_results(const std::string& path) {
+  nlohmann::json j = read_json(path);
+  j.erase("provenance");
+  return j;
+}
+
 }  // namespace
 
 TEST(Sweep, KilledAndResumedEqualsUninterrupted) {
@@ -105,7 +112,7 @@ TEST(Sweep, KilledAndResumedEqualsUninterrupted) {
   EXPECT_EQ(journal_lines(resumed), 12u + 0u)
       << "each run exactly once (the cut line does not count)";
   expect_same_store(whole, resumed);
-  EXPECT_EQ(read_json(whole + "/summary.json"), read_json(resumed + "/summary.json"));
+  EXPECT_EQ(read_results(whole + "/summary.json"), read_results(resumed + "/summary.json"));
   for (const char* f :
        {"tables/points.csv", "tables/characteristic_rates.csv", "plots/phase_diagram.png",
         "plots/fractions_vs_rate.png", "plots/mean_mass_vs_rate.png",
@@ -124,7 +131,7 @@ TEST(Sweep, OneAndTwoMpiRanksGiveIdenticalRuns) {
   ASSERT_EQ(std::system(command.c_str()), 0);
   EXPECT_TRUE(std::filesystem::exists(parallel + "/journal.1.jsonl")) << "rank 1 did work";
   expect_same_store(serial, parallel);
-  EXPECT_EQ(read_json(serial + "/summary.json"), read_json(parallel + "/summary.json"));
+  EXPECT_EQ(read_results(serial + "/summary.json"), read_results(parallel + "/summary.json"));
   std::filesystem::remove_all(serial);
   std::filesystem::remove_all(parallel);
 }

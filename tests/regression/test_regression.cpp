@@ -58,6 +58,7 @@ void expect_summary_matches(const std::string& args, const std::string& name,
   nlohmann::json actual;
   std::ifstream(dir + "/summary.json") >> actual;
   for (const auto& key : volatile_keys) actual.erase(key);
+  actual.erase("provenance");  // who wrote it, when and where: no result
   const std::string expected_file =
       std::string(RINGFRAG_SOURCE_DIR) + "/tests/regression/expected/" + name + ".json";
   if (std::getenv("RINGFRAG_UPDATE_EXPECTED")) {

@@ -507,19 +507,19 @@ TEST(SweepFailures, StoreKeepsFailuresAndReadsFormatTwo) {
   // Format 2, written as that version did: /runs without time_step_factor, no /failed_runs.
   {
     Hdf5File h5(dir + "/v2.h5", Hdf5File::Mode::create);
-    h5.write("/runs/run_id", std::vector<std::int64_t>{0});
-    h5.write("/runs/thickness", std::vector<double>{0.3});
-    h5.write("/runs/strain_rate_normalized", std::vector<double>{0.05});
-    h5.write("/runs/realization", std::vector<std::int64_t>{0});
-    h5.write("/runs/seed", std::vector<std::int64_t>{1});
-    h5.write("/runs/mean_cell_mass", std::vector<double>{1.0});
-    h5.write("/runs/wall_time_s", std::vector<double>{3.0});
-    h5.write("/runs/n_fragments", std::vector<std::int64_t>{1});
-    h5.write("/runs/n_links_broken", std::vector<std::int64_t>{0});
-    h5.write("/runs/fragment_offset", std::vector<std::int64_t>{0, 1});
-    h5.write("/fragments/mass", std::vector<double>{1.0});
-    h5.write("/fragments/type", std::vector<std::int32_t>{0});
-    h5.write("/fragments/powder", std::vector<std::uint8_t>{0});
+    h5.write("/runs/run_id", std::vector<std::int64_t>{0}, "1");
+    h5.write("/runs/thickness", std::vector<double>{0.3}, "1");
+    h5.write("/runs/strain_rate_normalized", std::vector<double>{0.05}, "1");
+    h5.write("/runs/realization", std::vector<std::int64_t>{0}, "1");
+    h5.write("/runs/seed", std::vector<std::int64_t>{1}, "1");
+    h5.write("/runs/mean_cell_mass", std::vector<double>{1.0}, "rho*l0^2");
+    h5.write("/runs/wall_time_s", std::vector<double>{3.0}, "s");
+    h5.write("/runs/n_fragments", std::vector<std::int64_t>{1}, "1");
+    h5.write("/runs/n_links_broken", std::vector<std::int64_t>{0}, "1");
+    h5.write("/runs/fragment_offset", std::vector<std::int64_t>{0, 1}, "1");
+    h5.write("/fragments/mass", std::vector<double>{1.0}, "rho*l0^2");
+    h5.write("/fragments/type", std::vector<std::int32_t>{0}, "1");
+    h5.write("/fragments/powder", std::vector<std::uint8_t>{0}, "1");
     h5.write_text("/runs/summaries", "[" + to_json(RunSummary{}, false).dump() + "]");
     h5.set_attribute("/", "format_version", std::int64_t{2});
     h5.close();  // written here

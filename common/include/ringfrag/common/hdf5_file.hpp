@@ -19,15 +19,19 @@ class Hdf5File {
   Hdf5File(const Hdf5File&) = delete;
   Hdf5File& operator=(const Hdf5File&) = delete;
 
-  /// Datasets: `name` is a path like "cells/area"; missing groups are created. `columns` > 1
-  /// gives a 2D dataset of shape (size / columns, columns).
-  void write(const std::string& name, const std::vector<double>& data, std::size_t columns = 1);
+  /// Datasets: `name` is a path like "cells/area"; missing groups are created. `units` becomes
+  /// the dataset's string attribute "units" (project units: "l0", "l0^2", "l0/t", "1/t", "t",
+  /// "rad", "rho*l0^2" for masses, "E*l0^2" for energies, "1" for pure numbers, counts, flags and
+  /// indices; docs/output.md). `columns` > 1 gives a 2D dataset of shape (size / columns,
+  /// columns).
+  void write(const std::string& name, const std::vector<double>& data, const std::string& units,
+             std::size_t columns = 1);
   void write(const std::string& name, const std::vector<std::int32_t>& data,
-             std::size_t columns = 1);
+             const std::string& units, std::size_t columns = 1);
   void write(const std::string& name, const std::vector<std::int64_t>& data,
-             std::size_t columns = 1);
+             const std::string& units, std::size_t columns = 1);
   void write(const std::string& name, const std::vector<std::uint8_t>& data,
-             std::size_t columns = 1);
+             const std::string& units, std::size_t columns = 1);
 
   /// Attributes on an existing object ("/" for the file root).
   void set_attribute(const std::string& object, const std::string& name, double value);
@@ -41,6 +45,8 @@ class Hdf5File {
   void write_text(const std::string& name, const std::string& text);
   std::string read_text(const std::string& name) const;
   bool exists(const std::string& name) const;
+  /// The paths of every dataset in the file ("/a/b"), in HDF5's name order.
+  std::vector<std::string> dataset_names() const;
 
   /// For a file opened with Mode::create: writes it, atomically (the file appears under its
   /// name, complete, only here; a failure throws std::runtime_error naming the file and the
@@ -49,8 +55,8 @@ class Hdf5File {
 
  private:
   template <typename T>
-  void write_typed(const std::string& name, const std::vector<T>& data, std::size_t columns,
-                   std::int64_t memory_type);
+  void write_typed(const std::string& name, const std::vector<T>& data, const std::string& units,
+                   std::size_t columns, std::int64_t memory_type);
   std::int64_t file_ = -1;
   std::string path_;
   bool creating_ = false;
