@@ -51,6 +51,18 @@ Snapshot snapshot(const std::string& dir) {
   return files;
 }
 
+/// A campaign's files as results: its summary.json without the provenance (the date of the
+/// analysis that wrote it), every other file byte for byte.
+Snapshot campaign_results(const std::string& dir) {
+  Snapshot files = snapshot(dir);
+  if (const auto it = files.find("summary.json"); it != files.end()) {
+    nlohmann::json summary = nlohmann::json::parse(it->second);
+    summary.erase("provenance");
+    it->second = summary.dump();
+  }
+  return files;
+}
+
 /// Paths under `dir` that are temporaries (a name with ".tmp": files and the run's stage).
 std::vector<std::string> temporaries(const std::string& dir) {
   std::vector<std::string> found;
@@ -211,12 +223,13 @@ TEST(OutputFaults, SweepFailedWriteLeavesCompleteFilesAndResumes) {
 }
 
 // The analysis rewrites its files one by one; as it is deterministic, a failure at any of them
-// leaves the campaign directory byte for byte as the complete analysis before it.
+// leaves the campaign directory byte for byte as the complete analysis before it (all but the
+// date of the writing in summary.json's provenance).
 TEST(OutputFaults, AnalyzeFailedWriteLeavesCampaignAsItWas) {
   const std::string dir = fresh_dir("analyze");
   ASSERT_EQ(ringfrag::testing::run_ringfrag("sweep" + kCampaign + " --out " + dir), 0);
   ASSERT_EQ(ringfrag::testing::run_ringfrag("analyze " + dir), 0);
-  const Snapshot before = snapshot(dir);
+  const Snapshot before = campaign_results(dir);
   std::size_t analysis_files = 0;
   for (const std::string& file : names(before)) {
     if (file == "summary.json" || file.rfind("tables/", 0) == 0 || file.rfind("plots/", 0) == 0)
@@ -225,7 +238,7 @@ TEST(OutputFaults, AnalyzeFailedWriteLeavesCampaignAsItWas) {
       continue;
     SCOPED_TRACE(file);
     expect_failed_write(run_failing(dir + "/" + file, "analyze " + dir), dir + "/" + file, dir);
-    EXPECT_EQ(snapshot(dir), before);
+    EXPECT_EQ(campaign_results(dir), before);
   }
   EXPECT_GE(analysis_files, 3u);
 }
