@@ -87,6 +87,8 @@ else()
 endif()
 add_dependencies(test_fuzz_readers ringfrag)
 # the comparison harness: arms, verdicts, synthetic campaigns, and `ringfrag compare` end to end
+# the analysis tables (points.csv, histograms.csv) of hand-made runs
+ringfrag_add_test(test_campaign_tables unit/test_campaign_tables.cpp LIBS ringfrag_compare ringfrag_dem)
 ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_compare ringfrag_dem)
 add_dependencies(test_comparison ringfrag)
 if(RINGFRAG_MPI)

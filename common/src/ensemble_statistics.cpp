@@ -38,6 +38,18 @@ MeanError mean_and_error(const std::vector<double>& values) {
 
 // --- Histograms -------------------------------------------------------------------------------
 
+std::vector<std::size_t> counts_in_bins(const std::vector<double>& edges,
+                                        const std::vector<double>& masses) {
+  std::vector<std::size_t> counts(edges.empty() ? 0 : edges.size() - 1, 0);
+  for (const double v : masses) {
+    if (edges.empty() || !(v >= edges.front() && v < edges.back()))
+      fail("counts_in_bins: mass " + std::to_string(v) + " outside the bin edges");
+    const auto it = std::upper_bound(edges.begin(), edges.end(), v);
+    ++counts[static_cast<std::size_t>(it - edges.begin()) - 1];
+  }
+  return counts;
+}
+
 LogHistogram log_histogram(const std::vector<double>& masses, double unit_mass,
                            double bins_per_decade) {
   constexpr const char* fn = "log_histogram";
@@ -69,11 +81,7 @@ LogHistogram log_histogram(const std::vector<double>& masses, double unit_mass,
 
   h.edges.resize(n_bins + 1);
   for (std::size_t i = 0; i <= n_bins; ++i) h.edges[i] = edge(k_low + to_double(i));
-  h.counts.assign(n_bins, 0);
-  for (const double v : x) {
-    const auto it = std::upper_bound(h.edges.begin(), h.edges.end(), v);
-    ++h.counts[static_cast<std::size_t>(it - h.edges.begin()) - 1];
-  }
+  h.counts = counts_in_bins(h.edges, x);
   h.centers.resize(n_bins);
   h.widths.resize(n_bins);
   h.density.resize(n_bins);
@@ -107,6 +115,7 @@ EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
   std::vector<double> total, spanning, bulk, inner, outer, powder, non_spanning;
   std::vector<double> f_spanning, f_non_spanning, f_bulk, f_inner, f_outer, f_powder, s, big_s;
   std::vector<double> broken;
+  std::vector<double> nf_spanning, nf_bulk, nf_inner, nf_outer, nf_powder;
   std::vector<double> m_all, m_spanning, m_non_spanning, m_bulk, m_inner, m_outer, m_powder;
   auto mean_mass = [](std::vector<double>& column, double mass, std::size_t count, double unit) {
     if (count > 0) column.push_back(mass / to_double(count) / unit);
@@ -133,6 +142,14 @@ EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
     s.push_back(f.shattering_degree);
     big_s.push_back(f.S);
     broken.push_back(f.total >= 2 ? 1.0 : 0.0);
+    if (f.total > 0) {
+      const double n_total = to_double(f.total);
+      nf_spanning.push_back(to_double(f.spanning) / n_total);
+      nf_bulk.push_back(to_double(f.bulk) / n_total);
+      nf_inner.push_back(to_double(f.inner_surface) / n_total);
+      nf_outer.push_back(to_double(f.outer_surface) / n_total);
+      nf_powder.push_back(to_double(f.powder) / n_total);
+    }
     mean_mass(m_all, f.mass_total, f.total, unit);
     mean_mass(m_spanning, f.mass_spanning, f.spanning, unit);
     mean_mass(m_non_spanning, f.mass_bulk + f.mass_inner_surface + f.mass_outer_surface,
@@ -168,6 +185,11 @@ EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
   e.fraction_inner_surface = mean_and_error(f_inner);
   e.fraction_outer_surface = mean_and_error(f_outer);
   e.fraction_powder = mean_and_error(f_powder);
+  e.number_fraction_spanning = mean_and_error(nf_spanning);
+  e.number_fraction_bulk = mean_and_error(nf_bulk);
+  e.number_fraction_inner_surface = mean_and_error(nf_inner);
+  e.number_fraction_outer_surface = mean_and_error(nf_outer);
+  e.number_fraction_powder = mean_and_error(nf_powder);
   e.shattering_degree = mean_and_error(s);
   e.S = mean_and_error(big_s);
   e.fraction_broken = mean_and_error(broken);
@@ -181,6 +203,32 @@ EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
   if (masses) {
     e.histogram_spanning = log_histogram(e.masses_spanning, 1.0, options.bins_per_decade);
     e.histogram_non_spanning = log_histogram(e.masses_non_spanning, 1.0, options.bins_per_decade);
+    // The spread over the realizations of each bin: every realization binned on the pooled
+    // histogram's edges (its masses are a contiguous run of the pooled list).
+    auto per_realization = [&](const LogHistogram& h, const std::vector<double>& pooled,
+                               auto population) {
+      const std::size_t n_bins = h.widths.size();
+      std::vector<std::vector<double>> density(n_bins);
+      std::size_t offset = 0;
+      for (std::size_t r = 0; r < n; ++r) {
+        const std::size_t size = population((*masses)[r]).size();
+        const std::vector<double> own(pooled.begin() + static_cast<std::ptrdiff_t>(offset),
+                                      pooled.begin() + static_cast<std::ptrdiff_t>(offset + size));
+        offset += size;
+        const std::vector<std::size_t> counts = counts_in_bins(h.edges, own);
+        for (std::size_t i = 0; i < n_bins; ++i)
+          density[i].push_back(to_double(counts[i]) / h.widths[i]);
+      }
+      std::vector<MeanError> result;
+      for (const std::vector<double>& column : density) result.push_back(mean_and_error(column));
+      return result;
+    };
+    e.density_per_realization_spanning = per_realization(
+        e.histogram_spanning, e.masses_spanning,
+        [](const RealizationMasses& m) -> const std::vector<double>& { return m.spanning; });
+    e.density_per_realization_non_spanning = per_realization(
+        e.histogram_non_spanning, e.masses_non_spanning,
+        [](const RealizationMasses& m) -> const std::vector<double>& { return m.non_spanning; });
   }
   return e;
 }

@@ -194,18 +194,47 @@ std::vector<Column<PointRow>> point_columns() {
       error_of("n_spanning_se", &Ensemble::spanning),
       mean_of("n_non_spanning", &Ensemble::non_spanning),
       mean_of("n_powder", &Ensemble::powder),
+      error_of("n_powder_se", &Ensemble::powder),
+      mean_of("n_bulk", &Ensemble::bulk),
+      error_of("n_bulk_se", &Ensemble::bulk),
+      mean_of("n_inner", &Ensemble::inner_surface),
+      error_of("n_inner_se", &Ensemble::inner_surface),
+      mean_of("n_outer", &Ensemble::outer_surface),
+      error_of("n_outer_se", &Ensemble::outer_surface),
       mean_of("fraction_broken", &Ensemble::fraction_broken),
+      // Mass fractions (the names of the first version of this table) ...
       mean_of("fraction_spanning", &Ensemble::fraction_spanning),
       error_of("fraction_spanning_se", &Ensemble::fraction_spanning),
       mean_of("fraction_non_spanning", &Ensemble::fraction_non_spanning),
       mean_of("fraction_powder", &Ensemble::fraction_powder),
       error_of("fraction_powder_se", &Ensemble::fraction_powder),
+      // ... and number fractions.
+      mean_of("number_fraction_spanning", &Ensemble::number_fraction_spanning),
+      error_of("number_fraction_spanning_se", &Ensemble::number_fraction_spanning),
+      mean_of("number_fraction_bulk", &Ensemble::number_fraction_bulk),
+      error_of("number_fraction_bulk_se", &Ensemble::number_fraction_bulk),
+      mean_of("number_fraction_inner", &Ensemble::number_fraction_inner_surface),
+      error_of("number_fraction_inner_se", &Ensemble::number_fraction_inner_surface),
+      mean_of("number_fraction_outer", &Ensemble::number_fraction_outer_surface),
+      error_of("number_fraction_outer_se", &Ensemble::number_fraction_outer_surface),
+      mean_of("number_fraction_powder", &Ensemble::number_fraction_powder),
+      error_of("number_fraction_powder_se", &Ensemble::number_fraction_powder),
       mean_of("S", &Ensemble::S),
       error_of("S_se", &Ensemble::S),
       mean_of("mean_mass", &Ensemble::mean_mass),
       error_of("mean_mass_se", &Ensemble::mean_mass),
       mean_of("mean_mass_spanning", &Ensemble::mean_mass_spanning),
+      error_of("mean_mass_spanning_se", &Ensemble::mean_mass_spanning),
       mean_of("mean_mass_non_spanning", &Ensemble::mean_mass_non_spanning),
+      error_of("mean_mass_non_spanning_se", &Ensemble::mean_mass_non_spanning),
+      mean_of("mean_mass_bulk", &Ensemble::mean_mass_bulk),
+      error_of("mean_mass_bulk_se", &Ensemble::mean_mass_bulk),
+      mean_of("mean_mass_inner", &Ensemble::mean_mass_inner_surface),
+      error_of("mean_mass_inner_se", &Ensemble::mean_mass_inner_surface),
+      mean_of("mean_mass_outer", &Ensemble::mean_mass_outer_surface),
+      error_of("mean_mass_outer_se", &Ensemble::mean_mass_outer_surface),
+      mean_of("mean_mass_powder", &Ensemble::mean_mass_powder),
+      error_of("mean_mass_powder_se", &Ensemble::mean_mass_powder),
       fitted("tau", &PointFits::tau, &PowerLawCutoffFit::tau),
       fitted("tau_se", &PointFits::tau, &PowerLawCutoffFit::tau_error),
       fitted("m0", &PointFits::tau, &PowerLawCutoffFit::m0),
@@ -238,6 +267,45 @@ std::vector<Column<ThicknessRow>> characteristic_rate_columns() {
   };
 }
 
+/// One row of tables/histograms.csv: one bin of one population's mass histogram at a grid point.
+struct HistogramRow {
+  const PointStatistics* point;
+  const char* population;
+  const LogHistogram* histogram;
+  const std::vector<MeanError>* density;  ///< per realization, one per bin
+  std::size_t bin;
+};
+
+std::vector<Column<HistogramRow>> histogram_columns() {
+  return {
+      {"thickness", [](const HistogramRow& r) { return csv(r.point->thickness); }},
+      {"strain_rate", [](const HistogramRow& r) { return csv(r.point->rate); }},
+      {"population", [](const HistogramRow& r) { return std::string(r.population); }},
+      {"bin_lower", [](const HistogramRow& r) { return csv(r.histogram->edges[r.bin]); }},
+      {"bin_upper", [](const HistogramRow& r) { return csv(r.histogram->edges[r.bin + 1]); }},
+      {"count", [](const HistogramRow& r) { return std::to_string(r.histogram->counts[r.bin]); }},
+      {"density", [](const HistogramRow& r) { return csv((*r.density)[r.bin].mean); }},
+      {"density_se", [](const HistogramRow& r) { return csv((*r.density)[r.bin].standard_error); }},
+  };
+}
+
+/// Every bin of the spanning and the non-spanning mass histogram of every grid point with
+/// fragments of that population, thickness-major as the grid.
+std::vector<HistogramRow> histogram_rows(const CampaignStatistics& statistics) {
+  std::vector<HistogramRow> rows;
+  for (const std::vector<PointStatistics>& thickness : statistics.points)
+    for (const PointStatistics& point : thickness) {
+      const EnsembleStatistics& s = point.stats;
+      const HistogramRow populations[] = {
+          {&point, "spanning", &s.histogram_spanning, &s.density_per_realization_spanning, 0},
+          {&point, "non_spanning", &s.histogram_non_spanning,
+           &s.density_per_realization_non_spanning, 0}};
+      for (HistogramRow row : populations)
+        for (row.bin = 0; row.bin < row.histogram->counts.size(); ++row.bin) rows.push_back(row);
+    }
+  return rows;
+}
+
 void write_tables(const std::string& dir, const CampaignStatistics& statistics,
                   const CampaignFits& fits) {
   std::filesystem::create_directories(dir + "/tables");
@@ -251,6 +319,8 @@ void write_tables(const std::string& dir, const CampaignStatistics& statistics,
     thickness_rows.push_back({&fits.per_thickness[t], failed_at_thickness(statistics, t)});
   write_text_file(dir + "/tables/characteristic_rates.csv",
                   csv_table(characteristic_rate_columns(), thickness_rows));
+  write_text_file(dir + "/tables/histograms.csv",
+                  csv_table(histogram_columns(), histogram_rows(statistics)));
 }
 
 // --- Plots --------------------------------------------------------------------------------------

@@ -192,6 +192,19 @@ TEST(EnsembleStatistics, HandExample) {
   EXPECT_NEAR(e.fraction_non_spanning.mean, 1.4 / 3.0, tol);  // {0, 0.4, 1}
   EXPECT_NEAR(e.fraction_inner_surface.mean, 0.4 / 3.0, tol);
   EXPECT_NEAR(e.fraction_powder.mean, 0.05, tol);
+  // Number fractions N_type / N_t: A {1 spanning}, B {2/4 spanning, 1/4 bulk, 1/4 outer, 1/4
+  // powder}, C {2/6 bulk, 2/6 inner, 2/6 outer, 1/6 powder}.
+  EXPECT_EQ(e.number_fraction_spanning.n, 3u);
+  EXPECT_NEAR(e.number_fraction_spanning.mean, 0.5, tol);  // {1, 1/2, 0}
+  EXPECT_NEAR(e.number_fraction_spanning.standard_error, std::sqrt(1.0 / 12.0), tol);
+  EXPECT_NEAR(e.number_fraction_bulk.mean, 7.0 / 36.0, tol);           // {0, 1/4, 1/3}
+  EXPECT_NEAR(e.number_fraction_inner_surface.mean, 1.0 / 9.0, tol);   // {0, 0, 1/3}
+  EXPECT_NEAR(e.number_fraction_outer_surface.mean, 7.0 / 36.0, tol);  // {0, 1/4, 1/3}
+  EXPECT_NEAR(e.number_fraction_powder.mean, 5.0 / 36.0, tol);         // {0, 1/4, 1/6}
+  // Powder grains keep their type: the four types alone sum to 1.
+  EXPECT_NEAR(e.number_fraction_spanning.mean + e.number_fraction_bulk.mean +
+                  e.number_fraction_inner_surface.mean + e.number_fraction_outer_surface.mean,
+              1.0, tol);
   // S = {1, 0.9, 0.95}: mean 0.95, SE = √(0.005 / 2 / 3).
   EXPECT_NEAR(e.S.mean, 0.95, tol);
   EXPECT_NEAR(e.S.standard_error, std::sqrt(0.005 / 6.0), tol);
@@ -212,6 +225,21 @@ TEST(EnsembleStatistics, HandExample) {
             (std::vector<double>{5.0, 15.0, 1.25, 3.75, 5.0, 5.0, 5.0, 5.0}));
   EXPECT_EQ(e.histogram_spanning.n, 3u);
   EXPECT_EQ(e.histogram_non_spanning.n, 8u);
+  // Per-realization densities on the pooled edges (5 per decade): spanning {100} | {12.5, 17.5}
+  // | {} fill the bins [10^(k/5), 10^((k+1)/5)), k = 5 … 10. Bin k = 5 holds 12.5 of B alone:
+  // densities {0, 1/w, 0}, mean 1/(3w), SE √((4/9 + 1/9 + 1/9) / 2 / 3) / w = 1/(3w).
+  ASSERT_EQ(e.density_per_realization_spanning.size(), 6u);
+  const double w5 = e.histogram_spanning.widths[0];
+  EXPECT_NEAR(e.histogram_spanning.edges[0], 10.0, tol);
+  EXPECT_EQ(e.density_per_realization_spanning[0].n, 3u);
+  EXPECT_NEAR(e.density_per_realization_spanning[0].mean, 1.0 / (3.0 * w5), tol);
+  EXPECT_NEAR(e.density_per_realization_spanning[0].standard_error, 1.0 / (3.0 * w5), tol);
+  ASSERT_EQ(e.density_per_realization_non_spanning.size(), e.histogram_non_spanning.counts.size());
+  for (std::size_t i = 0; i < e.histogram_non_spanning.counts.size(); ++i)
+    EXPECT_NEAR(e.density_per_realization_non_spanning[i].mean *
+                    static_cast<double>(e.realizations) * e.histogram_non_spanning.widths[i],
+                static_cast<double>(e.histogram_non_spanning.counts[i]), 1e-12)
+        << "bin " << i;
 
   // Misaligned masses are refused.
   std::vector<ringfrag::RealizationMasses> wrong = masses;

@@ -55,6 +55,12 @@ struct LogHistogram {
   double bins_per_decade = 0.0;
 };
 
+/// The number of `masses` [unit mass] in each bin [edges[i], edges[i+1]) of `edges`
+/// (ascending): the one binning rule of log_histogram, for masses binned on the edges of a
+/// histogram made before. Throws std::invalid_argument when a mass lies outside the edges.
+std::vector<std::size_t> counts_in_bins(const std::vector<double>& edges,
+                                        const std::vector<double>& masses);
+
 /// Histogram of `masses` [solver mass unit] in units of `unit_mass` (normally the mean cell
 /// mass): every mass is divided by `unit_mass` before binning. Empty `masses` give an empty
 /// histogram (no edges, n = 0). Throws std::invalid_argument when `unit_mass` or
@@ -93,6 +99,13 @@ struct EnsembleStatistics {
   MeanError fraction_spanning, fraction_non_spanning, fraction_bulk, fraction_inner_surface,
       fraction_outer_surface, fraction_powder;
 
+  // Number fractions per realization: N_type / N_t, for each realization with a fragment (n
+  // counts them). The four types partition the fragments, so the spanning, bulk, inner- and
+  // outer-surface fractions of one realization sum to 1; powder grains keep their type, so
+  // number_fraction_powder overlaps the other four.
+  MeanError number_fraction_spanning, number_fraction_bulk, number_fraction_inner_surface,
+      number_fraction_outer_surface, number_fraction_powder;
+
   MeanError shattering_degree;  ///< s
   MeanError S;                  ///< S = 1 − s
 
@@ -111,6 +124,12 @@ struct EnsembleStatistics {
   // pooled, in realization order, and their histograms.
   std::vector<double> masses_spanning, masses_non_spanning;  ///< [unit mass]
   LogHistogram histogram_spanning, histogram_non_spanning;
+  /// Per bin of histogram_spanning / histogram_non_spanning: the fragments of one realization
+  /// in that bin per unit mass, count_r[i] / widths[i] [1 / unit mass], as mean and standard
+  /// error over every realization (those without a fragment of the population count 0), so
+  /// that the mean is counts[i] / (realizations · widths[i]) and the error is the spread of the
+  /// realizations. One entry per bin.
+  std::vector<MeanError> density_per_realization_spanning, density_per_realization_non_spanning;
 };
 
 /// Statistics of the realizations `runs` of one grid point.

@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The tables of a campaign's analysis (tables/points.csv, tables/histograms.csv) from hand-made
+// journal records whose numbers are worked out below: counts, number fractions and mean masses of
+// every fragment type with their standard errors, and every mass histogram as data.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ringfrag/common/method.hpp"
+#include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/compare/analysis.hpp"
+#include "ringfrag/compare/campaign_store.hpp"
+#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/dem/dem_method.hpp"
+#include "support/ringfrag_cli.hpp"
+
+using namespace ringfrag;
+
+namespace {
+
+/// A CSV table as rows of (header → cell).
+std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in) << path;
+  auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = split(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = split(line);
+    EXPECT_EQ(cells.size(), header.size()) << path << ": " << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t c = 0; c < header.size() && c < cells.size(); ++c) row[header[c]] = cells[c];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+double number(const std::map<std::string, std::string>& row, const std::string& column) {
+  const auto it = row.find(column);
+  EXPECT_NE(it, row.end()) << column << " missing";
+  if (it == row.end() || it->second.empty()) return std::nan("");
+  return std::stod(it->second);
+}
+
+/// A finished run of the plan with the given fragments (masses in the solver's unit).
+compare::RunRecord record(const compare::SweepPoint& point, std::vector<double> mass,
+                          std::vector<std::int8_t> type, std::vector<std::uint8_t> powder,
+                          double mean_cell_mass) {
+  compare::RunRecord r;
+  r.point = point;
+  r.fragment_mass = std::move(mass);
+  r.fragment_type = std::move(type);
+  r.fragment_powder = std::move(powder);
+  r.mean_cell_mass = mean_cell_mass;
+  return r;
+}
+
+}  // namespace
+
+// One thickness, rates 0.05 and 2, two realizations; only the rate 0.05 has run. Mean cell mass
+// 2, so in mean cell masses (types 0 spanning, 1 inner, 2 outer, 3 bulk; * powder):
+//   realization 0: spanning 5, 2; bulk 1*; outer 3
+//   realization 1: spanning 10; inner 1*, 2; outer 1*
+TEST(CampaignTables, CountsFractionsMeanMassesAndHistogramsOfEveryType) {
+  const std::string dir = ringfrag::testing::scratch_dir("campaign_tables", "hand");
+  std::filesystem::create_directories(dir);
+  MethodRegistry methods;
+  methods.add(dem::dem_method());
+  const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
+  write_text_file(dir + "/sweep.toml",
+                  "[sweep]\nmethod = \"dem\"\nthicknesses = [0.3]\nstrain_rates = [0.05, 2.0]\n"
+                  "realizations = 2\n");
+  const compare::SweepPlan plan =
+      compare::SweepPlan::from_config(load_config(parameters, dir + "/sweep.toml", {}));
+  {
+    compare::Journal journal(dir + "/journal.0.jsonl", {});
+    journal.append(record(plan.points[0], {10, 4, 2, 6}, {0, 0, 3, 2}, {0, 0, 1, 0}, 2.0));
+    journal.append(record(plan.points[1], {20, 2, 4, 2}, {0, 1, 1, 2}, {0, 1, 0, 1}, 2.0));
+  }
+  compare::analyze_campaign(dir, parameters);
+
+  const auto points = read_csv(dir + "/tables/points.csv");
+  ASSERT_EQ(points.size(), 2u);
+  const auto& p = points[0];
+  // Values of two realizations {a, b}: mean (a+b)/2, standard error |a−b|/2. Every expected
+  // number is a short binary fraction or a ratio of small integers; the table keeps 10
+  // significant digits, hence the tolerance.
+  constexpr double tol = 1e-9;
+  EXPECT_EQ(p.at("realizations"), "2");
+  EXPECT_NEAR(number(p, "n_spanning"), 1.5, tol);  // {2, 1}
+  EXPECT_NEAR(number(p, "n_spanning_se"), 0.5, tol);
+  EXPECT_NEAR(number(p, "n_bulk"), 0.5, tol);  // {1, 0}
+  EXPECT_NEAR(number(p, "n_bulk_se"), 0.5, tol);
+  EXPECT_NEAR(number(p, "n_inner"), 1.0, tol);  // {0, 2}
+  EXPECT_NEAR(number(p, "n_inner_se"), 1.0, tol);
+  EXPECT_NEAR(number(p, "n_outer"), 1.0, tol);  // {1, 1}
+  EXPECT_NEAR(number(p, "n_outer_se"), 0.0, tol);
+  EXPECT_NEAR(number(p, "n_powder"), 1.5, tol);  // {1, 2}: powder grains keep their type
+  EXPECT_NEAR(number(p, "n_powder_se"), 0.5, tol);
+  EXPECT_NEAR(number(p, "number_fraction_spanning"), 0.375, tol);  // {2/4, 1/4}
+  EXPECT_NEAR(number(p, "number_fraction_spanning_se"), 0.125, tol);
+  EXPECT_NEAR(number(p, "number_fraction_bulk"), 0.125, tol);  // {1/4, 0}
+  EXPECT_NEAR(number(p, "number_fraction_bulk_se"), 0.125, tol);
+  EXPECT_NEAR(number(p, "number_fraction_inner"), 0.25, tol);  // {0, 2/4}
+  EXPECT_NEAR(number(p, "number_fraction_inner_se"), 0.25, tol);
+  EXPECT_NEAR(number(p, "number_fraction_outer"), 0.25, tol);  // {1/4, 1/4}
+  EXPECT_NEAR(number(p, "number_fraction_outer_se"), 0.0, tol);
+  EXPECT_NEAR(number(p, "number_fraction_powder"), 0.375, tol);  // {1/4, 2/4}
+  EXPECT_NEAR(number(p, "number_fraction_powder_se"), 0.125, tol);
+  EXPECT_NEAR(number(p, "mean_mass_spanning"), 6.75, tol);  // {(5 + 2)/2, 10}
+  EXPECT_NEAR(number(p, "mean_mass_spanning_se"), 3.25, tol);
+  EXPECT_NEAR(number(p, "mean_mass_bulk"), 1.0, tol);  // realization 0 alone
+  EXPECT_NEAR(number(p, "mean_mass_bulk_se"), 0.0, tol);
+  EXPECT_NEAR(number(p, "mean_mass_inner"), 1.5, tol);  // realization 1 alone: (1 + 2)/2
+  EXPECT_NEAR(number(p, "mean_mass_outer"), 2.0, tol);  // {3, 1}
+  EXPECT_NEAR(number(p, "mean_mass_outer_se"), 1.0, tol);
+  EXPECT_NEAR(number(p, "mean_mass_powder"), 1.0, tol);  // {1, 1}
+  EXPECT_NEAR(number(p, "mean_mass_powder_se"), 0.0, tol);
+  // The columns of the first version of the table keep their names and meaning (mass fractions).
+  EXPECT_NEAR(number(p, "fraction_spanning"), (14.0 / 22.0 + 20.0 / 28.0) / 2.0, tol);
+  EXPECT_NEAR(number(p, "fraction_powder"), (2.0 / 22.0 + 4.0 / 28.0) / 2.0, tol);
+  // The point that has not run: no realization, every statistic empty.
+  EXPECT_EQ(points[1].at("realizations"), "0");
+  EXPECT_EQ(points[1].at("n_bulk"), "");
+  EXPECT_EQ(points[1].at("mean_mass_bulk_se"), "");
+
+  // Histograms: 5 bins per decade on the edges 10^(k/5), of the rate 0.05 only (the other point
+  // has no fragments). Spanning {5, 2, 10}: bins k = 1 … 5; non-spanning {1, 3, 1, 2, 1}: k = 0
+  // … 2.
+  const auto bins = read_csv(dir + "/tables/histograms.csv");
+  std::map<std::string, double> count_sum;
+  std::map<std::string, std::size_t> n_bins;
+  for (const auto& b : bins) {
+    EXPECT_NEAR(number(b, "strain_rate"), 0.05, tol);
+    const std::string population = b.at("population");
+    const double lower = number(b, "bin_lower"), upper = number(b, "bin_upper");
+    const double count = number(b, "count");
+    count_sum[population] += count;
+    ++n_bins[population];
+    // On the logarithmic grid: upper/lower = 10^(1/5), lower = 10^(k/5) for an integer k.
+    EXPECT_NEAR(upper / lower, std::pow(10.0, 0.2), 1e-9);
+    EXPECT_NEAR(std::log10(lower) * 5.0, std::round(std::log10(lower) * 5.0), 1e-9);
+    // density = count / (n_runs · width), n_runs = 2.
+    EXPECT_NEAR(number(b, "density"), count / (2.0 * (upper - lower)), 1e-9 * (1 + count));
+  }
+  EXPECT_EQ(count_sum["spanning"], 3.0);  // the spanning fragments of the two realizations
+  EXPECT_EQ(count_sum["non_spanning"], 5.0);
+  EXPECT_EQ(n_bins["spanning"], 5u);
+  EXPECT_EQ(n_bins["non_spanning"], 3u);
+  EXPECT_EQ(bins.size(), 8u);
+  // The spread over realizations: the bin [10, 10^1.2) holds realization 1's 10 alone, so the
+  // per-realization densities are {0, 1/w} (mean 1/(2w), standard error 1/(2w)).
+  bool seen = false;
+  for (const auto& b : bins)
+    if (b.at("population") == "spanning" && std::abs(number(b, "bin_lower") - 10.0) < 1e-9) {
+      const double w = std::pow(10.0, 1.2) - 10.0;
+      EXPECT_NEAR(number(b, "density_se"), 1.0 / (2.0 * w), 1e-9);
+      seen = true;
+    }
+  EXPECT_TRUE(seen);
+  std::filesystem::remove_all(dir);
+}
