@@ -87,6 +87,12 @@ else()
 endif()
 add_dependencies(test_fuzz_readers ringfrag)
 # the comparison harness: arms, verdicts, synthetic campaigns, and `ringfrag compare` end to end
+# sweep.keep_states: the kept final states of a DEM campaign in-process, of an FEM one through the executable
+ringfrag_add_test(test_kept_states unit/test_kept_states.cpp LIBS ringfrag_compare ringfrag_dem)
+add_dependencies(test_kept_states ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_kept_states PRIVATE RINGFRAG_HAVE_FEM)
+endif()
 # the analysis tables (points.csv, histograms.csv) of hand-made runs
 ringfrag_add_test(test_campaign_tables unit/test_campaign_tables.cpp LIBS ringfrag_compare ringfrag_dem)
 ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_compare ringfrag_dem)

@@ -277,7 +277,9 @@ void Config::set(const std::string& key, ParameterValue value) {
     check_range(static_cast<double>(std::get<std::int64_t>(value)));
   if (spec->type == ParameterType::real_list) {
     const auto& list = std::get<std::vector<double>>(value);
-    if (list.empty()) throw ConfigError(key, "the list must not be empty");
+    // Only a list declared empty by default (an optional list, e.g. sweep.keep_states) may be.
+    if (list.empty() && !std::get<std::vector<double>>(spec->default_value).empty())
+      throw ConfigError(key, "the list must not be empty");
     for (double v : list) check_range(v);
   }
   if (spec->type == ParameterType::string && !spec->choices.empty()) {

@@ -178,6 +178,16 @@ std::string Hdf5File::read_string_attribute(const std::string& object,
   return value;
 }
 
+double Hdf5File::read_number_attribute(const std::string& object, const std::string& name) const {
+  hid_t attr = H5Aopen_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  if (attr < 0) throw std::runtime_error("HDF5: no attribute " + object + "@" + name);
+  double value = 0;
+  const herr_t status = H5Aread(attr, H5T_NATIVE_DOUBLE, &value);
+  H5Aclose(attr);
+  check(status, "cannot read attribute " + name + " as a number");
+  return value;
+}
+
 void Hdf5File::write_text(const std::string& name, const std::string& text) {
   write(name, std::vector<std::uint8_t>(text.begin(), text.end()));
 }

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// store.h5: every finished and failed run of a campaign in one HDF5 file (layout in
-// docs/campaigns.md).
+// store.h5: every finished and failed run of a campaign in one HDF5 file, and the final states
+// kept by sweep.keep_states (layouts in docs/campaigns.md).
 #include <cstdint>
+#include <filesystem>
 
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/output_dir.hpp"
@@ -166,6 +167,58 @@ CampaignRuns read_store(const std::string& path) {
     runs.add(std::move(r));
   }
   return runs;
+}
+
+// --- Kept final states (sweep.keep_states) ---------------------------------------------------
+
+bool same_outcome(const RunRecord& a, const RunRecord& b) {
+  return a.fragment_mass == b.fragment_mass && a.fragment_type == b.fragment_type &&
+         a.fragment_powder == b.fragment_powder && a.mean_cell_mass == b.mean_cell_mass &&
+         a.summary.n_steps == b.summary.n_steps &&
+         a.summary.n_links_broken == b.summary.n_links_broken;
+}
+
+std::string kept_state_path(const std::string& dir, const SweepPoint& point) {
+  return dir + "/states/t" + std::to_string(point.thickness_index) + "_r" +
+         std::to_string(point.rate_index) + ".h5";
+}
+
+void write_kept_state(const std::string& path, const RunRecord& record, const std::string& method,
+                      const RunResult& result) {
+  const RingMesh& mesh = *result.mesh;
+  const SweepPoint& point = record.point;
+  std::vector<double> vertices;
+  vertices.reserve(2 * mesh.vertices.size());
+  for (const Vec2& v : mesh.vertices) vertices.insert(vertices.end(), {v.x, v.y});
+  const std::vector<std::int64_t> offsets(mesh.vertex_offset.begin(), mesh.vertex_offset.end());
+  const std::vector<std::int64_t> cell_fragment(result.fragments.fragment_of_cell.begin(),
+                                                result.fragments.fragment_of_cell.end());
+  // The fragments as the journal has them (make_record: the same list, in the same order).
+  const std::vector<std::int32_t> type(record.fragment_type.begin(), record.fragment_type.end());
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  Hdf5File h5(path, Hdf5File::Mode::create);
+  h5.write("/cells/vertices", vertices, 2);
+  h5.write("/cells/offsets", offsets);
+  h5.write("/cells/fragment", cell_fragment);
+  h5.write("/fragments/type", type);
+  h5.write("/fragments/powder", record.fragment_powder);
+  h5.write("/fragments/mass", record.fragment_mass);
+  std::string type_names;
+  for (const FragmentType t : {FragmentType::spanning, FragmentType::inner_surface,
+                               FragmentType::outer_surface, FragmentType::bulk})
+    type_names +=
+        (type_names.empty() ? "" : ", ") + std::to_string(static_cast<int>(t)) + " " + to_string(t);
+  h5.set_attribute("/fragments", "type_names", type_names);
+  h5.set_attribute("/", "thickness", point.thickness);
+  h5.set_attribute("/", "strain_rate", point.rate);
+  h5.set_attribute("/", "seed", static_cast<std::int64_t>(point.seed));
+  h5.set_attribute("/", "realization", static_cast<std::int64_t>(point.realization));
+  h5.set_attribute("/", "method", method);
+  h5.set_attribute("/", "run_id", static_cast<std::int64_t>(point.run_id));
+  h5.set_attribute("/", "thickness_index", static_cast<std::int64_t>(point.thickness_index));
+  h5.set_attribute("/", "rate_index", static_cast<std::int64_t>(point.rate_index));
+  h5.set_attribute("/", "mean_cell_mass", record.mean_cell_mass);
+  h5.close();
 }
 
 }  // namespace ringfrag::compare

@@ -2,11 +2,13 @@
 #include "ringfrag/compare/sweep.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
@@ -42,6 +44,10 @@ void declare_sweep_parameters(ParameterRegistry& r, const std::vector<std::strin
                  "how often store.h5 is rewritten during the sweep", Range{0.0, {}, true, false});
   r.declare_boolean("sweep.retry_halved_step", false,
                     "retry a failed run once at half the method's time-step safety factor");
+  r.declare_real_list("sweep.keep_states", {}, "1",
+                      "normalised rates (of sweep.strain_rates) at which realisation 0 of every "
+                      "thickness keeps its final state in DIR/states",
+                      Range{0.0, 1000.0, true, false});
   r.declare_real("analysis.tau_min_mass", 2.0, "cells",
                  "lower cutoff of the tau fit of the non-spanning masses (in mean cell masses)",
                  Range{0.0, {}, true, false});
@@ -90,7 +96,28 @@ SweepPlan SweepPlan::from_config(const Config& c) {
         p.seed = plan.base_seed + z;
         plan.points.push_back(p);
       }
+  for (const double kept : c.real_list("sweep.keep_states")) {
+    // The rates are read from the same kind of text, so a rate of the grid is found exactly;
+    // the relative tolerance only forgives a rate written with other digits (0.50 for 0.5).
+    const auto on_grid = std::find_if(plan.rates.begin(), plan.rates.end(), [kept](double rate) {
+      return std::abs(rate - kept) <= 1e-9 * rate;
+    });
+    if (on_grid == plan.rates.end())
+      throw ConfigError("sweep.keep_states",
+                        fmt::format("rate {} is not one of sweep.strain_rates [{}]", kept,
+                                    fmt::join(plan.rates, ", ")));
+    const auto index = static_cast<std::size_t>(on_grid - plan.rates.begin());
+    if (std::find(plan.kept_rate_indices.begin(), plan.kept_rate_indices.end(), index) ==
+        plan.kept_rate_indices.end())
+      plan.kept_rate_indices.push_back(index);
+  }
+  std::sort(plan.kept_rate_indices.begin(), plan.kept_rate_indices.end());
   return plan;
+}
+
+bool SweepPlan::keeps_state(const SweepPoint& point) const {
+  return point.realization == 0 &&
+         std::binary_search(kept_rate_indices.begin(), kept_rate_indices.end(), point.rate_index);
 }
 
 Config SweepPlan::run_config(const Config& campaign, const SweepPoint& p) const {
@@ -107,12 +134,13 @@ Config SweepPlan::run_config(const Config& campaign, const SweepPoint& p) const 
 namespace {
 
 /// Every parameter except those that cannot change a result: the method's (e.g. threads), the
-/// campaign's workers and store interval, the analysis's (it can be redone with other choices)
+/// campaign's workers, store interval and kept states (they keep more of some runs, they change
+/// none), the analysis's (it can be redone with other choices)
 /// and the comparison's (its tolerances and pictures: an arm's campaign is the same without).
 bool affects_results(const std::string& key, const Method& method) {
   for (const std::string& k : method.keys_without_effect)
     if (key == k) return false;
-  return key != "sweep.workers" && key != "sweep.store_interval" &&
+  return key != "sweep.workers" && key != "sweep.store_interval" && key != "sweep.keep_states" &&
          key.rfind("analysis.", 0) != 0 && key.rfind("compare.", 0) != 0;
 }
 
@@ -282,6 +310,14 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
     if (!before.finished.count(p.run_id) &&
         (options.retry_failed || !before.failed.count(p.run_id)))
       pending.push_back(p);
+  // A run of sweep.keep_states that finished earlier without its state file (the key was added
+  // on resuming, or the sweep was killed between the journal line and the file) runs again for
+  // its state alone: runs are deterministic, so the state is that of its journalled record
+  // (checked before it is written).
+  for (const SweepPoint& p : plan.points)
+    if (plan.keeps_state(p) && before.finished.count(p.run_id) &&
+        !std::filesystem::exists(kept_state_path(dir, p)))
+      pending.push_back(p);
 
   std::atomic<long> local_next{0};
   const long n_pending = static_cast<long>(pending.size());
@@ -302,12 +338,43 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
 
   // One grid point to its end, journalled: a record (from the retry at the halved time step if
   // the first attempt failed and sweep.retry_halved_step asks for it) or a failure.
+  auto finished = [&](const RunRecord& record, const RunResult& result) {
+    journal->append(record);
+    if (plan.keeps_state(record.point))
+      write_kept_state(kept_state_path(dir, record.point), record, method.name, result);
+  };
+  // A finished run again, for its kept state only: nothing is journalled, and the state is kept
+  // only when the run repeats its record (else the record stays and the state is not written).
+  auto rerun_for_state = [&](const RunRecord& journalled) {
+    Config run_config = plan.run_config(config, journalled.point);
+    if (journalled.time_step_factor != 1.0)
+      run_config = method.scale_time_step(run_config, journalled.time_step_factor);
+    const Attempt attempt = attempt_run(method, run_config);
+    const char* why = nullptr;
+    if (!attempt.result)
+      why = "it failed";
+    else if (RunRecord again = make_record(journalled.point, *attempt.result);
+             !same_outcome(again, journalled))
+      why = "its outcome differs from its journal record";
+    else
+      write_kept_state(kept_state_path(dir, journalled.point), again, method.name, *attempt.result);
+    if (why)
+      std::fprintf(stderr,
+                   "ringfrag: warning: run %zu was run again for its kept state, but %s; "
+                   "state not kept\n",
+                   journalled.point.run_id, why);
+  };
   auto run_point = [&](const SweepPoint& point) -> std::optional<FailedRun> {
+    if (const auto journalled = before.finished.find(point.run_id);
+        journalled != before.finished.end()) {
+      rerun_for_state(journalled->second);
+      return std::nullopt;
+    }
     const auto started = std::chrono::steady_clock::now();
     const Config run_config = plan.run_config(config, point);
     const Attempt attempt = attempt_run(method, run_config);
     if (attempt.result) {
-      journal->append(make_record(point, *attempt.result));
+      finished(make_record(point, *attempt.result), *attempt.result);
       return std::nullopt;
     }
     FailedRun failed{point, attempt.failure, std::nullopt, 0.0};
@@ -317,7 +384,7 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
       if (retry.result) {
         RunRecord record = make_record(point, *retry.result);
         record.time_step_factor = kRetryTimeStepFactor;
-        journal->append(record);
+        finished(record, *retry.result);
         return std::nullopt;
       }
       failed.retry = retry.failure;

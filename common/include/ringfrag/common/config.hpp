@@ -64,6 +64,7 @@ class ParameterRegistry {
   void declare_boolean(const std::string& name, bool default_value, const std::string& doc);
   void declare_string(const std::string& name, const std::string& default_value,
                       const std::string& doc, std::vector<std::string> choices = {});
+  /// A list may be set empty only when its default is empty (an optional list).
   void declare_real_list(const std::string& name, std::vector<double> default_value,
                          const std::string& unit, const std::string& doc, Range range = {});
 

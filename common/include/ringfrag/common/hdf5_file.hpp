@@ -37,6 +37,8 @@ class Hdf5File {
   std::vector<double> read_doubles(const std::string& name) const;
   std::vector<std::int64_t> read_integers(const std::string& name) const;
   std::string read_string_attribute(const std::string& object, const std::string& name) const;
+  /// A number attribute (integer or real, converted to double).
+  double read_number_attribute(const std::string& object, const std::string& name) const;
   /// Text of any length (e.g. JSON) as a uint8 dataset; attributes are limited to 64 KiB.
   void write_text(const std::string& name, const std::string& text);
   std::string read_text(const std::string& name) const;

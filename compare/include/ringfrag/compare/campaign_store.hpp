@@ -94,6 +94,25 @@ FragmentSummary summarize_record(const RunRecord& record);
 /// The record of a run that has just finished.
 RunRecord make_record(const SweepPoint& point, const RunResult& result);
 
+/// The outcome of two records is the same: fragment lists, mean cell mass, steps and broken links
+/// (what a deterministic run repeats bit for bit; the wall time is not compared).
+bool same_outcome(const RunRecord& a, const RunRecord& b);
+
+/// DIR/states/t<thickness index>_r<rate index>.h5, where a run of sweep.keep_states keeps its
+/// final state.
+std::string kept_state_path(const std::string& dir, const SweepPoint& point);
+
+/// Writes the final state of a finished run (`result`, and `record`, its record) atomically to
+/// `path` (layout: docs/campaigns.md):
+/// /cells/vertices (the cells' polygons in their original positions, N × 2 [l0]),
+/// /cells/offsets (n_cells + 1: cell c is vertices offsets[c] … offsets[c+1]−1),
+/// /cells/fragment (each cell's fragment), /fragments/type (FragmentType: 0 spanning, 1 inner
+/// surface, 2 outer surface, 3 bulk), /fragments/powder, /fragments/mass [solver mass unit];
+/// root attributes thickness, strain_rate (normalised), seed, realization, method, run_id,
+/// thickness_index, rate_index, mean_cell_mass.
+void write_kept_state(const std::string& path, const RunRecord& record, const std::string& method,
+                      const RunResult& result);
+
 /// A campaign's identity: every resolved parameter that can change a result, after the method's
 /// campaign preparation (so the measured wave speed is one of them), as (key, TOML value text) in
 /// declaration order. The first line of every journal, {"campaign": {key: text, …}}, keeps it.

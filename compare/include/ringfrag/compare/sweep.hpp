@@ -18,7 +18,7 @@ namespace ringfrag::compare {
 
 /// sweep.method (one of `method_names`), sweep.thicknesses, sweep.strain_rates,
 /// sweep.realizations, sweep.seed, sweep.workers, sweep.store_interval, sweep.retry_halved_step,
-/// analysis.tau_min_mass.
+/// sweep.keep_states, analysis.tau_min_mass.
 void declare_sweep_parameters(ParameterRegistry& registry,
                               const std::vector<std::string>& method_names);
 
@@ -34,8 +34,15 @@ struct SweepPlan {
   std::uint64_t base_seed = 1;
   std::vector<SweepPoint>
       points;  ///< run_id = (thickness_index · n_rates + rate_index) · n_real + realization
+  /// sweep.keep_states as indices into `rates`, ascending: realisation 0 at these rates keeps its
+  /// final state (at every thickness).
+  std::vector<std::size_t> kept_rate_indices;
 
+  /// Throws ConfigError naming the key for grids that are not ascending and for a
+  /// sweep.keep_states rate that is not one of sweep.strain_rates.
   static SweepPlan from_config(const Config& config);
+  /// The run keeps its final state in DIR/states (kept_state_path).
+  bool keeps_state(const SweepPoint& point) const;
   /// The configuration of one run: the campaign's with ring.thickness, load.strain_rate,
   /// lattice.seed = beam.threshold_seed = base seed + realization (the same lattices at every
   /// grid point: common random numbers), one thread, no snapshots.
@@ -79,7 +86,8 @@ struct SweepOutcome {
 
 /// The identity of the campaign of `prepared` (its configuration after method.prepare_campaign):
 /// every parameter that can change a result — all but the method's keys_without_effect,
-/// sweep.workers, sweep.store_interval, analysis.* and compare.* — with its value.
+/// sweep.workers, sweep.store_interval, sweep.keep_states, analysis.* and compare.* — with its
+/// value.
 CampaignIdentity campaign_identity(const Config& prepared, const Method& method);
 
 /// DIR/sweep.lock, held (flock(2)) by the one process that sweeps DIR, from before it checks the
