@@ -199,18 +199,19 @@ void write_kept_state(const std::string& path, const RunRecord& record, const st
   const std::vector<std::int32_t> type(record.fragment_type.begin(), record.fragment_type.end());
   std::filesystem::create_directories(std::filesystem::path(path).parent_path());
   Hdf5File h5(path, Hdf5File::Mode::create);
-  h5.write("/cells/vertices", vertices, 2);
-  h5.write("/cells/offsets", offsets);
-  h5.write("/cells/fragment", cell_fragment);
-  h5.write("/fragments/type", type);
-  h5.write("/fragments/powder", record.fragment_powder);
-  h5.write("/fragments/mass", record.fragment_mass);
+  h5.write("/cells/vertices", vertices, "l0", 2);
+  h5.write("/cells/offsets", offsets, "1");
+  h5.write("/cells/fragment", cell_fragment, "1");
+  h5.write("/fragments/type", type, "1");
+  h5.write("/fragments/powder", record.fragment_powder, "1");
+  h5.write("/fragments/mass", record.fragment_mass, "rho*l0^2");
   std::string type_names;
   for (const FragmentType t : {FragmentType::spanning, FragmentType::inner_surface,
                                FragmentType::outer_surface, FragmentType::bulk})
     type_names +=
         (type_names.empty() ? "" : ", ") + std::to_string(static_cast<int>(t)) + " " + to_string(t);
   h5.set_attribute("/fragments", "type_names", type_names);
+  write_provenance(h5, current_provenance());
   h5.set_attribute("/", "thickness", point.thickness);
   h5.set_attribute("/", "strain_rate", point.rate);
   h5.set_attribute("/", "seed", static_cast<std::int64_t>(point.seed));
