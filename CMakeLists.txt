@@ -36,6 +36,15 @@ find_package(fmt REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# The figures are drawn by python/ringfrag (matplotlib, numpy, h5py from Debian) with Debian's
+# interpreter, which has those packages (a python3 earlier on the PATH may not).
+if(EXISTS /usr/bin/python3)
+  set(RINGFRAG_PYTHON_DEFAULT /usr/bin/python3)
+else()
+  set(RINGFRAG_PYTHON_DEFAULT python3)
+endif()
+set(RINGFRAG_PYTHON_EXECUTABLE ${RINGFRAG_PYTHON_DEFAULT} CACHE STRING
+  "Python 3 interpreter that draws the figures (env RINGFRAG_PYTHON3 overrides it at run time)")
 if(RINGFRAG_MPI OR RINGFRAG_FEM)
   find_package(MPI REQUIRED COMPONENTS C CXX)
   # The static solves of the material probe (common/sparse_solver.hpp); without PETSc they fall

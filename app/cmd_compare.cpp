@@ -13,6 +13,7 @@
 #include "app.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/comparison.hpp"
+#include "ringfrag/compare/figures.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
 namespace ringfrag::app {
@@ -96,13 +97,15 @@ void run_comparison(const CompareOptions& options) {
   const std::vector<compare::ArmRun> pictures = compare::run_pictures(config, arms, methods(), dir);
   const compare::Comparison comparison = compare::compare_arms(results, reference, parameters);
   compare::write_comparison(dir, comparison, results, pictures);
+  const compare::FiguresOutcome figures = compare::draw_figures(dir);
+  if (!figures.message.empty()) std::cerr << figures.message << "\n";
   const std::vector<std::string> failing = compare::disagreements(comparison);
   std::cout << fmt::format(
       "ringfrag compare: {} against {}: {} ({} disagreement{}); {}/comparison.md, "
-      "comparison.json and plots/*.png written\n",
+      "comparison.json{} written\n",
       fmt::join(comparison.arms, ", "), comparison.arms[reference],
       compare::verdict_name(comparison.overall), failing.size(), failing.size() == 1 ? "" : "s",
-      dir);
+      dir, figures.drawn ? ", plots/*.png and *.pdf" : " (no figures)");
   for (const std::string& line : failing) std::cout << "ringfrag compare: " << line << "\n";
   if (options.check && !failing.empty()) throw ExitStatus(3);
 }

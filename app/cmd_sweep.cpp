@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `ringfrag sweep [FILE] [--set k=v ...] [--retry-failed] --out DIR` (also under mpirun): runs the
-// campaign, then analyses it; `ringfrag analyze DIR`: the analysis alone. Both end with the
-// count of runs done and one line per failed run.
+// campaign, then analyses it; `ringfrag analyze DIR`: the analysis alone. Both write the tables,
+// then draw the figures (compare/figures.hpp), and end with the count of runs done and one line
+// per failed run. `ringfrag plot DIR [FIGURE ...]`: the figures alone, of a campaign or a
+// comparison.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -9,6 +11,7 @@
 
 #include "app.hpp"
 #include "ringfrag/compare/analysis.hpp"
+#include "ringfrag/compare/figures.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
 namespace ringfrag::app {
@@ -36,13 +39,17 @@ void analyze_and_print(const std::string& dir, bool warn) {
     for (const std::string& warning : statistics.journal_warnings) std::cerr << warning << "\n";
   const nlohmann::json s =
       compare::write_campaign(dir, statistics, compare::fit_campaign(statistics));
+  // The tables are written: a figure script that cannot run or fails costs the figures only.
+  const compare::FiguresOutcome figures = compare::draw_figures(dir);
+  if (!figures.message.empty()) std::cerr << figures.message << "\n";
   const std::size_t finished = s.value("n_runs_finished", 0u),
                     failed = s.value("n_runs_failed", 0u);
   std::cout << fmt::format(
-      "ringfrag: campaign in {}: {} of {} runs done{}; summary.json, tables/*.csv and "
-      "plots/*.png written\n",
+      "ringfrag: campaign in {}: {} of {} runs done{}; summary.json, "
+      "tables/*.csv{} written\n",
       dir, finished + failed, s.value("n_runs_planned", 0u),
-      failed ? fmt::format(", {} failed", failed) : std::string());
+      failed ? fmt::format(", {} failed", failed) : std::string(),
+      figures.drawn ? " and plots/*.png, *.pdf" : " (no figures)");
   for (const auto& thickness : s.at("per_thickness"))
     for (const auto& point : thickness.at("points"))
       for (const auto& run : point.at("failed_runs"))
@@ -86,6 +93,21 @@ void add_sweep_commands(CLI::App& app) {
   auto dir = std::make_shared<std::string>();
   analyze->add_option("dir", *dir, "campaign directory (from ringfrag sweep)")->required();
   analyze->callback([dir] { analyze_and_print(*dir, true); });
+
+  auto* plot = app.add_subcommand(
+      "plot", "draw the figures of a campaign or a comparison from its tables (matplotlib)");
+  auto plot_dir = std::make_shared<std::string>();
+  auto names = std::make_shared<std::vector<std::string>>();
+  plot->add_option("dir", *plot_dir, "campaign (ringfrag sweep / analyze) or comparison directory")
+      ->required();
+  plot->add_option("figures", *names, "figures to draw (default: all; docs/figures.md)");
+  plot->callback([plot_dir, names] {
+    // Drawing is all this command does: figures that cannot be drawn are a failure (status 1;
+    // a bad directory or figure name, said by the script, is status 2).
+    const compare::FiguresOutcome figures = compare::draw_figures(*plot_dir, *names);
+    if (!figures.message.empty()) std::cerr << figures.message << "\n";
+    if (!figures.drawn) throw ExitStatus(figures.bad_input ? 2 : 1);
+  });
 }
 
 }  // namespace ringfrag::app

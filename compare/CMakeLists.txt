@@ -7,14 +7,18 @@ add_library(ringfrag_compare
   src/sweep_lock.cpp
   src/analysis.cpp
   src/analysis_output.cpp
-  src/plot.cpp
+  src/figures.cpp
   src/calibration.cpp
   src/comparison.cpp
   src/comparison_output.cpp
 )
 target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The campaign layer knows methods only through common/method.hpp: no solver is linked here.
-target_link_libraries(ringfrag_compare PUBLIC ringfrag_common PRIVATE ringfrag_warnings PkgConfig::CAIRO)
+target_link_libraries(ringfrag_compare PUBLIC ringfrag_common PRIVATE ringfrag_warnings)
+# The figure scripts (compare/figures.hpp): the source tree's python/ package and the interpreter.
+target_compile_definitions(ringfrag_compare PRIVATE
+  RINGFRAG_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
+  RINGFRAG_PYTHON_EXECUTABLE="${RINGFRAG_PYTHON_EXECUTABLE}")
 if(RINGFRAG_MPI)
   target_link_libraries(ringfrag_compare PRIVATE MPI::MPI_CXX)
   target_compile_definitions(ringfrag_compare PRIVATE RINGFRAG_HAVE_MPI)

@@ -64,7 +64,6 @@ add_dependencies(test_regression ringfrag)
 if(RINGFRAG_FEM)
   target_compile_definitions(test_regression PRIVATE RINGFRAG_HAVE_FEM)
 endif()
-ringfrag_add_test(test_plot unit/test_plot.cpp LIBS ringfrag_compare PkgConfig::CAIRO)
 ringfrag_add_test(test_statistics unit/test_statistics.cpp LIBS ringfrag_common)
 
 # campaigns (mpi/): the sweep through the executable, also under mpirun -np 2
@@ -132,3 +131,10 @@ if(RINGFRAG_FEM)
   ringfrag_add_test(test_fem_mpi mpi/test_fem_mpi.cpp LIBS ringfrag_common)
   add_dependencies(test_fem_mpi ringfrag)
 endif()
+
+# python/ringfrag: the reader against a run and a campaign made by the executable, the figures
+# of that campaign (skipped, with the reason, without python3-matplotlib). One test process.
+add_test(NAME python_ringfrag
+  COMMAND ${RINGFRAG_PYTHON_EXECUTABLE} -m unittest discover -v -s ${CMAKE_CURRENT_SOURCE_DIR}/python -t ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(python_ringfrag PROPERTIES TIMEOUT 900 LABELS python
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python;RINGFRAG_BINARY=$<TARGET_FILE:ringfrag>;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;RINGFRAG_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")

@@ -109,6 +109,44 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
 
 // --- fit --------------------------------------------------------------------------------------
 
+namespace {
+
+SpanningMassScales spanning_mass_scales(const std::vector<double>& masses) {
+  SpanningMassScales s;
+  s.n = masses.size();
+  s.mean = s.min = s.max = s.sigma = kNaN;
+  if (masses.empty()) return s;
+  const MeanError m = mean_and_error(masses);
+  s.mean = m.mean;
+  s.min = *std::min_element(masses.begin(), masses.end());
+  s.max = *std::max_element(masses.begin(), masses.end());
+  if (masses.size() >= 2) s.sigma = m.standard_error * std::sqrt(static_cast<double>(m.n));
+  return s;
+}
+
+/// One number of the spanning mass scales against the rate, as a power law (RatePowerFit).
+RatePowerFit rate_power_fit(const std::vector<double>& rates, const std::vector<PointFits>& points,
+                            double SpanningMassScales::*number) {
+  std::vector<double> x, y;
+  for (std::size_t q = 0; q < points.size(); ++q) {
+    const double v = points[q].spanning.*number;
+    if (std::isfinite(v) && v > 0) x.push_back(rates[q]), y.push_back(v);
+  }
+  RatePowerFit fit;
+  fit.points = x.size();
+  if (x.size() < 3) return fit;
+  const PowerFit power = fit_power(x, y);
+  fit.valid = true;
+  fit.exponent = power.exponent;
+  fit.exponent_error = power.exponent_error;
+  fit.prefactor = power.prefactor;
+  fit.rate_min = x.front();
+  fit.rate_max = x.back();
+  return fit;
+}
+
+}  // namespace
+
 CampaignFits fit_campaign(const CampaignStatistics& campaign) {
   const SweepPlan& plan = campaign.plan;
   const std::size_t nt = plan.thicknesses.size(), nr = plan.rates.size();
@@ -126,7 +164,12 @@ CampaignFits fit_campaign(const CampaignStatistics& campaign) {
       PointFits& p = fit.points[q];
       p.tau = fit_power_law_cutoff(s.masses_non_spanning, campaign.tau_min_mass);
       if (s.masses_spanning.size() >= 2) p.weibull = fit_weibull(s.masses_spanning);
+      p.spanning = spanning_mass_scales(s.masses_spanning);
     }
+    fit.spanning_mean = rate_power_fit(plan.rates, fit.points, &SpanningMassScales::mean);
+    fit.spanning_min = rate_power_fit(plan.rates, fit.points, &SpanningMassScales::min);
+    fit.spanning_max = rate_power_fit(plan.rates, fit.points, &SpanningMassScales::max);
+    fit.spanning_sigma = rate_power_fit(plan.rates, fit.points, &SpanningMassScales::sigma);
 
     // The characteristic rates over the rates with finished runs.
     std::vector<double> rates;
@@ -156,10 +199,14 @@ CampaignFits fit_campaign(const CampaignStatistics& campaign) {
     fit.alpha = kNaN;
     fit.alpha_error = kNaN;
     fit.alpha_points = ax.size();
+    fit.alpha_prefactor = fit.alpha_rate_min = fit.alpha_rate_max = kNaN;
     if (ax.size() >= 3) {
       const PowerFit power = fit_power(ax, ay, &ae);
       fit.alpha = -power.exponent;
       fit.alpha_error = power.exponent_error;
+      fit.alpha_prefactor = power.prefactor;
+      fit.alpha_rate_min = ax.front();
+      fit.alpha_rate_max = ax.back();
     }
 
     // τ of the planar regime: the non-spanning masses pooled over the rates where (almost)

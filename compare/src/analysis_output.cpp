@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Campaign analysis, the write step: DIR/summary.json, the tables DIR/tables/*.csv (each
-// generated from one list of columns) and the plots DIR/plots/*.png. Nothing is computed here
+// Campaign analysis, the write step: DIR/summary.json and the tables DIR/tables/*.csv (each
+// generated from one list of columns); the figures are drawn from them by the Python package
+// (python/ringfrag/figures.py, through compare/figures.hpp). Nothing is computed here
 // that a later step could need: every number comes from CampaignStatistics or CampaignFits.
 #include <fmt/format.h>
 
@@ -14,7 +15,6 @@
 
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/analysis.hpp"
-#include "ringfrag/compare/plot.hpp"
 
 namespace ringfrag::compare {
 
@@ -50,6 +50,28 @@ nlohmann::json tau_json(const PowerLawCutoffFit& f) {
       {"error", finite_json(f.valid ? (f.pure_power_law ? f.tau_pure_error : f.tau_error) : kNaN)},
       {"n", f.n},
       {"pure_power_law", f.valid && f.pure_power_law}};
+}
+
+/// Where a characteristic rate lies: its bracket of sampled rates and the side of the grid when
+/// it is not bracketed ("bracketed", "below" the lowest rate, "above" the highest, "unknown"
+/// without two sampled rates). The figures mark a rate outside the grid as such.
+nlohmann::json bracket_json(const std::optional<double>& rate, const RateBracket& b) {
+  const char* where = rate             ? "bracketed"
+                      : b.below_grid() ? "below"
+                      : b.above_grid() ? "above"
+                                       : "unknown";
+  return {{"lower", finite_json(b.lower)}, {"upper", finite_json(b.upper)}, {"where", where}};
+}
+
+/// A power law of a quantity against the rate: y = prefactor · ε̇^exponent over [rate_min,
+/// rate_max] (nulls when not fitted).
+nlohmann::json rate_power_json(const RatePowerFit& f) {
+  return {{"exponent", finite_json(f.valid ? f.exponent : kNaN)},
+          {"error", finite_json(f.valid ? f.exponent_error : kNaN)},
+          {"prefactor", finite_json(f.valid ? f.prefactor : kNaN)},
+          {"points", f.points},
+          {"rate_min", finite_json(f.valid ? f.rate_min : kNaN)},
+          {"rate_max", finite_json(f.valid ? f.rate_max : kNaN)}};
 }
 
 /// The failed runs of a grid point: which realization and why.
@@ -97,19 +119,39 @@ nlohmann::json summary_json(const CampaignStatistics& statistics, const Campaign
            {"pure_power_law", f.valid && f.pure_power_law},
            {"weibull_mu", value_error(w.valid ? w.shape : kNaN, w.valid ? w.shape_error : kNaN)},
            {"weibull_lambda",
-            value_error(w.valid ? w.scale : kNaN, w.valid ? w.scale_error : kNaN)}});
+            value_error(w.valid ? w.scale : kNaN, w.valid ? w.scale_error : kNaN)},
+           {"spanning_mass",
+            {{"n", fit.points[q].spanning.n},
+             {"mean", finite_json(fit.points[q].spanning.mean)},
+             {"min", finite_json(fit.points[q].spanning.min)},
+             {"max", finite_json(fit.points[q].spanning.max)},
+             {"sigma", finite_json(fit.points[q].spanning.sigma)}}}});
     }
-    per_thickness.push_back({{"thickness", fit.thickness},
-                             {"n_failed", failed_at_thickness(statistics, t)},
-                             {"rate_c", optional_json(cr.breakup)},
-                             {"rate_sc", optional_json(cr.crossover_start)},
-                             {"rate_f", optional_json(cr.crossover_end)},
-                             {"rate_s", optional_json(cr.shattering)},
-                             {"alpha", value_error(fit.alpha, fit.alpha_error)},
-                             {"alpha_points", fit.alpha_points},
-                             {"tau_planar", tau_json(fit.tau_planar)},
-                             {"tau_planar_rates", fit.tau_planar_rates},
-                             {"points", tau}});
+    per_thickness.push_back(
+        {{"thickness", fit.thickness},
+         {"n_failed", failed_at_thickness(statistics, t)},
+         {"rate_c", optional_json(cr.breakup)},
+         {"rate_sc", optional_json(cr.crossover_start)},
+         {"rate_f", optional_json(cr.crossover_end)},
+         {"rate_s", optional_json(cr.shattering)},
+         {"alpha", value_error(fit.alpha, fit.alpha_error)},
+         {"rate_c_bracket", bracket_json(cr.breakup, cr.breakup_bracket)},
+         {"rate_sc_bracket", bracket_json(cr.crossover_start, cr.crossover_start_bracket)},
+         {"rate_f_bracket", bracket_json(cr.crossover_end, cr.crossover_end_bracket)},
+         {"rate_s_bracket", bracket_json(cr.shattering, cr.shattering_bracket)},
+         {"alpha_points", fit.alpha_points},
+         {"alpha_fit",
+          {{"prefactor", finite_json(fit.alpha_prefactor)},
+           {"rate_min", finite_json(fit.alpha_rate_min)},
+           {"rate_max", finite_json(fit.alpha_rate_max)}}},
+         {"spanning_mass_fits",
+          {{"mean", rate_power_json(fit.spanning_mean)},
+           {"min", rate_power_json(fit.spanning_min)},
+           {"max", rate_power_json(fit.spanning_max)},
+           {"sigma", rate_power_json(fit.spanning_sigma)}}},
+         {"tau_planar", tau_json(fit.tau_planar)},
+         {"tau_planar_rates", fit.tau_planar_rates},
+         {"points", tau}});
   }
   const CollapseFit& collapse = fits.collapse;
   return {
@@ -253,167 +295,6 @@ void write_tables(const std::string& dir, const CampaignStatistics& statistics,
                   csv_table(characteristic_rate_columns(), thickness_rows));
 }
 
-// --- Plots --------------------------------------------------------------------------------------
-
-Series series(const std::string& label, const std::vector<double>& x, const std::vector<double>& y,
-              const std::vector<double>& err = {}) {
-  Series s;
-  s.label = label;
-  s.x = x;
-  s.y = y;
-  s.y_error = err;
-  return s;
-}
-
-/// The four characteristic rates against the thickness.
-void plot_phase_diagram(const std::string& path, const CampaignFits& fits) {
-  Chart c;
-  c.title = "Phase diagram: characteristic strain rates";
-  c.x = {"relative thickness dR/R", true, {}, {}};
-  c.y = {"normalised strain rate", true, {}, {}};
-  const char* names[4] = {"breakup (rate_c)", "crossover start (rate_sc)", "crossover end (rate_f)",
-                          "shattering (rate_s)"};
-  for (int k = 0; k < 4; ++k) {
-    std::vector<double> x, y;
-    for (const ThicknessFits& fit : fits.per_thickness) {
-      const CharacteristicRates& cr = fit.characteristic;
-      const std::optional<double> v = k == 0   ? cr.breakup
-                                      : k == 1 ? cr.crossover_start
-                                      : k == 2 ? cr.crossover_end
-                                               : cr.shattering;
-      if (v) {
-        x.push_back(fit.thickness);
-        y.push_back(*v);
-      }
-    }
-    c.series.push_back(series(names[k], x, y));
-  }
-  draw_chart_png(path, c);
-}
-
-/// The panels (one per thickness) of fractions_vs_rate, mean_mass_vs_rate, mass_distributions
-/// and spanning_collapse.
-void plot_per_thickness(const std::string& dir, const CampaignStatistics& statistics,
-                        const CampaignFits& fits) {
-  const SweepPlan& plan = statistics.plan;
-  const std::size_t nt = plan.thicknesses.size(), nr = plan.rates.size();
-  std::vector<Chart> fractions, mean_masses, distributions;
-  for (std::size_t t = 0; t < nt; ++t) {
-    Chart f, m, d;
-    f.title = fmt::format("mass fractions, dR/R = {}", plan.thicknesses[t]);
-    f.x = {"normalised strain rate", true, {}, {}};
-    f.y = {"mass fraction", false, 0.0, 1.0};
-    m.title = fmt::format("mean fragment mass, dR/R = {}", plan.thicknesses[t]);
-    m.x = {"normalised strain rate", true, {}, {}};
-    m.y = {"mean mass [cells]", true, {}, {}};
-    d.title = fmt::format("non-spanning mass distributions, dR/R = {}", plan.thicknesses[t]);
-    d.x = {"m [mean cell mass]", true, {}, {}};
-    d.y = {"p(m)", true, {}, {}};
-    std::vector<double> rates, fs, fs_e, fn, fn_e, fp, fp_e, mm, mm_e, ms, mn;
-    for (std::size_t q = 0; q < nr; ++q) {
-      const EnsembleStatistics& s = statistics.points[t][q].stats;
-      if (s.realizations == 0) continue;
-      rates.push_back(plan.rates[q]);
-      fs.push_back(s.fraction_spanning.mean);
-      fs_e.push_back(s.fraction_spanning.standard_error);
-      fn.push_back(s.fraction_non_spanning.mean);
-      fn_e.push_back(s.fraction_non_spanning.standard_error);
-      fp.push_back(s.fraction_powder.mean);
-      fp_e.push_back(s.fraction_powder.standard_error);
-      mm.push_back(s.mean_mass.mean);
-      mm_e.push_back(s.mean_mass.standard_error);
-      ms.push_back(s.mean_mass_spanning.mean);
-      mn.push_back(s.mean_mass_non_spanning.mean);
-      const LogHistogram& h = s.histogram_non_spanning;
-      std::vector<double> x, y;
-      for (std::size_t b = 0; b < h.centers.size(); ++b)
-        if (h.density[b] > 0) x.push_back(h.centers[b]), y.push_back(h.density[b]);
-      d.series.push_back(series(fmt::format("rate {}", plan.rates[q]), x, y));
-    }
-    f.series = {series("spanning", rates, fs, fs_e), series("non-spanning", rates, fn, fn_e),
-                series("powder", rates, fp, fp_e)};
-    m.series = {series("all fragments", rates, mm, mm_e), series("spanning", rates, ms),
-                series("non-spanning", rates, mn)};
-    fractions.push_back(f);
-    mean_masses.push_back(m);
-    distributions.push_back(d);
-  }
-  // Spanning masses rescaled by their mean and standard deviation: the collapse of the Weibull
-  // distributions of different rates (one panel per thickness).
-  std::vector<Chart> spanning_collapse;
-  for (std::size_t t = 0; t < nt; ++t) {
-    Chart c;
-    c.title = fmt::format("spanning masses, rescaled, dR/R = {}", plan.thicknesses[t]);
-    c.x = {"(m - <m>) / sigma_m", false, {}, {}};
-    c.y = {"density", false, 0.0, {}};
-    for (std::size_t q = 0; q < nr; ++q) {
-      const std::vector<double>& m = statistics.points[t][q].stats.masses_spanning;
-      if (m.size() < 10) continue;
-      const std::vector<double> z = rescale_for_collapse(m);
-      const double lo = -3.0, width = 0.5;
-      std::vector<double> centre(14), density(14, 0.0);
-      for (std::size_t b = 0; b < centre.size(); ++b)
-        centre[b] = lo + (static_cast<double>(b) + 0.5) * width;
-      for (double v : z) {
-        const double k = std::floor((v - lo) / width);
-        if (k >= 0 && k < static_cast<double>(density.size()))
-          density[static_cast<std::size_t>(k)] += 1.0 / (static_cast<double>(z.size()) * width);
-      }
-      c.series.push_back(series(fmt::format("rate {} (mu = {:.2f})", plan.rates[q],
-                                            fits.per_thickness[t].points[q].weibull.shape),
-                                centre, density));
-    }
-    spanning_collapse.push_back(c);
-  }
-  const int columns = nt > 1 ? 2 : 1;
-  draw_charts_png(dir + "/plots/spanning_collapse.png", spanning_collapse, columns);
-  draw_charts_png(dir + "/plots/fractions_vs_rate.png", fractions, columns);
-  draw_charts_png(dir + "/plots/mean_mass_vs_rate.png", mean_masses, columns);
-  draw_charts_png(dir + "/plots/mass_distributions.png", distributions, columns);
-}
-
-/// τ against the rate, one series per thickness.
-void plot_tau(const std::string& path, const CampaignStatistics& statistics,
-              const CampaignFits& fits) {
-  const SweepPlan& plan = statistics.plan;
-  Chart c;
-  c.title = fmt::format("exponent tau of the non-spanning masses (m >= {} cells)",
-                        statistics.tau_min_mass);
-  c.x = {"normalised strain rate", true, {}, {}};
-  c.y = {"tau", false, {}, {}};
-  for (std::size_t t = 0; t < plan.thicknesses.size(); ++t) {
-    std::vector<double> x, y, e;
-    for (std::size_t q = 0; q < plan.rates.size(); ++q) {
-      const PowerLawCutoffFit& fit = fits.per_thickness[t].points[q].tau;
-      if (!fit.valid) continue;
-      x.push_back(plan.rates[q]);
-      y.push_back(fit.pure_power_law ? fit.tau_pure : fit.tau);
-      e.push_back(fit.pure_power_law ? fit.tau_pure_error : fit.tau_error);
-    }
-    c.series.push_back(series(fmt::format("dR/R = {}", plan.thicknesses[t]), x, y, e));
-  }
-  draw_chart_png(path, c);
-}
-
-/// S against ε̇·ΔR^ν with the fitted ν (against ε̇ when none was fitted).
-void plot_collapse(const std::string& path, const CampaignFits& fits) {
-  const CollapseFit& collapse = fits.collapse;
-  Chart c;
-  const double nu = collapse.valid ? collapse.nu : 0.0;
-  c.title = collapse.valid ? fmt::format("collapse of S: nu = {:.3f} +- {:.3f}", collapse.nu,
-                                         collapse.nu_error)
-                           : std::string("S = 1 - powder fraction (no collapse fitted)");
-  c.x = {collapse.valid ? "rate * (dR/R)^nu" : "normalised strain rate", true, {}, {}};
-  c.y = {"S", false, 0.0, 1.05};
-  for (const CollapseCurve& curve : fits.collapse_curves) {
-    std::vector<double> x;
-    for (double r : curve.rates) x.push_back(r * std::pow(curve.thickness, nu));
-    c.series.push_back(
-        series(fmt::format("dR/R = {}", curve.thickness), x, curve.values, curve.errors));
-  }
-  draw_chart_png(path, c);
-}
-
 }  // namespace
 
 nlohmann::json write_campaign(const std::string& dir, const CampaignStatistics& statistics,
@@ -421,11 +302,6 @@ nlohmann::json write_campaign(const std::string& dir, const CampaignStatistics& 
   nlohmann::json summary = summary_json(statistics, fits);
   write_json_file(dir + "/summary.json", summary);
   write_tables(dir, statistics, fits);
-  std::filesystem::create_directories(dir + "/plots");
-  plot_phase_diagram(dir + "/plots/phase_diagram.png", fits);
-  plot_per_thickness(dir, statistics, fits);
-  plot_tau(dir + "/plots/tau_vs_rate.png", statistics, fits);
-  plot_collapse(dir + "/plots/collapse.png", fits);
   return summary;
 }
 

@@ -1,21 +1,20 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The comparison's files: DIR/comparison.json, DIR/comparison.md (the same as tables, the overlay
-// plots, the pictures side by side), DIR/plots/*.png, and DIR/point.json, DIR/point.md of
-// `compare --point`. Nothing is computed here that a verdict depends on: every number comes from
-// Comparison, ArmResults or ArmRun.
+// figures, the pictures side by side), and DIR/point.json, DIR/point.md of
+// `compare --point`. The figures DIR/plots/* are drawn afterwards from the arms' tables by the
+// Python package (compare/figures.hpp). Nothing is computed here that a verdict depends on: every
+// number comes from Comparison, ArmResults or ArmRun.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <set>
 #include <string>
 #include <vector>
 
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/comparison.hpp"
-#include "ringfrag/compare/plot.hpp"
 
 namespace ringfrag::compare {
 
@@ -236,151 +235,6 @@ std::string markdown(const std::string& dir, const Comparison& comparison,
   return md;
 }
 
-// --- Plots --------------------------------------------------------------------------------------
-
-Series series(const std::string& label, std::vector<double> x, std::vector<double> y, int color,
-              int marker, std::vector<double> errors = {}) {
-  Series s;
-  s.label = label;
-  s.x = std::move(x);
-  s.y = std::move(y);
-  s.y_error = std::move(errors);
-  s.color = color;
-  s.marker = plot_marker(marker);
-  return s;
-}
-
-/// Every arm's four characteristic rates against the thickness: colour = arm, marker = rate.
-void plot_phase_diagrams(const std::string& path, const std::vector<ArmResults>& arms) {
-  Chart c;
-  c.title = "Phase diagrams: characteristic strain rates of every arm";
-  c.x = {"relative thickness dR/R", true, {}, {}};
-  c.y = {"normalised strain rate", true, {}, {}};
-  c.legend_position = "outside right";
-  const char* names[4] = {"rate_c", "rate_sc", "rate_f", "rate_s"};
-  for (std::size_t a = 0; a < arms.size(); ++a)
-    for (int k = 0; k < 4; ++k) {
-      std::vector<double> x, y;
-      for (const ThicknessFits& fit : arms[a].fits.per_thickness) {
-        const CharacteristicRates& cr = fit.characteristic;
-        const std::optional<double> v = k == 0   ? cr.breakup
-                                        : k == 1 ? cr.crossover_start
-                                        : k == 2 ? cr.crossover_end
-                                                 : cr.shattering;
-        if (v) x.push_back(fit.thickness), y.push_back(*v);
-      }
-      c.series.push_back(
-          series(fmt::format("{} {}", arms[a].arm.name, names[k]), x, y, static_cast<int>(a), k));
-    }
-  draw_chart_png(path, c);
-}
-
-/// Per thickness: τ of every grid point of every arm against the rate.
-void plot_tau(const std::string& path, const std::vector<ArmResults>& arms) {
-  const SweepPlan& plan = arms.front().statistics.plan;
-  std::vector<Chart> charts;
-  for (std::size_t t = 0; t < plan.thicknesses.size(); ++t) {
-    Chart c;
-    c.title = fmt::format("tau of the non-spanning masses, dR/R = {}", plan.thicknesses[t]);
-    c.x = {"normalised strain rate", true, {}, {}};
-    c.y = {"tau", false, {}, {}};
-    for (std::size_t a = 0; a < arms.size(); ++a) {
-      std::vector<double> x, y, e;
-      for (std::size_t q = 0; q < plan.rates.size(); ++q) {
-        const PowerLawCutoffFit& f = arms[a].fits.per_thickness[t].points[q].tau;
-        if (!f.valid) continue;
-        x.push_back(plan.rates[q]);
-        y.push_back(f.pure_power_law ? f.tau_pure : f.tau);
-        e.push_back(f.pure_power_law ? f.tau_pure_error : f.tau_error);
-      }
-      c.series.push_back(
-          series(arms[a].arm.name, x, y, static_cast<int>(a), static_cast<int>(a), e));
-    }
-    charts.push_back(c);
-  }
-  draw_charts_png(path, charts, plan.thicknesses.size() > 1 ? 2 : 1);
-}
-
-/// Per thickness: the spanning, non-spanning and powder mass fractions of every arm: colour =
-/// fraction, marker = arm.
-void plot_fractions(const std::string& path, const std::vector<ArmResults>& arms) {
-  const SweepPlan& plan = arms.front().statistics.plan;
-  std::vector<Chart> charts;
-  for (std::size_t t = 0; t < plan.thicknesses.size(); ++t) {
-    Chart c;
-    c.title = fmt::format("mass fractions, dR/R = {}", plan.thicknesses[t]);
-    c.x = {"normalised strain rate", true, {}, {}};
-    c.y = {"mass fraction", false, 0.0, 1.0};
-    c.legend_position = "outside right";
-    for (std::size_t a = 0; a < arms.size(); ++a) {
-      std::vector<double> rates, fs, fs_e, fn, fn_e, fp, fp_e;
-      for (std::size_t q = 0; q < plan.rates.size(); ++q) {
-        const EnsembleStatistics& s = arms[a].statistics.points[t][q].stats;
-        if (s.realizations == 0) continue;
-        rates.push_back(plan.rates[q]);
-        fs.push_back(s.fraction_spanning.mean);
-        fs_e.push_back(s.fraction_spanning.standard_error);
-        fn.push_back(s.fraction_non_spanning.mean);
-        fn_e.push_back(s.fraction_non_spanning.standard_error);
-        fp.push_back(s.fraction_powder.mean);
-        fp_e.push_back(s.fraction_powder.standard_error);
-      }
-      const std::string& name = arms[a].arm.name;
-      const int m = static_cast<int>(a);
-      c.series.push_back(series(name + " spanning", rates, fs, 0, m, fs_e));
-      c.series.push_back(series(name + " non-spanning", rates, fn, 1, m, fn_e));
-      c.series.push_back(series(name + " powder", rates, fp, 2, m, fp_e));
-    }
-    charts.push_back(c);
-  }
-  draw_charts_png(path, charts, plan.thicknesses.size() > 1 ? 2 : 1);
-}
-
-/// The grid points whose mass distributions are drawn: those of compare.pictures, else the
-/// middle rate of each thickness.
-std::vector<std::pair<std::size_t, std::size_t>> distribution_points(
-    const SweepPlan& plan, const std::vector<ArmRun>& pictures) {
-  std::set<std::pair<std::size_t, std::size_t>> chosen;
-  for (const ArmRun& run : pictures) {
-    if (!run.point) continue;
-    for (std::size_t t = 0; t < plan.thicknesses.size(); ++t)
-      for (std::size_t q = 0; q < plan.rates.size(); ++q)
-        if (plan.thicknesses[t] == run.point->thickness && plan.rates[q] == run.point->rate)
-          chosen.insert({t, q});
-  }
-  if (chosen.empty())
-    for (std::size_t t = 0; t < plan.thicknesses.size(); ++t)
-      chosen.insert({t, plan.rates.size() / 2});
-  return {chosen.begin(), chosen.end()};
-}
-
-/// At each chosen grid point: the spanning and non-spanning mass densities of every arm.
-void plot_mass_distributions(const std::string& path, const std::vector<ArmResults>& arms,
-                             const std::vector<ArmRun>& pictures) {
-  const SweepPlan& plan = arms.front().statistics.plan;
-  std::vector<Chart> charts;
-  for (const auto& [t, q] : distribution_points(plan, pictures)) {
-    Chart c;
-    c.title =
-        fmt::format("fragment masses, dR/R = {}, rate {}", plan.thicknesses[t], plan.rates[q]);
-    c.x = {"m [mean cell mass]", true, {}, {}};
-    c.y = {"p(m)", true, {}, {}};
-    for (std::size_t a = 0; a < arms.size(); ++a) {
-      const EnsembleStatistics& s = arms[a].statistics.points[t][q].stats;
-      const auto add = [&](const LogHistogram& h, const std::string& label, int marker) {
-        std::vector<double> x, y;
-        for (std::size_t b = 0; b < h.centers.size(); ++b)
-          if (h.density[b] > 0) x.push_back(h.centers[b]), y.push_back(h.density[b]);
-        c.series.push_back(series(label, x, y, static_cast<int>(a), marker));
-      };
-      add(s.histogram_non_spanning, arms[a].arm.name + " non-spanning", 0);
-      add(s.histogram_spanning, arms[a].arm.name + " spanning", 1);
-    }
-    charts.push_back(c);
-  }
-  draw_charts_png(path, charts, charts.size() > 1 ? 2 : 1);
-}
-
 }  // namespace
 
 nlohmann::json write_comparison(const std::string& dir, const Comparison& comparison,
@@ -405,11 +259,6 @@ nlohmann::json write_comparison(const std::string& dir, const Comparison& compar
                              {"comparisons", comparisons},
                              {"pictures", picture_list}};
   write_json_file(dir + "/comparison.json", document);
-  std::filesystem::create_directories(dir + "/plots");
-  plot_phase_diagrams(dir + "/plots/phase_diagram.png", arms);
-  plot_tau(dir + "/plots/tau_vs_rate.png", arms);
-  plot_fractions(dir + "/plots/fractions_vs_rate.png", arms);
-  plot_mass_distributions(dir + "/plots/mass_distributions.png", arms, pictures);
   write_text_file(dir + "/comparison.md", markdown(dir, comparison, arms, pictures));
   return document;
 }

@@ -106,11 +106,8 @@ TEST(Sweep, KilledAndResumedEqualsUninterrupted) {
       << "each run exactly once (the cut line does not count)";
   expect_same_store(whole, resumed);
   EXPECT_EQ(read_json(whole + "/summary.json"), read_json(resumed + "/summary.json"));
-  for (const char* f :
-       {"tables/points.csv", "tables/characteristic_rates.csv", "plots/phase_diagram.png",
-        "plots/fractions_vs_rate.png", "plots/mean_mass_vs_rate.png",
-        "plots/mass_distributions.png", "plots/tau_vs_rate.png", "plots/collapse.png",
-        "plots/spanning_collapse.png"})
+  // (The figures drawn from these tables are tested in tests/python.)
+  for (const char* f : {"tables/points.csv", "tables/characteristic_rates.csv"})
     EXPECT_TRUE(std::filesystem::exists(whole + "/" + f)) << f;
   std::filesystem::remove_all(resumed);
 }

@@ -465,8 +465,7 @@ TEST(CompareCommand, TenTimesTheStrainThresholdFailsTheCheckOnBreakup) {
   EXPECT_EQ(rate_c["verdict"], "disagree");
   EXPECT_GT(rate_c["ratio"].get<double>(), 1.5);
   for (const char* f :
-       {"comparison.md", "compare.toml", "plots/phase_diagram.png", "plots/tau_vs_rate.png",
-        "plots/fractions_vs_rate.png", "plots/mass_distributions.png", "dem/summary.json",
+       {"comparison.md", "compare.toml", "dem/summary.json", "dem/tables/points.csv",
         "strong/summary.json", "pictures/dem/t0.3_rate0.1_r0/fragments.png",
         "pictures/strong/t0.3_rate0.1_r0/run.h5"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;

@@ -196,6 +196,9 @@ TEST(OutputFaults, SweepFailedWriteLeavesCompleteFilesAndResumes) {
   ASSERT_TRUE(written.count("summary.json"));
   for (const std::string& file : names(written)) {
     if (file.rfind("journal.", 0) == 0) continue;  // appended line by line, not a whole file
+    // Drawn by the Python figure script after the tables, with the same hook and temporary
+    // names (tests/python/test_figures.py): a figure that cannot be written costs the figures.
+    if (file.rfind("plots/", 0) == 0) continue;
     SCOPED_TRACE(file);
     const std::string dir = fresh_dir("sweep");
     expect_failed_write(run_failing(dir + "/" + file, "sweep" + kCampaign + " --out " + dir),
@@ -219,7 +222,7 @@ TEST(OutputFaults, AnalyzeFailedWriteLeavesCampaignAsItWas) {
   const Snapshot before = snapshot(dir);
   std::size_t analysis_files = 0;
   for (const std::string& file : names(before)) {
-    if (file == "summary.json" || file.rfind("tables/", 0) == 0 || file.rfind("plots/", 0) == 0)
+    if (file == "summary.json" || file.rfind("tables/", 0) == 0)
       ++analysis_files;
     else
       continue;

@@ -56,10 +56,28 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
 
 // --- fit --------------------------------------------------------------------------------------
 
+/// The spanning masses of one grid point pooled over its realizations [mean cell mass]: their
+/// number, mean ⟨m_s⟩, smallest m_s,min, largest m_s,max and standard deviation σ_s (n − 1 in
+/// the denominator). NaN without spanning masses; sigma NaN from fewer than 2.
+struct SpanningMassScales {
+  std::size_t n = 0;
+  double mean = 0, min = 0, max = 0, sigma = 0;
+};
+
 /// The fits of the fragment masses of one grid point.
 struct PointFits {
   PowerLawCutoffFit tau;  ///< non-spanning masses ≥ tau_min_mass [mean cell mass]
   WeibullFit weibull;     ///< spanning masses (valid from 2 of them)
+  SpanningMassScales spanning;
+};
+
+/// y = A ε̇^exponent by least squares in log–log (fit_power, unit weights) over the sampled rates
+/// [rate_min, rate_max] where y is defined; valid from 3 rates.
+struct RatePowerFit {
+  bool valid = false;
+  double exponent = 0, exponent_error = 0, prefactor = 0;
+  std::size_t points = 0;
+  double rate_min = 0, rate_max = 0;
 };
 
 /// The fits of one thickness.
@@ -69,6 +87,12 @@ struct ThicknessFits {
   CharacteristicRates characteristic;  ///< over the rates with finished runs (from 2 of them)
   double alpha = 0, alpha_error = 0;   ///< ⟨m⟩ ∝ ε̇^−α; NaN from fewer than 3 points
   std::size_t alpha_points = 0;        ///< rates of the segmentation range that entered α
+  /// ⟨m⟩ = alpha_prefactor · ε̇^−α [mean cell mass] over [alpha_rate_min, alpha_rate_max]: the
+  /// fitted line (NaN with α).
+  double alpha_prefactor = 0, alpha_rate_min = 0, alpha_rate_max = 0;
+  /// ⟨m_s⟩, m_s,min, m_s,max and σ_s against the rate, each a power law over the rates where it
+  /// is defined and positive (σ_s: from 2 spanning masses).
+  RatePowerFit spanning_mean, spanning_min, spanning_max, spanning_sigma;
   /// τ of the planar regime: one fit of the non-spanning masses ≥ tau_min_mass pooled over the
   /// sampled rates from the upper end of the ε̇_f bracket on (every rate when nothing spans at
   /// the lowest; none when ε̇_f lies above the grid: then not valid).
