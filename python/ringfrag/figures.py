@@ -742,4 +742,8 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # Through the module ringfrag.figures, not this __main__ copy of it, so that the classes the
+    # comparison figures take from ringfrag.figures (MissingData) are the ones caught here.
+    from ringfrag import figures as _module  # noqa: PLC0415
+
+    sys.exit(_module.main())

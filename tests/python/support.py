@@ -70,6 +70,30 @@ def campaign():
     )
 
 
+def comparison():
+    """(directory, CompletedProcess) of a comparison of two DEM arms (one with a ten times higher
+    strain threshold) on a 1 × 4 × 2 grid; `compare` exits 3 there (the arms disagree)."""
+    if "comparison" not in _MADE:
+        out = os.path.join(scratch(), "comparison")
+        result = ringfrag(
+            "compare",
+            "--set", "ring.R=8",
+            "--set", "sweep.thicknesses=[0.3]",
+            "--set", "sweep.strain_rates=[0.001,0.01,0.1,1]",
+            "--set", "sweep.realizations=2",
+            "--set", "run.t_max=4",
+            "--set", "sweep.workers=1",
+            "--set", "compare.arms.dem.method=dem",
+            "--set", "compare.arms.strong.method=dem",
+            "--set", "compare.arms.strong.set.beam.eps_th=0.03",
+            "--out", out,
+        )
+        if result.returncode not in (0, 3):
+            raise RuntimeError(f"ringfrag compare failed:\n{result.stderr}")
+        _MADE["comparison"] = (out, result)
+    return _MADE["comparison"]
+
+
 def matplotlib_missing():
     """The reason to skip the figure tests, or None when matplotlib can be imported."""
     try:

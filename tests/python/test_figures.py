@@ -207,5 +207,48 @@ class CampaignFigures(unittest.TestCase):
         self.assertEqual(sorted(os.listdir(os.path.join(target, "plots"))), ["tau_vs_rate.png"])
 
 
+@unittest.skipIf(SKIP is not None, SKIP)
+class ComparisonFigures(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir, cls.result = support.comparison()
+        from ringfrag import comparison_figures  # noqa: PLC0415
+
+        cls.module = comparison_figures
+
+    def test_compare_drew_the_figures_of_the_tables_it_has(self):
+        for name in ("phase_diagram", "tau_vs_rate", "fractions_vs_rate"):
+            for ext in ("png", "pdf"):
+                self.assertTrue(os.path.isfile(os.path.join(self.dir, "plots", f"{name}.{ext}")),
+                                self.result.stderr)
+
+    def test_every_figure_and_its_data(self):
+        target = os.path.join(support.scratch(), "comparison-figures")
+        shutil.copytree(self.dir, target)
+        comparison = self.module.read_comparison(target)
+        self.assertEqual(comparison.arms, ["dem", "strong"])
+        for arm, campaign in comparison.campaigns.items():
+            if campaign.histograms is None:
+                write_synthetic_histograms(
+                    campaign, os.path.join(target, arm, "tables", "histograms.csv"))
+        drawn, skipped = figures.draw_all(target, out=io.StringIO())
+        self.assertEqual(skipped, {})
+        self.assertEqual(set(drawn), set(self.module.COMPARISON_FIGURES))
+        comparison = self.module.read_comparison(target)
+        ax = self.module.draw_tau_vs_rate(comparison).axes[0]
+        for arm in comparison.arms:
+            p = comparison.campaigns[arm].points
+            keep = np.isfinite(p["tau"])
+            line = next(l for l in ax.lines if l.get_gid() == arm)
+            np.testing.assert_array_equal(line.get_xdata(), p["strain_rate"][keep])
+            np.testing.assert_array_equal(line.get_ydata(), p["tau"][keep])
+        ax = self.module.draw_phase_diagram(comparison).axes[0]
+        for arm in comparison.arms:
+            table = comparison.campaigns[arm].characteristic_rates
+            line = next(l for l in ax.lines if l.get_gid() == f"{arm}_rate_c")
+            np.testing.assert_array_equal(line.get_ydata(),
+                                          table["rate_c"][np.isfinite(table["rate_c"])])
+
+
 if __name__ == "__main__":
     unittest.main()
