@@ -100,11 +100,11 @@ def draw_fractions_vs_rate(comparison):
             p = f._thickness_points(comparison.campaigns[arm], t)
             for column, label, category in columns:
                 f._errorbar(ax, p["strain_rate"], p[column], p.get(column + "_se"),
-                            color=f.TYPE_COLORS[category], label=f"{arm} {label}")
-                ax.lines[-1].set_marker(MARKERS[a % len(MARKERS)])
+                            color=f.TYPE_COLORS[category], label=f"{arm} {label}",
+                            marker=MARKERS[a % len(MARKERS)])
         ax.set_ylabel("mass fraction")
         ax.set_title(f"{f.THICKNESS_LABEL} = {f._format_number(t)}")
-    f._legend(axes[0], loc="best", ncol=2)
+    f._legend(axes[0], loc="upper center", bbox_to_anchor=(0.5, -0.28), ncol=2)
     fig.tight_layout()
     return fig
 

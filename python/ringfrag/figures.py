@@ -128,7 +128,8 @@ def _errorbar(ax, x, y, err, **kwargs):
     e = None
     if err is not None:
         e = np.nan_to_num(np.asarray(err, float)[keep], nan=0.0)
-    container = ax.errorbar(x[keep], y[keep], yerr=e, marker="o", **kwargs)
+    kwargs.setdefault("marker", "o")
+    container = ax.errorbar(x[keep], y[keep], yerr=e, **kwargs)
     line = container.lines[0]
     if line.get_gid() is None:
         line.set_gid(kwargs.get("label"))  # the legend's label sits on the container
@@ -267,7 +268,13 @@ def _per_type_figure(campaign, prefix, ylabel_number, ylabel_fallback, fallback,
         _draw_boundaries(ax, campaign, t)
         ax.set_ylabel(ylabel_number if per_type else ylabel_fallback)
         ax.set_title(f"{THICKNESS_LABEL} = {_format_number(t)}")
-    _legend(axes[0], loc="best", ncol=2)
+    # One legend for all panels (a boundary may be bracketed at some thicknesses only).
+    handles = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, handle)
+    if handles:
+        axes[0].legend(handles.values(), handles.keys(), loc="best", ncol=2)
     fig.tight_layout()
     return fig
 
