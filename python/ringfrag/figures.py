@@ -240,7 +240,8 @@ def draw_final_states(campaign):
             fontsize=6.5,
         )
     handles = [Patch(color=TYPE_COLORS[c], label=TYPE_LABELS[c]) for c in CATEGORIES]
-    fig.legend(handles=handles, loc="lower center", ncol=5, bbox_to_anchor=(0.5, 0.0))
+    fig.legend(handles=handles, loc="lower center", ncol=5 if len(rates) > 2 else 3,
+               bbox_to_anchor=(0.5, 0.0))
     fig.subplots_adjust(bottom=0.12, wspace=0.05, hspace=0.2)
     return fig
 
@@ -280,14 +281,15 @@ def _per_type_figure(campaign, prefix, ylabel_number, ylabel_fallback, fallback,
 
 
 def draw_fractions_vs_rate(campaign):
-    """Fraction of each fragment type against the rate, per thickness, with the boundaries."""
+    """Number fraction of each fragment type against the rate, per thickness, with the
+    boundaries (number_fraction_T of points.csv; a table without them: the mass fractions)."""
     fallback = [
         ("spanning", "spanning", "fraction_spanning"),
         ("bulk", "non-spanning", "fraction_non_spanning"),
         ("powder", "powder", "fraction_powder"),
     ]
     return _per_type_figure(
-        campaign, "fraction_", "number fraction", "mass fraction", fallback, log_y=False
+        campaign, "number_fraction_", "number fraction", "mass fraction", fallback, log_y=False
     )
 
 

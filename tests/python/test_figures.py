@@ -111,7 +111,9 @@ class CampaignFigures(unittest.TestCase):
         fig = figures.draw_fractions_vs_rate(self.campaign)
         for ax, t in zip(fig.axes, support.THICKNESSES):
             line = next(l for l in ax.lines if l.get_gid() == "spanning")
-            x, y = self.points_at(t, "fraction_spanning")
+            column = ("number_fraction_spanning" if "number_fraction_spanning" in
+                      self.campaign.points else "fraction_spanning")
+            x, y = self.points_at(t, column)
             np.testing.assert_array_equal(line.get_xdata(), x)
             np.testing.assert_array_equal(line.get_ydata(), y)
             # The boundaries of characteristic_rates.csv that the grid brackets, as vertical lines.
