@@ -42,21 +42,30 @@ def read_comparison(path):
 
 
 def draw_phase_diagram(comparison):
-    """Every arm's four characteristic rates against ΔR/R: colour = arm, line style = rate."""
+    """Every arm's four characteristic rates against ΔR/R: colour and marker = arm, line style =
+    rate (two legends)."""
     plt = f._plt()
+    from matplotlib.lines import Line2D  # noqa: PLC0415
+
     fig, ax = plt.subplots(figsize=(f.SINGLE_COLUMN, 2.8))
     ax.set_xscale("log")
     ax.set_yscale("log")
     for a, arm in enumerate(comparison.arms):
         table = comparison.campaigns[arm].characteristic_rates
-        for name, symbol, style in f.BOUNDARIES:
+        for name, _, style in f.BOUNDARIES:
             keep = np.isfinite(table[name])
             ax.plot(table["thickness"][keep], table[name][keep], color=f"C{a}", linestyle=style,
-                    marker=MARKERS[a % len(MARKERS)], label=f"{arm} {symbol}", gid=f"{arm}_{name}")
+                    marker=MARKERS[a % len(MARKERS)], gid=f"{arm}_{name}")
     f._thickness_ticks(ax, np.asarray(comparison.plan.thicknesses, float))
     ax.set_xlabel(f.THICKNESS_LABEL)
     ax.set_ylabel(f.RATE_LABEL)
-    f._legend(ax, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=6)
+    arms = [Line2D([], [], color=f"C{a}", marker=MARKERS[a % len(MARKERS)], linestyle="none",
+                   label=arm) for a, arm in enumerate(comparison.arms)]
+    rates = [Line2D([], [], color="0.3", linestyle=style, label=symbol)
+             for _, symbol, style in f.BOUNDARIES]
+    first = ax.legend(handles=arms, loc="upper right", fontsize=6)  # inside: kept by bbox "tight"
+    ax.add_artist(first)
+    ax.legend(handles=rates, loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=6)
     fig.tight_layout()
     return fig
 
