@@ -25,9 +25,17 @@ import math
 import os
 import sys
 
-import numpy as np
+try:
+    import numpy as np
 
-from ringfrag.reader import FRAGMENT_TYPES, read_campaign
+    from ringfrag.reader import read_campaign
+except ImportError as missing:  # python3-numpy comes with python3-matplotlib: say which is missing
+    if __name__ == "__main__":
+        print(f"ringfrag: figures not drawn: {missing.name or missing} is not installed (the "
+              "tables are written; install python3-matplotlib and run `ringfrag plot DIR`)",
+              file=sys.stderr)
+        sys.exit(3)
+    raise
 
 STYLE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "ringfrag.mplstyle")
 SINGLE_COLUMN = 3.4  #: in, a journal's column
