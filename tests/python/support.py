@@ -55,8 +55,16 @@ def run_dir():
     return _made("run", ["dem", "--set", "ring.R=10", "--set", "load.strain_rate=0.05"])[0]
 
 
+def _knows(key):
+    """Whether this ringfrag declares the parameter `key` (ringfrag config --defaults)."""
+    return key in ringfrag("config", "--defaults").stdout
+
+
 def campaign():
-    """(directory, the sweep's CompletedProcess) of the small campaign."""
+    """(directory, the sweep's CompletedProcess) of the small campaign; it keeps the final states
+    of the lowest and highest rate where the build has sweep.keep_states."""
+    keep = (["--set", f"sweep.keep_states=[{RATES[0]},{RATES[-1]}]"]
+            if _knows("keep_states") else [])
     return _made(
         "campaign",
         [
@@ -66,6 +74,7 @@ def campaign():
             "--set", f"sweep.strain_rates=[{','.join(map(str, RATES))}]",
             "--set", f"sweep.realizations={REALIZATIONS}",
             "--set", "sweep.workers=1",
+            *keep,
         ],
     )
 

@@ -151,8 +151,9 @@ class CampaignFigures(unittest.TestCase):
         h = self.campaign.histograms
         for ax, t in zip(fig.axes, support.THICKNESSES):
             for r in support.RATES:
+                # Empty bins (density 0) are not drawn on the logarithmic axis.
                 rows = ((h["thickness"] == t) & (h["strain_rate"] == r)
-                        & (h["population"] == "non_spanning"))
+                        & (h["population"] == "non_spanning") & (h["density"] > 0))
                 lines = [l for l in ax.lines if l.get_gid() == f"hist_{t}_{r}"]
                 if not rows.any():
                     self.assertEqual(lines, [])
@@ -162,7 +163,7 @@ class CampaignFigures(unittest.TestCase):
                 np.testing.assert_array_equal(lines[0].get_ydata(), h["density"][rows])
             # The τ = 3/2 guide, from the highest density at m ≥ tau_min_mass, where there is one.
             m_min = self.campaign.summary["tau_min_mass"]
-            rows = (h["thickness"] == t) & (h["population"] == "non_spanning")
+            rows = (h["thickness"] == t) & (h["population"] == "non_spanning") & (h["density"] > 0)
             fitted = np.sqrt(h["bin_lower"][rows] * h["bin_upper"][rows]) >= m_min
             self.assertEqual(any(l.get_gid() == "guide" for l in ax.lines), bool(fitted.any()))
 
