@@ -43,6 +43,24 @@ if(RINGFRAG_FEM)
   target_compile_definitions(test_interruption PRIVATE RINGFRAG_HAVE_FEM)
 endif()
 
+# what ParaView reads: snapshot times, the last step's fragment arrays, the links' states
+ringfrag_add_test(test_run_xdmf unit/test_run_xdmf.cpp LIBS ringfrag_common)
+add_dependencies(test_run_xdmf ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_run_xdmf PRIVATE RINGFRAG_HAVE_FEM)
+endif()
+# ParaView (pvpython under xvfb-run) opens a DEM and a FEM run.xdmf and colours the last step by
+# fragment type; skipped (exit 77) where Debian's paraview is not installed, as in CI (it is not
+# in scripts/debian-packages.txt: too heavy for the CI image).
+if(RINGFRAG_FEM)
+  set(RINGFRAG_PARAVIEW_METHODS fem)
+endif()
+add_test(NAME paraview_run_xdmf
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_paraview.sh $<TARGET_FILE:ringfrag>
+    ${CMAKE_CURRENT_BINARY_DIR}/paraview_run_xdmf ${RINGFRAG_PARAVIEW_METHODS})
+set_tests_properties(paraview_run_xdmf PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+  ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;RINGFRAG_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+
 # failed writes at every output file (RINGFRAG_FAIL_WRITE), directory ownership
 ringfrag_add_test(test_output_faults unit/test_output_faults.cpp LIBS ringfrag_common)
 add_dependencies(test_output_faults ringfrag)

@@ -82,8 +82,64 @@ void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh) 
   file.set_attribute(obj, "n_links", static_cast<std::int64_t>(mesh.n_links()));
 }
 
+std::string xdmf_attribute(const std::string& h5_name, const XdmfAttribute& a, std::size_t n,
+                           std::size_t indent) {
+  const std::string pad(indent, ' ');
+  const std::string dims =
+      a.components == 1 ? fmt::format("{}", n) : fmt::format("{} {}", n, a.components);
+  // Integer datasets of any width (uint8 flags, int32, int64) are read as 8-byte integers:
+  // HDF5 converts them on reading.
+  const char* number =
+      a.integer ? "NumberType=\"Int\" Precision=\"8\"" : "NumberType=\"Float\" Precision=\"8\"";
+  return fmt::format(
+      "{0}<Attribute Name=\"{1}\" AttributeType=\"{2}\" Center=\"{3}\">\n"
+      "{0} <DataItem Dimensions=\"{4}\" {5} Format=\"HDF\">{6}:{7}</DataItem>\n"
+      "{0}</Attribute>\n",
+      pad, a.name, a.components == 1 ? "Scalar" : "Vector", a.on_cells ? "Cell" : "Node", dims,
+      number, h5_name, a.dataset);
+}
+
+std::string xdmf_normalized_time(double time_normalized, std::size_t indent) {
+  const std::string pad(indent, ' ');
+  const std::string value = fmt::format("{:.9g}", time_normalized);
+  return fmt::format(
+      "{0}<Information Name=\"t_normalized\" Value=\"{1}\"/>\n"
+      "{0}<Attribute Name=\"t_normalized\" AttributeType=\"Scalar\" Center=\"Grid\">\n"
+      "{0} <DataItem Dimensions=\"1\" NumberType=\"Float\" Precision=\"8\" "
+      "Format=\"XML\">{1}</DataItem>\n"
+      "{0}</Attribute>\n",
+      pad, value);
+}
+
+std::string xdmf_time_unit(const std::string& time_unit, std::size_t indent) {
+  return fmt::format("{}<Information Name=\"time_unit\" Value=\"{}\"/>\n", std::string(indent, ' '),
+                     time_unit);
+}
+
+std::string xdmf_lines_grid(const std::string& h5_name, const XdmfLines& lines,
+                            double time_normalized, std::size_t indent) {
+  const std::string pad(indent, ' ');
+  std::string x = fmt::format(
+      "{0}<Grid Name=\"{1}\" GridType=\"Uniform\">\n"
+      "{0} <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"{2}\">\n"
+      "{0}  <DataItem Dimensions=\"{2} 2\" NumberType=\"Int\" Precision=\"8\" "
+      "Format=\"HDF\">{3}:{4}</DataItem>\n"
+      "{0} </Topology>\n"
+      "{0} <Geometry GeometryType=\"XY\">\n"
+      "{0}  <DataItem Dimensions=\"{5} 2\" NumberType=\"Float\" Precision=\"8\" "
+      "Format=\"HDF\">{3}:{6}</DataItem>\n"
+      "{0} </Geometry>\n",
+      pad, lines.name, lines.n_lines, h5_name, lines.topology_dataset, lines.n_points,
+      lines.geometry_dataset);
+  for (const XdmfAttribute& a : lines.attributes)
+    x += xdmf_attribute(h5_name, a, a.on_cells ? lines.n_lines : lines.n_points, indent + 1);
+  if (time_normalized >= 0) x += xdmf_normalized_time(time_normalized, indent + 1);
+  return x + pad + "</Grid>\n";
+}
+
 void write_xdmf(const std::string& path, const std::string& h5_name, const RingMesh& mesh,
-                const std::string& mesh_group, const std::vector<XdmfGrid>& grids) {
+                const std::string& mesh_group, const std::vector<XdmfGrid>& grids,
+                const std::string& time_unit) {
   const std::string g =
       mesh_group.empty() || mesh_group.back() != '/' ? mesh_group + "/" : mesh_group;
   const std::size_t n_cells = mesh.n_cells();
@@ -92,6 +148,7 @@ void write_xdmf(const std::string& path, const std::string& h5_name, const RingM
   std::ostringstream x;
   x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
     << "<Xdmf Version=\"2.0\">\n <Domain>\n";
+  if (!time_unit.empty()) x << xdmf_time_unit(time_unit, 2);
   const bool series = grids.size() > 1;
   if (series) x << "  <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const XdmfGrid& grid : grids) {
@@ -105,21 +162,30 @@ void write_xdmf(const std::string& path, const std::string& h5_name, const RingM
       << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5_name << ":"
       << (grid.geometry_dataset.empty() ? g + "cells/vertices" : grid.geometry_dataset)
       << "</DataItem>\n   </Geometry>\n";
-    for (const XdmfAttribute& a : grid.attributes) {
-      const std::size_t n = a.on_cells ? n_cells : n_nodes;
-      const char* type = a.components == 1 ? "Scalar" : "Vector";
-      x << "   <Attribute Name=\"" << a.name << "\" AttributeType=\"" << type << "\" Center=\""
-        << (a.on_cells ? "Cell" : "Node") << "\">\n";
-      const std::string dims =
-          a.components == 1 ? fmt::format("{}", n) : fmt::format("{} {}", n, a.components);
-      const std::string number =
-          a.integer ? "NumberType=\"Int\" Precision=\"8\"" : "NumberType=\"Float\" Precision=\"8\"";
-      const std::string item = "<DataItem Dimensions=\"" + dims + "\" " + number +
-                               " Format=\"HDF\">" + h5_name + ":" + a.dataset + "</DataItem>";
-      x << "    " << item << "\n";
-      x << "   </Attribute>\n";
-    }
+    for (const XdmfAttribute& a : grid.attributes)
+      x << xdmf_attribute(h5_name, a, a.on_cells ? n_cells : n_nodes, 3);
+    if (grid.time_normalized >= 0) x << xdmf_normalized_time(grid.time_normalized, 3);
     x << "  </Grid>\n";
+  }
+  if (series) x << "  </Grid>\n";
+  x << " </Domain>\n</Xdmf>\n";
+  write_text_file(path, x.str());
+}
+
+void write_lines_xdmf(const std::string& path, const std::string& h5_name,
+                      const std::vector<XdmfLineStep>& steps, const std::string& time_unit) {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+    << "<Xdmf Version=\"2.0\">\n <Domain>\n";
+  if (!time_unit.empty()) x << xdmf_time_unit(time_unit, 2);
+  const bool series = steps.size() > 1;
+  if (series) x << "  <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const XdmfLineStep& step : steps) {
+    std::string grid = xdmf_lines_grid(h5_name, step.lines, step.time_normalized, 3);
+    // The time goes inside the grid, after its opening line.
+    if (series)
+      grid.insert(grid.find('\n') + 1, fmt::format("    <Time Value=\"{:.9g}\"/>\n", step.time));
+    x << grid;
   }
   if (series) x << "  </Grid>\n";
   x << " </Domain>\n</Xdmf>\n";

@@ -21,8 +21,8 @@ double write_run_files(const std::string& run_dir, const Config& config, const R
   const auto start = std::chrono::steady_clock::now();
   // Written into a stage and published together: a failure leaves the directory as it was, and
   // a completed run replaces every file of the previous one.
-  OutputStage stage(run_dir, {"config.toml", "run.h5", "run.xdmf", "fragments.xdmf",
-                              "fragments.png", "summary.json"});
+  OutputStage stage(run_dir, {"config.toml", "run.h5", "run.xdmf", "links.xdmf", "interfaces.xdmf",
+                              "fragments.xdmf", "fragments.png", "summary.json"});
   const std::string& dir = stage.path();
   write_text_file(dir + "/config.toml", config.to_toml(true));
   const RingMesh& mesh = *result.mesh;

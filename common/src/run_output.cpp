@@ -58,9 +58,18 @@ bool RunSchedule::sample_due(double t) {
   return true;
 }
 
-bool RunSchedule::snapshot_due(double t) const {
-  return n_snapshots_ > 1 && written_ < n_snapshots_ &&
-         t >= static_cast<double>(written_) * t_max_ / static_cast<double>(n_snapshots_ - 1);
+bool RunSchedule::snapshot_due(double t, double last_break_time) const {
+  // Snapshots 1 … N − 2 lie between the initial and the final state; none before the first
+  // break (the ring only expands) and none at the step that ends the run (the final state).
+  if (n_snapshots_ < 3 || written_ + 1 >= n_snapshots_ || last_break_time < 0) return false;
+  if (!end_reason(t, last_break_time).empty()) return false;
+  if (written_ == 1) return true;  // the first break: the first crack
+  // Geometric towards the end as known now: the N − 1 − written_ intervals left from the
+  // last snapshot to the final state share log(T / t_last) equally.
+  const double intervals = static_cast<double>(n_snapshots_ - written_);
+  const double due = last_snapshot_time_ *
+                     std::pow(end_bound(last_break_time) / last_snapshot_time_, 1.0 / intervals);
+  return t >= due;
 }
 
 std::string RunSchedule::end_reason(double t, double last_break_time) const {
@@ -99,10 +108,20 @@ void ProgressLine::finish() {
   if (enabled_) std::fprintf(stderr, "\r%100s\r", "");
 }
 
+CellFragmentFields cell_fragment_fields(const FragmentAnalysis& fragments) {
+  CellFragmentFields fields;
+  for (const int f : fragments.fragment_of_cell) {
+    const Fragment& fragment = fragments.fragments[static_cast<std::size_t>(f)];
+    fields.fragment.push_back(f);
+    fields.type.push_back(static_cast<std::int64_t>(fragment.type));
+    fields.powder.push_back(fragment.powder ? 1 : 0);
+  }
+  return fields;
+}
+
 void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {
   const std::size_t nf = fragments.fragments.size();
-  std::vector<std::int64_t> cell_fragment(fragments.fragment_of_cell.begin(),
-                                          fragments.fragment_of_cell.end());
+  const CellFragmentFields cells = cell_fragment_fields(fragments);
   std::vector<double> f_mass(nf), f_com, f_vel;
   std::vector<std::int64_t> f_cells(nf), f_type(nf);
   std::vector<std::uint8_t> f_powder(nf);
@@ -115,7 +134,9 @@ void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {
     f_com.insert(f_com.end(), {fr.center_of_mass.x, fr.center_of_mass.y});
     f_vel.insert(f_vel.end(), {fr.velocity.x, fr.velocity.y});
   }
-  h5.write("/fragments/cell_fragment", cell_fragment);
+  h5.write("/fragments/cell_fragment", cells.fragment);
+  h5.write("/fragments/cell_type", cells.type);
+  h5.write("/fragments/cell_powder", cells.powder);
   h5.write("/fragments/mass", f_mass);
   h5.write("/fragments/n_cells", f_cells);
   h5.write("/fragments/type", f_type);

@@ -38,10 +38,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// One state of the polygons for run.h5 / run.xdmf.
+/// One state of the polygons and their beams for run.h5 / run.xdmf.
 struct DemSnapshot {
   double time = 0;
   std::vector<double> vertices, velocity, angle;
+  std::vector<double> position;           ///< centres of the bodies (n_cells × 2) [l0]
+  std::vector<std::uint8_t> link_intact;  ///< per mesh link: 1 while its beam holds
 };
 
 /// The DEM's part of the run files: snapshots of the polygons, the final rotations.
@@ -49,6 +51,7 @@ class DemOutput : public MethodOutput {
  public:
   std::vector<DemSnapshot> snapshots;
   std::vector<double> final_angle, final_angular_velocity;
+  double time_unit = 1;  ///< R/v_e [t]
 
   void write_h5(Hdf5File& h5) const override {
     for (std::size_t k = 0; k < snapshots.size(); ++k) {
@@ -57,7 +60,10 @@ class DemOutput : public MethodOutput {
       h5.write(g + "/vertices", s.vertices, 2);
       h5.write(g + "/velocity", s.velocity, 3);
       h5.write(g + "/angle", s.angle);
+      h5.write(g + "/position", s.position, 2);
+      h5.write(g + "/link_intact", s.link_intact);
       h5.set_attribute(g, "time", s.time);
+      h5.set_attribute(g, "t_normalized", s.time / time_unit);
     }
     h5.write("/final/angle", final_angle);
     h5.write("/final/angular_velocity", final_angular_velocity);
@@ -65,17 +71,36 @@ class DemOutput : public MethodOutput {
 
   void write_xdmf(const std::string& dir, const RingMesh& mesh) const override {
     std::vector<XdmfGrid> grids;
+    std::vector<XdmfLineStep> links;
     for (std::size_t k = 0; k < snapshots.size(); ++k) {
       XdmfGrid grid;
       grid.name = fmt::format("snapshot_{:04d}", k);
       grid.time = snapshots[k].time;
+      grid.time_normalized = snapshots[k].time / time_unit;
       grid.geometry_dataset = group(k) + "/vertices";
+      // The final fragments on every step (docs/output.md): a colouring by fragment holds
+      // while stepping through time and shows which cells end up together.
       grid.attributes = {{"velocity", group(k) + "/velocity", 3, true, false},
                          {"angle", group(k) + "/angle", 1, true, false},
-                         {"cell_id", "/mesh/cells/id", 1, true, true}};
+                         {"cell_id", "/mesh/cells/id", 1, true, true},
+                         {"fragment", "/fragments/cell_fragment", 1, true, true},
+                         {"fragment_type", "/fragments/cell_type", 1, true, true},
+                         {"powder", "/fragments/cell_powder", 1, true, true}};
       grids.push_back(grid);
+      // The beams as lines between the two bodies' centres.
+      XdmfLineStep step;
+      step.time = grid.time;
+      step.time_normalized = grid.time_normalized;
+      step.lines.geometry_dataset = group(k) + "/position";
+      step.lines.n_points = mesh.n_cells();
+      step.lines.topology_dataset = "/mesh/links/cells";
+      step.lines.n_lines = mesh.n_links();
+      step.lines.attributes = {{"intact", group(k) + "/link_intact", 1, true, true}};
+      links.push_back(step);
     }
-    ringfrag::write_xdmf(dir + "/run.xdmf", "run.h5", mesh, "/mesh", grids);
+    const std::string unit = fmt::format("t; R/v_e = {:.9g} t", time_unit);
+    ringfrag::write_xdmf(dir + "/run.xdmf", "run.h5", mesh, "/mesh", grids, unit);
+    write_lines_xdmf(dir + "/links.xdmf", "run.h5", links, unit);
   }
 
  private:
@@ -142,7 +167,9 @@ class DemStepper {
       for (const Vec2& p : polygon_) s.vertices.insert(s.vertices.end(), {p.x, p.y});
       s.velocity.insert(s.velocity.end(), {model_.vx(b), model_.vy(b), 0.0});
       s.angle.push_back(model_.phi(b));
+      s.position.insert(s.position.end(), {model_.x(b), model_.y(b)});
     }
+    s.link_intact = model_.link_intact();
     output_->snapshots.push_back(std::move(s));
   }
 
@@ -187,6 +214,7 @@ RunResult run_dem(const Config& config, const RunControl& control) {
 
   std::shared_ptr<DemOutput> output =
       control.keep_outputs ? std::make_shared<DemOutput>() : nullptr;
+  if (output) output->time_unit = loading.time_unit;
   DemStepper stepper(model, mesh, result.time_series, output.get(), e_initial);
   const LoopOutcome outcome = run_time_loop(stepper, schedule, control);
 

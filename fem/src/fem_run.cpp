@@ -30,12 +30,19 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// XDMF for the FEM layout: per time step a spatial collection of the triangles (nodal
-/// displacement and velocity, cell id per triangle) and of the interfaces (polylines through
-/// the cohesive points, nodal damage).
-void write_fem_xdmf(const std::string& path, const std::string& h5, std::size_t nn, std::size_t nt,
-                    std::size_t np, std::size_t n_segments,
-                    const std::vector<std::pair<std::string, double>>& steps) {
+/// The sizes of the FEM layout in run.h5.
+struct FemLayout {
+  std::size_t n_nodes = 0, n_triangles = 0, n_points = 0, n_segments = 0, n_links = 0;
+};
+
+/// XDMF for the FEM layout, a time series each: run.xdmf, the triangles (nodal displacement and
+/// velocity; cell id and the final fragments per triangle); links.xdmf, one line per mesh link,
+/// from its first to its last cohesive point, with its state; interfaces.xdmf, polylines through
+/// the cohesive points with their damage. Three files rather than one spatial collection per
+/// step: ParaView's default XDMF reader (Xdmf3) merges a spatial collection into one multipiece
+/// dataset, which it cannot colour by an array that only one of the grids has.
+void write_fem_xdmf(const std::string& dir, const std::string& h5, const FemLayout& n,
+                    const std::vector<std::pair<std::string, double>>& steps, double time_unit) {
   std::ostringstream x;
   const auto item = [&](const std::string& dims, const std::string& type,
                         const std::string& dataset) {
@@ -44,53 +51,60 @@ void write_fem_xdmf(const std::string& path, const std::string& h5, std::size_t 
         "Format=\"HDF\">{}:{}</DataItem>",
         dims, type, h5, dataset);
   };
+  const std::string unit = fmt::format("t; R/v_e = {:.9g} t", time_unit);
+  std::vector<XdmfLineStep> link_steps, interface_steps;
   x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n "
        "<Domain>\n"
+    << xdmf_time_unit(unit, 2)
     << "  <Grid Name=\"series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& [group, time] : steps) {
-    x << fmt::format("   <Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n",
-                     group)
-      << fmt::format("    <Time Value=\"{:.9g}\"/>\n", time);
-    x << "    <Grid Name=\"bulk\" GridType=\"Uniform\">\n"
+    const double t_normalized = time / time_unit;
+    x << fmt::format("   <Grid Name=\"{}\" GridType=\"Uniform\">\n", group)
+      << fmt::format("    <Time Value=\"{:.9g}\"/>\n", time)
       << fmt::format(
-             "     <Topology TopologyType=\"Triangle\" NumberOfElements=\"{}\">{}</Topology>\n", nt,
-             item(fmt::format("{} 3", nt), "Int", "/fem/triangles"))
+             "     <Topology TopologyType=\"Triangle\" NumberOfElements=\"{}\">{}</Topology>\n",
+             n.n_triangles, item(fmt::format("{} 3", n.n_triangles), "Int", "/fem/triangles"))
       << fmt::format("     <Geometry GeometryType=\"XY\">{}</Geometry>\n",
-                     item(fmt::format("{} 2", nn), "Float", group + "/position"))
-      << fmt::format(
-             "     <Attribute Name=\"displacement\" AttributeType=\"Vector\" "
-             "Center=\"Node\">{}</Attribute>\n",
-             item(fmt::format("{} 3", nn), "Float", group + "/displacement"))
-      << fmt::format(
-             "     <Attribute Name=\"velocity\" AttributeType=\"Vector\" "
-             "Center=\"Node\">{}</Attribute>\n",
-             item(fmt::format("{} 3", nn), "Float", group + "/velocity"))
-      << fmt::format(
-             "     <Attribute Name=\"cell_id\" AttributeType=\"Scalar\" "
-             "Center=\"Cell\">{}</Attribute>\n",
-             item(fmt::format("{}", nt), "Int", "/fem/triangle_cell"))
-      << "    </Grid>\n";
-    x << "    <Grid Name=\"interfaces\" GridType=\"Uniform\">\n"
-      << fmt::format(
-             "     <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" "
-             "NumberOfElements=\"{}\">{}</Topology>\n",
-             n_segments, item(fmt::format("{} 2", n_segments), "Int", "/fem/interfaces/segments"))
-      << fmt::format("     <Geometry GeometryType=\"XY\">{}</Geometry>\n",
-                     item(fmt::format("{} 2", np), "Float", group + "/interface_position"))
-      << fmt::format(
-             "     <Attribute Name=\"damage\" AttributeType=\"Scalar\" "
-             "Center=\"Node\">{}</Attribute>\n",
-             item(fmt::format("{}", np), "Float", group + "/damage"))
-      << "    </Grid>\n   </Grid>\n";
+                     item(fmt::format("{} 2", n.n_nodes), "Float", group + "/position"));
+    // The final fragments on every step, as for the DEM (docs/output.md).
+    const std::vector<XdmfAttribute> bulk = {
+        {"displacement", group + "/displacement", 3, false, false},
+        {"velocity", group + "/velocity", 3, false, false},
+        {"cell_id", "/fem/triangle_cell", 1, true, true},
+        {"fragment", "/fem/fragments/triangle_fragment", 1, true, true},
+        {"fragment_type", "/fem/fragments/triangle_type", 1, true, true},
+        {"powder", "/fem/fragments/triangle_powder", 1, true, true}};
+    for (const XdmfAttribute& a : bulk)
+      x << xdmf_attribute(h5, a, a.on_cells ? n.n_triangles : n.n_nodes, 5);
+    x << xdmf_normalized_time(t_normalized, 5) << "   </Grid>\n";
+    XdmfLines interfaces;
+    interfaces.name = "interfaces";
+    interfaces.geometry_dataset = group + "/interface_position";
+    interfaces.n_points = n.n_points;
+    interfaces.topology_dataset = "/fem/interfaces/segments";
+    interfaces.n_lines = n.n_segments;
+    interfaces.attributes = {{"damage", group + "/damage", 1, false, false}};
+    interface_steps.push_back({time, t_normalized, interfaces});
+    XdmfLineStep links{time, t_normalized, interfaces};
+    links.lines.name = "links";
+    links.lines.topology_dataset = "/fem/interfaces/link_ends";
+    links.lines.n_lines = n.n_links;
+    links.lines.attributes = {{"intact", group + "/link_intact", 1, true, true},
+                              {"damage", group + "/link_damage", 1, true, false}};
+    link_steps.push_back(links);
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  write_text_file(path, x.str());
+  write_text_file(dir + "/run.xdmf", x.str());
+  write_lines_xdmf(dir + "/links.xdmf", h5, link_steps, unit);
+  write_lines_xdmf(dir + "/interfaces.xdmf", h5, interface_steps, unit);
 }
 
 /// One state of the nodes and interfaces for run.h5 / run.xdmf.
 struct FemSnapshot {
   double time = 0;
   std::vector<double> position, displacement, velocity, interface_position, damage;
+  std::vector<std::uint8_t> link_intact;  ///< per mesh link: 1 while not broken
+  std::vector<double> link_damage;        ///< per mesh link: the largest damage of its points
 };
 
 /// The FEM's part of the run files (rank 0): its triangle mesh and interfaces, the snapshots,
@@ -99,7 +113,11 @@ class FemOutput : public MethodOutput {
  public:
   std::vector<double> nodes;
   std::vector<std::int64_t> node_cell, triangles, triangle_cell, pair_nodes, point_link, segments;
+  std::vector<std::int64_t> link_ends;  ///< first and last cohesive point of every link
   std::vector<double> point_weight;
+  /// The final fragments per triangle (of the triangle's cell), for run.xdmf.
+  CellFragmentFields triangle_fragments;
+  double time_unit = 1;  ///< R/v_e [t]
   std::vector<FemSnapshot> snapshots;
   std::vector<double> final_displacement, final_velocity, final_damage;
 
@@ -112,6 +130,10 @@ class FemOutput : public MethodOutput {
     h5.write("/fem/interfaces/link", point_link);
     h5.write("/fem/interfaces/weight", point_weight);
     h5.write("/fem/interfaces/segments", segments, 2);
+    h5.write("/fem/interfaces/link_ends", link_ends, 2);
+    h5.write("/fem/fragments/triangle_fragment", triangle_fragments.fragment);
+    h5.write("/fem/fragments/triangle_type", triangle_fragments.type);
+    h5.write("/fem/fragments/triangle_powder", triangle_fragments.powder);
     for (std::size_t k = 0; k < snapshots.size(); ++k) {
       const FemSnapshot& s = snapshots[k];
       const std::string g = group(k);
@@ -120,7 +142,10 @@ class FemOutput : public MethodOutput {
       h5.write(g + "/velocity", s.velocity, 3);
       h5.write(g + "/interface_position", s.interface_position, 2);
       h5.write(g + "/damage", s.damage);
+      h5.write(g + "/link_intact", s.link_intact);
+      h5.write(g + "/link_damage", s.link_damage);
       h5.set_attribute(g, "time", s.time);
+      h5.set_attribute(g, "t_normalized", s.time / time_unit);
     }
     h5.write("/final/node_displacement", final_displacement, 2);
     h5.write("/final/node_velocity", final_velocity, 2);
@@ -131,8 +156,22 @@ class FemOutput : public MethodOutput {
     std::vector<std::pair<std::string, double>> steps;
     for (std::size_t k = 0; k < snapshots.size(); ++k)
       steps.emplace_back(group(k), snapshots[k].time);
-    write_fem_xdmf(dir + "/run.xdmf", "run.h5", n_nodes, n_triangles, point_weight.size(),
-                   segments.size() / 2, steps);
+    write_fem_xdmf(
+        dir, "run.h5",
+        {n_nodes, n_triangles, point_weight.size(), segments.size() / 2, link_ends.size() / 2},
+        steps, time_unit);
+  }
+
+  /// The per-triangle copy of the final fragments (after the run).
+  void set_fragments(const FragmentAnalysis& fragments) {
+    const CellFragmentFields cells = cell_fragment_fields(fragments);
+    triangle_fragments = {};
+    for (const std::int64_t c : triangle_cell) {
+      const auto i = static_cast<std::size_t>(c);
+      triangle_fragments.fragment.push_back(cells.fragment[i]);
+      triangle_fragments.type.push_back(cells.type[i]);
+      triangle_fragments.powder.push_back(cells.powder[i]);
+    }
   }
 
   std::size_t n_nodes = 0, n_triangles = 0;
@@ -228,6 +267,7 @@ class FemStepper {
     std::vector<double> u, v;
     model_.gather_nodal_state(u, v);
     std::vector<double> damage = model_.point_damage();
+    std::vector<std::uint8_t> link_intact = model_.link_intact();
     if (!root_) return;
     const std::size_t nn = fm_.n_nodes();
     FemSnapshot s;
@@ -248,7 +288,12 @@ class FemStepper {
       s.interface_position[2 * i] = 0.5 * (s.position[2 * a] + s.position[2 * b]);
       s.interface_position[2 * i + 1] = 0.5 * (s.position[2 * a + 1] + s.position[2 * b + 1]);
     }
+    s.link_damage.assign(fm_.link_point_offset.size() - 1, 0.0);
+    for (std::size_t l = 0; l < s.link_damage.size(); ++l)
+      for (std::size_t k = fm_.link_point_offset[l]; k < fm_.link_point_offset[l + 1]; ++k)
+        s.link_damage[l] = std::max(s.link_damage[l], damage[k]);
     s.damage = std::move(damage);
+    s.link_intact = std::move(link_intact);
     output_->snapshots.push_back(std::move(s));
   }
 
@@ -279,10 +324,15 @@ void describe_fem_mesh(const FemMesh& fm, FemOutput& out) {
     out.point_link.push_back(p.link);
     out.point_weight.push_back(p.weight);
   }
-  for (std::size_t l = 0; l + 1 < fm.link_point_offset.size(); ++l)
+  for (std::size_t l = 0; l + 1 < fm.link_point_offset.size(); ++l) {
     for (std::size_t k = fm.link_point_offset[l]; k + 1 < fm.link_point_offset[l + 1]; ++k)
       out.segments.insert(out.segments.end(),
                           {static_cast<std::int64_t>(k), static_cast<std::int64_t>(k + 1)});
+    // The link as one line; a point link (one point) as a line of length zero.
+    out.link_ends.insert(out.link_ends.end(),
+                         {static_cast<std::int64_t>(fm.link_point_offset[l]),
+                          static_cast<std::int64_t>(fm.link_point_offset[l + 1]) - 1});
+  }
   out.n_nodes = fm.n_nodes();
   out.n_triangles = fm.n_triangles();
 }
@@ -328,7 +378,10 @@ RunResult run_fem(const Config& config, const RunControl& control) {
 
   std::shared_ptr<FemOutput> output =
       control.keep_outputs ? std::make_shared<FemOutput>() : nullptr;
-  if (output && root) describe_fem_mesh(fm, *output);
+  if (output && root) {
+    describe_fem_mesh(fm, *output);
+    output->time_unit = loading.time_unit;
+  }
   FemStepper stepper(model, comm, root, result.time_series, output.get(), e_initial);
   RunControl loop_control = control;
   loop_control.show_progress_here = root;
@@ -343,6 +396,7 @@ RunResult run_fem(const Config& config, const RunControl& control) {
   if (output) {
     model.gather_nodal_state(output->final_displacement, output->final_velocity);
     output->final_damage = model.point_damage();
+    if (root) output->set_fragments(result.fragments);
   }
 
   summary.set_network("fem", mesh.n_cells(), model.n_links(), model.n_links_broken());

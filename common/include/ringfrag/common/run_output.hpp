@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/errors.hpp"
@@ -28,10 +29,18 @@ std::string interrupted_message(std::uint64_t step, double t_normalized);
 std::string format_duration(double seconds);
 
 /// The time line every run follows, DEM and FEM alike (the run.* keys, SPEC §3): samples of the
-/// time series every run.output_interval, run.snapshots snapshots spread evenly over [0, t_max]
-/// (snapshot 0, the initial state, is written by the caller before the loop, always), and the
+/// time series every run.output_interval, run.snapshots snapshots over the run (below), and the
 /// end-of-run rule: t_max at the latest, otherwise the quiet time after the last break, but
 /// not before t_min. Times in the solver's unit.
+///
+/// Snapshots (docs/output.md, "When snapshots are taken"): of the N = run.snapshots, number 0 is
+/// the initial state (written by the caller before the loop, always) and the last the final
+/// state. The N − 2 between them start at the first break, t_1 = t_b, and follow geometrically
+/// towards the end of the run as far as it is known: t_k = t_{k−1} (T / t_{k−1})^{1/(N−k)},
+/// T = end_bound(last break) re-read every step, so that the remaining snapshots always share
+/// the time left and crowd where the cracks form (the breaks come in a burst just after t_b).
+/// None is taken at the step that ends the run (that one is the final state). Everything
+/// depends only on the break times, so the snapshots are as deterministic as the run.
 class RunSchedule {
  public:
   /// From run.t_max, run.t_min, run.quiet_time, run.output_interval [R/v_e] and run.snapshots;
@@ -42,12 +51,16 @@ class RunSchedule {
   double time_unit() const { return time_unit_; }
   /// True when a sample of the time series is due at `t` (the next one is then scheduled).
   bool sample_due(double t);
-  /// True when the next of the run.snapshots snapshots is due at `t`.
-  bool snapshot_due(double t) const;
+  /// True when the next snapshot between the initial and the final state is due at `t`, given
+  /// the time of the last break so far (< 0: none yet). Call it once every step.
+  bool snapshot_due(double t, double last_break_time) const;
   /// True after the loop when the final state still has to be written as a snapshot.
   bool final_snapshot_due() const { return n_snapshots_ > 0 && written_ < n_snapshots_; }
-  /// The index of the snapshot about to be written (counts it).
-  std::size_t next_snapshot() { return written_++; }
+  /// The index of the snapshot about to be written at `t` (counts it).
+  std::size_t next_snapshot(double t) {
+    last_snapshot_time_ = t;
+    return written_++;
+  }
   /// "t_max" or "quiet" when the run ends at `t`, else empty. `last_break_time` < 0: no break yet.
   std::string end_reason(double t, double last_break_time) const;
   /// The latest time the run can end, given the breaks so far (for the ETA).
@@ -56,6 +69,7 @@ class RunSchedule {
  private:
   double time_unit_, t_max_, t_min_, quiet_, sample_interval_, next_sample_;
   std::size_t n_snapshots_, written_;
+  double last_snapshot_time_ = 0;  ///< time of the snapshot written last [t]
 };
 
 /// The progress line on stderr while a run goes (a terminal only): time, step, `detail` (e.g.
@@ -146,7 +160,8 @@ LoopOutcome run_time_loop(S& solver, RunSchedule& schedule, const RunControl& co
     if (solver.stop_agreed(control.stop_requested && *control.stop_requested))
       throw RunInterrupted(interrupted_message(solver.n_steps(), t / schedule.time_unit()));
     if (schedule.sample_due(t)) solver.sample();
-    if (schedule.snapshot_due(t)) solver.snapshot(schedule.next_snapshot());
+    if (schedule.snapshot_due(t, solver.last_break_time()))
+      solver.snapshot(schedule.next_snapshot(t));
     outcome.end_reason = schedule.end_reason(t, solver.last_break_time());
     if (!outcome.end_reason.empty()) break;
     if (progress.due(solver.n_steps()))
@@ -157,12 +172,21 @@ LoopOutcome run_time_loop(S& solver, RunSchedule& schedule, const RunControl& co
   outcome.loop_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (solver.last_sample_time() < solver.time()) solver.sample();
-  if (schedule.final_snapshot_due()) solver.snapshot(schedule.next_snapshot());
+  if (schedule.final_snapshot_due()) solver.snapshot(schedule.next_snapshot(solver.time()));
   return outcome;
 }
 
-/// The fragment table under /fragments: cell_fragment, mass, n_cells, type, powder,
-/// center_of_mass, velocity (layout in docs/output.md).
+/// The final fragments seen from the cells, as ParaView colours them: for every cell the id,
+/// the type (FragmentType's value: 0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk) and the
+/// powder flag of its fragment.
+struct CellFragmentFields {
+  std::vector<std::int64_t> fragment, type;
+  std::vector<std::uint8_t> powder;
+};
+CellFragmentFields cell_fragment_fields(const FragmentAnalysis& fragments);
+
+/// The fragment table under /fragments: cell_fragment, cell_type, cell_powder (per cell), mass,
+/// n_cells, type, powder, center_of_mass, velocity (per fragment; layout in docs/output.md).
 void write_fragment_table(Hdf5File& file, const FragmentAnalysis& fragments);
 
 /// The final state as people look at it: every cell at its original position, coloured by

@@ -112,7 +112,8 @@ class MethodOutput {
   virtual ~MethodOutput() = default;
   /// Adds the method's datasets to the open run.h5.
   virtual void write_h5(Hdf5File& file) const = 0;
-  /// Writes DIR/run.xdmf over the datasets of run.h5 (a time series of the snapshots).
+  /// Writes DIR/run.xdmf and DIR/links.xdmf over the datasets of run.h5 (time series of the
+  /// snapshots: the method's cells, the links between cells with their state).
   virtual void write_xdmf(const std::string& dir, const RingMesh& mesh) const = 0;
 };
 
