@@ -146,8 +146,8 @@ TEST(Cli, DemWritesTheDocumentedOutputs) {
           dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("polygon-steps/s"), std::string::npos) << "timing table";
-  for (const char* f :
-       {"run.h5", "run.xdmf", "fragments.xdmf", "fragments.png", "summary.json", "config.toml"})
+  for (const char* f : {"run.h5", "run.xdmf", "links.xdmf", "fragments.xdmf", "fragments.png",
+                        "summary.json", "config.toml"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     EXPECT_NE(entry.path().extension(), ".tmp") << "temporary left behind";
