@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// `ringfrag METHOD [FILE] [--set k=v ...] --out DIR` for every registered method (dem, fem, …):
-// one explosion, its files, its timing table and one line of headline numbers; `ringfrag run`:
-// the main job, the embedded default DEM case. An MPI method runs on every rank of an mpirun
-// launch; rank 0 writes and prints.
+// `ringfrag METHOD [FILE] [--set k=v ...] --out DIR [--restart]` for every registered method
+// (dem, fem, …): one explosion, its files, its timing table and one line of headline numbers;
+// `ringfrag run`: the main job, the embedded default DEM case. An MPI method runs on every rank
+// of an mpirun launch; rank 0 writes and prints. The run writes DIR/checkpoint.h5 every
+// run.checkpoint_interval and when interrupted; --restart continues from it.
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include "app.hpp"
+#include "ringfrag/common/checkpoint.hpp"
 #include "ringfrag/common/run_files.hpp"
 
 namespace ringfrag::app {
@@ -32,18 +36,61 @@ void print_headline(const RunSummary& s, double wall_time_s, const std::string& 
       dir);
 }
 
-void run_method_command(const Method& method, const RunOptions& options) {
+/// The test hook RINGFRAG_CHECKPOINT_AT_STEP=N: checkpoint after step N and stop as if
+/// interrupted (0 or unset: never).
+std::uint64_t checkpoint_test_step() {
+  const char* text = std::getenv("RINGFRAG_CHECKPOINT_AT_STEP");
+  return text && *text ? std::strtoull(text, nullptr, 10) : 0;
+}
+
+/// Where the run's checkpoints go, how often, and (with --restart) the state it continues from:
+/// the checkpoint of DIR, refused when it belongs to another method, configuration or number
+/// of ranks (ConfigError naming the first differing parameter).
+RunCheckpoints run_checkpoints(const Method& method, const Config& config, const std::string& dir,
+                               bool restart) {
+  RunCheckpoints c;
+  c.path = dir + "/" + kCheckpointFile;
+  c.identity = checkpoint_identity(method.name, config, world_size());
+  c.interval_s = config.real("run.checkpoint_interval");
+  c.stop_at_step = checkpoint_test_step();
+  if (!restart) {
+    if (world_rank() == 0 && std::filesystem::exists(c.path))
+      std::cerr << fmt::format(
+          "ringfrag: note: {} of an unfinished run is replaced by this run's (continue that run "
+          "with --restart instead)\n",
+          c.path);
+    return c;
+  }
+  if (!std::filesystem::exists(c.path))
+    throw ConfigError("--restart", fmt::format("{} holds no checkpoint ({}): nothing to continue; "
+                                               "start the run without --restart",
+                                               dir, kCheckpointFile));
+  std::vector<std::string> free_keys = method.keys_without_effect;
+  for (const std::string& key : restart_keys_without_effect()) free_keys.push_back(key);
+  check_checkpoint_identity(read_checkpoint_identity(c.path), c.identity, config, free_keys,
+                            c.path);
+  c.restart = std::make_shared<const RunState>(read_checkpoint_state(c.path));
+  return c;
+}
+
+void run_method_command(const Method& method, const RunOptions& options, bool restart) {
   const Config config =
       calibrated_config(method, options.load(), Communicator::world, options.overrides);
   const bool root = world_rank() == 0;
-  if (root) begin_run_files(options.output_dir);
   RunControl control;
+  control.checkpoints = run_checkpoints(method, config, options.output_dir, restart);
+  if (root) begin_run_files(options.output_dir);
   control.progress = isatty(fileno(stderr)) != 0;
+  // Not a terminal (a batch job's log): plain lines now and then instead of a redrawn one.
+  control.log_interval_s = config.real("run.log_interval");
   // Ctrl-C / SIGTERM (common/interruption.hpp, polled through control.stop_requested): finish
-  // the current step, leave no results, exit with status 130.
+  // the current step, write a checkpoint, leave no results, exit with status 130.
   const RunResult result = method.run(config, control);
   if (!root) return;
   const double output_seconds = write_run_files(options.output_dir, config, result);
+  // The results supersede the checkpoint: a finished run has nothing to continue.
+  std::error_code ignored;
+  std::filesystem::remove(control.checkpoints.path, ignored);
   print_timing_table(result, output_seconds);
   print_headline(result.summary, result.summary.performance.wall_time_s + output_seconds,
                  options.output_dir);
@@ -56,7 +103,10 @@ void add_method_commands(CLI::App& app) {
     auto* cmd = app.add_subcommand(method.name, method.description);
     auto options = std::make_shared<RunOptions>();
     add_run_options(*cmd, *options, "out/" + method.name);
-    cmd->callback([&method, options] { run_method_command(method, *options); });
+    auto restart = std::make_shared<bool>(false);
+    cmd->add_flag("--restart", *restart,
+                  "continue the interrupted run of --out DIR from DIR/checkpoint.h5 (same input)");
+    cmd->callback([&method, options, restart] { run_method_command(method, *options, *restart); });
   }
   if (!methods().contains("fem")) {
     // Asked for in a build without deal.II: say so (exit status 2).
@@ -72,7 +122,11 @@ void add_method_commands(CLI::App& app) {
   auto* run = app.add_subcommand("run", "the main job: the embedded default DEM explosion");
   auto options = std::make_shared<RunOptions>();
   add_run_options(*run, *options, "out/default");
-  run->callback([options] { run_method_command(methods().find("dem", "run"), *options); });
+  auto restart = std::make_shared<bool>(false);
+  run->add_flag("--restart", *restart,
+                "continue the interrupted run of --out DIR from DIR/checkpoint.h5 (same input)");
+  run->callback(
+      [options, restart] { run_method_command(methods().find("dem", "run"), *options, *restart); });
 }
 
 }  // namespace ringfrag::app

@@ -71,6 +71,7 @@ void add_sweep_commands(CLI::App& app) {
                                Communicator::self, options->overrides);
     compare::SweepOptions sweep_options;
     sweep_options.progress = isatty(fileno(stderr)) != 0;
+    sweep_options.log_interval_s = config.real("run.log_interval");
     sweep_options.retry_failed = *retry_failed;
     if (compare::launched_under_mpi()) {
       if (compare::run_sweep_mpi(config, options->output_dir, methods(), sweep_options) != 0)

@@ -17,6 +17,7 @@ add_library(ringfrag_common
   src/interruption.cpp
   src/memory_limit.cpp
   src/run_output.cpp
+  src/checkpoint.cpp
   src/run_result.cpp
   src/run_files.cpp
   src/method.cpp

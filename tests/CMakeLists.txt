@@ -43,6 +43,13 @@ if(RINGFRAG_FEM)
   target_compile_definitions(test_interruption PRIVATE RINGFRAG_HAVE_FEM)
 endif()
 
+# checkpoints and --restart (bit-identical continuation), plain log progress
+ringfrag_add_test(test_restart unit/test_restart.cpp LIBS ringfrag_common)
+add_dependencies(test_restart ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_restart PRIVATE RINGFRAG_HAVE_FEM)
+endif()
+
 # failed writes at every output file (RINGFRAG_FAIL_WRITE), directory ownership
 ringfrag_add_test(test_output_faults unit/test_output_faults.cpp LIBS ringfrag_common)
 add_dependencies(test_output_faults ringfrag)

@@ -21,6 +21,7 @@ namespace {
 volatile std::sig_atomic_t stop_flag = 0;
 std::atomic<int> stop_signal{0};
 std::atomic<bool> reported{false};
+std::atomic<int> checkpoints_being_written{0};
 
 std::mutex temporaries_mutex;
 std::vector<std::string>& temporaries() {
@@ -65,7 +66,18 @@ void install_interruption_handling(std::chrono::milliseconds grace) {
       }
       stop_signal = signal;
       stop_flag = 1;
-      std::this_thread::sleep_for(grace);
+      using Clock = std::chrono::steady_clock;
+      const Clock::time_point signalled = Clock::now();
+      const Clock::time_point latest =
+          signalled + std::max<Clock::duration>(grace, kCheckpointGraceLimit);
+      Clock::time_point deadline = signalled + grace;
+      while (true) {
+        const Clock::time_point now = Clock::now();
+        if (checkpoints_being_written.load() > 0) deadline = std::min(latest, now + grace);
+        if (now >= deadline) break;
+        std::this_thread::sleep_for(
+            std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(20)));
+      }
       // Still alive: the command is inside a call that does not poll the flag.
       end_process_now();
     }).detach();
@@ -90,6 +102,14 @@ void throw_interrupted(const char* during) {
 
 void interruption_reported() {
   reported = true;
+}
+
+CheckpointWriting::CheckpointWriting() {
+  ++checkpoints_being_written;
+}
+
+CheckpointWriting::~CheckpointWriting() {
+  --checkpoints_being_written;
 }
 
 void register_temporary_file(const std::string& path) {

@@ -31,6 +31,14 @@ void declare_run_parameters(ParameterRegistry& r) {
                  "time between samples of the energy time series", positive);
   r.declare_integer("run.snapshots", 10, "", "snapshots of the deformed state in run.h5 / run.xdmf",
                     Range{0.0, 1000.0, false, false});
+  r.declare_real("run.checkpoint_interval", 1800.0, "s",
+                 "wall time between checkpoints of a single run (DIR/checkpoint.h5, continued by "
+                 "--restart); 0 = only when interrupted",
+                 Range{0.0, {}, false, false});
+  r.declare_real("run.log_interval", 60.0, "s",
+                 "wall time between plain progress lines when stderr is no terminal (a batch "
+                 "job's log); 0 = none",
+                 Range{0.0, {}, false, false});
 }
 
 MeshParameters MeshParameters::from_config(const Config& config) {

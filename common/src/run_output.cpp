@@ -7,15 +7,23 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include "ringfrag/common/picture.hpp"
 
 namespace ringfrag {
 
-std::string interrupted_message(std::uint64_t step, double t_normalized) {
-  return fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written", step,
-                     t_normalized);
+std::string interrupted_message(std::uint64_t step, double t_normalized,
+                                const std::string& checkpoint) {
+  if (checkpoint.empty())
+    return fmt::format("interrupted at step {} (t = {:.3f} R/v_e); no results written", step,
+                       t_normalized);
+  return fmt::format(
+      "interrupted at step {} (t = {:.3f} R/v_e); no results written, checkpoint written to {}: "
+      "continue the run with --restart",
+      step, t_normalized, checkpoint);
 }
 
 std::string format_duration(double s) {
@@ -73,13 +81,44 @@ double RunSchedule::end_bound(double last_break_time) const {
   return std::min(t_max_, std::max(t_min_, std::max(last_break_time, 0.0) + quiet_));
 }
 
-ProgressLine::ProgressLine(bool enabled)
-    : enabled_(enabled), start_(std::chrono::steady_clock::now()), last_(start_) {}
+void RunSchedule::archive(StateArchive archive) {
+  archive.field("next_sample", next_sample_);
+  std::uint64_t written = written_;
+  archive.field("snapshots_written", written);
+  written_ = static_cast<std::size_t>(written);
+}
+
+void archive_time_series(StateArchive archive, RunTimeSeries& series) {
+  archive.field("time", series.time);
+  for (EnergySeries& e : series.energies) archive.field("energy/" + e.name, e.values);
+  archive.field("links_broken", series.links_broken);
+}
+
+void archive_wave_speed(StateArchive archive, RunSummary& summary) {
+  double wave_speed = summary.wave_speed;
+  auto source = static_cast<std::int64_t>(summary.wave_speed_source);
+  archive.field("wave_speed", wave_speed);
+  archive.field("wave_speed_source", source);
+  if (!archive.is_restoring()) return;
+  if (std::memcmp(&wave_speed, &summary.wave_speed, sizeof wave_speed) != 0)
+    throw std::runtime_error(fmt::format(
+        "the wave speed is {:.17g} now and {:.17g} in the checkpoint: the run cannot continue "
+        "bit for bit (set dem.wave_speed or fem.wave_speed to the checkpoint's)",
+        summary.wave_speed, wave_speed));
+  summary.wave_speed_source = static_cast<WaveSpeedSource>(source);
+}
+
+ProgressLine::ProgressLine(Mode mode, double log_interval_s, double t_start)
+    : mode_(mode),
+      interval_s_(mode == Mode::log ? log_interval_s : 0.5),
+      t_start_(t_start),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 bool ProgressLine::due(std::uint64_t step) {
-  if (!enabled_ || (step & 63) != 0) return false;
+  if (mode_ == Mode::off || (step & 63) != 0) return false;
   const auto now = std::chrono::steady_clock::now();
-  if (std::chrono::duration<double>(now - last_).count() <= 0.5) return false;
+  if (std::chrono::duration<double>(now - last_).count() < interval_s_) return false;
   last_ = now;
   return true;
 }
@@ -87,16 +126,30 @@ bool ProgressLine::due(std::uint64_t step) {
 void ProgressLine::show(std::uint64_t step, double t, const RunSchedule& schedule,
                         double last_break_time, const std::string& detail) {
   const double elapsed = std::chrono::duration<double>(last_ - start_).count();
-  // The run ends by t_max at the latest, or after the quiet time: bound the ETA by both.
-  const double eta = elapsed / t * std::max(0.0, schedule.end_bound(last_break_time) - t);
-  std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  %s  ETA <= %s   ",
-               t / schedule.time_unit(), schedule.t_max() / schedule.time_unit(),
-               static_cast<unsigned long long>(step), detail.c_str(), format_duration(eta).c_str());
+  // The run ends by t_max at the latest, or after the quiet time: bound the ETA by both. The
+  // bound moves later with every break, so the ETA is an upper bound only at the present pace
+  // and breaks.
+  const double end = schedule.end_bound(last_break_time);
+  const double eta = t > t_start_ ? elapsed / (t - t_start_) * std::max(0.0, end - t) : 0.0;
+  const double unit = schedule.time_unit();
+  if (mode_ == Mode::terminal) {
+    std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  %s  ETA <= %s   ", t / unit,
+                 schedule.t_max() / unit, static_cast<unsigned long long>(step), detail.c_str(),
+                 format_duration(eta).c_str());
+  } else {
+    std::fprintf(stderr,
+                 "progress: t = %.3f R/v_e, step %llu, %s, %s elapsed; ends by t = %.3f R/v_e at "
+                 "the latest (t_max %.3g, or the quiet time after the last break), in <= %s at "
+                 "this pace\n",
+                 t / unit, static_cast<unsigned long long>(step), detail.c_str(),
+                 format_duration(elapsed).c_str(), end / unit, schedule.t_max() / unit,
+                 format_duration(eta).c_str());
+  }
   std::fflush(stderr);
 }
 
 void ProgressLine::finish() {
-  if (enabled_) std::fprintf(stderr, "\r%100s\r", "");
+  if (mode_ == Mode::terminal) std::fprintf(stderr, "\r%100s\r", "");
 }
 
 void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {

@@ -13,6 +13,7 @@
 #include <optional>
 #include <thread>
 
+#include "ringfrag/common/checkpoint.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
@@ -111,6 +112,8 @@ namespace {
 /// and the comparison's (its tolerances and pictures: an arm's campaign is the same without).
 bool affects_results(const std::string& key, const Method& method) {
   for (const std::string& k : method.keys_without_effect)
+    if (key == k) return false;
+  for (const std::string& k : restart_keys_without_effect())
     if (key == k) return false;
   return key != "sweep.workers" && key != "sweep.store_interval" &&
          key.rfind("analysis.", 0) != 0 && key.rfind("compare.", 0) != 0;
@@ -295,6 +298,7 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
   std::atomic<long> done_here{0};
   std::mutex store_mutex;
   auto last_store = start;
+  auto last_log = start;
   const double store_interval = config.real("sweep.store_interval");
   std::exception_ptr failure;  // what stops the campaign (ConfigError, RunInterrupted, …)
   std::mutex failure_mutex;
@@ -368,6 +372,20 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
           std::fflush(stderr);
         }
         std::lock_guard<std::mutex> lock(store_mutex);
+        if (!options.progress && options.log_interval_s > 0 &&
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - last_log).count() >=
+                options.log_interval_s) {
+          const long handed = std::min(n_pending, std::max(done, index + 1));
+          const double rate = static_cast<double>(handed) / elapsed;
+          std::fprintf(stderr,
+                       "sweep: %zu of %zu runs done before (%zu failed), %ld of %ld started now "
+                       "(%zu failed), %s elapsed; the rest in about %s at this pace\n",
+                       before.finished.size() + failed_before, plan.points.size(), failed_before,
+                       handed, n_pending, n_failed_here, format_eta(elapsed).c_str(),
+                       format_eta(static_cast<double>(n_pending - handed) / rate).c_str());
+          std::fflush(stderr);
+          last_log = std::chrono::steady_clock::now();
+        }
         if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_store).count() >
             store_interval) {
           write_store(dir + "/store.h5", plan, read_journals(dir, plan).runs);

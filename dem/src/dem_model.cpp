@@ -571,6 +571,58 @@ void DemModel::step() {
   }
 }
 
+void DemModel::archive(StateArchive archive) {
+  std::visit([&](auto& integrator) { integrator.archive(archive.group("integrator")); },
+             integrator_);
+  StateArchive beams = archive.group("beams");
+  beams.field("intact", beams_.intact);
+  beams.field("intact_mask", beams_.intact_mask);
+  std::uint64_t n_intact = beams_.n_intact;
+  beams.field("n_intact", n_intact);
+  beams_.n_intact = static_cast<std::size_t>(n_intact);
+  if (beams_.intact.size() != beams_.size() || beams_.intact_mask.size() != beams_.size())
+    throw std::runtime_error("the checkpoint's beams are not this model's");
+
+  StateArchive contacts = archive.group("contacts");
+  std::vector<std::uint32_t> pair_i(candidates_.size()), pair_j(candidates_.size());
+  for (std::size_t p = 0; p < candidates_.size(); ++p)
+    pair_i[p] = candidates_[p].i, pair_j[p] = candidates_[p].j;
+  contacts.field("pair_i", pair_i);
+  contacts.field("pair_j", pair_j);
+  contacts.field("pair_beam", candidate_beam_);
+  contacts.field("pair_gap", candidate_gap_);
+  contacts.field("displacement", displacement_);
+  contacts.field("residual_overlap", residual_overlap_);
+  contacts.field("reference_x", reference_x_);
+  contacts.field("reference_y", reference_y_);
+  contacts.field("reference_phi", reference_phi_);
+  contacts.field("search_radius", search_radius_);
+  std::uint64_t n_active = n_active_contacts_;
+  contacts.field("n_active", n_active);
+  contacts.field("n_rebuilds", n_rebuilds_);
+  contacts.field("rebuild_needed", rebuild_needed_);
+  contacts.field("energy", contact_energy_);
+  contacts.field("dissipation_rate", contact_dissipation_rate_);
+  if (archive.is_restoring()) {
+    if (pair_j.size() != pair_i.size() || candidate_beam_.size() != pair_i.size() ||
+        candidate_gap_.size() != pair_i.size() || displacement_.size() != n_ ||
+        residual_overlap_.size() != beams_.size() || reference_x_.size() != n_)
+      throw std::runtime_error("the checkpoint's contact list is not this model's");
+    candidates_.resize(pair_i.size());
+    for (std::size_t p = 0; p < candidates_.size(); ++p) candidates_[p] = {pair_i[p], pair_j[p]};
+    n_active_contacts_ = static_cast<std::size_t>(n_active);
+    pair_force_.assign(candidates_.size(), ContactForce{});  // results of each step, not state
+    pair_active_.assign(candidates_.size(), 0);
+  }
+
+  archive.field("acceleration", acceleration_);
+  archive.field("time", time_);
+  archive.field("steps", steps_);
+  archive.field("dissipated_breaking", dissipated_breaking_);
+  archive.field("dissipated_contact", dissipated_contact_);
+  archive.field("last_break_time", last_break_time_);
+}
+
 void DemModel::advance(std::size_t n) {
   for (std::size_t k = 0; k < n; ++k) step();
 }

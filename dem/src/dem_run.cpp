@@ -85,9 +85,14 @@ class DemOutput : public MethodOutput {
 /// The DEM model as the shared time loop drives it (run_output.hpp: run_time_loop).
 class DemStepper {
  public:
-  DemStepper(DemModel& model, const RingMesh& mesh, RunTimeSeries& series, DemOutput* output,
-             double e_initial)
-      : model_(model), mesh_(mesh), series_(series), output_(output), e_initial_(e_initial) {
+  DemStepper(DemModel& model, const RingMesh& mesh, RunSummary& summary, RunTimeSeries& series,
+             DemOutput* output, double e_initial)
+      : model_(model),
+        mesh_(mesh),
+        summary_(summary),
+        series_(series),
+        output_(output),
+        e_initial_(e_initial) {
     // E₀ = K + U + C + D: no external work after t = 0.
     series_.energies = {{"kinetic", {}, true},
                         {"elastic", {}, true},
@@ -100,6 +105,8 @@ class DemStepper {
   std::uint64_t n_steps() const { return model_.n_steps(); }
   double last_break_time() const { return model_.last_break_time(); }
   bool stop_agreed(bool requested) const { return requested; }
+  bool checkpoint_agreed(bool due) const { return due; }
+  bool collect_state(RunState&) const { return true; }
   double last_sample_time() const { return series_.time.back(); }
   std::string progress_detail() const {
     return fmt::format("broken {}/{}", model_.n_beams_broken(), model_.beams().size());
@@ -131,6 +138,25 @@ class DemStepper {
     }
   }
 
+  /// The model, the time series, the snapshots kept so far and the wave speed's source.
+  void archive(StateArchive archive) {
+    model_.archive(archive.group("model"));
+    archive_time_series(archive.group("time_series"), series_);
+    archive_wave_speed(archive.group("run"), summary_);
+    if (!output_) return;
+    std::uint64_t n = output_->snapshots.size();
+    archive.field("snapshots/count", n);
+    output_->snapshots.resize(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < output_->snapshots.size(); ++k) {
+      DemSnapshot& s = output_->snapshots[k];
+      StateArchive group = archive.group(fmt::format("snapshots/{:04d}", k));
+      group.field("time", s.time);
+      group.field("vertices", s.vertices);
+      group.field("velocity", s.velocity);
+      group.field("angle", s.angle);
+    }
+  }
+
   void snapshot(std::size_t) {
     if (!output_) return;
     DemSnapshot s;
@@ -149,6 +175,7 @@ class DemStepper {
  private:
   DemModel& model_;
   const RingMesh& mesh_;
+  RunSummary& summary_;
   RunTimeSeries& series_;
   DemOutput* output_;
   double e_initial_;
@@ -187,7 +214,7 @@ RunResult run_dem(const Config& config, const RunControl& control) {
 
   std::shared_ptr<DemOutput> output =
       control.keep_outputs ? std::make_shared<DemOutput>() : nullptr;
-  DemStepper stepper(model, mesh, result.time_series, output.get(), e_initial);
+  DemStepper stepper(model, mesh, summary, result.time_series, output.get(), e_initial);
   const LoopOutcome outcome = run_time_loop(stepper, schedule, control);
 
   // Fragments from the shared module, in the final state.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <stdexcept>
+#include <string>
 
 #include "integrator_checks.hpp"
 
@@ -122,6 +123,14 @@ void GearIntegrator6::copy_velocity(double* out) const {
   const double inv_dt = inv_dt_;
 #pragma omp parallel for simd schedule(static) if (n >= parallel_threshold)
   for (std::ptrdiff_t i = 0; i < n; ++i) out[i] = r1[i] * inv_dt;
+}
+
+void GearIntegrator6::archive(StateArchive archive) {
+  for (std::size_t k = 0; k < value_.size(); ++k) {
+    archive.field("r" + std::to_string(k), value_[k]);
+    if (value_[k].size() != n_dofs_)
+      throw std::runtime_error("the checkpoint's Gear state has another number of dofs");
+  }
 }
 
 }  // namespace ringfrag::dem

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
+#include <string>
 
 #include "integrator_checks.hpp"
 
@@ -72,6 +74,16 @@ void VelocityVerlet::set_uniform_motion(std::size_t dof, double position, double
   velocity_[dof] = velocity;
   acceleration_[dof] = 0.0;
   force_velocity_[dof] = velocity;
+}
+
+void VelocityVerlet::archive(StateArchive archive) {
+  archive.field("position", position_);
+  archive.field("velocity", velocity_);
+  archive.field("acceleration", acceleration_);
+  archive.field("force_velocity", force_velocity_);
+  for (const auto* v : {&position_, &velocity_, &acceleration_, &force_velocity_})
+    if (v->size() != n_dofs_)
+      throw std::runtime_error("the checkpoint's Verlet state has another number of dofs");
 }
 
 }  // namespace ringfrag::dem

@@ -93,6 +93,41 @@ FemModel::FemModel(const RingMesh& mesh, const FemParameters& parameters, MPI_Co
 
 FemModel::~FemModel() = default;
 
+void FemModel::archive(StateArchive archive) {
+  const std::size_t n = n_owned_dofs();
+  const auto owned = [&](const char* name, double* values) {
+    std::vector<double> copy(values, values + n);
+    archive.field(name, copy);
+    if (copy.size() != n)
+      throw std::runtime_error("the checkpoint's FEM state has another number of DoFs");
+    std::copy(copy.begin(), copy.end(), values);
+  };
+  owned("displacement", u_ptr());
+  owned("velocity", v_ptr());
+  owned("force", f_ptr());
+  archive.field("delta_max", delta_max_);
+  archive.field("contact_armed", contact_armed_);
+  archive.field("link_broken", own_link_broken_);
+  if (delta_max_.size() != points_.size() || contact_armed_.size() != points_.size() ||
+      own_link_broken_.size() != own_links_.size())
+    throw std::runtime_error("the checkpoint's interfaces are not this model's");
+  std::uint64_t n_broken = n_links_broken_;
+  archive.field("n_links_broken", n_broken);
+  n_links_broken_ = static_cast<std::size_t>(n_broken);
+  archive.field("local_state_finite", local_state_finite_);
+  archive.field("state_finite", state_finite_);
+  archive.field("element_inverted", element_inverted_);
+  std::int64_t inverted = inverted_element_;
+  archive.field("inverted_element", inverted);
+  inverted_element_ = static_cast<long>(inverted);
+  archive.field("last_break_time", last_break_time_);
+  archive.field("external_work", external_work_);
+  archive.field("reaction_power", reaction_power_);
+  archive.field("time", time_);
+  archive.field("steps", n_steps_);
+  if (archive.is_restoring()) d_->u.update_ghost_values();
+}
+
 FemModel::InterfaceLaw FemModel::make_interface_law(const FemParameters& parameters) {
   if (parameters.cohesive_enabled) return CohesiveLaw(parameters.cohesive);
   return WeldedLaw(parameters.cohesive);

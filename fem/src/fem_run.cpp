@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -145,12 +146,13 @@ class FemOutput : public MethodOutput {
 /// every rank steps, samples and snapshots alike; only rank 0 keeps the snapshots.
 class FemStepper {
  public:
-  FemStepper(FemModel& model, MPI_Comm comm, bool root, RunTimeSeries& series, FemOutput* output,
-             double e_initial)
+  FemStepper(FemModel& model, MPI_Comm comm, bool root, RunSummary& summary, RunTimeSeries& series,
+             FemOutput* output, double e_initial)
       : model_(model),
         fm_(model.fem_mesh()),
         comm_(comm),
         root_(root),
+        summary_(summary),
         series_(series),
         output_(output),
         e_initial_(e_initial) {
@@ -191,9 +193,68 @@ class FemStepper {
     MPI_Allreduce(MPI_IN_PLACE, &stop, 1, MPI_INT, MPI_MAX, comm_);
     return stop != 0;
   }
+  /// Combined over the ranks like the stop (called by the loop at the same steps on every rank).
+  bool checkpoint_agreed(bool due) const {
+    int any = due ? 1 : 0;
+    MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_MAX, comm_);
+    return any != 0;
+  }
   double last_sample_time() const { return series_.time.back(); }
   std::string progress_detail() const {
     return fmt::format("broken {}/{} links", model_.n_links_broken(), model_.n_links());
+  }
+
+  /// Each rank's model under "rankK/"; the time series (the same on every rank), the wave
+  /// speed's source and rank 0's snapshots beside them.
+  void archive(StateArchive archive) {
+    model_.archive(archive.group(fmt::format("rank{}", model_.rank())));
+    archive_time_series(archive.group("time_series"), series_);
+    archive_wave_speed(archive.group("run"), summary_);
+    if (!output_ || !root_) return;
+    std::uint64_t n = output_->snapshots.size();
+    archive.field("snapshots/count", n);
+    output_->snapshots.resize(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < output_->snapshots.size(); ++k) {
+      FemSnapshot& s = output_->snapshots[k];
+      StateArchive group = archive.group(fmt::format("snapshots/{:04d}", k));
+      group.field("time", s.time);
+      group.field("position", s.position);
+      group.field("displacement", s.displacement);
+      group.field("velocity", s.velocity);
+      group.field("interface_position", s.interface_position);
+      group.field("damage", s.damage);
+    }
+  }
+
+  /// The ranks' parts gathered into rank 0's state, which writes the one checkpoint file
+  /// (collective).
+  bool collect_state(RunState& state) const {
+    const int n_ranks = model_.n_ranks();
+    if (n_ranks == 1) return true;
+    const std::vector<char> bytes =
+        root_ ? std::vector<char>{} : state.part(fmt::format("rank{}", model_.rank())).pack();
+    if (bytes.size() > static_cast<std::size_t>(INT_MAX))
+      throw std::runtime_error("a rank's checkpoint state exceeds 2 GiB: use more ranks");
+    const int size = static_cast<int>(bytes.size());
+    std::vector<int> sizes(root_ ? n_ranks : 0), offsets(root_ ? n_ranks : 0);
+    MPI_Gather(&size, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, comm_);
+    std::size_t total = 0;
+    for (int r = 0; r < static_cast<int>(sizes.size()); ++r) {
+      if (total > static_cast<std::size_t>(INT_MAX))
+        throw std::runtime_error("the checkpoint state exceeds 2 GiB on rank 0");
+      offsets[r] = static_cast<int>(total);
+      total += static_cast<std::size_t>(sizes[r]);
+    }
+    std::vector<char> all(total);
+    MPI_Gatherv(bytes.data(), size, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, 0,
+                comm_);
+    if (!root_) return false;
+    for (int r = 1; r < n_ranks; ++r) {
+      const auto first = all.begin() + offsets[r];
+      state.merge(fmt::format("rank{}", r),
+                  RunState::unpack(std::vector<char>(first, first + sizes[r])));
+    }
+    return true;
   }
 
   void sample() {
@@ -261,6 +322,7 @@ class FemStepper {
   const FemMesh& fm_;
   MPI_Comm comm_;
   bool root_;  ///< rank 0 of comm_: keeps the snapshots
+  RunSummary& summary_;
   RunTimeSeries& series_;
   FemOutput* output_;
   double e_initial_;
@@ -329,7 +391,7 @@ RunResult run_fem(const Config& config, const RunControl& control) {
   std::shared_ptr<FemOutput> output =
       control.keep_outputs ? std::make_shared<FemOutput>() : nullptr;
   if (output && root) describe_fem_mesh(fm, *output);
-  FemStepper stepper(model, comm, root, result.time_series, output.get(), e_initial);
+  FemStepper stepper(model, comm, root, summary, result.time_series, output.get(), e_initial);
   RunControl loop_control = control;
   loop_control.show_progress_here = root;
   const LoopOutcome outcome = run_time_loop(stepper, schedule, loop_control);

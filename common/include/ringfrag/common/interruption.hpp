@@ -37,6 +37,23 @@ inline void check_interruption(const char* during) {
 /// grace period end during the rest of the shutdown, ends the process without a second message.
 void interruption_reported();
 
+/// How long after the signal the waiting thread lets a checkpoint being written finish (see
+/// CheckpointWriting) before it ends the process anyway. A batch system's warning signal
+/// (Slurm's --signal=TERM@120) leaves more than that before the kill.
+inline constexpr std::chrono::seconds kCheckpointGraceLimit{60};
+
+/// While one exists, the grace period of a raised stop is extended: the time loop writes a
+/// checkpoint (common/run_output.hpp). The process then ends by itself no earlier than the grace
+/// period after the writing finished (time for the run to say so), and at the latest
+/// kCheckpointGraceLimit after the signal.
+class CheckpointWriting {
+ public:
+  CheckpointWriting();
+  ~CheckpointWriting();
+  CheckpointWriting(const CheckpointWriting&) = delete;
+  CheckpointWriting& operator=(const CheckpointWriting&) = delete;
+};
+
 /// Files and directories being written now (the temporaries of AtomicFile, an OutputStage):
 /// removed by the waiting thread when it has to end the process.
 void register_temporary_file(const std::string& path);

@@ -8,9 +8,11 @@
 #include <csignal>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "ringfrag/common/checkpoint.hpp"
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/fragments.hpp"
@@ -21,8 +23,10 @@
 
 namespace ringfrag {
 
-/// "interrupted at step N (t = T R/v_e); no results written".
-std::string interrupted_message(std::uint64_t step, double t_normalized);
+/// "interrupted at step N (t = T R/v_e); no results written", or with a `checkpoint` path:
+/// "...; checkpoint written to PATH: continue with --restart".
+std::string interrupted_message(std::uint64_t step, double t_normalized,
+                                const std::string& checkpoint = {});
 
 /// "42 s", "3 min 07 s", "2 h 05 min".
 std::string format_duration(double seconds);
@@ -52,28 +56,47 @@ class RunSchedule {
   std::string end_reason(double t, double last_break_time) const;
   /// The latest time the run can end, given the breaks so far (for the ETA).
   double end_bound(double last_break_time) const;
+  /// Where the schedule stands (next sample, snapshots written), for a checkpoint.
+  void archive(StateArchive archive);
 
  private:
   double time_unit_, t_max_, t_min_, quiet_, sample_interval_, next_sample_;
   std::size_t n_snapshots_, written_;
 };
 
-/// The progress line on stderr while a run goes (a terminal only): time, step, `detail` (e.g.
-/// the broken links) and an ETA bounded by the end-of-run rule; refreshed at most twice a
-/// second, looked at every 64 steps. The elapsed time counts from construction.
+/// The progress of a run on stderr: time, step, `detail` (e.g. the broken links) and an ETA
+/// bounded by the end-of-run rule. On a terminal one line, redrawn at most twice a second; in a
+/// log (stderr is no terminal: a batch job's output file) one plain line every `log_interval_s`
+/// of wall time, with no carriage return. Looked at every 64 steps. The elapsed time counts from
+/// construction, at run time `t_start` (0, or where a restart continues).
 class ProgressLine {
  public:
-  explicit ProgressLine(bool enabled);
-  /// Whether to redraw after `step` (cheap: reads the clock every 64 steps only).
+  enum class Mode { off, terminal, log };
+  explicit ProgressLine(Mode mode, double log_interval_s = 60.0, double t_start = 0.0);
+  /// Whether to show the progress after `step` (cheap: reads the clock every 64 steps only).
   bool due(std::uint64_t step);
   void show(std::uint64_t step, double t, const RunSchedule& schedule, double last_break_time,
             const std::string& detail);
-  /// Erases the line.
+  /// Erases the line (on a terminal).
   void finish();
 
  private:
-  bool enabled_;
+  Mode mode_;
+  double interval_s_, t_start_;
   std::chrono::steady_clock::time_point start_, last_;
+};
+
+/// Checkpoints of a single run (common/checkpoint.hpp, docs/user-guide.md "Checkpoints and
+/// restart"). A campaign's runs have none: the campaign resumes by its journal.
+struct RunCheckpoints {
+  std::string path;             ///< DIR/checkpoint.h5; empty: no checkpoints
+  CheckpointIdentity identity;  ///< the run's method, configuration and ranks, written with each
+  double interval_s = 0;  ///< wall time between periodic checkpoints [s]; 0: on interruption only
+  /// Test hook (RINGFRAG_CHECKPOINT_AT_STEP): after this step, checkpoint and stop as if
+  /// interrupted; 0: never.
+  std::uint64_t stop_at_step = 0;
+  /// The state to continue from (--restart); null: the run starts at t = 0.
+  std::shared_ptr<const RunState> restart;
 };
 
 /// Which processes a run spans: every rank of the launch (`ringfrag fem` under mpirun), or this
@@ -83,6 +106,10 @@ enum class Communicator { world, self };
 /// How a run is driven, the same for every method.
 struct RunControl {
   bool progress = false;  ///< progress line on stderr (the CLI sets it on a terminal)
+  /// Plain progress lines on stderr every this many seconds of wall time when `progress` is
+  /// off (the CLI sets it from run.log_interval when stderr is no terminal); 0: none.
+  double log_interval_s = 0;
+  RunCheckpoints checkpoints;
   bool keep_outputs =
       true;  ///< keep snapshots and the method's final-state arrays for the run files
   /// Polled while the run goes; when it turns true the run stops with RunInterrupted. The
@@ -91,6 +118,13 @@ struct RunControl {
   Communicator communicator = Communicator::world;
   bool show_progress_here = true;  ///< false on the ranks that do not print (set by the method)
 };
+
+/// The time series so far, saved or restored (a checkpoint); the energies are named by the
+/// adaptor before (their names and order are not state).
+void archive_time_series(StateArchive archive, RunTimeSeries& series);
+/// The run's wave speed and its source, saved; restored, the source is taken and the wave speed
+/// found again at the set-up must be the checkpoint's, bit for bit (std::runtime_error if not).
+void archive_wave_speed(StateArchive archive, RunSummary& summary);
 
 /// How the time loop ended and what it cost.
 struct LoopOutcome {
@@ -123,39 +157,90 @@ struct RunLoading {
 };
 
 /// The time line of every run, DEM and FEM alike: the initial state is sampled and written as
-/// snapshot 0; then step until the schedule ends the run, polling the stop request, sampling and
-/// writing snapshots when due, showing progress; finally the last state is sampled (if it was not
-/// just sampled) and written as the last snapshot. The solver's adaptor `S` provides
+/// snapshot 0; then step until the schedule ends the run, sampling and writing snapshots when
+/// due, then (a step boundary) polling the stop request, writing checkpoints when due and showing
+/// progress; finally the last state is sampled (if it was not just sampled) and written as the
+/// last snapshot. A stop writes a checkpoint (when control.checkpoints.path is set) and throws
+/// RunInterrupted; a run restarted from a checkpoint continues at its step boundary, and so
+/// takes the steps the uninterrupted run took, bit for bit. The solver's adaptor `S` provides
 ///   void step();  double time() const;  std::uint64_t n_steps() const;
 ///   double last_break_time() const;     // < 0: no break yet
 ///   bool stop_agreed(bool requested);   // the request as every rank sees it (may be collective)
+///   bool checkpoint_agreed(bool due);   // the same for a periodic checkpoint; called every 64
+///                                       // steps when checkpoints are on (may be collective)
 ///   void sample();                      // one row of the time series; throws InstabilityError
 ///   double last_sample_time() const;
 ///   void snapshot(std::size_t index);
 ///   std::string progress_detail() const;  // e.g. "broken 12/1658 links"
+///   void archive(StateArchive);         // the model, time series and snapshots, both ways
+///   bool collect_state(RunState&);      // gathers the ranks' parts (collective); true where
+///                                       // the checkpoint is written
 template <class S>
 LoopOutcome run_time_loop(S& solver, RunSchedule& schedule, const RunControl& control) {
-  solver.sample();
-  solver.snapshot(0);
-  ProgressLine progress(control.progress && control.show_progress_here);
+  const RunCheckpoints& checkpoints = control.checkpoints;
+  double seconds_before = 0;  // loop time of the run before its restart
+  const auto archive_all = [&](StateArchive archive) {
+    schedule.archive(archive.group("schedule"));
+    archive.group("loop").field("seconds", seconds_before);
+    solver.archive(archive);
+  };
+  if (checkpoints.restart) {
+    archive_all(StateArchive::restoring(*checkpoints.restart));
+  } else {
+    solver.sample();
+    solver.snapshot(0);
+  }
+  const bool shown = control.show_progress_here;
+  ProgressLine progress(!shown                       ? ProgressLine::Mode::off
+                        : control.progress           ? ProgressLine::Mode::terminal
+                        : control.log_interval_s > 0 ? ProgressLine::Mode::log
+                                                     : ProgressLine::Mode::off,
+                        control.log_interval_s, solver.time());
   const auto start = std::chrono::steady_clock::now();
+  const auto loop_seconds = [&] {
+    return seconds_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  auto last_checkpoint = start;
+  const auto write_checkpoint_now = [&] {
+    CheckpointWriting writing;  // the interruption thread waits for it (within reason)
+    RunState state;
+    const double before = seconds_before;
+    seconds_before = loop_seconds();
+    archive_all(StateArchive::saving(state));
+    seconds_before = before;
+    if (solver.collect_state(state))
+      write_checkpoint(checkpoints.path, checkpoints.identity, state);
+    last_checkpoint = std::chrono::steady_clock::now();
+  };
   LoopOutcome outcome;
   while (true) {
     solver.step();
     const double t = solver.time();
-    if (solver.stop_agreed(control.stop_requested && *control.stop_requested))
-      throw RunInterrupted(interrupted_message(solver.n_steps(), t / schedule.time_unit()));
     if (schedule.sample_due(t)) solver.sample();
     if (schedule.snapshot_due(t)) solver.snapshot(schedule.next_snapshot());
     outcome.end_reason = schedule.end_reason(t, solver.last_break_time());
     if (!outcome.end_reason.empty()) break;
-    if (progress.due(solver.n_steps()))
-      progress.show(solver.n_steps(), t, schedule, solver.last_break_time(),
-                    solver.progress_detail());
+    // A step boundary: what a checkpoint holds, where a restart continues.
+    const std::uint64_t step = solver.n_steps();
+    const bool forced = checkpoints.stop_at_step != 0 && step == checkpoints.stop_at_step;
+    if (solver.stop_agreed(control.stop_requested && *control.stop_requested) || forced) {
+      progress.finish();
+      if (checkpoints.path.empty())
+        throw RunInterrupted(interrupted_message(step, t / schedule.time_unit()));
+      write_checkpoint_now();
+      throw RunInterrupted(interrupted_message(step, t / schedule.time_unit(), checkpoints.path));
+    }
+    if (!checkpoints.path.empty() && checkpoints.interval_s > 0 && (step & 63) == 0 &&
+        solver.checkpoint_agreed(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint)
+                .count() >= checkpoints.interval_s))
+      write_checkpoint_now();
+    if (progress.due(step))
+      progress.show(step, t, schedule, solver.last_break_time(), solver.progress_detail());
   }
   progress.finish();
-  outcome.loop_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  outcome.loop_seconds = loop_seconds();
   if (solver.last_sample_time() < solver.time()) solver.sample();
   if (schedule.final_snapshot_due()) solver.snapshot(schedule.next_snapshot());
   return outcome;

@@ -45,7 +45,10 @@ struct SweepPlan {
 /// How the sweep is spread. Without MPI: `workers` threads on this process. With MPI
 /// (run_sweep_mpi) one worker per rank, fed by rank 0.
 struct SweepOptions {
-  bool progress = false;
+  bool progress = false;  ///< a progress line on stderr (a terminal)
+  /// Without `progress`: a plain progress line every this many seconds of wall time, at the end
+  /// of a run (a batch job's log; run.log_interval); 0: none.
+  double log_interval_s = 0;
   /// Runs again the runs that failed in an earlier session (they count as done otherwise). Not a
   /// key of the configuration: it does not change what the campaign is.
   bool retry_failed = false;

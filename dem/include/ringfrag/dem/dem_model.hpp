@@ -14,6 +14,7 @@
 #include <variant>
 #include <vector>
 
+#include "ringfrag/common/checkpoint.hpp"
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_output.hpp"
@@ -96,6 +97,14 @@ class DemModel {
   void step();
   /// Runs n steps.
   void advance(std::size_t n);
+
+  /// The state that the next steps depend on — the integrator's, the beams' (intact or broken),
+  /// the contact candidate list as last built with its reference state and residual overlaps,
+  /// time, step count and energy accounts — saved or restored at a step boundary (a
+  /// checkpoint). A model restored into one built from the same mesh and parameters takes the
+  /// same steps, bit for bit, as the one saved (the list order fixes every sum's order). Not
+  /// kept: prescribed motions (tests) and the section timers.
+  void archive(StateArchive archive);
 
   // --- observation (no state change) ---
   std::size_t n_bodies() const { return n_; }

@@ -35,6 +35,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "ringfrag/common/checkpoint.hpp"
+
 namespace ringfrag::dem {
 
 /// Largest ω·dt at which the 6-value Gear scheme keeps a harmonic oscillator's amplitude from
@@ -81,6 +83,9 @@ class GearIntegrator6 {
   /// Puts one dof on the path of constant velocity: r0 = q, r1 = dt·q', r2..r5 = 0 (a driven
   /// dof).
   void set_uniform_motion(std::size_t dof, double position, double velocity);
+
+  /// The scaled derivatives r0..r5, saved or restored (a checkpoint; sizes as constructed).
+  void archive(StateArchive archive);
 
   /// q (predicted between predict and correct, corrected afterwards).
   const double* position() const { return value_[0].data(); }

@@ -30,6 +30,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "ringfrag/common/checkpoint.hpp"
+
 namespace ringfrag::dem {
 
 /// Largest ω·dt at which velocity Verlet keeps a harmonic oscillator bounded.
@@ -63,6 +65,9 @@ class VelocityVerlet {
 
   /// Puts one dof on the path of constant velocity: q, q' = velocity, a = 0 (a driven dof).
   void set_uniform_motion(std::size_t dof, double position, double velocity);
+
+  /// q, q', a and the force velocity v*, saved or restored (a checkpoint).
+  void archive(StateArchive archive);
 
   const double* position() const { return position_.data(); }
   double position(std::size_t dof) const { return position_[dof]; }

@@ -27,6 +27,7 @@
 #include <variant>
 #include <vector>
 
+#include "ringfrag/common/checkpoint.hpp"
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/section_timer.hpp"
@@ -84,6 +85,14 @@ class FemModel {
   /// rank (checked every step; the same on all ranks). The run driver then stops and names the
   /// step and the node.
   bool state_finite() const { return state_finite_; }
+
+  /// This rank's state that the next steps depend on — owned displacements, velocities and
+  /// forces, the damage history δ_max and contact arming of its interface points, its links'
+  /// state, time, step count and the work account — saved or restored at a step boundary (a
+  /// checkpoint). Restoring is collective (the ghosts are exchanged); a model built from the
+  /// same mesh and parameters on as many ranks then takes the same steps, bit for bit. Not
+  /// kept: prescribed velocities (tests) and the section timers.
+  void archive(StateArchive archive);
 
   // --- observation (collective calls: every rank must call them) --------------------------
   double kinetic_energy() const;
