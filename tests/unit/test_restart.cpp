@@ -22,8 +22,10 @@
 #include <thread>
 #include <vector>
 
+#include "ringfrag/common/checkpoint.hpp"
 #include "ringfrag/common/run_result.hpp"
 #include "support/ringfrag_cli.hpp"
+#include "support/same_bits.hpp"
 
 namespace {
 
@@ -142,6 +144,54 @@ void check_dem_restart(const std::string& name, const std::string& extra, std::u
 
 }  // namespace
 
+// One field list saves and restores: every kind of field comes back with its exact bits,
+// also through the byte image the MPI ranks send; a field the state lacks is named.
+TEST(Restart, StateArchiveRoundTripsEveryFieldExactly) {
+  std::vector<double> reals{0.1, -0.0, 1e-310, 3.0};
+  std::vector<std::uint64_t> masks{~std::uint64_t{0}, 0, 42};
+  std::vector<std::uint8_t> flags{1, 0, 1};
+  std::vector<std::int32_t> ids{-1, 7};
+  double time = 1.0 / 3.0;
+  std::uint64_t steps = (std::uint64_t{1} << 62) + 1;
+  bool armed = true;
+  ringfrag::RunState state;
+  const auto fields = [&](ringfrag::StateArchive a) {
+    a.field("reals", reals);
+    a.group("model").field("masks", masks);
+    a.group("model").field("flags", flags);
+    a.field("ids", ids);
+    a.field("time", time);
+    a.field("steps", steps);
+    a.field("armed", armed);
+  };
+  fields(ringfrag::StateArchive::saving(state));
+  const std::vector<double> reals_saved = reals;
+  const auto masks_saved = masks;
+  reals.clear(), masks.clear(), flags.clear(), ids.clear();
+  time = 0, steps = 0, armed = false;
+  ringfrag::RunState sent;
+  sent.merge("rank1", state);
+  const ringfrag::RunState received = ringfrag::RunState::unpack(sent.pack()).part("rank1");
+  fields(ringfrag::StateArchive::restoring(received));
+  EXPECT_TRUE(ringfrag::testing::same_bits(reals, reals_saved));
+  EXPECT_EQ(masks, masks_saved);
+  EXPECT_EQ(flags, (std::vector<std::uint8_t>{1, 0, 1}));
+  EXPECT_EQ(ids, (std::vector<std::int32_t>{-1, 7}));
+  EXPECT_EQ(time, 1.0 / 3.0);
+  EXPECT_EQ(steps, (std::uint64_t{1} << 62) + 1);
+  EXPECT_TRUE(armed);
+  double missing = 0;
+  try {
+    ringfrag::StateArchive::restoring(received).group("model").field("absent", missing);
+    ADD_FAILURE() << "a missing field was not reported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("model/absent"), std::string::npos) << e.what();
+  }
+  std::vector<char> truncated = sent.pack();
+  truncated.resize(truncated.size() / 2);
+  EXPECT_THROW(ringfrag::RunState::unpack(truncated), std::runtime_error);
+}
+
 // Gear's six scaled derivatives, the contact list with its reference state and the residual
 // overlaps of broken beams all cross the checkpoint.
 TEST(Restart, DemGearRestartIsBitIdentical) {
@@ -183,42 +233,47 @@ TEST(Restart, RestartWithoutCheckpointIsRefused) {
   std::filesystem::remove_all(dir);
 }
 
-// The real path: SIGTERM to a running `ringfrag dem` (as a batch system sends it before its
-// time limit) — status 130, a checkpoint — then --restart gives the uninterrupted run's results.
-// The run logs its progress (stderr is a file), which tells when its time loop is under way.
-TEST(Restart, SigtermCheckpointsAndRestartIsBitIdentical) {
-  const std::string whole = scratch_dir("restart", "term_whole"),
-                    parts = scratch_dir("restart", "term_parts"),
-                    log = scratch_dir("restart", "term_log");
-  // Long enough (t_min = t_max) that the signal lands inside the loop, a few seconds here.
-  const std::vector<std::string> args{"dem",
-                                      "--set",
-                                      "ring.R=12",
-                                      "--set",
-                                      "ring.thickness=0.3",
-                                      "--set",
-                                      "load.strain_rate=0.1",
-                                      "--set",
-                                      "run.t_max=6",
-                                      "--set",
-                                      "run.t_min=6",
-                                      "--set",
-                                      "run.snapshots=4",
-                                      "--set",
-                                      "run.log_interval=0.1"};
-  std::string joined;
-  for (const std::string& a : args) joined += " " + a;
-  ASSERT_EQ(run_ringfrag_captured(joined + " --out " + whole).status, 0);
+namespace {
 
+/// Long enough (t_min = t_max) that a signal lands inside the loop, a few seconds here; the run
+/// logs its progress (stderr is a file), which tells when its time loop is under way.
+const std::vector<std::string> kLongDem{"dem",
+                                        "--set",
+                                        "ring.R=12",
+                                        "--set",
+                                        "ring.thickness=0.3",
+                                        "--set",
+                                        "load.strain_rate=0.1",
+                                        "--set",
+                                        "run.t_max=6",
+                                        "--set",
+                                        "run.t_min=6",
+                                        "--set",
+                                        "run.snapshots=4",
+                                        "--set",
+                                        "run.log_interval=0.1"};
+
+std::string joined(const std::vector<std::string>& args) {
+  std::string text;
+  for (const std::string& a : args) text += " " + a;
+  return text;
+}
+
+struct Signalled {
+  int status = -1;  ///< exit status; -1 when killed by the signal
+  std::string output;
+};
+
+/// Starts `ringfrag ARGS`, sends `signal` once its loop runs (its first progress line, then
+/// 300 ms for some breaks), waits for its end.
+Signalled signal_in_loop(std::vector<std::string> args, int signal, const std::string& log) {
   const pid_t child = fork();
   if (child == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
-    std::vector<std::string> full = args;
-    full.insert(full.end(), {"--out", parts});
     std::vector<char*> argv{const_cast<char*>(RINGFRAG_BINARY)};
-    for (std::string& a : full) argv.push_back(a.data());
+    for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     execv(RINGFRAG_BINARY, argv.data());
     _exit(127);
@@ -229,28 +284,55 @@ TEST(Restart, SigtermCheckpointsAndRestartIsBitIdentical) {
     text << in.rdbuf();
     return text.str();
   };
-  // The first progress line: the loop runs. Then a little more, for some breaks.
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (read_log().find("progress:") == std::string::npos &&
          std::chrono::steady_clock::now() < give_up)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  kill(child, SIGTERM);
+  kill(child, signal);
   int raw = 0;
   waitpid(child, &raw, 0);
-  const std::string output = read_log();
-  ASSERT_TRUE(WIFEXITED(raw)) << output;
-  EXPECT_EQ(WEXITSTATUS(raw), 130) << output;
-  ASSERT_NE(output.find("checkpoint written"), std::string::npos)
-      << "the signal came after the loop? " << output;
-  ASSERT_TRUE(std::filesystem::exists(parts + "/checkpoint.h5"));
+  Signalled r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.output = read_log();
+  std::filesystem::remove(log);
+  return r;
+}
 
-  const auto resumed = run_ringfrag_captured(joined + " --out " + parts + " --restart");
+}  // namespace
+
+// The real path: SIGTERM to a running `ringfrag dem` (as a batch system sends it before its
+// time limit) — status 130, a checkpoint — then --restart gives the uninterrupted run's results.
+// And a crash (SIGKILL: no chance to write) leaves the last periodic checkpoint, complete, from
+// which the run continues to the same results.
+TEST(Restart, SigtermOrCrashThenRestartIsBitIdentical) {
+  const std::string whole = scratch_dir("restart", "term_whole"),
+                    parts = scratch_dir("restart", "term_parts"),
+                    log = scratch_dir("restart", "term_log");
+  ASSERT_EQ(run_ringfrag_captured(joined(kLongDem) + " --out " + whole).status, 0);
+
+  std::vector<std::string> args = kLongDem;
+  args.insert(args.end(), {"--out", parts});
+  const Signalled term = signal_in_loop(args, SIGTERM, log);
+  EXPECT_EQ(term.status, 130) << term.output;
+  ASSERT_NE(term.output.find("checkpoint written"), std::string::npos)
+      << "the signal came after the loop? " << term.output;
+  ASSERT_TRUE(std::filesystem::exists(parts + "/checkpoint.h5"));
+  const auto resumed = run_ringfrag_captured(joined(kLongDem) + " --out " + parts + " --restart");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
+  expect_same_results(whole, parts);
+  std::filesystem::remove_all(parts);
+
+  // Checkpoints every 64 steps (the loop's finest), then a kill.
+  args.insert(args.end(), {"--set", "run.checkpoint_interval=1e-9"});
+  const Signalled crash = signal_in_loop(args, SIGKILL, log);
+  EXPECT_EQ(crash.status, -1) << crash.output;
+  ASSERT_TRUE(std::filesystem::exists(parts + "/checkpoint.h5")) << crash.output;
+  const auto continued = run_ringfrag_captured(joined(kLongDem) + " --out " + parts + " --restart");
+  ASSERT_EQ(continued.status, 0) << continued.output;
   expect_same_results(whole, parts);
   std::filesystem::remove_all(whole);
   std::filesystem::remove_all(parts);
-  std::filesystem::remove(log);
 }
 
 // stderr is a pipe here, no terminal: plain lines (no carriage return) with the time, the step,
