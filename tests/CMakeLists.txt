@@ -68,6 +68,12 @@ add_test(NAME paraview_run_xdmf
     ${CMAKE_CURRENT_BINARY_DIR}/paraview_run_xdmf ${RINGFRAG_PARAVIEW_METHODS})
 set_tests_properties(paraview_run_xdmf PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;RINGFRAG_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+# checkpoints and --restart (bit-identical continuation), plain log progress
+ringfrag_add_test(test_restart unit/test_restart.cpp LIBS ringfrag_common)
+add_dependencies(test_restart ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_restart PRIVATE RINGFRAG_HAVE_FEM)
+endif()
 
 # failed writes at every output file (RINGFRAG_FAIL_WRITE), directory ownership
 ringfrag_add_test(test_output_faults unit/test_output_faults.cpp LIBS ringfrag_common)
