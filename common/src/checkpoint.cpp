@@ -309,7 +309,8 @@ void check_checkpoint_identity(const CheckpointIdentity& found, const Checkpoint
 }
 
 std::vector<std::string> restart_keys_without_effect() {
-  return {"run.checkpoint_interval", "run.log_interval"};
+  // run.fragment_colours: how fragments.png is coloured, no result (nor in a campaign's identity).
+  return {"run.checkpoint_interval", "run.log_interval", "run.fragment_colours"};
 }
 
 }  // namespace ringfrag

@@ -39,6 +39,10 @@ void declare_run_parameters(ParameterRegistry& r) {
                  "wall time between plain progress lines when stderr is no terminal (a batch "
                  "job's log); 0 = none",
                  Range{0.0, {}, false, false});
+  r.declare_string("run.fragment_colours", "type",
+                   "colours of fragments.png: by fragment type (spanning, bulk, inner and outer "
+                   "surface, powder; with a legend) or one colour per fragment",
+                   {"type", "fragment"});
 }
 
 MeshParameters MeshParameters::from_config(const Config& config) {

@@ -68,7 +68,8 @@ double write_run_files(const std::string& run_dir, const Config& config, const R
       fmt::format(
           "{}  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
           method, mesh.outer_radius, config.real("ring.thickness"), s.strain_rate_normalized,
-          f.total, f.spanning, f.powder));
+          f.total, f.spanning, f.powder),
+      fragment_colours_from_config(config));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary["wall_time_s"] = s.performance.wall_time_s + seconds;

@@ -201,17 +201,69 @@ void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {
                    std::string("0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk"));
 }
 
+FragmentColours fragment_colours_from_config(const Config& config) {
+  return config.string("run.fragment_colours") == "fragment" ? FragmentColours::fragment
+                                                             : FragmentColours::type;
+}
+
+namespace {
+
+/// The colours of the fragment types and of powder, the same as the figures'
+/// (python/ringfrag/figures.py TYPE_COLORS, Okabe–Ito colours that stay apart for colour-blind
+/// readers).
+Rgb hex_colour(unsigned rgb) {
+  return {((rgb >> 16) & 0xff) / 255.0, ((rgb >> 8) & 0xff) / 255.0, (rgb & 0xff) / 255.0};
+}
+Rgb type_colour(FragmentType type) {
+  switch (type) {
+    case FragmentType::spanning:
+      return hex_colour(0x0072B2);
+    case FragmentType::bulk:
+      return hex_colour(0x009E73);
+    case FragmentType::inner_surface:
+      return hex_colour(0xE69F00);
+    case FragmentType::outer_surface:
+      return hex_colour(0xD55E00);
+  }
+  return {};
+}
+const Rgb kPowderColour = hex_colour(0x555555);
+
+/// Fragment `k`'s shade of `base`: lighter or darker by up to ±30 %, neighbours in id apart (the
+/// golden-ratio sequence), so that two touching fragments of one type are told apart.
+Rgb shade(const Rgb& base, std::size_t k) {
+  const double u = std::fmod(0.6180339887498949 * static_cast<double>(k), 1.0);  // in [0, 1)
+  const double f = 0.7 + 0.6 * u;
+  const auto scale = [f](double c) { return f <= 1 ? c * f : c + (1 - c) * (f - 1); };
+  return {scale(base.r), scale(base.g), scale(base.b)};
+}
+
+}  // namespace
+
 void draw_fragments_png(const std::string& path, const RingMesh& mesh,
-                        const FragmentAnalysis& fragments, const std::string& title) {
+                        const FragmentAnalysis& fragments, const std::string& title,
+                        FragmentColours colours) {
   std::vector<Rgb> fill(mesh.n_cells());
-  const Rgb powder{0.25, 0.25, 0.25};
   for (std::size_t c = 0; c < mesh.n_cells(); ++c) {
     const auto f = static_cast<std::size_t>(fragments.fragment_of_cell[c]);
-    fill[c] = fragments.fragments[f].powder ? powder : distinct_color(f);
+    const Fragment& fragment = fragments.fragments[f];
+    if (fragment.powder)
+      fill[c] = kPowderColour;
+    else if (colours == FragmentColours::type)
+      fill[c] = shade(type_colour(fragment.type), f);
+    else
+      fill[c] = distinct_color(f);
   }
   PictureOptions picture;
   picture.title = title;
-  picture.legend = {{"powder (single cells)", powder}};
+  if (colours == FragmentColours::type)
+    for (const FragmentType t : {FragmentType::spanning, FragmentType::bulk,
+                                 FragmentType::inner_surface, FragmentType::outer_surface}) {
+      std::string label = to_string(t);  // "inner_surface" → "inner surface"
+      std::replace(label.begin(), label.end(), '_', ' ');
+      picture.legend.push_back({label, type_colour(t)});
+    }
+  picture.legend.push_back({"powder (single cells)", kPowderColour});
   draw_cells_png(path, mesh, fill, picture);
 }
 

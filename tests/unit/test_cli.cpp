@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -242,4 +243,27 @@ TEST(Cli, AnOutputDirectoryThatCannotBeWrittenIsNamed) {
       << r.output;
   std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
   std::filesystem::remove_all(dir);
+}
+
+// fragments.png by type (the default, with a legend) or by fragment: two different pictures of
+// the same run; an unknown colouring is refused naming the key.
+TEST(Cli, FragmentPictureColoursByTypeOrByFragment) {
+  const std::string args =
+      "dem --set ring.R=8 --set ring.thickness=0.3 --set load.strain_rate=0.1 "
+      "--set run.t_max=1 --set run.t_min=0 --set run.snapshots=0";
+  const std::string by_type = temp_dir("colours_type"), by_fragment = temp_dir("colours_fragment");
+  ASSERT_EQ(run(args + " --out " + by_type).status, 0);
+  ASSERT_EQ(run(args + " --set run.fragment_colours=fragment --out " + by_fragment).status, 0);
+  const auto read = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string a = read(by_type + "/fragments.png"), b = read(by_fragment + "/fragments.png");
+  ASSERT_GT(a.size(), 1000u);
+  ASSERT_GT(b.size(), 1000u);
+  EXPECT_NE(a, b);
+  expect_bad_input(args + " --set run.fragment_colours=rainbow --out " + temp_dir("colours_bad"),
+                   "run.fragment_colours");
+  std::filesystem::remove_all(by_type);
+  std::filesystem::remove_all(by_fragment);
 }

@@ -274,9 +274,15 @@ CellFragmentFields cell_fragment_fields(const FragmentAnalysis& fragments);
 /// n_cells, type, powder, center_of_mass, velocity (per fragment; layout in docs/output.md).
 void write_fragment_table(Hdf5File& file, const FragmentAnalysis& fragments);
 
-/// The final state as people look at it: every cell at its original position, coloured by
-/// fragment, powder dark grey.
+/// How fragments.png colours the fragments (run.fragment_colours).
+enum class FragmentColours { type, fragment };
+FragmentColours fragment_colours_from_config(const Config& config);
+
+/// The final state as people look at it: every cell at its original position, coloured by its
+/// fragment's type (one hue per type, the fragments of a type told apart by their shade; powder
+/// dark grey; a legend) or by fragment (one colour each, powder dark grey).
 void draw_fragments_png(const std::string& path, const RingMesh& mesh,
-                        const FragmentAnalysis& fragments, const std::string& title);
+                        const FragmentAnalysis& fragments, const std::string& title,
+                        FragmentColours colours = FragmentColours::type);
 
 }  // namespace ringfrag
