@@ -38,7 +38,7 @@ FigureScripts figure_scripts() {
 
 FiguresOutcome draw_figures(const std::string& dir, const std::vector<std::string>& figures) {
   const FigureScripts scripts = figure_scripts();
-  std::vector<std::string> args = {scripts.interpreter, "-m", "ringfrag.figures", dir};
+  std::vector<std::string> args = {scripts.interpreter, "-m", "ringfrag.draw", dir};
   args.insert(args.end(), figures.begin(), figures.end());
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -97,7 +97,7 @@ FiguresOutcome draw_figures(const std::string& dir, const std::vector<std::strin
         scripts.interpreter, dir);
   } else {
     outcome.message = fmt::format(
-        "ringfrag: figures not drawn: the figure script ({} -m ringfrag.figures, from {}) {} "
+        "ringfrag: figures not drawn: the figure script ({} -m ringfrag.draw, from {}) {} "
         "(its messages are above); the tables are written",
         scripts.interpreter, scripts.package_dir,
         WIFEXITED(status) ? fmt::format("exited with status {}", WEXITSTATUS(status))

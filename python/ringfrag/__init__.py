@@ -3,7 +3,8 @@
 
 ``read_run(dir)`` reads the files of one run (``ringfrag dem``, ``fem`` or ``run``),
 ``read_campaign(dir)`` those of a campaign (``ringfrag sweep`` / ``analyze``). The figures of a
-campaign and of a comparison are drawn by :mod:`ringfrag.figures` (matplotlib).
+campaign and of a comparison are drawn by :mod:`ringfrag.figures` and
+:mod:`ringfrag.comparison_figures` (matplotlib) and written by :mod:`ringfrag.draw`.
 """
 
 from ringfrag.reader import (

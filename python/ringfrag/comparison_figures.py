@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The figures of a comparison (``ringfrag compare``): every arm's campaign overlaid.
 
-Drawn by ``python3 -m ringfrag.figures DIR`` when DIR is a comparison directory; each arm's
+Drawn by ``python3 -m ringfrag.draw DIR`` when DIR is a comparison directory; each arm's
 campaign is read from DIR/<arm>/ (its summary.json and tables, written by the comparison).
 """
 

@@ -1,41 +1,19 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The figures of a campaign (``ringfrag analyze``) and of a comparison (``ringfrag compare``).
+"""The figures of a campaign (``ringfrag analyze``); those of a comparison are in
+:mod:`ringfrag.comparison_figures`, and :mod:`ringfrag.draw` draws either into DIR/plots/
+(``python3 -m ringfrag.draw DIR [FIGURE ...] [--format png,pdf]``).
 
-Usage::
-
-    python3 -m ringfrag.figures DIR [FIGURE ...] [--format png,pdf]
-
-draws every figure of DIR (or those named) into DIR/plots/, each as FIGURE.png and FIGURE.pdf.
-DIR is a campaign directory or a comparison directory (its figures are in
-:mod:`ringfrag.comparison_figures`). Every figure is drawn from the tables and summary.json that
-``ringfrag analyze`` wrote: nothing is fitted here, the fitted lines are drawn from the fitted
-numbers. A figure whose data the directory does not hold (kept states, histograms) is skipped
-with one line saying why. Each file is written to a temporary name and renamed when complete.
-
-Each ``draw_*`` function takes a :class:`ringfrag.reader.Campaign` and returns the matplotlib
-Figure (or raises :class:`MissingData`), so that a test can inspect what was plotted.
-
-Exit status: 0 drawn (some perhaps skipped), 2 a bad directory or figure name, 3 matplotlib is
-not installed (the line printed says so).
+Every figure is drawn from the tables and summary.json that ``ringfrag analyze`` wrote: nothing
+is fitted here, the fitted lines are drawn from the fitted numbers. Each ``draw_*`` function
+takes a :class:`ringfrag.reader.Campaign` and returns the matplotlib Figure, or raises
+:class:`MissingData` when the directory does not hold its data (kept states, histograms), so
+that a test can inspect what was plotted.
 """
 
-import argparse
-import errno
 import math
 import os
-import sys
 
-try:
-    import numpy as np
-
-    from ringfrag.reader import read_campaign
-except ImportError as missing:  # python3-numpy comes with python3-matplotlib: say which is missing
-    if __name__ == "__main__":
-        print(f"ringfrag: figures not drawn: {missing.name or missing} is not installed (the "
-              "tables are written; install python3-matplotlib and run `ringfrag plot DIR`)",
-              file=sys.stderr)
-        sys.exit(3)
-    raise
+import numpy as np
 
 STYLE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "ringfrag.mplstyle")
 SINGLE_COLUMN = 3.4  #: in, a journal's column
@@ -659,108 +637,3 @@ CAMPAIGN_FIGURES = {
     "tau_vs_rate": draw_tau_vs_rate,
     "collapse": draw_collapse,
 }
-
-
-# --- writing ------------------------------------------------------------------------------------
-
-
-def save_figure(fig, directory, name, formats):
-    """Writes fig as directory/name.<format> for each format, each through a temporary file
-    renamed when complete (no half-written figure under its final name). Returns the paths."""
-    os.makedirs(directory, exist_ok=True)
-    paths = []
-    for fmt in formats:
-        path = os.path.join(directory, f"{name}.{fmt}")
-        temporary = path + ".tmp"
-        try:
-            with open(temporary, "wb") as f:
-                # The test hook of every ringfrag writer (docs/output.md): this file fails as on
-                # a full disk.
-                fail = os.environ.get("RINGFRAG_FAIL_WRITE")
-                if fail and fail in path:
-                    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), path)
-                # No creation date in a PDF: the same data give the same file.
-                metadata = {"CreationDate": None} if fmt == "pdf" else None
-                fig.savefig(f, format=fmt, metadata=metadata)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(temporary, path)
-        finally:
-            if os.path.exists(temporary):
-                os.remove(temporary)
-        paths.append(path)
-    return paths
-
-
-def _is_comparison(directory):
-    marker = os.path.join(directory, ".ringfrag")
-    if os.path.isfile(marker):
-        with open(marker, encoding="utf-8") as f:
-            return f.read().strip() == "comparison"
-    return os.path.isfile(os.path.join(directory, "comparison.json"))
-
-
-def draw_all(directory, names=None, formats=("png", "pdf"), out=sys.stdout):
-    """Draws the figures `names` (all when None) of a campaign or comparison directory into
-    directory/plots/. Returns ({name: paths} drawn, {name: reason} skipped). Raises ValueError
-    for an unknown figure name, and what the readers raise for a bad directory."""
-    if _is_comparison(directory):
-        from ringfrag import comparison_figures  # noqa: PLC0415
-
-        figures, source = comparison_figures.COMPARISON_FIGURES, comparison_figures.read_comparison(directory)
-    else:
-        figures, source = CAMPAIGN_FIGURES, read_campaign(directory)
-    names = list(figures) if not names else names
-    unknown = [n for n in names if n not in figures]
-    if unknown:
-        raise ValueError(f"unknown figure {unknown[0]} (known: {', '.join(figures)})")
-    plt = _plt()
-    drawn, skipped = {}, {}
-    for name in names:
-        try:
-            fig = figures[name](source)
-        except MissingData as why:
-            skipped[name] = str(why)
-            print(f"ringfrag: figure {name} not drawn: {why}", file=out)
-            continue
-        drawn[name] = save_figure(fig, os.path.join(directory, "plots"), name, formats)
-        plt.close(fig)
-    return drawn, skipped
-
-
-def main(argv=None):
-    parser = argparse.ArgumentParser(
-        prog="python3 -m ringfrag.figures",
-        description="Draw the figures of a ringfrag campaign or comparison into DIR/plots/.",
-    )
-    parser.add_argument("dir", help="campaign directory (ringfrag sweep/analyze) or comparison")
-    parser.add_argument("figures", nargs="*", help="figures to draw (default: all)")
-    parser.add_argument("--format", default="png,pdf", help="comma-separated formats (png,pdf)")
-    args = parser.parse_args(argv)
-    try:
-        import matplotlib  # noqa: F401, PLC0415
-    except ImportError:
-        print("ringfrag: figures not drawn: python3-matplotlib is not installed "
-              f"(the tables are written; install it and run `ringfrag plot {args.dir}`)",
-              file=sys.stderr)
-        return 3
-    formats = [f.strip() for f in args.format.split(",") if f.strip()]
-    try:
-        drawn, _ = draw_all(args.dir, args.figures, formats)
-    except (ValueError, FileNotFoundError) as error:
-        print(f"ringfrag: error: {error}", file=sys.stderr)
-        return 2
-    except OSError as error:
-        print(f"ringfrag: failed: cannot write {error.filename}: {error.strerror}", file=sys.stderr)
-        return 1
-    print(f"ringfrag: {len(drawn)} figure(s) written to {os.path.join(args.dir, 'plots')} "
-          f"({', '.join(formats)})")
-    return 0
-
-
-if __name__ == "__main__":
-    # Through the module ringfrag.figures, not this __main__ copy of it, so that the classes the
-    # comparison figures take from ringfrag.figures (MissingData) are the ones caught here.
-    from ringfrag import figures as _module  # noqa: PLC0415
-
-    sys.exit(_module.main())

@@ -14,7 +14,7 @@ import support
 
 SKIP = support.matplotlib_missing()
 if SKIP is None:
-    from ringfrag import figures, read_campaign, read_run
+    from ringfrag import draw, figures, read_campaign, read_run
 
 LOG_BINS_PER_DECADE = 5
 
@@ -91,7 +91,7 @@ class CampaignFigures(unittest.TestCase):
                 self.assertTrue(os.path.isfile(os.path.join(source, "plots", f"{name}.{ext}")))
 
     def test_every_figure_is_a_valid_png_and_pdf(self):
-        drawn, skipped = figures.draw_all(self.dir, formats=("png", "pdf"), out=io.StringIO())
+        drawn, skipped = draw.draw_all(self.dir, formats=("png", "pdf"), out=io.StringIO())
         self.assertEqual(skipped, {})
         self.assertEqual(set(drawn), set(figures.CAMPAIGN_FIGURES))
         for name, paths in drawn.items():
@@ -234,7 +234,7 @@ class ComparisonFigures(unittest.TestCase):
             if campaign.histograms is None:
                 write_synthetic_histograms(
                     campaign, os.path.join(target, arm, "tables", "histograms.csv"))
-        drawn, skipped = figures.draw_all(target, out=io.StringIO())
+        drawn, skipped = draw.draw_all(target, out=io.StringIO())
         self.assertEqual(skipped, {})
         self.assertEqual(set(drawn), set(self.module.COMPARISON_FIGURES))
         comparison = self.module.read_comparison(target)

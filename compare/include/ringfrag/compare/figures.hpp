@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The figures of a campaign or a comparison, drawn by the project's Python package
 // (python/ringfrag/figures.py, matplotlib) from the tables and summary.json already written:
-// `python3 -m ringfrag.figures DIR [FIGURE ...]` into DIR/plots/ (PNG and PDF). The one place
+// `python3 -m ringfrag.draw DIR [FIGURE ...]` into DIR/plots/ (PNG and PDF). The one place
 // that knows where the package and the interpreter are.
 #pragma once
 
@@ -30,7 +30,7 @@ struct FiguresOutcome {
   bool bad_input = false;
 };
 
-/// Runs `interpreter -m ringfrag.figures dir [figures ...]` with the package on PYTHONPATH, its
+/// Runs `interpreter -m ringfrag.draw dir [figures ...]` with the package on PYTHONPATH, its
 /// output passed through, and waits for it. Never throws for a missing interpreter or a failing
 /// script (the tables are the result; the figures can be drawn later with `ringfrag plot`).
 FiguresOutcome draw_figures(const std::string& dir, const std::vector<std::string>& figures = {});
