@@ -179,6 +179,8 @@ class DemStepper {
       group.field("vertices", s.vertices);
       group.field("velocity", s.velocity);
       group.field("angle", s.angle);
+      group.field("position", s.position);
+      group.field("link_intact", s.link_intact);
     }
   }
 

@@ -262,6 +262,8 @@ class FemStepper {
       group.field("velocity", s.velocity);
       group.field("interface_position", s.interface_position);
       group.field("damage", s.damage);
+      group.field("link_intact", s.link_intact);
+      group.field("link_damage", s.link_damage);
     }
   }
 
