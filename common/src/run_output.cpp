@@ -229,11 +229,12 @@ Rgb type_colour(FragmentType type) {
 }
 const Rgb kPowderColour = hex_colour(0x555555);
 
-/// Fragment `k`'s shade of `base`: lighter or darker by up to ±30 %, neighbours in id apart (the
-/// golden-ratio sequence), so that two touching fragments of one type are told apart.
+/// Fragment `k`'s shade of `base`: lighter or darker by up to ±18 % (more mixes orange and
+/// vermilion), neighbours in id apart (the golden-ratio sequence), so that two touching fragments
+/// of one type are told apart.
 Rgb shade(const Rgb& base, std::size_t k) {
   const double u = std::fmod(0.6180339887498949 * static_cast<double>(k), 1.0);  // in [0, 1)
-  const double f = 0.7 + 0.6 * u;
+  const double f = 0.82 + 0.36 * u;
   const auto scale = [f](double c) { return f <= 1 ? c * f : c + (1 - c) * (f - 1); };
   return {scale(base.r), scale(base.g), scale(base.b)};
 }
