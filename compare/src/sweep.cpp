@@ -311,18 +311,19 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
   const Config& config = *prepared;
   const CampaignRuns& before = journals.runs;
   const std::size_t failed_before = options.retry_failed ? 0 : before.failed.size();
-  std::vector<SweepPoint> pending;
-  for (const SweepPoint& p : plan.points)
-    if (!before.finished.count(p.run_id) &&
-        (options.retry_failed || !before.failed.count(p.run_id)))
-      pending.push_back(p);
   // A run of sweep.keep_states that finished earlier without its state file (the key was added
   // on resuming, or the sweep was killed between the journal line and the file) runs again for
   // its state alone: runs are deterministic, so the state is that of its journalled record
-  // (checked before it is written).
+  // (checked before it is written). These come first: a handful of runs whose states the user
+  // asked for now, before what is left of the grid.
+  std::vector<SweepPoint> pending;
   for (const SweepPoint& p : plan.points)
     if (plan.keeps_state(p) && before.finished.count(p.run_id) &&
         !std::filesystem::exists(kept_state_path(dir, p)))
+      pending.push_back(p);
+  for (const SweepPoint& p : plan.points)
+    if (!before.finished.count(p.run_id) &&
+        (options.retry_failed || !before.failed.count(p.run_id)))
       pending.push_back(p);
 
   std::atomic<long> local_next{0};
