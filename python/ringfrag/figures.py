@@ -187,6 +187,19 @@ def _histogram(campaign, thickness, rate, population):
     return centres, h["density"][rows], h["density_se"][rows]
 
 
+def _pieces_per_run(campaign, thickness, rate, population):
+    """The integral of a histogram of tables/histograms.csv: its density is count / (runs × bin
+    width), so Σ density × width is the mean number of pieces of `population` per run — the
+    factor that puts a fitted probability density on the histogram's scale."""
+    h = campaign.histograms
+    rows = (
+        np.isclose(h["thickness"], thickness, rtol=1e-9, atol=0)
+        & np.isclose(h["strain_rate"], rate, rtol=1e-9, atol=0)
+        & (h["population"] == population)
+    )
+    return float(np.sum(h["density"][rows] * (h["bin_upper"][rows] - h["bin_lower"][rows])))
+
+
 # --- the campaign's figures ---------------------------------------------------------------------
 
 
@@ -447,6 +460,8 @@ def draw_spanning_distributions(campaign):
             if math.isfinite(mu) and math.isfinite(lam):
                 x = np.geomspace(m.min() / 1.5, m.max() * 1.5, 100)
                 pdf = (mu / lam) * (x / lam) ** (mu - 1) * np.exp(-((x / lam) ** mu))
+                # The fit is a probability density; the histogram counts pieces per run.
+                pdf *= _pieces_per_run(campaign, t, rate, "spanning")
                 ax.plot(x, pdf, color=color, linewidth=0.8, gid=f"weibull_{t}_{rate}")
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -454,6 +469,9 @@ def draw_spanning_distributions(campaign):
         ax.set_ylabel(r"$p(m_s)$")
         _density_limits(ax, densities)
         ax.set_title(f"{THICKNESS_LABEL} = {_format_number(t)} (lines: Weibull fits)")
+        if not densities:
+            ax.text(0.5, 0.5, "no spanning pieces", transform=ax.transAxes, ha="center",
+                    va="center", color="0.4")
         _legend(ax, title=RATE_LABEL, ncol=2, loc="best")
     fig.tight_layout()
     return fig
