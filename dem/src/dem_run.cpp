@@ -44,6 +44,17 @@ struct DemSnapshot {
   std::vector<double> vertices, velocity, angle;
   std::vector<double> position;           ///< centres of the bodies (n_cells × 2) [l0]
   std::vector<std::uint8_t> link_intact;  ///< per mesh link: 1 while its beam holds
+
+  /// Every array of a snapshot, listed once with its name, units and columns: run.h5 writes
+  /// them and a checkpoint keeps them (`S` is DemSnapshot or const DemSnapshot).
+  template <class S, class F>
+  static void for_each_array(S& s, F&& f) {
+    f("vertices", s.vertices, "l0", 2);
+    f("velocity", s.velocity, "l0/t", 3);
+    f("angle", s.angle, "rad", 1);
+    f("position", s.position, "l0", 2);
+    f("link_intact", s.link_intact, "1", 1);
+  }
 };
 
 /// The DEM's part of the run files: snapshots of the polygons, the final rotations.
@@ -57,11 +68,10 @@ class DemOutput : public MethodOutput {
     for (std::size_t k = 0; k < snapshots.size(); ++k) {
       const DemSnapshot& s = snapshots[k];
       const std::string g = group(k);
-      h5.write(g + "/vertices", s.vertices, "l0", 2);
-      h5.write(g + "/velocity", s.velocity, "l0/t", 3);
-      h5.write(g + "/angle", s.angle, "rad");
-      h5.write(g + "/position", s.position, "l0", 2);
-      h5.write(g + "/link_intact", s.link_intact, "1");
+      DemSnapshot::for_each_array(
+          s, [&](const char* name, const auto& values, const char* units, std::size_t columns) {
+            h5.write(g + "/" + name, values, units, columns);
+          });
       h5.set_attribute(g, "time", s.time);
       h5.set_attribute(g, "t_normalized", s.time / time_unit);
     }
@@ -176,11 +186,9 @@ class DemStepper {
       DemSnapshot& s = output_->snapshots[k];
       StateArchive group = archive.group(fmt::format("snapshots/{:04d}", k));
       group.field("time", s.time);
-      group.field("vertices", s.vertices);
-      group.field("velocity", s.velocity);
-      group.field("angle", s.angle);
-      group.field("position", s.position);
-      group.field("link_intact", s.link_intact);
+      DemSnapshot::for_each_array(s, [&](const char* name, auto& values, const char*, std::size_t) {
+        group.field(name, values);
+      });
     }
   }
 

@@ -106,6 +106,19 @@ struct FemSnapshot {
   std::vector<double> position, displacement, velocity, interface_position, damage;
   std::vector<std::uint8_t> link_intact;  ///< per mesh link: 1 while not broken
   std::vector<double> link_damage;        ///< per mesh link: the largest damage of its points
+
+  /// Every array of a snapshot, listed once with its name, units and columns: run.h5 writes
+  /// them and a checkpoint keeps them (`S` is FemSnapshot or const FemSnapshot).
+  template <class S, class F>
+  static void for_each_array(S& s, F&& f) {
+    f("position", s.position, "l0", 2);
+    f("displacement", s.displacement, "l0", 3);
+    f("velocity", s.velocity, "l0/t", 3);
+    f("interface_position", s.interface_position, "l0", 2);
+    f("damage", s.damage, "1", 1);
+    f("link_intact", s.link_intact, "1", 1);
+    f("link_damage", s.link_damage, "1", 1);
+  }
 };
 
 /// The FEM's part of the run files (rank 0): its triangle mesh and interfaces, the snapshots,
@@ -138,13 +151,10 @@ class FemOutput : public MethodOutput {
     for (std::size_t k = 0; k < snapshots.size(); ++k) {
       const FemSnapshot& s = snapshots[k];
       const std::string g = group(k);
-      h5.write(g + "/position", s.position, "l0", 2);
-      h5.write(g + "/displacement", s.displacement, "l0", 3);
-      h5.write(g + "/velocity", s.velocity, "l0/t", 3);
-      h5.write(g + "/interface_position", s.interface_position, "l0", 2);
-      h5.write(g + "/damage", s.damage, "1");
-      h5.write(g + "/link_intact", s.link_intact, "1");
-      h5.write(g + "/link_damage", s.link_damage, "1");
+      FemSnapshot::for_each_array(
+          s, [&](const char* name, const auto& values, const char* units, std::size_t columns) {
+            h5.write(g + "/" + name, values, units, columns);
+          });
       h5.set_attribute(g, "time", s.time);
       h5.set_attribute(g, "t_normalized", s.time / time_unit);
     }
@@ -257,13 +267,9 @@ class FemStepper {
       FemSnapshot& s = output_->snapshots[k];
       StateArchive group = archive.group(fmt::format("snapshots/{:04d}", k));
       group.field("time", s.time);
-      group.field("position", s.position);
-      group.field("displacement", s.displacement);
-      group.field("velocity", s.velocity);
-      group.field("interface_position", s.interface_position);
-      group.field("damage", s.damage);
-      group.field("link_intact", s.link_intact);
-      group.field("link_damage", s.link_damage);
+      FemSnapshot::for_each_array(s, [&](const char* name, auto& values, const char*, std::size_t) {
+        group.field(name, values);
+      });
     }
   }
 
