@@ -429,10 +429,10 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
       if (options.rank == 0) {
         const double elapsed =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        // Rank 0 sees the runs handed out (its own and, under MPI, everybody's).
+        const long handed = std::min(n_pending, std::max(done, index + 1));
+        const double rate = static_cast<double>(handed) / elapsed;
         if (options.progress) {
-          // Rank 0 sees the runs handed out (its own and, under MPI, everybody's).
-          const long handed = std::min(n_pending, std::max(done, index + 1));
-          const double rate = static_cast<double>(handed) / elapsed;
           // Its failed runs are its own (under MPI every rank journals its own).
           std::fprintf(stderr,
                        "\r  sweep: %zu of %zu runs done before (%zu failed), %ld of %ld started "
@@ -446,8 +446,6 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
         if (!options.progress && options.log_interval_s > 0 &&
             std::chrono::duration<double>(std::chrono::steady_clock::now() - last_log).count() >=
                 options.log_interval_s) {
-          const long handed = std::min(n_pending, std::max(done, index + 1));
-          const double rate = static_cast<double>(handed) / elapsed;
           std::fprintf(stderr,
                        "sweep: %zu of %zu runs done before (%zu failed), %ld of %ld started now "
                        "(%zu failed), %s elapsed; the rest in about %s at this pace\n",
