@@ -1,0 +1,167 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""ringfrag.finite_size: the 1/R fits recover what synthetic campaigns were made with, the
+uncertainties enter as documented, and bad input is refused naming the directory."""
+
+import json
+import math
+import os
+import shutil
+import tempfile
+import unittest
+
+from ringfrag import finite_size
+
+
+def _thickness_entry(thickness, radius, *, tau_inf=1.5, tau_a=12.0, rate_c_inf=0.002,
+                     rate_a=-6.0, mu=(3.0, 0.2)):
+    """A per_thickness entry whose quantities follow X_inf + a/R exactly (rates in ln)."""
+    rate_c = rate_c_inf * math.exp(rate_a / radius)
+    points = [
+        # inside the segmentation range, enough spanning masses: counted
+        {"strain_rate": 0.01, "spanning_mass": {"n": 100},
+         "weibull_mu": {"value": mu[0], "error": mu[1]}},
+        {"strain_rate": 0.02, "spanning_mass": {"n": 100},
+         "weibull_mu": {"value": mu[0] + 0.4, "error": 2.0 * mu[1]}},
+        # too few spanning masses, and outside the range: not counted
+        {"strain_rate": 0.03, "spanning_mass": {"n": 5},
+         "weibull_mu": {"value": 100.0, "error": 0.01}},
+        {"strain_rate": 5.0, "spanning_mass": {"n": 500},
+         "weibull_mu": {"value": -100.0, "error": 0.01}},
+    ]
+    return {
+        "thickness": thickness,
+        "rate_c": rate_c,
+        "rate_c_uncertainty": {"standard_error": 0.1 * rate_c},
+        "rate_c_bracket": {"ratio": 1.1},
+        "rate_sc": 0.5,
+        "rate_sc_uncertainty": {"standard_error": None},
+        "rate_sc_bracket": {"ratio": None},
+        "rate_f": None,
+        "rate_s": 1.0,
+        "tau_planar": {"value": tau_inf + tau_a / radius, "error": 0.05},
+        "alpha": {"value": 0.6, "error": None},
+        "points": points,
+    }
+
+
+def _write_campaign(root, name, radius, thicknesses, nu=(0.3, 0.02), **kw):
+    path = os.path.join(root, name)
+    os.makedirs(path)
+    with open(os.path.join(path, "sweep.toml"), "w", encoding="utf-8") as f:
+        f.write(f"[ring]\nR = {radius!r}\n\n[sweep]\nmethod = \"dem\"\n")
+    summary = {
+        "realizations": 8,
+        "thicknesses": thicknesses,
+        "refinement": {"enabled": True},
+        "nu_collapse": {"value": nu[0] + 3.0 / radius, "error": nu[1]},
+        "nu_direct": {"value": None, "error": None},
+        "per_thickness": [_thickness_entry(t, radius, **kw) for t in thicknesses],
+        "provenance": {"commit": "test"},
+    }
+    with open(os.path.join(path, "summary.json"), "w", encoding="utf-8") as f:
+        json.dump(summary, f)
+    return path
+
+
+def _series(result, quantity, thickness):
+    (s,) = [s for s in result["series"]
+            if s["quantity"] == quantity and s["thickness"] == thickness]
+    return s
+
+
+class FiniteSizeTest(unittest.TestCase):
+    def setUp(self):
+        self.root = tempfile.mkdtemp(prefix="ringfrag-finite-size-")
+        self.addCleanup(shutil.rmtree, self.root, ignore_errors=True)
+
+    def test_the_fit_recovers_an_exact_one_over_r_law(self):
+        dirs = [_write_campaign(self.root, f"r{r}", float(r), [0.05, 0.4]) for r in (30, 60, 120)]
+        result = finite_size.study(dirs)
+        self.assertEqual(result["radii"], [30.0, 60.0, 120.0])
+        self.assertEqual(result["thicknesses"], [0.05, 0.4])
+        tau = _series(result, "tau_planar", 0.05)
+        # exact data: intercept and slope to rounding, chi2 zero with one degree of freedom
+        self.assertAlmostEqual(tau["fit"]["extrapolated"], 1.5, places=10)
+        self.assertAlmostEqual(tau["fit"]["slope"], 12.0, places=8)
+        self.assertEqual(tau["fit"]["dof"], 1)
+        self.assertAlmostEqual(tau["fit"]["chi2"], 0.0, places=12)
+        # a rate is fitted in ln: ln(rate_c) = ln(0.002) - 6/R
+        rate_c = _series(result, "rate_c", 0.4)
+        self.assertAlmostEqual(rate_c["fit"]["extrapolated"], 0.002, places=12)
+        self.assertAlmostEqual(rate_c["fit"]["slope"], -6.0, places=8)
+        nu = _series(result, "nu_collapse", None)
+        self.assertAlmostEqual(nu["fit"]["extrapolated"], 0.3, places=10)
+
+    def test_errors_enter_as_documented(self):
+        dirs = [_write_campaign(self.root, f"r{r}", float(r), [0.1]) for r in (30, 60)]
+        result = finite_size.study(dirs)
+        rate_c = _series(result, "rate_c", 0.1)
+        # ln error: bootstrap 10 % combined with a bracket of ratio 1.1 (uniform: ln r / sqrt 12)
+        expected = math.sqrt(0.1**2 + math.log(1.1) ** 2 / 12.0)
+        self.assertAlmostEqual(rate_c["error"][0], expected, places=12)
+        # two radii: the line through both, no chi2
+        self.assertEqual(rate_c["fit"]["dof"], 0)
+        self.assertIsNone(rate_c["fit"]["chi2"])
+        # no bootstrap error and no bracket: the rate has no uncertainty to weigh with
+        self.assertEqual(_series(result, "rate_sc", 0.1)["error"], [0.0, 0.0])
+        # mu: the inverse-variance mean of the two counted points only
+        w1, w2 = 1.0 / 0.2**2, 1.0 / 0.4**2
+        mu = _series(result, "weibull_mu", 0.1)
+        self.assertAlmostEqual(mu["value"][0], (w1 * 3.0 + w2 * 3.4) / (w1 + w2), places=12)
+        self.assertAlmostEqual(mu["error"][0], 1.0 / math.sqrt(w1 + w2), places=12)
+        # a quantity without a value at any radius has no points and no fit
+        self.assertEqual(_series(result, "rate_f", 0.1)["R"], [])
+        self.assertIsNone(_series(result, "nu_direct", None)["fit"])
+
+    def test_noisy_data_extrapolate_within_their_uncertainty(self):
+        # tau = 1.5 + 12/R, shifted by +-1 sigma (sigma 0.05): the intercept's error bounds it
+        radii = (30.0, 60.0, 120.0)
+        dirs = [_write_campaign(self.root, f"r{int(r)}", r, [0.05],
+                                tau_inf=1.5 + (0.05 if k % 2 else -0.05))
+                for k, r in enumerate(radii)]
+        tau = _series(finite_size.study(dirs), "tau_planar", 0.05)
+        fit = tau["fit"]
+        self.assertLess(abs(fit["extrapolated"] - 1.5), 3.0 * fit["intercept_error"])
+        self.assertGreater(fit["chi2"], 0.0)
+
+    def test_only_shared_thicknesses_are_compared(self):
+        a = _write_campaign(self.root, "a", 30.0, [0.05, 0.15])
+        b = _write_campaign(self.root, "b", 120.0, [0.05, 0.1])
+        result = finite_size.study([a, b])
+        self.assertEqual(result["thicknesses"], [0.05])
+
+    def test_bad_input_is_refused_naming_it(self):
+        a = _write_campaign(self.root, "a", 30.0, [0.05])
+        b = _write_campaign(self.root, "b", 30.0, [0.05])
+        with self.assertRaisesRegex(finite_size.StudyError, "R = 30 again"):
+            finite_size.study([a, b])
+        with self.assertRaisesRegex(finite_size.StudyError, "two or more radii"):
+            finite_size.study([a])
+        empty = os.path.join(self.root, "empty")
+        os.makedirs(empty)
+        with self.assertRaisesRegex(finite_size.StudyError, "empty: not a finished campaign"):
+            finite_size.study([a, empty])
+
+    def test_main_writes_the_tables(self):
+        dirs = [_write_campaign(self.root, f"r{r}", float(r), [0.05]) for r in (30, 60, 120)]
+        out = os.path.join(self.root, "study")
+        try:
+            import matplotlib  # noqa: F401
+            have_plot = True
+        except ImportError:
+            have_plot = False
+        status = finite_size.main(["--out", out, "--format", "png", *dirs])
+        self.assertEqual(status, 0 if have_plot else 3)
+        with open(os.path.join(out, "finite_size.json"), encoding="utf-8") as f:
+            self.assertEqual(json.load(f)["radii"], [30.0, 60.0, 120.0])
+        with open(os.path.join(out, "finite_size.csv"), encoding="utf-8") as f:
+            rows = f.read().splitlines()
+        self.assertTrue(rows[0].startswith("quantity,thickness,R,value,error"))
+        self.assertTrue(any(r.startswith("tau_planar,0.05,30.0,") for r in rows))
+        if have_plot:
+            self.assertTrue(os.path.isfile(os.path.join(out, "plots", "finite_size.png")))
+        self.assertEqual(finite_size.main(["--out", out, dirs[0]]), 2)
+
+
+if __name__ == "__main__":
+    unittest.main()
