@@ -30,7 +30,8 @@ inverse-variance mean of the per-point Weibull shapes of the segmentation range 
 fit when the thickness has no ε̇_sc).
 
 Writes ``DIR/finite_size.json`` (every value and fit), ``DIR/finite_size.csv`` (one row per
-quantity, thickness and R) and ``DIR/plots/finite_size.{png,pdf}``. Exit status: 0 written, 2 a
+quantity, thickness and R), ``DIR/finite_size.md`` (the same as a Markdown table, for the docs)
+and ``DIR/plots/finite_size.{png,pdf}``. Exit status: 0 written, 2 a
 bad campaign directory or argument (one line naming it), 3 numpy or matplotlib missing.
 """
 
@@ -41,6 +42,10 @@ import math
 import os
 import sys
 import tomllib
+
+#: The interval the τ fit searches (common/src/fits.cpp, kTauLow and kTauHigh): a τ this close
+#: to an end is the bound, not a fit, and is left out of the extrapolation.
+TAU_SEARCH = (1e-3, 4.0 - 1e-3)
 
 #: Fewest spanning masses behind a per-point Weibull shape that enters μ of a thickness.
 MIN_SPANNING = 30
@@ -116,9 +121,12 @@ def _weibull_mu(entry):
 
 def thickness_quantities(entry):
     """{name: (value, error) or None} of one entry of summary.json's per_thickness. A rate's
-    error is that of its natural logarithm."""
+    error is that of its natural logarithm; a τ at the bound of its fit is None."""
     out = {name: _rate_of(entry, name) for name in ("rate_c", "rate_sc", "rate_f", "rate_s")}
     out["tau_planar"] = _fit_of(entry.get("tau_planar"))
+    if out["tau_planar"] is not None and not (
+            TAU_SEARCH[0] + 1e-6 < out["tau_planar"][0] < TAU_SEARCH[1] - 1e-6):
+        out["tau_planar"] = None  # the fit ran to its bound
     out["alpha"] = _fit_of(entry.get("alpha"))
     out["weibull_mu"] = _weibull_mu(entry)
     return out
@@ -296,6 +304,44 @@ def write_tables(result, out):
     _write_atomically(os.path.join(out, "finite_size.csv"), rows)
 
 
+def _format(value, error, scale):
+    if value is None:
+        return "—"
+    if scale == "log":
+        text = f"{value:.3g}"
+        return text + (f" (±{100.0 * (math.exp(error) - 1.0):.0f} %)" if error else "")
+    return f"{value:.3g}" + (f" ± {error:.2g}" if error else "")
+
+
+def markdown(result):
+    """The study as a Markdown table: one row per quantity and thickness, one column per R,
+    then the extrapolation to l0/R = 0 and the fit's chi2/dof (a rate's uncertainty as a
+    percentage: its error in ln). Quantities without a value at any radius are left out."""
+    symbols = {name: symbol for name, symbol, _ in THICKNESS_QUANTITIES + CAMPAIGN_QUANTITIES}
+    radii = result["radii"]
+    lines = ["| quantity | ΔR/R | " + " | ".join(f"R = {r:g}" for r in radii)
+             + " | extrapolated (l0/R → 0) | χ²/dof |",
+             "|---|---|" + "---|" * len(radii) + "---|---|"]
+    for s in result["series"]:
+        if not s["R"]:
+            continue  # no value at any radius
+        at = {r: (v, e) for r, v, e in zip(s["R"], s["value"], s["error"])}
+        cells = [_format(*at[r], s["scale"]) if r in at else "—" for r in radii]
+        fit = s["fit"]
+        if fit is None:
+            extrapolated, chi2 = "—", "—"
+        elif s["scale"] == "log":
+            extrapolated = _format(fit["extrapolated"], fit["intercept_error"], "log")
+        else:
+            extrapolated = _format(fit["extrapolated"], fit["intercept_error"], "linear")
+        if fit is not None:
+            chi2 = f"{fit['chi2'] / fit['dof']:.2g}" if fit["dof"] > 0 else "(2 radii)"
+        thickness = "all" if s["thickness"] is None else f"{s['thickness']:g}"
+        lines.append(f"| {symbols[s['quantity']]} | {thickness} | " + " | ".join(cells)
+                     + f" | {extrapolated} | {chi2} |")
+    return "\n".join(lines) + "\n"
+
+
 def draw(result):
     """The figure: one panel per quantity against l0/R, one colour per thickness, the fitted
     line from the largest 1/R to 0 (the extrapolation) dashed."""
@@ -360,6 +406,8 @@ def main(argv=None):
         print(f"ringfrag: finite size: {why}", file=sys.stderr)
         return 2
     write_tables(result, args.out)
+    _write_atomically(os.path.join(args.out, "finite_size.md"),
+                      lambda f: f.write(markdown(result)))
     try:
         from ringfrag.draw import save_figure
         fig = draw(result)

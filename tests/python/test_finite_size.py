@@ -124,6 +124,14 @@ class FiniteSizeTest(unittest.TestCase):
         self.assertLess(abs(fit["extrapolated"] - 1.5), 3.0 * fit["intercept_error"])
         self.assertGreater(fit["chi2"], 0.0)
 
+    def test_a_tau_at_the_bound_of_its_fit_is_no_value(self):
+        # tau = 3.999 is the upper end of the fit's search interval (common/src/fits.cpp)
+        a = _write_campaign(self.root, "a", 30.0, [0.15], tau_inf=3.999, tau_a=0.0)
+        b = _write_campaign(self.root, "b", 60.0, [0.15], tau_inf=2.0, tau_a=0.0)
+        tau = _series(finite_size.study([a, b]), "tau_planar", 0.15)
+        self.assertEqual(tau["R"], [60.0])
+        self.assertIsNone(tau["fit"])
+
     def test_only_shared_thicknesses_are_compared(self):
         a = _write_campaign(self.root, "a", 30.0, [0.05, 0.15])
         b = _write_campaign(self.root, "b", 120.0, [0.05, 0.1])
@@ -158,6 +166,10 @@ class FiniteSizeTest(unittest.TestCase):
             rows = f.read().splitlines()
         self.assertTrue(rows[0].startswith("quantity,thickness,R,value,error"))
         self.assertTrue(any(r.startswith("tau_planar,0.05,30.0,") for r in rows))
+        with open(os.path.join(out, "finite_size.md"), encoding="utf-8") as f:
+            table = f.read()
+        self.assertIn("| R = 30 | R = 60 | R = 120 |", table)
+        self.assertIn("| $\\tau$ (planar) | 0.05 | 1.9 ± 0.05 | 1.7 ± 0.05 | 1.6 ± 0.05 | 1.5 ± ", table)
         if have_plot:
             self.assertTrue(os.path.isfile(os.path.join(out, "plots", "finite_size.png")))
         self.assertEqual(finite_size.main(["--out", out, dirs[0]]), 2)
