@@ -27,7 +27,8 @@ apart is known to about ln r/√12 in ln ε̇, the standard deviation of a unifo
 bracket); an exponent's is the error its campaign reports. μ of a thickness is the
 inverse-variance mean of the per-point Weibull shapes of the segmentation range (points between
 ε̇_c and ε̇_sc whose fit has at least ``MIN_SPANNING`` spanning masses; all points with such a
-fit when the thickness has no ε̇_sc).
+fit when the thickness has no ε̇_sc), reported with the spread (standard deviation) of those
+shapes: a robust shape has a spread comparable to the shapes' errors.
 
 Writes ``DIR/finite_size.json`` (every value and fit), ``DIR/finite_size.csv`` (one row per
 quantity, thickness and R), ``DIR/finite_size.md`` (the same as a Markdown table, for the docs)
@@ -100,10 +101,12 @@ def _fit_of(fit):
 
 
 def _weibull_mu(entry):
-    """Inverse-variance mean of the segmentation range's per-point Weibull shapes."""
+    """Inverse-variance mean of the segmentation range's per-point Weibull shapes, its error,
+    and the spread (standard deviation) of those shapes and their count: (mean, error, spread,
+    n), or None."""
     low = entry.get("rate_c") if _finite(entry.get("rate_c")) else -math.inf
     high = entry.get("rate_sc") if _finite(entry.get("rate_sc")) else math.inf
-    weights = values = 0.0
+    shapes = []
     for point in entry.get("points", []):
         mu = (point.get("weibull_mu") or {})
         n = (point.get("spanning_mass") or {}).get("n", 0)
@@ -111,12 +114,14 @@ def _weibull_mu(entry):
             continue
         if n < MIN_SPANNING or not low <= point["strain_rate"] <= high:
             continue
-        w = 1.0 / mu["error"] ** 2
-        weights += w
-        values += w * mu["value"]
-    if weights == 0.0:
+        shapes.append((mu["value"], mu["error"]))
+    if not shapes:
         return None
-    return values / weights, 1.0 / math.sqrt(weights)
+    weights = sum(1.0 / e**2 for _, e in shapes)
+    mean = sum(v / e**2 for v, e in shapes) / weights
+    plain = sum(v for v, _ in shapes) / len(shapes)
+    spread = math.sqrt(sum((v - plain) ** 2 for v, _ in shapes) / len(shapes))
+    return mean, 1.0 / math.sqrt(weights), spread, len(shapes)
 
 
 def thickness_quantities(entry):
@@ -128,7 +133,9 @@ def thickness_quantities(entry):
             TAU_SEARCH[0] + 1e-6 < out["tau_planar"][0] < TAU_SEARCH[1] - 1e-6):
         out["tau_planar"] = None  # the fit ran to its bound
     out["alpha"] = _fit_of(entry.get("alpha"))
-    out["weibull_mu"] = _weibull_mu(entry)
+    mu = _weibull_mu(entry)
+    out["weibull_mu"] = mu[:2] if mu else None
+    out["weibull_mu_points"] = {"spread": mu[2], "rates": mu[3]} if mu else None
     return out
 
 
@@ -235,7 +242,11 @@ def study(campaign_dirs):
         for t in shared:
             points = [(r, q[name][0], q[name][1]) for r, q in by_thickness[t].items()
                       if q[name] is not None]
-            series.append(_series(name, scale, t, points))
+            entry = _series(name, scale, t, points)
+            if name == "weibull_mu":  # the spread of the per-rate shapes behind each mean
+                at = by_thickness[t]
+                entry["points"] = [at[r]["weibull_mu_points"] for r in entry["R"]]
+            series.append(entry)
     for name, _, scale in CAMPAIGN_QUANTITIES:
         points = []
         for _, radius, summary in campaigns:
@@ -327,6 +338,9 @@ def markdown(result):
             continue  # no value at any radius
         at = {r: (v, e) for r, v, e in zip(s["R"], s["value"], s["error"])}
         cells = [_format(*at[r], s["scale"]) if r in at else "—" for r in radii]
+        for k, detail in enumerate(s.get("points") or []):
+            cells[radii.index(s["R"][k])] += (f" (spread {detail['spread']:.2g}, "
+                                              f"{detail['rates']} rates)")
         fit = s["fit"]
         if fit is None:
             extrapolated, chi2 = "—", "—"

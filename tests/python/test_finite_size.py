@@ -109,6 +109,8 @@ class FiniteSizeTest(unittest.TestCase):
         mu = _series(result, "weibull_mu", 0.1)
         self.assertAlmostEqual(mu["value"][0], (w1 * 3.0 + w2 * 3.4) / (w1 + w2), places=12)
         self.assertAlmostEqual(mu["error"][0], 1.0 / math.sqrt(w1 + w2), places=12)
+        self.assertEqual(mu["points"][0]["rates"], 2)
+        self.assertAlmostEqual(mu["points"][0]["spread"], 0.2, places=12)  # of 3.0 and 3.4
         # a quantity without a value at any radius has no points and no fit
         self.assertEqual(_series(result, "rate_f", 0.1)["R"], [])
         self.assertIsNone(_series(result, "nu_direct", None)["fit"])
