@@ -75,42 +75,42 @@ class StudyError(Exception):
 # --- reading ------------------------------------------------------------------------------------
 
 
-def _finite(v):
+def is_finite_number(v):
     return isinstance(v, (int, float)) and math.isfinite(v)
 
 
-def _rate_of(entry, name):
+def rate_with_ln_error(entry, name):
     """(value, error of ln value) of a characteristic rate, or None when it has none."""
     value = entry.get(name)
-    if not _finite(value) or value <= 0.0:
+    if not is_finite_number(value) or value <= 0.0:
         return None
     se = (entry.get(f"{name}_uncertainty") or {}).get("standard_error")
     ratio = (entry.get(f"{name}_bracket") or {}).get("ratio")
-    var = (se / value) ** 2 if _finite(se) else 0.0
-    if _finite(ratio) and ratio > 1.0:
+    var = (se / value) ** 2 if is_finite_number(se) else 0.0
+    if is_finite_number(ratio) and ratio > 1.0:
         var += math.log(ratio) ** 2 / 12.0
     return value, math.sqrt(var)
 
 
 def _fit_of(fit):
     """(value, error) of a {"value", "error"} fit, or None without a finite value and error."""
-    if not isinstance(fit, dict) or not _finite(fit.get("value")):
+    if not isinstance(fit, dict) or not is_finite_number(fit.get("value")):
         return None
     error = fit.get("error")
-    return fit["value"], (error if _finite(error) and error > 0.0 else None)
+    return fit["value"], (error if is_finite_number(error) and error > 0.0 else None)
 
 
-def _weibull_mu(entry):
+def segmentation_weibull_shape(entry):
     """Inverse-variance mean of the segmentation range's per-point Weibull shapes, its error,
     and the spread (standard deviation) of those shapes and their count: (mean, error, spread,
     n), or None."""
-    low = entry.get("rate_c") if _finite(entry.get("rate_c")) else -math.inf
-    high = entry.get("rate_sc") if _finite(entry.get("rate_sc")) else math.inf
+    low = entry.get("rate_c") if is_finite_number(entry.get("rate_c")) else -math.inf
+    high = entry.get("rate_sc") if is_finite_number(entry.get("rate_sc")) else math.inf
     shapes = []
     for point in entry.get("points", []):
         mu = (point.get("weibull_mu") or {})
         n = (point.get("spanning_mass") or {}).get("n", 0)
-        if not (_finite(mu.get("value")) and _finite(mu.get("error")) and mu["error"] > 0.0):
+        if not (is_finite_number(mu.get("value")) and is_finite_number(mu.get("error")) and mu["error"] > 0.0):
             continue
         if n < MIN_SPANNING or not low <= point["strain_rate"] <= high:
             continue
@@ -127,13 +127,13 @@ def _weibull_mu(entry):
 def thickness_quantities(entry):
     """{name: (value, error) or None} of one entry of summary.json's per_thickness. A rate's
     error is that of its natural logarithm; a τ at the bound of its fit is None."""
-    out = {name: _rate_of(entry, name) for name in ("rate_c", "rate_sc", "rate_f", "rate_s")}
+    out = {name: rate_with_ln_error(entry, name) for name in ("rate_c", "rate_sc", "rate_f", "rate_s")}
     out["tau_planar"] = _fit_of(entry.get("tau_planar"))
     if out["tau_planar"] is not None and not (
             TAU_SEARCH[0] + 1e-6 < out["tau_planar"][0] < TAU_SEARCH[1] - 1e-6):
         out["tau_planar"] = None  # the fit ran to its bound
     out["alpha"] = _fit_of(entry.get("alpha"))
-    mu = _weibull_mu(entry)
+    mu = segmentation_weibull_shape(entry)
     out["weibull_mu"] = mu[:2] if mu else None
     out["weibull_mu_points"] = {"spread": mu[2], "rates": mu[3]} if mu else None
     return out
@@ -154,7 +154,7 @@ def read_campaign_summary(path):
             summary = json.load(f)
     except (OSError, ValueError, KeyError) as why:
         raise StudyError(f"{path}: cannot read the campaign ({why})") from None
-    if not _finite(radius) or radius <= 0.0:
+    if not is_finite_number(radius) or radius <= 0.0:
         raise StudyError(f"{path}: ring.R is not a positive number")
     return float(radius), summary
 
