@@ -302,22 +302,25 @@ def nu_collapse(c):
 
 
 def spanning_above_threshold(c):
-    """Rule: at the first sampled rate above ε̇_c of every ring, at least 80 % of the fragments
-    are spanning segments (mean number fraction over the realisations; partly: at some)."""
+    """Rule: at the first sampled rate above ε̇_c of every ring at which every realisation broke
+    (an intact ring would count as one spanning piece), at least 80 % of the fragments are
+    spanning segments (mean number fraction over the realisations, within 2 standard errors;
+    partly: at some rings)."""
     shares = []
     for e in c.rings():
         if not is_finite_number(e.get("rate_c")):
             continue
         rows = [r for r in c.rows_at(e["thickness"])
-                if float(r["strain_rate"]) > e["rate_c"] and _number(r, "number_fraction_spanning")
-                is not None]
+                if float(r["strain_rate"]) > e["rate_c"]
+                and (_number(r, "fraction_broken") or 0.0) >= 1.0
+                and _number(r, "number_fraction_spanning") is not None]
         if rows:
             r = rows[0]
             shares.append((e["thickness"], float(r["strain_rate"]),
                            _number(r, "number_fraction_spanning"),
                            _number(r, "number_fraction_spanning_se") or 0.0))
     if not shares:
-        return _check("undecided", "no ring with a sampled rate above ε̇_c")
+        return _check("undecided", "no ring with a sampled rate above ε̇_c where all broke")
     ok = [s >= NEARLY_ALL_SPANNING - 2.0 * se for _, _, s, se in shares]
     verdict = "reproduced" if all(ok) else "partly" if any(ok) else "not reproduced"
     measured = "; ".join(f"ΔR/R = {t:g} at {r:g}: {100 * s:.0f} %" for t, r, s, _ in shares)

@@ -13,7 +13,7 @@ import unittest
 from ringfrag import reproduction
 from ringfrag.finite_size import StudyError
 
-POINT_COLUMNS = ["thickness", "strain_rate", "number_fraction_spanning",
+POINT_COLUMNS = ["thickness", "strain_rate", "fraction_broken", "number_fraction_spanning",
                  "number_fraction_spanning_se", "S", "S_se"]
 
 
@@ -59,9 +59,12 @@ def _campaign(root, name, entries, nu, rows):
 def _rows(thicknesses, spanning, s_top):
     rows = []
     for t in thicknesses:
-        rows.append([t, 0.001, 1.0, 0.0, 1.0, 0.0])
-        rows.append([t, 0.002, spanning, 0.01, 0.99, 0.001])
-        rows.append([t, 5.0, 0.0, 0.0, s_top, 0.005])
+        rows.append([t, 0.001, 0.0, 1.0, 0.0, 1.0, 0.0])
+        # half the rings intact just above the threshold: not the rate that counts (its share
+        # would turn either verdict)
+        rows.append([t, 0.0016, 0.5, 0.1 if spanning > 0.5 else 1.0, 0.0, 1.0, 0.0])
+        rows.append([t, 0.002, 1.0, spanning, 0.01, 0.99, 0.001])
+        rows.append([t, 5.0, 1.0, 0.0, 0.0, s_top, 0.005])
     return rows
 
 
