@@ -16,7 +16,10 @@ value and its uncertainty at each R and fits
 * ``ln X(R) = ln X_inf + a l0/R`` (the characteristic rates, which span decades),
 
 by weighted least squares with the stated uncertainties: the leading correction of a lattice
-of cell size l0 in a body ΔR = (ΔR/R) R cells thick. With three or more radii the fit has
+of cell size l0 in a body ΔR = (ΔR/R) R cells thick. For the rates also the exponent β of
+X ∝ R^β (ln X against ln R): a rate set by the ring (its breathing, its thickness) has β ≈ 0 in
+the normalised units ε̇R/v_e, a rate set by the cell scale (a fixed ε̇ l0/v_e) has β ≈ 1, and
+then the 1/R extrapolation is not a limit but a symptom. With three or more radii the fit has
 residual degrees of freedom and its χ² is reported (a large χ² per degree of freedom says the
 1/R form does not describe the data); with two radii the line through both is reported as the
 trend, without a χ². Nothing is extrapolated from a single radius.
@@ -162,26 +165,26 @@ def read_campaign_summary(path):
 # --- the fit ------------------------------------------------------------------------------------
 
 
-def fit_inverse_radius(radii, values, errors):
-    """Weighted least squares of values = b + a / R. Returns a dict with intercept (b), its
-    error, slope (a), its error, chi2 and dof, or None with fewer than two distinct radii.
-    Points without an error get the mean of the others' (equal weights when none has one)."""
+def _weighted_line(xs, ys, errors):
+    """Weighted least squares of ys = b + a xs: {intercept, intercept_error, slope,
+    slope_error, chi2 (None without a residual degree of freedom), dof, weighted}, or None with
+    fewer than two distinct xs. Points without an error get the mean of the others' (equal
+    weights when none has one)."""
     known = [e for e in errors if e is not None and e > 0.0]
     fallback = sum(known) / len(known) if known else 1.0
     sigma = [e if e is not None and e > 0.0 else fallback for e in errors]
-    xs = [1.0 / r for r in radii]
     if len(set(xs)) < 2:
         return None
     w = [1.0 / s**2 for s in sigma]
     sw = sum(w)
     sx = sum(wi * x for wi, x in zip(w, xs))
-    sy = sum(wi * y for wi, y in zip(w, values))
+    sy = sum(wi * y for wi, y in zip(w, ys))
     sxx = sum(wi * x * x for wi, x in zip(w, xs))
-    sxy = sum(wi * x * y for wi, x, y in zip(w, xs, values))
+    sxy = sum(wi * x * y for wi, x, y in zip(w, xs, ys))
     det = sw * sxx - sx * sx
     slope = (sw * sxy - sx * sy) / det
     intercept = (sxx * sy - sx * sxy) / det
-    chi2 = sum(wi * (y - intercept - slope * x) ** 2 for wi, x, y in zip(w, xs, values))
+    chi2 = sum(wi * (y - intercept - slope * x) ** 2 for wi, x, y in zip(w, xs, ys))
     dof = len(xs) - 2
     return {
         "intercept": intercept,
@@ -192,6 +195,21 @@ def fit_inverse_radius(radii, values, errors):
         "dof": dof,
         "weighted": bool(known),
     }
+
+
+def fit_inverse_radius(radii, values, errors):
+    """Weighted least squares of values = b + a / R (see _weighted_line), or None with fewer
+    than two distinct radii."""
+    return _weighted_line([1.0 / r for r in radii], values, errors)
+
+
+def radius_exponent(radii, values, ln_errors):
+    """The exponent β of X ∝ R^β: weighted least squares of ln X against ln R, (β, its error),
+    or None with fewer than two distinct radii. A quantity set by the cell scale l0 rather than
+    by the ring has β = 1 in units of v_e/R (ε̇ R/v_e = (ε̇ l0/v_e) R/l0); one set by the ring,
+    β = 0."""
+    fit = _weighted_line([math.log(r) for r in radii], [math.log(v) for v in values], ln_errors)
+    return None if fit is None else (fit["slope"], fit["slope_error"])
 
 
 def _series(name, scale, thickness, points):
@@ -213,6 +231,8 @@ def _series(name, scale, thickness, points):
             if fit:
                 fit["extrapolated"] = math.exp(fit["intercept"])
                 fit["extrapolated_factor"] = math.exp(fit["intercept_error"])
+                fit["radius_exponent"], fit["radius_exponent_error"] = radius_exponent(
+                    entry["R"], entry["value"], entry["error"])
         else:
             fit = fit_inverse_radius(entry["R"], entry["value"], entry["error"])
             if fit:
@@ -326,13 +346,13 @@ def _format(value, error, scale):
 
 def markdown(result):
     """The study as a Markdown table: one row per quantity and thickness, one column per R,
-    then the extrapolation to l0/R = 0 and the fit's chi2/dof (a rate's uncertainty as a
-    percentage: its error in ln). Quantities without a value at any radius are left out."""
+    then the extrapolation to l0/R = 0, the fit's chi2/dof and, for the rates, the exponent β of
+    X ∝ R^β (a rate's uncertainty as a percentage: its error in ln). Quantities without a value at any radius are left out."""
     symbols = {name: symbol for name, symbol, _ in THICKNESS_QUANTITIES + CAMPAIGN_QUANTITIES}
     radii = result["radii"]
     lines = ["| quantity | ΔR/R | " + " | ".join(f"R = {r:g}" for r in radii)
-             + " | extrapolated (l0/R → 0) | χ²/dof |",
-             "|---|---|" + "---|" * len(radii) + "---|---|"]
+             + " | extrapolated (l0/R → 0) | χ²/dof | β of X ∝ R^β |",
+             "|---|---|" + "---|" * len(radii) + "---|---|---|"]
     for s in result["series"]:
         if not s["R"]:
             continue  # no value at any radius
@@ -350,9 +370,11 @@ def markdown(result):
             extrapolated = _format(fit["extrapolated"], fit["intercept_error"], "linear")
         if fit is not None:
             chi2 = f"{fit['chi2'] / fit['dof']:.2g}" if fit["dof"] > 0 else "(2 radii)"
+        beta = (f"{fit['radius_exponent']:+.2f} ± {fit['radius_exponent_error']:.2f}"
+                if fit and "radius_exponent" in fit else "—")
         thickness = "all" if s["thickness"] is None else f"{s['thickness']:g}"
         lines.append(f"| {symbols[s['quantity']]} | {thickness} | " + " | ".join(cells)
-                     + f" | {extrapolated} | {chi2} |")
+                     + f" | {extrapolated} | {chi2} | {beta} |")
     return "\n".join(lines) + "\n"
 
 

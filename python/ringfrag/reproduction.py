@@ -323,7 +323,7 @@ def spanning_above_threshold(c):
         return _check("undecided", "no ring with a sampled rate above ε̇_c where all broke")
     ok = [s >= NEARLY_ALL_SPANNING - 2.0 * se for _, _, s, se in shares]
     verdict = "reproduced" if all(ok) else "partly" if any(ok) else "not reproduced"
-    measured = "; ".join(f"ΔR/R = {t:g} at {r:g}: {100 * s:.0f} %" for t, r, s, _ in shares)
+    measured = "; ".join(f"ΔR/R = {t:g} at {r:.3g}: {100 * s:.0f} %" for t, r, s, _ in shares)
     return _check(verdict, measured, ", ".join(f"±{100 * se:.0f} %" for *_, se in shares))
 
 

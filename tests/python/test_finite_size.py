@@ -89,6 +89,13 @@ class FiniteSizeTest(unittest.TestCase):
         rate_c = _series(result, "rate_c", 0.4)
         self.assertAlmostEqual(rate_c["fit"]["extrapolated"], 0.002, places=12)
         self.assertAlmostEqual(rate_c["fit"]["slope"], -6.0, places=8)
+        # the exponent of rate_c in R: ln(rate_c) - ln(0.002) = -6/R is no power law; checked
+        # against the least-squares slope of ln(rate) on ln(R) by hand
+        xs = [math.log(r) for r in (30.0, 60.0, 120.0)]
+        ys = [math.log(0.002) - 6.0 / r for r in (30.0, 60.0, 120.0)]
+        mx, my = sum(xs) / 3, sum(ys) / 3
+        beta = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+        self.assertAlmostEqual(rate_c["fit"]["radius_exponent"], beta, places=10)
         nu = _series(result, "nu_collapse", None)
         self.assertAlmostEqual(nu["fit"]["extrapolated"], 0.3, places=10)
 
@@ -125,6 +132,12 @@ class FiniteSizeTest(unittest.TestCase):
         fit = tau["fit"]
         self.assertLess(abs(fit["extrapolated"] - 1.5), 3.0 * fit["intercept_error"])
         self.assertGreater(fit["chi2"], 0.0)
+
+    def test_a_rate_proportional_to_r_has_exponent_one(self):
+        # a rate fixed in units of l0 (a constant raw rate) doubles with R in units of v_e/R
+        self.assertAlmostEqual(finite_size.radius_exponent([30.0, 60.0, 120.0],
+                                                           [1.0, 2.0, 4.0], [0.1, 0.1, 0.1])[0],
+                               1.0, places=12)
 
     def test_a_tau_at_the_bound_of_its_fit_is_no_value(self):
         # tau = 3.999 is the upper end of the fit's search interval (common/src/fits.cpp)
@@ -172,6 +185,7 @@ class FiniteSizeTest(unittest.TestCase):
             table = f.read()
         self.assertIn("| R = 30 | R = 60 | R = 120 |", table)
         self.assertIn("| $\\tau$ (planar) | 0.05 | 1.9 ± 0.05 | 1.7 ± 0.05 | 1.6 ± 0.05 | 1.5 ± ", table)
+        self.assertIn("β of X ∝ R^β", table)
         if have_plot:
             self.assertTrue(os.path.isfile(os.path.join(out, "plots", "finite_size.png")))
         self.assertEqual(finite_size.main(["--out", out, dirs[0]]), 2)
