@@ -385,7 +385,7 @@ def draw(result):
 
     plt = figures._plt()
     panels = [q for q in THICKNESS_QUANTITIES] + [("nu", r"$\nu$", "linear")]
-    fig, axes = figures._grid(plt, len(panels))
+    fig, axes = figures._grid(plt, len(panels), height_per_row=2.6)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     x_max = 1.15 / min(result["radii"])
     for ax, (name, symbol, scale) in zip(axes, panels):
@@ -425,6 +425,7 @@ def draw(result):
             ax.legend(title=None if name == "nu" else figures.THICKNESS_LABEL, fontsize=6)
     for ax in axes[len(panels):]:
         ax.set_visible(False)
+    fig.tight_layout()
     return fig
 
 
