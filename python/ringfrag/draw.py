@@ -13,13 +13,13 @@ or figure name, 3 matplotlib or numpy is not installed (the line printed says so
 """
 
 import argparse
-import errno
 import os
 import sys
 
 try:
     from ringfrag import comparison_figures
     from ringfrag import figures as campaign_figures
+    from ringfrag.files import write_atomically
     from ringfrag.reader import read_campaign
 except ImportError as missing:  # python3-numpy comes with python3-matplotlib: say which is missing
     if __name__ == "__main__":
@@ -40,25 +40,10 @@ def save_figure(fig, directory, name, formats):
     paths = []
     for fmt in formats:
         path = os.path.join(directory, f"{name}.{fmt}")
-        # Named by the process: two analyses of one campaign at once (a sweep's end and an
-        # `analyze`) must not rename each other's half-written files.
-        temporary = f"{path}.{os.getpid()}.tmp"
-        try:
-            with open(temporary, "wb") as f:
-                # The test hook of every ringfrag writer (docs/output.md): this file fails as on
-                # a full disk.
-                fail = os.environ.get("RINGFRAG_FAIL_WRITE")
-                if fail and fail in path:
-                    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), path)
-                # No creation date in a PDF: the same data give the same file.
-                metadata = {"CreationDate": None} if fmt == "pdf" else None
-                fig.savefig(f, format=fmt, metadata=metadata)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(temporary, path)
-        finally:
-            if os.path.exists(temporary):
-                os.remove(temporary)
+        # No creation date in a PDF: the same data give the same file.
+        metadata = {"CreationDate": None} if fmt == "pdf" else None
+        write_atomically(path, lambda f, fmt=fmt, metadata=metadata: fig.savefig(
+            f, format=fmt, metadata=metadata), binary=True)
         paths.append(path)
     return paths
 

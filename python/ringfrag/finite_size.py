@@ -47,6 +47,8 @@ import os
 import sys
 import tomllib
 
+from ringfrag.files import write_atomically
+
 #: The interval the τ fit searches (common/src/fits.cpp, kTauLow and kTauHigh): a τ this close
 #: to an end is the bound, not a fit, and is left out of the extrapolation.
 TAU_SEARCH = (1e-3, 4.0 - 1e-3)
@@ -291,23 +293,10 @@ def study(campaign_dirs):
 # --- writing ------------------------------------------------------------------------------------
 
 
-def _write_atomically(path, write):
-    temporary = f"{path}.{os.getpid()}.tmp"
-    try:
-        with open(temporary, "w", encoding="utf-8", newline="") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-
-
 def write_tables(result, out):
     """finite_size.json and finite_size.csv in out."""
     os.makedirs(out, exist_ok=True)
-    _write_atomically(os.path.join(out, "finite_size.json"),
+    write_atomically(os.path.join(out, "finite_size.json"),
                       lambda f: json.dump(result, f, indent=1, sort_keys=True))
 
     def rows(f):
@@ -332,7 +321,7 @@ def write_tables(result, out):
                                  "" if fit.get("chi2") is None else fit["chi2"],
                                  fit.get("dof", "")])
 
-    _write_atomically(os.path.join(out, "finite_size.csv"), rows)
+    write_atomically(os.path.join(out, "finite_size.csv"), rows)
 
 
 def _format(value, error, scale):
@@ -443,7 +432,7 @@ def main(argv=None):
         print(f"ringfrag: finite size: {why}", file=sys.stderr)
         return 2
     write_tables(result, args.out)
-    _write_atomically(os.path.join(args.out, "finite_size.md"),
+    write_atomically(os.path.join(args.out, "finite_size.md"),
                       lambda f: f.write(markdown(result)))
     try:
         from ringfrag.draw import save_figure

@@ -27,6 +27,7 @@ import math
 import os
 import sys
 
+from ringfrag.files import write_atomically
 from ringfrag.finite_size import (
     TAU_SEARCH,
     StudyError,
@@ -415,10 +416,7 @@ def main(argv=None):
         os.makedirs(args.out, exist_ok=True)
         for name, content in (("reproduction.md", text),
                               ("reproduction.json", json.dumps(result, indent=1))):
-            path = os.path.join(args.out, name)
-            with open(f"{path}.{os.getpid()}.tmp", "w", encoding="utf-8") as f:
-                f.write(content)
-            os.replace(f"{path}.{os.getpid()}.tmp", path)
+            write_atomically(os.path.join(args.out, name), lambda f, c=content: f.write(c))
     return 0
 
 
