@@ -4,7 +4,9 @@
 ``read_run(dir)`` reads the files of one run (``ringfrag dem``, ``fem`` or ``run``),
 ``read_campaign(dir)`` those of a campaign (``ringfrag sweep`` / ``analyze``). The figures of a
 campaign and of a comparison are drawn by :mod:`ringfrag.figures` and
-:mod:`ringfrag.comparison_figures` (matplotlib) and written by :mod:`ringfrag.draw`.
+:mod:`ringfrag.comparison_figures` (matplotlib) and written by :mod:`ringfrag.draw`. Campaigns
+at several radii are set side by side by :mod:`ringfrag.finite_size`, and the reference study's
+claims checked against campaigns by :mod:`ringfrag.reproduction` (docs/reproduction.md).
 """
 
 from ringfrag.reader import (
