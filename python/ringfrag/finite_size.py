@@ -272,6 +272,10 @@ def study(campaign_dirs):
     for name, _, scale in CAMPAIGN_QUANTITIES:
         points = []
         for _, radius, summary in campaigns:
+            # ν rests on the shattering rates: a campaign with ε̇_s at fewer than two
+            # thicknesses (no direct fit) has a collapse of curves that never shatter
+            if _fit_of(summary.get("nu_direct")) is None:
+                continue
             fit = _fit_of(summary.get(name))
             if fit is not None:
                 points.append((radius, fit[0], fit[1]))

@@ -44,7 +44,8 @@ def _thickness_entry(thickness, radius, *, tau_inf=1.5, tau_a=12.0, rate_c_inf=0
     }
 
 
-def _write_campaign(root, name, radius, thicknesses, nu=(0.3, 0.02), **kw):
+def _write_campaign(root, name, radius, thicknesses, nu=(0.3, 0.02), nu_direct=(0.35, 0.03),
+                    **kw):
     path = os.path.join(root, name)
     os.makedirs(path)
     with open(os.path.join(path, "sweep.toml"), "w", encoding="utf-8") as f:
@@ -54,7 +55,8 @@ def _write_campaign(root, name, radius, thicknesses, nu=(0.3, 0.02), **kw):
         "thicknesses": thicknesses,
         "refinement": {"enabled": True},
         "nu_collapse": {"value": nu[0] + 3.0 / radius, "error": nu[1]},
-        "nu_direct": {"value": None, "error": None},
+        "nu_direct": ({"value": nu_direct[0], "error": nu_direct[1]} if nu_direct
+                      else {"value": None, "error": None}),
         "per_thickness": [_thickness_entry(t, radius, **kw) for t in thicknesses],
         "provenance": {"commit": "test"},
     }
@@ -120,7 +122,15 @@ class FiniteSizeTest(unittest.TestCase):
         self.assertAlmostEqual(mu["points"][0]["spread"], 0.2, places=12)  # of 3.0 and 3.4
         # a quantity without a value at any radius has no points and no fit
         self.assertEqual(_series(result, "rate_f", 0.1)["R"], [])
-        self.assertIsNone(_series(result, "nu_direct", None)["fit"])
+
+    def test_nu_is_taken_only_from_campaigns_whose_rings_shatter(self):
+        # no direct fit of eps_s (fewer than two thicknesses shatter): its collapse is left out
+        a = _write_campaign(self.root, "a", 30.0, [0.1])
+        b = _write_campaign(self.root, "b", 60.0, [0.1], nu_direct=None)
+        result = finite_size.study([a, b])
+        self.assertEqual(_series(result, "nu_collapse", None)["R"], [30.0])
+        self.assertEqual(_series(result, "nu_direct", None)["R"], [30.0])
+        self.assertIsNone(_series(result, "nu_collapse", None)["fit"])
 
     def test_noisy_data_extrapolate_within_their_uncertainty(self):
         # tau = 1.5 + 12/R, shifted by +-1 sigma (sigma 0.05): the intercept's error bounds it
