@@ -53,6 +53,11 @@ from ringfrag.files import write_atomically
 #: to an end is the bound, not a fit, and is left out of the extrapolation.
 TAU_SEARCH = (1e-3, 4.0 - 1e-3)
 
+
+def tau_at_bound(tau):
+    """Whether a fitted τ is an end of the search interval (as near_tau_bound in fits.cpp)."""
+    return not TAU_SEARCH[0] + 1e-6 < tau < TAU_SEARCH[1] - 1e-6
+
 #: Fewest spanning masses behind a per-point Weibull shape that enters μ of a thickness.
 MIN_SPANNING = 30
 
@@ -115,7 +120,8 @@ def segmentation_weibull_shape(entry):
     for point in entry.get("points", []):
         mu = (point.get("weibull_mu") or {})
         n = (point.get("spanning_mass") or {}).get("n", 0)
-        if not (is_finite_number(mu.get("value")) and is_finite_number(mu.get("error")) and mu["error"] > 0.0):
+        if not (is_finite_number(mu.get("value")) and is_finite_number(mu.get("error"))
+                and mu["error"] > 0.0):
             continue
         if n < MIN_SPANNING or not low <= point["strain_rate"] <= high:
             continue
@@ -132,10 +138,10 @@ def segmentation_weibull_shape(entry):
 def thickness_quantities(entry):
     """{name: (value, error) or None} of one entry of summary.json's per_thickness. A rate's
     error is that of its natural logarithm; a τ at the bound of its fit is None."""
-    out = {name: rate_with_ln_error(entry, name) for name in ("rate_c", "rate_sc", "rate_f", "rate_s")}
+    out = {name: rate_with_ln_error(entry, name)
+           for name in ("rate_c", "rate_sc", "rate_f", "rate_s")}
     out["tau_planar"] = _fit_of(entry.get("tau_planar"))
-    if out["tau_planar"] is not None and not (
-            TAU_SEARCH[0] + 1e-6 < out["tau_planar"][0] < TAU_SEARCH[1] - 1e-6):
+    if out["tau_planar"] is not None and tau_at_bound(out["tau_planar"][0]):
         out["tau_planar"] = None  # the fit ran to its bound
     out["alpha"] = _fit_of(entry.get("alpha"))
     mu = segmentation_weibull_shape(entry)
@@ -167,7 +173,7 @@ def read_campaign_summary(path):
 # --- the fit ------------------------------------------------------------------------------------
 
 
-def _weighted_line(xs, ys, errors):
+def weighted_line(xs, ys, errors):
     """Weighted least squares of ys = b + a xs: {intercept, intercept_error, slope,
     slope_error, chi2 (None without a residual degree of freedom), dof, weighted}, or None with
     fewer than two distinct xs. Points without an error get the mean of the others' (equal
@@ -200,9 +206,9 @@ def _weighted_line(xs, ys, errors):
 
 
 def fit_inverse_radius(radii, values, errors):
-    """Weighted least squares of values = b + a / R (see _weighted_line), or None with fewer
+    """Weighted least squares of values = b + a / R (see weighted_line), or None with fewer
     than two distinct radii."""
-    return _weighted_line([1.0 / r for r in radii], values, errors)
+    return weighted_line([1.0 / r for r in radii], values, errors)
 
 
 def radius_exponent(radii, values, ln_errors):
@@ -210,7 +216,7 @@ def radius_exponent(radii, values, ln_errors):
     or None with fewer than two distinct radii. A quantity set by the cell scale l0 rather than
     by the ring has β = 1 in units of v_e/R (ε̇ R/v_e = (ε̇ l0/v_e) R/l0); one set by the ring,
     β = 0."""
-    fit = _weighted_line([math.log(r) for r in radii], [math.log(v) for v in values], ln_errors)
+    fit = weighted_line([math.log(r) for r in radii], [math.log(v) for v in values], ln_errors)
     return None if fit is None else (fit["slope"], fit["slope_error"])
 
 
@@ -340,7 +346,8 @@ def _format(value, error, scale):
 def markdown(result):
     """The study as a Markdown table: one row per quantity and thickness, one column per R,
     then the extrapolation to l0/R = 0, the fit's chi2/dof and, for the rates, the exponent β of
-    X ∝ R^β (a rate's uncertainty as a percentage: its error in ln). Quantities without a value at any radius are left out."""
+    X ∝ R^β (a rate's uncertainty as a percentage: its error in ln). Quantities without a
+    value at any radius are left out."""
     symbols = {name: symbol for name, symbol, _ in THICKNESS_QUANTITIES + CAMPAIGN_QUANTITIES}
     radii = result["radii"]
     lines = ["| quantity | ΔR/R | " + " | ".join(f"R = {r:g}" for r in radii)

@@ -29,12 +29,13 @@ import sys
 
 from ringfrag.files import write_atomically
 from ringfrag.finite_size import (
-    TAU_SEARCH,
     StudyError,
     is_finite_number,
     rate_with_ln_error,
     read_campaign_summary,
     segmentation_weibull_shape,
+    tau_at_bound,
+    weighted_line,
 )
 
 RATE_FACTOR = 1.5  #: compare.rate_factor: two rates agree within this factor
@@ -84,7 +85,7 @@ def _fmt_rate(v):
     return f"{v:.2g}"
 
 
-def _ln_rates(c, name, entries):
+def _ln_rates(name, entries):
     """[(thickness, ln rate, error of ln rate)] of the entries that have the rate."""
     out = []
     for e in entries:
@@ -95,9 +96,9 @@ def _ln_rates(c, name, entries):
 
 
 def _trend(series):
-    """'falls', 'rises' or 'flat' of [(x, y, error)] in x order: falls when every step goes
-    down and the first-to-last drop exceeds two combined errors, partly-falls when every step
-    goes down within the errors; rises and partly-rises likewise; mixed otherwise."""
+    """The trend of [(x, y, error)] in x order: 'falls' when every step goes down and the
+    first-to-last drop exceeds two combined errors, 'falls within errors' when every step goes
+    down but not by that much; 'rises' and 'rises within errors' likewise; 'mixed' otherwise."""
     steps = [b[1] - a[1] for a, b in zip(series, series[1:])]
     total = series[-1][1] - series[0][1]
     error = math.hypot(series[0][2], series[-1][2])
@@ -114,7 +115,7 @@ def _trend(series):
 def threshold_flat(c):
     """Rule: the largest and smallest ε̇_c over the thicknesses differ by at most
     compare.rate_factor (1.5), or by at most two combined errors of their ln."""
-    rates = _ln_rates(c, "rate_c", c.entries)
+    rates = _ln_rates("rate_c", c.entries)
     if len(rates) < 2:
         return _check("undecided", "ε̇_c at fewer than two thicknesses")
     hi, lo = max(rates, key=lambda r: r[1]), min(rates, key=lambda r: r[1])
@@ -127,8 +128,8 @@ def threshold_flat(c):
                   f"±{100 * (math.exp(error) - 1):.0f} % on the ratio")
 
 
-def _falls_with_thickness(c, name, entries):
-    rates = _ln_rates(c, name, entries)
+def _falls_with_thickness(name, entries):
+    rates = _ln_rates(name, entries)
     if len(rates) < 2:
         return _check("undecided", f"{name} at fewer than two thicknesses")
     trend = _trend(rates)
@@ -143,12 +144,12 @@ def _falls_with_thickness(c, name, entries):
 def crossover_start_falls(c):
     """Rule: ε̇_sc falls at every step to a thicker ring, and from the thinnest to the thickest
     ring by more than two combined errors (partly: every step falls, within the errors)."""
-    return _falls_with_thickness(c, "rate_sc", c.rings())
+    return _falls_with_thickness("rate_sc", c.rings())
 
 
 def crossover_end_falls(c):
     """Rule: as for ε̇_sc, with ε̇_f (the rings where spanning pieces end inside the grid)."""
-    return _falls_with_thickness(c, "rate_f", c.rings())
+    return _falls_with_thickness("rate_f", c.rings())
 
 
 def _width(c, upper, lower):
@@ -170,10 +171,8 @@ def critical_thickness(c):
         return _check("undecided", "ε̇_sc/ε̇_c at fewer than two ring thicknesses")
     trend = _trend(widths)
     xs, ys = [w[0] for w in widths], [w[1] for w in widths]
-    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-    sxx = sum((x - mx) ** 2 for x in xs)
-    slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
-    critical = mx - my / slope if slope < 0 else None
+    line = weighted_line(xs, ys, [None] * len(xs))  # unweighted: a trend, not a fit with errors
+    critical = -line["intercept"] / line["slope"] if line["slope"] < 0 else None
     measured = ("W = " + ", ".join(f"{math.exp(y):.3g}" for y in ys)
                 + f" at ΔR/R = {', '.join(f'{x:g}' for x in xs)} ({trend})")
     if critical is not None and 0.0 < critical <= 1.0:
@@ -255,15 +254,12 @@ def tau_plateau(c):
         pts = [(math.log(p["strain_rate"]), p["tau"]) for p in e.get("points", [])
                if is_finite_number(p.get("tau")) and not p.get("tau_at_bound")
                and p["strain_rate"] >= start]
-        slope = None
-        if len(pts) >= 3:
-            mx = sum(x for x, _ in pts) / len(pts)
-            my = sum(y for _, y in pts) / len(pts)
-            sxx = sum((x - mx) ** 2 for x, _ in pts)
-            slope = sum((x - mx) * (y - my) for x, y in pts) / sxx if sxx > 0 else None
+        line = (weighted_line([x for x, _ in pts], [y for _, y in pts], [None] * len(pts))
+                if len(pts) >= 3 else None)
+        slope = line["slope"] if line else None
         if tau is None and slope is None:
             continue
-        at_bound = tau is not None and not TAU_SEARCH[0] + 1e-6 < tau < TAU_SEARCH[1] - 1e-6
+        at_bound = tau is not None and tau_at_bound(tau)
         error = tp.get("error") if is_finite_number(tp.get("error")) else 0.0
         if tau is not None and not at_bound:
             ok_plateau.append(abs(tau - PLANAR_TAU) <= TAU_TOLERANCE + 2.0 * error)

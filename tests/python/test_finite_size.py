@@ -194,7 +194,8 @@ class FiniteSizeTest(unittest.TestCase):
         with open(os.path.join(out, "finite_size.md"), encoding="utf-8") as f:
             table = f.read()
         self.assertIn("| R = 30 | R = 60 | R = 120 |", table)
-        self.assertIn("| $\\tau$ (planar) | 0.05 | 1.9 ± 0.05 | 1.7 ± 0.05 | 1.6 ± 0.05 | 1.5 ± ", table)
+        self.assertIn("| $\\tau$ (planar) | 0.05 | 1.9 ± 0.05 | 1.7 ± 0.05 | 1.6 ± 0.05 "
+                      "| 1.5 ± ", table)
         self.assertIn("β of X ∝ R^β", table)
         if have_plot:
             self.assertTrue(os.path.isfile(os.path.join(out, "plots", "finite_size.png")))
