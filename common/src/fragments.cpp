@@ -170,6 +170,26 @@ nlohmann::json to_json(const FragmentSummary& summary) {
   return result;
 }
 
+FragmentSummary fragment_summary_from_json(const nlohmann::json& json) {
+  const nlohmann::json& counts = json.at("fragments");
+  const nlohmann::json& fractions = json.at("mass_fraction");
+  FragmentSummary s;
+  s.total = counts.at("total").get<std::size_t>();
+  s.spanning = counts.at("spanning").get<std::size_t>();
+  s.bulk = counts.at("bulk").get<std::size_t>();
+  s.inner_surface = counts.at("inner_surface").get<std::size_t>();
+  s.outer_surface = counts.at("outer_surface").get<std::size_t>();
+  s.powder = counts.at("powder").get<std::size_t>();
+  s.fraction_spanning = fractions.at("spanning").get<double>();
+  s.fraction_bulk = fractions.at("bulk").get<double>();
+  s.fraction_inner_surface = fractions.at("inner_surface").get<double>();
+  s.fraction_outer_surface = fractions.at("outer_surface").get<double>();
+  s.fraction_powder = fractions.at("powder").get<double>();
+  s.shattering_degree = json.at("shattering_degree").get<double>();
+  s.S = 1.0 - s.shattering_degree;
+  return s;
+}
+
 FragmentAnalysis identify_fragments(const RingMesh& mesh, const std::vector<double>& cell_mass,
                                     const std::vector<std::uint8_t>& link_intact,
                                     const std::vector<Vec2>* cell_position,

@@ -201,6 +201,8 @@ RunSummary run_summary_from_json(const nlohmann::json& j) {
     s.breaks = BreakTiming{j.at("last_break_time").get<double>(),
                            j.at("late_break_fraction").get<double>()};
   }
+  // A summary without the fragment fields (none that to_json writes) keeps an empty one.
+  if (j.contains("fragments")) s.fragments = fragment_summary_from_json(j);
   for (const auto& [key, value] : j.items()) {
     if (is_common_key(key) || !value.is_number()) continue;
     s.details.push_back({key, value.get<double>(), value.is_number_integer()});

@@ -19,26 +19,43 @@ void broadcast_string(std::string& text, MPI_Comm comm) {
 void run_on_root(MPI_Comm comm, const std::function<void()>& work) {
   int rank = 0;
   MPI_Comm_rank(comm, &rank);
-  int kind = 0;  // 0 fine, 1 ConfigError, 2 other error
+  // The kind of error travels with its message, so that every rank ends as rank 0 would have
+  // alone: a stop during the work (a probe polls the flag) is still RunInterrupted, status 130.
+  enum Kind : int { fine = 0, config = 1, interrupted = 2, instability = 3, other = 4 };
+  int kind = fine;
   std::string key, message;
   if (rank == 0) {
     try {
       work();
     } catch (const ConfigError& e) {
-      kind = 1;
+      kind = config;
       key = e.key();
       message = std::string(e.what()).substr(key.size() + 2);
+    } catch (const RunInterrupted& e) {
+      kind = interrupted;
+      message = e.what();
+    } catch (const InstabilityError& e) {
+      kind = instability;
+      message = e.what();
     } catch (const std::exception& e) {
-      kind = 2;
+      kind = other;
       message = e.what();
     }
   }
   MPI_Bcast(&kind, 1, MPI_INT, 0, comm);
-  if (kind == 0) return;
+  if (kind == fine) return;
   broadcast_string(key, comm);
   broadcast_string(message, comm);
-  if (kind == 1) throw ConfigError(key, message);
-  throw std::runtime_error(message);
+  switch (kind) {
+    case config:
+      throw ConfigError(key, message);
+    case interrupted:
+      throw RunInterrupted(message);
+    case instability:
+      throw InstabilityError(message);
+    default:
+      throw std::runtime_error(message);
+  }
 }
 
 double sum_over_ranks(double value, MPI_Comm comm) {

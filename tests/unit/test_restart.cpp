@@ -82,10 +82,15 @@ std::map<std::string, std::vector<char>> dataset_bytes(const std::string& path) 
   return out;
 }
 
-/// summary.json without what depends on the machine and the wall clock (wall time, throughput).
+/// summary.json without what depends on the machine and the wall clock (wall time, throughput)
+/// and on what ran before it: `wave_speed_source` is "measured" for the first run on a machine
+/// with an empty cache and "cache" for every later one (the same v_e, bit for bit).
 nlohmann::json result_summary(const std::string& dir) {
   std::ifstream in(dir + "/summary.json");
-  return ringfrag::to_json(ringfrag::run_summary_from_json(nlohmann::json::parse(in)), false);
+  nlohmann::json summary =
+      ringfrag::to_json(ringfrag::run_summary_from_json(nlohmann::json::parse(in)), false);
+  summary.erase("wave_speed_source");
+  return summary;
 }
 
 /// run.h5 and summary.json of two runs are the same bit for bit.

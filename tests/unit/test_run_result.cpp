@@ -36,6 +36,20 @@ RunSummary example_summary() {
   s.energy.dissipated_damping = 0.004;
   s.energy.balance_error = 7e-4;
   s.breaks = BreakTiming{11.45, 0.229};
+  // Every count and fraction different, so that a field read into another one shows.
+  s.fragments.total = 44;
+  s.fragments.spanning = 32;
+  s.fragments.bulk = 1;
+  s.fragments.inner_surface = 2;
+  s.fragments.outer_surface = 3;
+  s.fragments.powder = 9;
+  s.fragments.fraction_spanning = 0.9 / 1.1;
+  s.fragments.fraction_bulk = 0.01;
+  s.fragments.fraction_inner_surface = 0.02;
+  s.fragments.fraction_outer_surface = 0.03;
+  s.fragments.fraction_powder = 0.07 / 3.0;
+  s.fragments.shattering_degree = s.fragments.fraction_powder;
+  s.fragments.S = 1.0 - s.fragments.shattering_degree;
   s.details = {{"omega_max_beams", 7.5, false}, {"n_dofs", 13960, true}};
   s.performance.wall_time_s = 4.9;
   s.performance.threads = 2;
@@ -69,6 +83,21 @@ TEST(RunSummaryJson, RoundTripKeepsEveryField) {
   ASSERT_TRUE(r.breaks.has_value());
   EXPECT_EQ(r.breaks->last_break_time, 11.45);
   EXPECT_EQ(r.breaks->late_break_fraction, 0.229);
+  // The fragment counts and fractions (a reused picture of `compare` shows them; they were
+  // read back as zeros before).
+  EXPECT_EQ(r.fragments.total, 44u);
+  EXPECT_EQ(r.fragments.spanning, 32u);
+  EXPECT_EQ(r.fragments.bulk, 1u);
+  EXPECT_EQ(r.fragments.inner_surface, 2u);
+  EXPECT_EQ(r.fragments.outer_surface, 3u);
+  EXPECT_EQ(r.fragments.powder, 9u);
+  EXPECT_EQ(r.fragments.fraction_spanning, s.fragments.fraction_spanning);
+  EXPECT_EQ(r.fragments.fraction_bulk, 0.01);
+  EXPECT_EQ(r.fragments.fraction_inner_surface, 0.02);
+  EXPECT_EQ(r.fragments.fraction_outer_surface, 0.03);
+  EXPECT_EQ(r.fragments.fraction_powder, s.fragments.fraction_powder);
+  EXPECT_EQ(r.fragments.shattering_degree, s.fragments.shattering_degree);
+  EXPECT_EQ(r.fragments.S, s.fragments.S);
   ASSERT_EQ(r.details.size(), 2u);
   EXPECT_EQ(r.performance.threads, 2);
   ASSERT_EQ(r.performance.throughput.size(), 1u);

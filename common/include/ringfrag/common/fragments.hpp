@@ -85,6 +85,11 @@ struct FragmentSummary {
 ///   "shattering_degree": s}`.
 nlohmann::json to_json(const FragmentSummary& summary);
 
+/// The inverse of to_json: counts, fractions, s and S from those fields of a summary. The masses
+/// are not in the JSON and stay 0; mass_total is 0 too. A missing field throws
+/// nlohmann::json::out_of_range naming it.
+FragmentSummary fragment_summary_from_json(const nlohmann::json& json);
+
 /// Counts, masses and fractions of an already identified fragment list.
 FragmentSummary summarize_fragments(const std::vector<Fragment>& fragments);
 

@@ -13,8 +13,9 @@
 namespace ringfrag::fem {
 
 /// Runs `work` on rank 0 of `comm`; an exception there is re-thrown on every rank (the same
-/// ConfigError, or a runtime_error with its message), so that a bad input ends all ranks with
-/// one line instead of leaving the others waiting in a collective. Collective.
+/// ConfigError, RunInterrupted or InstabilityError, else a runtime_error with its message), so
+/// that a bad input or a stop ends all ranks with one line and the status rank 0 alone would
+/// have ended with, instead of leaving the others waiting in a collective. Collective.
 void run_on_root(MPI_Comm comm, const std::function<void()>& work);
 
 /// `value` summed over the ranks of `comm` (every rank gets the sum). Collective.
