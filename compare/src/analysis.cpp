@@ -136,6 +136,10 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
 
 // --- fit --------------------------------------------------------------------------------------
 
+bool quoted_tau_at_bound(const PowerLawWindowFit& f) {
+  return f.valid && f.cutoff.valid && !f.cutoff.pure_power_law && f.cutoff.tau_at_bound;
+}
+
 namespace {
 
 SpanningMassScales spanning_mass_scales(const std::vector<double>& masses) {
@@ -149,12 +153,6 @@ SpanningMassScales spanning_mass_scales(const std::vector<double>& masses) {
   s.max = *std::max_element(masses.begin(), masses.end());
   if (masses.size() >= 2) s.sigma = m.standard_error * std::sqrt(static_cast<double>(m.n));
   return s;
-}
-
-/// The quoted τ is the truncated fit's and that ran to a bound of its range (fits.hpp): it is
-/// then no estimate, and its spread means nothing.
-bool quoted_tau_at_bound(const PowerLawWindowFit& f) {
-  return f.cutoff.valid && !f.cutoff.pure_power_law && f.cutoff.tau_at_bound;
 }
 
 /// The spread of the quoted τ of the pooled non-spanning masses over resamples of the

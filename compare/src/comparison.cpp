@@ -323,7 +323,10 @@ std::vector<std::pair<const char*, RateEstimate>> rate_estimates(const Character
           {"rate_s", {c.shattering, c.shattering_bracket}}};
 }
 
+/// τ and its error; none (NaN: "not available") when the fit ran to the bound of its search
+/// interval: two such "values" would agree, or one disagree with a real τ, by construction.
 ValueError quoted_tau(const PowerLawWindowFit& f) {
+  if (quoted_tau_at_bound(f)) return {kNaN, kNaN};
   return {f.tau(), f.tau_error()};
 }
 

@@ -58,6 +58,14 @@ def tau_at_bound(tau):
     """Whether a fitted τ is an end of the search interval (as near_tau_bound in fits.cpp)."""
     return not TAU_SEARCH[0] + 1e-6 < tau < TAU_SEARCH[1] - 1e-6
 
+
+def fit_at_bound(fit):
+    """Whether a τ fit of summary.json ran to its bound: its own `tau_at_bound` (written since
+    2026-12-22), else its value tested against the search interval (older summaries)."""
+    if "tau_at_bound" in fit:
+        return bool(fit["tau_at_bound"])
+    return is_finite_number(fit.get("value")) and tau_at_bound(fit["value"])
+
 #: Fewest spanning masses behind a per-point Weibull shape that enters μ of a thickness.
 MIN_SPANNING = 30
 
@@ -141,7 +149,7 @@ def thickness_quantities(entry):
     out = {name: rate_with_ln_error(entry, name)
            for name in ("rate_c", "rate_sc", "rate_f", "rate_s")}
     out["tau_planar"] = _fit_of(entry.get("tau_planar"))
-    if out["tau_planar"] is not None and tau_at_bound(out["tau_planar"][0]):
+    if out["tau_planar"] is not None and fit_at_bound(entry["tau_planar"]):
         out["tau_planar"] = None  # the fit ran to its bound
     out["alpha"] = _fit_of(entry.get("alpha"))
     mu = segmentation_weibull_shape(entry)

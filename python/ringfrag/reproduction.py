@@ -33,8 +33,8 @@ from ringfrag.finite_size import (
     is_finite_number,
     rate_with_ln_error,
     read_campaign_summary,
+    fit_at_bound,
     segmentation_weibull_shape,
-    tau_at_bound,
     weighted_line,
 )
 
@@ -259,7 +259,7 @@ def tau_plateau(c):
         slope = line["slope"] if line else None
         if tau is None and slope is None:
             continue
-        at_bound = tau is not None and tau_at_bound(tau)
+        at_bound = tau is not None and fit_at_bound(tp)
         error = tp.get("error") if is_finite_number(tp.get("error")) else 0.0
         if tau is not None and not at_bound:
             ok_plateau.append(abs(tau - PLANAR_TAU) <= TAU_TOLERANCE + 2.0 * error)

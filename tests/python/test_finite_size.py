@@ -13,7 +13,7 @@ from ringfrag import finite_size
 
 
 def _thickness_entry(thickness, radius, *, tau_inf=1.5, tau_a=12.0, rate_c_inf=0.002,
-                     rate_a=-6.0, mu=(3.0, 0.2)):
+                     rate_a=-6.0, mu=(3.0, 0.2), tau_flag=None):
     """A per_thickness entry whose quantities follow X_inf + a/R exactly (rates in ln)."""
     rate_c = rate_c_inf * math.exp(rate_a / radius)
     points = [
@@ -28,7 +28,7 @@ def _thickness_entry(thickness, radius, *, tau_inf=1.5, tau_a=12.0, rate_c_inf=0
         {"strain_rate": 5.0, "spanning_mass": {"n": 500},
          "weibull_mu": {"value": -100.0, "error": 0.01}},
     ]
-    return {
+    entry = {
         "thickness": thickness,
         "rate_c": rate_c,
         "rate_c_uncertainty": {"standard_error": 0.1 * rate_c},
@@ -42,6 +42,9 @@ def _thickness_entry(thickness, radius, *, tau_inf=1.5, tau_a=12.0, rate_c_inf=0
         "alpha": {"value": 0.6, "error": None},
         "points": points,
     }
+    if tau_flag is not None:  # summaries written since the flag exists
+        entry["tau_planar"]["tau_at_bound"] = tau_flag
+    return entry
 
 
 def _write_campaign(root, name, radius, thicknesses, nu=(0.3, 0.02), nu_direct=(0.35, 0.03),
@@ -156,6 +159,15 @@ class FiniteSizeTest(unittest.TestCase):
         tau = _series(finite_size.study([a, b]), "tau_planar", 0.15)
         self.assertEqual(tau["R"], [60.0])
         self.assertIsNone(tau["fit"])
+
+    def test_the_summary_s_own_bound_flag_decides_when_it_is_there(self):
+        # where the flag is written it decides, not the value (made to differ here so that the
+        # test tells them apart): flagged is dropped, unflagged kept, no flag: the value decides
+        a = _write_campaign(self.root, "a", 30.0, [0.15], tau_inf=2.5, tau_a=0.0, tau_flag=True)
+        b = _write_campaign(self.root, "b", 60.0, [0.15], tau_inf=3.0, tau_a=0.0, tau_flag=False)
+        c = _write_campaign(self.root, "c", 120.0, [0.15], tau_inf=2.0, tau_a=0.0)
+        tau = _series(finite_size.study([a, b, c]), "tau_planar", 0.15)
+        self.assertEqual(tau["R"], [60.0, 120.0])
 
     def test_only_shared_thicknesses_are_compared(self):
         a = _write_campaign(self.root, "a", 30.0, [0.05, 0.15])

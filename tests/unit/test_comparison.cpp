@@ -418,6 +418,42 @@ TEST(ComparisonOfCampaigns, FitsByTheirToleranceAndErrors) {
   EXPECT_NE(lines[0].find("compare.alpha_tolerance = 0.1"), std::string::npos) << lines[0];
 }
 
+// A τ that ran to the bound of the fit's search interval is no value: against a real τ, or
+// against another τ at the bound, the verdict is "not available" — not a disagreement (nor an
+// agreement) that the search interval made.
+TEST(ComparisonOfCampaigns, ATauAtTheBoundOfItsFitIsNotCompared) {
+  std::vector<ArmResults> arms = {synthetic_arm("a", {0, 1, 1, 1}, {1, 1, 1, 1}),
+                                  synthetic_arm("b", {0, 1, 1, 1}, {1, 1, 1, 1}),
+                                  synthetic_arm("c", {0, 1, 1, 1}, {1, 1, 1, 1})};
+  const auto set_tau = [](ArmResults& arm, double tau, bool at_bound) {
+    PowerLawWindowFit& f = arm.fits.per_thickness[0].tau_planar;
+    f.valid = true;
+    f.cutoff.valid = true;
+    f.cutoff.pure_power_law = false;
+    f.cutoff.tau = tau;
+    f.cutoff.tau_error = 0.05;
+    f.cutoff.tau_at_bound = at_bound;
+  };
+  set_tau(arms[0], 1.5, false);
+  set_tau(arms[1], 4.0 - 1e-3, true);
+  set_tau(arms[2], 1.55, false);
+  const auto tau_row = [](const ArmComparison& a) {
+    for (const FitComparison& f : a.fits)
+      if (f.quantity == "tau_planar") return f;
+    throw std::logic_error("no tau_planar row");
+  };
+  const Comparison c = compare_arms(arms, 0, {});
+  const FitComparison bound = tau_row(c.against_reference[0]);
+  EXPECT_EQ(bound.verdict, Verdict::not_available);
+  EXPECT_TRUE(std::isnan(bound.arm.value));
+  EXPECT_EQ(bound.reference.value, 1.5);
+  EXPECT_EQ(tau_row(c.against_reference[1]).verdict, Verdict::agree);  // 1.55 against 1.5
+  // Both at the bound: not an agreement either.
+  set_tau(arms[0], 4.0 - 1e-3, true);
+  EXPECT_EQ(tau_row(compare_arms(arms, 0, {}).against_reference[0]).verdict,
+            Verdict::not_available);
+}
+
 TEST(ComparisonOfCampaigns, ArmsMustShareTheGrid) {
   ArmResults other = synthetic_arm("other", {0, 1, 1, 1}, {1, 1, 1, 1});
   other.statistics.plan.base_seed = 7;

@@ -152,6 +152,12 @@ PowerLawWindowOptions tau_window_options(const CampaignStatistics& statistics);
 /// Fits every grid point and thickness, then ν over the thicknesses. Pure computation.
 CampaignFits fit_campaign(const CampaignStatistics& statistics);
 
+/// Whether the quoted τ of `f` is the truncated fit's and that ran to a bound of its search
+/// interval (fits.hpp, near_tau_bound): it is then no estimate and its error means nothing. The
+/// pooled estimates (α's window, the planar τ's realisation spread, the comparison) leave it
+/// out; summary.json says so (`tau_at_bound`).
+bool quoted_tau_at_bound(const PowerLawWindowFit& f);
+
 // --- write ------------------------------------------------------------------------------------
 
 /// Writes DIR/summary.json, DIR/tables/*.csv and DIR/plots/*.png; returns the summary.
