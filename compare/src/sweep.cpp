@@ -596,10 +596,13 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
   write_store(dir + "/store.h5", plan, runs);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_json_file(dir + "/timing.json", {{"wall_time_s", wall},
-                                         {"runs_this_session", runs_this_session},
-                                         {"ranks", options.n_ranks},
-                                         {"workers_per_rank", n_workers}});
+  // The wall time of the last session that ran something: a resume of a finished campaign (or
+  // one that only re-analyses it) keeps the timing of the session that did the work.
+  if (runs_this_session > 0 || !std::filesystem::exists(dir + "/timing.json"))
+    write_json_file(dir + "/timing.json", {{"wall_time_s", wall},
+                                           {"runs_this_session", runs_this_session},
+                                           {"ranks", options.n_ranks},
+                                           {"workers_per_rank", n_workers}});
   return outcome;
 }
 

@@ -506,11 +506,18 @@ TEST(CompareCommand, TenTimesTheStrainThresholdFailsTheCheckOnBreakup) {
         "pictures/strong/t0.3_rate0.1_r0/run.h5"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
 
-  // Resumed into the same directory: nothing is run again, the verdicts are the same.
+  // Resumed into the same directory: nothing is run again (a session that runs something
+  // rewrites timing.json; one that runs nothing keeps the timing of the one that did the work),
+  // the verdicts are the same.
+  std::vector<nlohmann::json> timing;
+  for (const char* arm : {"dem", "strong"}) {
+    timing.push_back(read_json(dir + "/" + arm + "/timing.json"));
+    EXPECT_EQ(timing.back()["runs_this_session"], 8) << arm;  // 4 rates × 2 realisations
+  }
   const auto again = ringfrag::testing::run_ringfrag_captured(args);
   EXPECT_EQ(again.status, 3) << again.output;
-  for (const char* arm : {"dem", "strong"})
-    EXPECT_EQ(read_json(dir + "/" + arm + "/timing.json")["runs_this_session"], 0) << arm;
+  EXPECT_EQ(read_json(dir + "/dem/timing.json"), timing[0]);
+  EXPECT_EQ(read_json(dir + "/strong/timing.json"), timing[1]);
   EXPECT_EQ(read_json(dir + "/comparison.json")["comparisons"], c["comparisons"]);
   std::filesystem::remove_all(dir);
 }
