@@ -630,11 +630,12 @@ std::vector<ArmRun> run_pictures(const Config& config, const std::vector<Arm>& a
     for (const Arm& arm : arms) {
       const std::string run_dir = fmt::format("{}/pictures/{}/t{}_rate{}_r{}", dir, arm.name,
                                               point.thickness, point.rate, point.realization);
+      // The arm's configuration as its campaign ran it: the calibration, then the arm's set
+      // once more (a picture used to show the calibrated values where the set overrode them).
       runs.push_back(run_arm_point(
           arm,
-          picture_run_config(apply_calibration(arm_config(config, arm), methods,
-                                               methods.find(arm.method), Communicator::self),
-                             methods, point),
+          picture_run_config(arm_run_config(config, arm, methods, Communicator::self, {}), methods,
+                             point),
           methods, run_dir, true));
       runs.back().point = point;
     }

@@ -103,12 +103,17 @@ TEST(CompareMethods, CalibratedFemBreaksUpWhereTheDemDoesAndATenTimesStrongerOne
   set.precision(17);
   set << " --set compare.arms.fem.set.cohesive.sigma_c=" << 10 * sigma_c
       << " --set compare.arms.fem.set.cohesive.G_c=" << 10 * g_c;
-  const auto s = ringfrag::testing::run_ringfrag_captured("compare" + kSmallCalibration + kGrid +
-                                                          set.str() + " --check --out " + strong);
+  const auto s = ringfrag::testing::run_ringfrag_captured(
+      "compare" + kSmallCalibration + kGrid + set.str() +
+      " --set compare.pictures=0.3:0.003 --check --out " + strong);
   EXPECT_EQ(s.status, 3) << s.output;
   EXPECT_NE(s.output.find("disagree: rate_c at dR/R = 0.3"), std::string::npos) << s.output;
   EXPECT_NEAR(toml_value(strong + "/fem/sweep.toml", "cohesive", "sigma_c"), 10 * sigma_c,
               1e-12 * sigma_c);  // the arm's set applies over the calibration
+  // ... and so does the picture of that arm (it ran the calibrated values once).
+  const std::string picture = strong + "/pictures/fem/t0.3_rate0.003_r0/config.toml";
+  EXPECT_NEAR(toml_value(picture, "cohesive", "sigma_c"), 10 * sigma_c, 1e-12 * sigma_c);
+  EXPECT_NEAR(toml_value(picture, "cohesive", "G_c"), 10 * g_c, 1e-12 * g_c);
   std::filesystem::remove_all(calibrated);
   std::filesystem::remove_all(strong);
 }
