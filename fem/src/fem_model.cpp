@@ -806,10 +806,32 @@ double FemModel::nodal_force(std::size_t node, int component) const {
 
 void FemModel::set_radial_velocity_uniform(double speed) {
   double* v = v_ptr();
-  for (std::size_t i = 0; i < n_owned_dofs(); i += 2) {
-    const double r = std::hypot(X_[i], X_[i + 1]);
-    v[i] = r > 0 ? speed * X_[i] / r : 0.0;
-    v[i + 1] = r > 0 ? speed * X_[i + 1] / r : 0.0;
+  if (!p_.kick_per_cell) {
+    for (std::size_t i = 0; i < n_owned_dofs(); i += 2) {
+      const double r = std::hypot(X_[i], X_[i + 1]);
+      v[i] = r > 0 ? speed * X_[i] / r : 0.0;
+      v[i + 1] = r > 0 ? speed * X_[i + 1] / r : 0.0;
+    }
+    return;
+  }
+  // Per cell: the direction of the cell's mass centre (lumped masses: its area centroid). A
+  // rank owns whole cells, and a cell's nodes are consecutive (cell_node_offset).
+  for (std::size_t c = cell_begin_; c < cell_end_; ++c) {
+    const std::size_t first = mesh_.cell_node_offset[c], last = mesh_.cell_node_offset[c + 1];
+    double m = 0, mx = 0, my = 0;
+    for (std::size_t n = first; n < last; ++n) {
+      const std::size_t i = 2 * (n - node_begin_);
+      m += mass_[i];
+      mx += mass_[i] * X_[i];
+      my += mass_[i] * X_[i + 1];
+    }
+    const double r = std::hypot(mx, my);
+    const double ux = m > 0 && r > 0 ? mx / r : 0.0, uy = m > 0 && r > 0 ? my / r : 0.0;
+    for (std::size_t n = first; n < last; ++n) {
+      const std::size_t i = 2 * (n - node_begin_);
+      v[i] = speed * ux;
+      v[i + 1] = speed * uy;
+    }
   }
 }
 

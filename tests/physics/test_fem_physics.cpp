@@ -217,6 +217,70 @@ TEST(FemEnergy, UnbreakableRingConservesEnergy) {
   EXPECT_EQ(model.n_links_broken(), 0u);
 }
 
+// The uniform kick with fem.kick = cell: every node of a cell moves at v0 along the radius
+// through the cell's centre (the DEM's rigid-cell kick), the kinetic energy is ½ M v0² as with
+// the kick per node. On a disc at a rate far into shattering (v0 = 5.5 v_e, the reference grid's
+// highest rate) the kick per node collapses the triangles at the centre within t = 3 l0/v_e
+// (X/|X| turns by 180° across the origin: docs/fem.md; on the reference disc, R = 30, at
+// t = 0.8–1.4 whatever the time step), the kick per cell does not.
+TEST(FemLoading, KickPerCellMovesEveryCellRigidlyAndSparesTheDiscCentre) {
+  const RingMesh disc = small_ring(8.0, 1.0);
+  const double v0 = 5.5;  // v_e ≈ 1 for the default bulk
+  FemParameters p;
+  p.kick_per_cell = true;
+  FemModel cell_kick(disc, p, MPI_COMM_SELF);
+  cell_kick.set_radial_velocity_uniform(v0);
+  double mass = 0;
+  for (double a : disc.area) mass += p.density * a;
+  // The same ½ M v0² as the kick per node (the same lumped masses, every node at speed v0);
+  // M is the Voronoi cells' ρ·area but for the corners fem.min_edge merges (3·10⁻⁵ here).
+  FemParameters per_node = p;
+  per_node.kick_per_cell = false;
+  FemModel node_kick(disc, per_node, MPI_COMM_SELF);
+  node_kick.set_radial_velocity_uniform(v0);
+  EXPECT_NEAR(cell_kick.kinetic_energy(), node_kick.kinetic_energy(),
+              1e-12 * node_kick.kinetic_energy());
+  EXPECT_NEAR(cell_kick.kinetic_energy(), 0.5 * mass * v0 * v0, 1e-4 * mass * v0 * v0);
+  std::vector<double> u, v;
+  cell_kick.gather_nodal_state(u, v);
+  const FemMesh& fm = cell_kick.fem_mesh();
+  std::size_t checked = 0;
+  for (std::size_t c = 0; c < fm.n_cells(); ++c) {
+    const Vec2 centre = disc.centroid[c];
+    const double r = std::hypot(centre.x, centre.y);
+    for (std::size_t n = fm.cell_node_offset[c]; n < fm.cell_node_offset[c + 1]; ++n) {
+      // The same velocity for every node of the cell, exactly.
+      EXPECT_EQ(v[2 * n], v[2 * fm.cell_node_offset[c]]);
+      EXPECT_EQ(v[2 * n + 1], v[2 * fm.cell_node_offset[c] + 1]);
+      EXPECT_NEAR(std::hypot(v[2 * n], v[2 * n + 1]), v0, 1e-12 * v0);
+    }
+    // Along the cell's centre: the meshed cell's lumped-mass centre is the polygon's centroid
+    // but for the corners that fem.min_edge merges (moves of < 0.1 l0), so 0.05 rad at r > 2.
+    if (r > 2) {
+      const std::size_t n = fm.cell_node_offset[c];
+      const double cross = (centre.x * v[2 * n + 1] - centre.y * v[2 * n]) / (r * v0);
+      EXPECT_LT(std::abs(cross), 0.05) << "cell " << c;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100u);
+
+  const auto inverts_within = [&](bool per_cell, double t_end) {
+    FemParameters q;
+    q.kick_per_cell = per_cell;
+    FemModel model(disc, q, MPI_COMM_SELF);
+    model.set_radial_velocity_uniform(v0);
+    while (model.time() < t_end) {
+      model.step();
+      if (model.element_inverted()) return true;
+    }
+    return false;
+  };
+  const double t_end = 3.0;  // [l0/v_e]: the collapse depends on the cells near the origin, not R
+  EXPECT_TRUE(inverts_within(false, t_end));
+  EXPECT_FALSE(inverts_within(true, t_end));
+}
+
 // Two unit squares joined by one interface of length 1, pulled apart slowly (ends at ±v):
 // once the interface is fully separated the law has dissipated G_c × 1 exactly, and the
 // energy balance W_ext = ΔE_kin + E_elastic + E_cohesive,rev + D closes to 1 % of G_c — the

@@ -23,6 +23,10 @@ struct FemParameters {
   /// A fully separated pair interacts while |Δ| ≤ ρ·|s| (opening against the span of its frame,
   /// docs/fem.md "Contact"); bounds the frame terms the time step accounts for [1].
   double contact_reach = 0.25;
+  /// The uniform kick (load.profile = uniform) of a node: along its own radius X/|X| (false), or
+  /// along the radius through its cell's mass centre, so that every cell starts as a rigid body
+  /// moving at v0 as the DEM's cells do (true) [fem.kick = node | cell].
+  bool kick_per_cell = false;
 
   /// fem.* (except fem.wave_speed) and cohesive.*, in the order `ringfrag config` lists them.
   template <class Binder>
@@ -43,6 +47,10 @@ struct FemParameters {
            "a fully separated interface pair acts (contact) only while its copies are closer than "
            "this fraction of the span of its frame",
            Range{0.0, 1.0, true, false});
+    b.choice("fem.kick", kick_per_cell,
+             "direction of the uniform kick: each node along its own radius, or every node of a "
+             "cell along the radius through the cell's mass centre (the DEM's rigid-cell kick)",
+             {{false, "node"}, {true, "cell"}});
     b.boolean("cohesive.enabled", cohesive_enabled,
               "cohesive interfaces can open (false: links welded, unbreakable)");
     cohesive.bind(b);
