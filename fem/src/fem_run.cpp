@@ -195,10 +195,9 @@ class FemOutput : public MethodOutput {
 /// every rank steps, samples and snapshots alike; only rank 0 keeps the snapshots.
 class FemStepper {
  public:
-  FemStepper(FemModel& model, BulkLaw bulk_law, MPI_Comm comm, bool root, RunSummary& summary,
-             RunTimeSeries& series, FemOutput* output, double e_initial)
+  FemStepper(FemModel& model, MPI_Comm comm, bool root, RunSummary& summary, RunTimeSeries& series,
+             FemOutput* output, double e_initial)
       : model_(model),
-        bulk_law_(bulk_law),
         fm_(model.fem_mesh()),
         comm_(comm),
         root_(root),
@@ -222,7 +221,7 @@ class FemStepper {
       throw InstabilityError(fmt::format(
           "instability at step {} (t = {:.6g}): element {} (cell {}) inverted, J = {:.3g}; {}",
           model_.n_steps(), model_.time(), e.element, e.cell, e.jacobian,
-          bulk_law_ == BulkLaw::neo_hookean
+          model_.parameters().elastic.law == BulkLaw::neo_hookean
               ? "reduce fem.dt_safety (an inversion at the same time with a smaller step is the "
                 "motion itself collapsing the element, not the step)"
               : "reduce fem.dt_safety or use fem.bulk_law = neo_hookean"));
@@ -376,7 +375,6 @@ class FemStepper {
   }
 
   FemModel& model_;
-  BulkLaw bulk_law_;  ///< for the advice of an inversion message
   const FemMesh& fm_;
   MPI_Comm comm_;
   bool root_;  ///< rank 0 of comm_: keeps the snapshots
@@ -457,8 +455,7 @@ RunResult run_fem(const Config& config, const RunControl& control) {
     describe_fem_mesh(fm, *output);
     output->time_unit = loading.time_unit;
   }
-  FemStepper stepper(model, parameters.elastic.law, comm, root, summary, result.time_series,
-                     output.get(), e_initial);
+  FemStepper stepper(model, comm, root, summary, result.time_series, output.get(), e_initial);
   RunControl loop_control = control;
   loop_control.show_progress_here = root;
   const LoopOutcome outcome = run_time_loop(stepper, schedule, loop_control);

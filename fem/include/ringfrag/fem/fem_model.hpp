@@ -138,6 +138,7 @@ class FemModel {
   double nodal_force(std::size_t node, int component) const;
 
   // --- sizes ------------------------------------------------------------------------------
+  const FemParameters& parameters() const { return p_; }
   const FemMesh& fem_mesh() const { return mesh_; }
   const RingMesh& ring_mesh() const { return ring_; }
   std::size_t n_dofs() const { return 2 * mesh_.n_nodes(); }
