@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 add_library(ringfrag_dem
   src/beam_law.cpp
+  src/breaking_rule_registry.cpp
+  src/breaking_rules/strain_rotation.cpp
   src/gear_integrator.cpp
   src/verlet_integrator.cpp
   src/contact_geometry.cpp
@@ -15,9 +17,11 @@ add_library(ringfrag_dem
 )
 target_include_directories(ringfrag_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ringfrag_dem PUBLIC ringfrag_common OpenMP::OpenMP_CXX PRIVATE ringfrag_warnings Eigen3::Eigen)
-# The beam, Gear and Verlet kernels: no FMA contraction, so every instruction-set clone of the beam kernel
-# (see beam_law.cpp) and every thread count gives bit-identical results; no errno from sqrt and
+# The beam, Gear and Verlet kernels and every registered breaking rule's file (its instance of the beam
+# kernel): no FMA contraction, so every instruction-set clone of the beam kernel
+# (see beam_kernel.hpp) and every thread count gives bit-identical results; no errno from sqrt and
 # no FP-trap semantics, so the branch-free beam loop vectorises. None of these changes a value.
 set_source_files_properties(src/beam_law.cpp src/gear_integrator.cpp src/verlet_integrator.cpp
+  src/breaking_rules/strain_rotation.cpp
   PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Euler–Bernoulli beam law: the builder, the registered (cloned) kernels of the breaking rules,
+// Euler–Bernoulli beam law: the builder, the dispatch to the breaking rule's (cloned) kernel,
 // the gather, breaking and the time-step bound; see beam_law.hpp for the model and
 // beam_kernel.hpp for the kernel.
 #include "ringfrag/dem/beam_law.hpp"
@@ -17,6 +17,7 @@
 
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/dem/beam_kernel.hpp"
+#include "ringfrag/dem/breaking_rule_registry.hpp"
 
 namespace ringfrag::dem {
 
@@ -66,39 +67,6 @@ void draw_thresholds(const BeamParameters& p, std::vector<double>& eps_th) {
   }
 }
 
-// The beam loop is compiled for several instruction sets and the best one the CPU has is picked
-// at load time (GCC/Clang function multiversioning): the kernel is compute bound, and AVX2 /
-// AVX-512 run it 2–3× faster than the x86-64 baseline a portable build targets. Every clone
-// does the same IEEE operations in the same order — this file is compiled with
-// -ffp-contract=off (no FMA contraction; see dem/CMakeLists.txt) — so all of them, and the
-// vector body and scalar remainder of each, give bit-identical per-beam results.
-#if defined(__x86_64__) && defined(__linux__) && !defined(RINGFRAG_NO_MULTIVERSIONING) && \
-    ((defined(__GNUC__) && !defined(__clang__)) || (defined(__clang__) && __clang_major__ >= 14))
-#define RINGFRAG_BEAM_KERNEL_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define RINGFRAG_BEAM_KERNEL_CLONES
-#endif
-
-// ---- Registered breaking rules ----------------------------------------------------------------
-// One cloned entry point per rule the model runs with (see breaking_rule.hpp): it instantiates
-// detail::beam_kernel, which is always inlined, so every instruction-set clone gets its own copy.
-
-RINGFRAG_BEAM_KERNEL_CLONES
-std::size_t strain_rotation_kernel(BeamSet& beams, const double* x, const double* y,
-                                   const double* phi, StrainRotationBreakingRule rule,
-                                   std::ptrdiff_t begin, std::ptrdiff_t end) {
-  return detail::beam_kernel(beams, x, y, phi, rule, begin, end);
-}
-
-RINGFRAG_BEAM_KERNEL_CLONES
-std::size_t damped_strain_rotation_kernel(BeamSet& beams, const double* x, const double* y,
-                                          const double* phi, StrainRotationBreakingRule rule,
-                                          std::ptrdiff_t begin, std::ptrdiff_t end,
-                                          BeamVelocities v) {
-  return detail::beam_kernel<StrainRotationBreakingRule, true>(beams, x, y, phi, rule, begin, end,
-                                                               v);
-}
-
 }  // namespace
 
 void BeamParameters::validate() const {
@@ -114,6 +82,7 @@ void BeamParameters::validate() const {
   if (!(damping >= 0.0) || !std::isfinite(damping)) {
     throw_parameter("damping", damping, "finite and >= 0");
   }
+  find_breaking_rule(breaking_rule);  // throws naming beam.breaking_rule when unknown
   switch (threshold_distribution) {
     case ThresholdDistribution::weibull:
       if (!(threshold_spread >= 0.0 && threshold_spread <= 5.0)) {
@@ -205,6 +174,7 @@ BeamSet build_beam_set(std::size_t n_bodies, std::size_t n_beams, const int* bod
   beams.theta_th = parameters.theta_th;
   beams.inv_theta_th = 1.0 / parameters.theta_th;
   beams.tension_only = parameters.tension_only;
+  beams.forces = find_breaking_rule(parameters.breaking_rule).forces;
 
   beams.intact.assign(n_beams, std::uint8_t{1});
   beams.intact_mask.assign(n_beams, ~std::uint64_t{0});
@@ -257,29 +227,13 @@ BeamSet build_beam_set(const RingMesh& mesh, const BeamParameters& parameters) {
                         y0.data(), phi0.data(), parameters);
 }
 
-void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi,
-                         const StrainRotationBreakingRule& rule) {
-  beams.n_over_threshold = detail::run_on_beam_chunks(
-      static_cast<std::ptrdiff_t>(beams.size()), [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
-        return strain_rotation_kernel(beams, x, y, phi, rule, begin, end);
-      });
-}
-
 void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi) {
-  compute_beam_forces(beams, x, y, phi, strain_rotation_rule(beams));
+  beams.forces(beams, x, y, phi, nullptr);
 }
 
 void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi,
                          const BeamVelocities& v) {
-  if (!beams.damped) {
-    compute_beam_forces(beams, x, y, phi);
-    return;
-  }
-  const StrainRotationBreakingRule rule = strain_rotation_rule(beams);
-  beams.n_over_threshold = detail::run_on_beam_chunks(
-      static_cast<std::ptrdiff_t>(beams.size()), [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
-        return damped_strain_rotation_kernel(beams, x, y, phi, rule, begin, end, v);
-      });
+  beams.forces(beams, x, y, phi, &v);
 }
 
 void set_beam_damping(BeamSet& beams, double ratio, const double* mass) {

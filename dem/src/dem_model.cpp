@@ -83,7 +83,11 @@ DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
   omega_max_ = omega_max_beams_;
   if (parameters.contact_enabled) {
     omega_max_contact_ = estimate_contact_omega_max(x0, y0);
-    omega_max_ = std::max(omega_max_, omega_max_contact_);
+    // Unbonded contacts replace the beam of their pair; bonded overlap adds the contact spring to
+    // the intact beam, and λ_max(K_b + K_c) ≤ λ_max(K_b) + λ_max(K_c) (Weyl) bounds the sum.
+    omega_max_ = parameters.bonded_overlap ? std::sqrt(omega_max_beams_ * omega_max_beams_ +
+                                                       omega_max_contact_ * omega_max_contact_)
+                                           : std::max(omega_max_, omega_max_contact_);
   }
   // Beam damping shrinks the stable step. Central differences on ẍ + c ẋ + ω² x = 0 are stable
   // while ω²dt²/4 + c·dt/2 ≤ 1, i.e. ω·dt ≤ 2(√(1 + ζ²) − ζ) with ζ = c/(2ω); for the whole
@@ -409,7 +413,8 @@ void DemModel::collect_live_pairs() {
   for (std::size_t p = 0; p < candidates_.size(); ++p) {
     const int beam = candidate_beam_[p];
     if (beam >= 0) pair_of_beam_[beam] = static_cast<std::int32_t>(p);
-    if (beam < 0 || !beams_.intact[beam]) live_pairs_.push_back(static_cast<std::uint32_t>(p));
+    if (beam < 0 || !beams_.intact[beam] || parameters_.bonded_overlap)
+      live_pairs_.push_back(static_cast<std::uint32_t>(p));
   }
 }
 
@@ -507,7 +512,8 @@ void DemModel::compute_contact_forces() {
   //    gap at the rebuild exceeds the motion since, a gap measured at an earlier step exceeds
   //    the pair's relative approach since (PairSeparation), or its bounding circles are apart.
   //    A broken pair found apart has no residual overlap left (see below).
-  //    Only the pairs without an intact beam are visited (live_pairs_).
+  //    Only the pairs that can touch are visited (live_pairs_: without an intact beam, and the
+  //    bonded ones too with contact.bonded_overlap).
   const auto n_live = static_cast<std::ptrdiff_t>(live_pairs_.size());
   pair_needs_geometry_.resize(live_pairs_.size());
 #pragma omp parallel for schedule(static)
@@ -729,7 +735,9 @@ void DemModel::step() {
   if (apply_breaking(beams_, dissipated_breaking_, &newly_broken_) > 0) {
     last_break_time_ = time_;
     for (const int beam : newly_broken_) break_time_[static_cast<std::size_t>(beam)] = time_;
-    if (parameters_.contact_enabled) {
+    // With bonded overlap the pairs were live and pushed back while bonded: no residual overlap
+    // to spare, no pair to add.
+    if (parameters_.contact_enabled && !parameters_.bonded_overlap) {
       record_residual_overlaps();
       add_live_pairs_of_broken_beams();
     }

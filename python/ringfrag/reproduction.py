@@ -298,12 +298,10 @@ def nu_collapse(c):
                   f"±{ec:.2g}, ±{ed:.2g}")
 
 
-def spanning_above_threshold(c):
-    """Rule: at the first sampled rate above ε̇_c of every ring at which every realisation broke
-    (an intact ring would count as one spanning piece), at least 80 % of the fragments are
-    spanning segments (mean number fraction over the realisations, within 2 standard errors;
-    partly: at some rings)."""
-    shares = []
+def spanning_rows(c):
+    """{thickness: points.csv row} of the point each ring's spanning share is read at: the first
+    sampled rate above ε̇_c at which every realisation broke (rings in thickness order)."""
+    chosen = {}
     for e in c.rings():
         if not is_finite_number(e.get("rate_c")):
             continue
@@ -312,10 +310,18 @@ def spanning_above_threshold(c):
                 and (_number(r, "fraction_broken") or 0.0) >= 1.0
                 and _number(r, "number_fraction_spanning") is not None]
         if rows:
-            r = rows[0]
-            shares.append((e["thickness"], float(r["strain_rate"]),
-                           _number(r, "number_fraction_spanning"),
-                           _number(r, "number_fraction_spanning_se") or 0.0))
+            chosen[e["thickness"]] = rows[0]
+    return chosen
+
+
+def spanning_above_threshold(c):
+    """Rule: at the first sampled rate above ε̇_c of every ring at which every realisation broke
+    (an intact ring would count as one spanning piece), at least 80 % of the fragments are
+    spanning segments (mean number fraction over the realisations, within 2 standard errors;
+    partly: at some rings)."""
+    shares = [(t, float(r["strain_rate"]), _number(r, "number_fraction_spanning"),
+               _number(r, "number_fraction_spanning_se") or 0.0)
+              for t, r in spanning_rows(c).items()]
     if not shares:
         return _check("undecided", "no ring with a sampled rate above ε̇_c where all broke")
     ok = [s >= NEARLY_ALL_SPANNING - 2.0 * se for _, _, s, se in shares]

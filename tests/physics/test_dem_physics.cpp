@@ -410,6 +410,68 @@ TEST(DemPhysics, NanIsDetectedWithTheStep) {
   }
 }
 
+/// The first time after t_from at which s crosses zero upward (linear interpolation between
+/// the steps), or −1.
+double upward_zero(const std::vector<double>& t, const std::vector<double>& s, double t_from) {
+  for (std::size_t k = 1; k < s.size(); ++k)
+    if (t[k - 1] >= t_from && s[k - 1] < 0.0 && s[k] >= 0.0)
+      return t[k - 1] + (t[k] - t[k - 1]) * (-s[k - 1]) / (s[k] - s[k - 1]);
+  return -1.0;
+}
+
+TEST(DemBondedOverlap, BondedSquaresAreStifferInCompressionByTheContactSpring) {
+  // Two bonded unit squares whose centroids approach: their faces press into each other over
+  // the whole shared edge (w = 1), the overlap is w·δ, so with contact.bonded_overlap the
+  // contact adds k_c = E_c·w/l_c = E_c·2/r (1/l_c = 2/r, r = 1/√π) to the beam's EA/L0 = 1 in
+  // compression, and nothing in tension (the faces part). The relative coordinate s = L − L0 is
+  // a bilinear oscillator of reduced mass ½: the compressed half-period is π/ω_c with
+  // ω_c = √(2(1 + 2√π)), the stretched one π/√2. Without bonded overlap both halves are π/√2.
+  // The contact "energy" F²/(2k_n) is exact for a flat face (contact_law.hpp), so K + U_beam +
+  // U_contact is conserved. Gear at dt_safety 1/3 resolves each half-period by tens of steps;
+  // the zero crossings, interpolated linearly between steps, agree with theory to 1e-5
+  // (measured); bound 5e-3. Energy: the stiffness jumps where the faces start to touch (s = 0),
+  // which the Gear scheme crosses to first order only: measured 1.1e-3 of E0 after three
+  // crossings (2.3e-4 at a 3.3× smaller step: the kink's error, not the law's; 2e-7 without
+  // bonded overlap, no kink); bound 3e-3.
+  const RingMesh mesh = two_bonded_squares();
+  const double k_contact = 2.0 * std::sqrt(M_PI);
+  const double half_compressed = M_PI / std::sqrt(2.0 * (1.0 + k_contact));
+  const double half_stretched = M_PI / std::sqrt(2.0);
+  for (const bool bonded : {true, false}) {
+    ModelParameters m = unbreakable();
+    m.contact_enabled = true;
+    m.bonded_overlap = bonded;
+    DemModel model(mesh, m);
+    const double v = 1e-3;
+    model.set_velocity({v, -v}, {0.0, 0.0}, {0.0, 0.0});  // approaching: compression first
+    const double e0 = model.kinetic_energy();
+    std::vector<double> t{0.0}, s{0.0};
+    double balance = 0.0;
+    while (model.time() < 3.0 * (half_compressed + half_stretched)) {
+      model.step();
+      t.push_back(model.time());
+      s.push_back(model.x(1) - model.x(0) - 1.0);
+      balance = std::max(balance, std::abs(model.kinetic_energy() + model.elastic_energy() +
+                                           model.contact_energy() - e0) /
+                                      e0);
+    }
+    const double first_up = upward_zero(t, s, 0.0);  // end of the first compressed half
+    const double second_up = upward_zero(t, s, first_up + 1e-9);
+    ASSERT_GT(first_up, 0.0);
+    ASSERT_GT(second_up, first_up);
+    const double compressed = bonded ? half_compressed : half_stretched;
+    std::cout << (bonded ? "bonded overlap" : "no bonded overlap") << ": compressed half "
+              << first_up << " (theory " << compressed << "), period " << second_up - first_up
+              << " (theory " << compressed + half_stretched << "), energy balance " << balance
+              << "\n";
+    EXPECT_NEAR(first_up, compressed, 5e-3 * compressed);
+    EXPECT_NEAR(second_up - first_up, compressed + half_stretched,
+                5e-3 * (compressed + half_stretched));
+    EXPECT_LT(balance, 3e-3);
+    EXPECT_EQ(model.n_beams_broken(), 0u);
+  }
+}
+
 TEST(DemDamping, AxialTwoBodyOscillatorDecaysAndDissipatesAsTheory) {
   // Two bonded unit squares pulled apart along their beam: the relative coordinate
   // s = L − L0 is a damped oscillator with reduced mass ½, k = EA/L0 = 1, ω = √2 and, by the

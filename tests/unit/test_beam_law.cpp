@@ -23,6 +23,7 @@
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/dem/beam_kernel.hpp"
 #include "ringfrag/dem/beam_law.hpp"
+#include "ringfrag/dem/breaking_rule_registry.hpp"
 #include "ringfrag/dem/gear_integrator.hpp"
 #include "support/same_bits.hpp"
 
@@ -702,6 +703,75 @@ TEST(BeamBreaking, AToyBreakingRulePlugsIntoTheKernel) {
   EXPECT_EQ(toy.n_over_threshold, 0u);
   EXPECT_EQ(toy.breaking_measure[1], 0.0);
   EXPECT_EQ(ringfrag::dem::apply_breaking(toy, dissipated_toy), 0u);
+}
+
+}  // namespace
+
+// A registered toy rule, defined here as a variant of the model would be in its own file: the
+// policy, its kernel instance and its registration — the whole cost of a new breaking rule.
+// Its factory reads the set's ε_th (BeamSet::eps_th of beam 0, the same for all beams here).
+namespace {
+StrainAboveLimit strain_above_threshold(const ringfrag::dem::BeamSet& beams) {
+  return {beams.eps_th.empty() ? 1.0 : beams.eps_th[0]};
+}
+}  // namespace
+RINGFRAG_DEFINE_BEAM_FORCES(toy_strain_above_threshold_forces, StrainAboveLimit,
+                            strain_above_threshold)
+
+namespace {
+
+TEST(BeamBreaking, ARegisteredRuleIsChosenByItsKey) {
+  // The toy rule (ε > ε_th, rotations ignored) registered under a name and chosen through
+  // BeamParameters::breaking_rule (beam.breaking_rule): with ε_th = 0.002 it breaks beams 1 and
+  // 3 of the chain of AToyBreakingRulePlugsIntoTheKernel, where the default rule breaks 1, 2
+  // and 4 (strains ≥ 5 % from the threshold, see there).
+  ringfrag::dem::register_breaking_rule(
+      {"toy_strain_above_threshold", "eps > eps_th", &toy_strain_above_threshold_forces});
+  const std::vector<std::string> names = ringfrag::dem::breaking_rule_names();
+  EXPECT_EQ(names.front(), "strain_rotation");  // the built-in default comes first
+  EXPECT_NE(std::find(names.begin(), names.end(), "toy_strain_above_threshold"), names.end());
+  EXPECT_THROW(ringfrag::dem::register_breaking_rule(
+                   {"toy_strain_above_threshold", "again", &toy_strain_above_threshold_forces}),
+               std::invalid_argument);
+
+  const std::vector<double> strain = {0.001, 0.004, -0.02, 0.0021, 0.0019};
+  State s{std::vector<double>(6, 0.0), std::vector<double>(6, 0.0), std::vector<double>(6, 0.0)};
+  for (std::size_t b = 0; b < strain.size(); ++b) s.x[b + 1] = s.x[b] + 1.0 + strain[b];
+  s.phi[5] = 0.2;
+  std::vector<int> body_i(5), body_j(5);
+  std::vector<double> width(5, 1.0), x0(6), y0(6, 0.0), phi0(6, 0.0);
+  for (int b = 0; b < 5; ++b) {
+    body_i[static_cast<std::size_t>(b)] = b;
+    body_j[static_cast<std::size_t>(b)] = b + 1;
+  }
+  for (std::size_t k = 0; k < 6; ++k) x0[k] = static_cast<double>(k);
+  BeamParameters p;
+  p.eps_th = 0.002;
+  p.breaking_rule = "toy_strain_above_threshold";
+  BeamSet beams = ringfrag::dem::build_beam_set(6, 5, body_i.data(), body_j.data(), width.data(),
+                                                x0.data(), y0.data(), phi0.data(), p);
+  ringfrag::dem::compute_beam_forces(beams, s.x.data(), s.y.data(), s.phi.data());
+  // The strains come back from the positions to ~1e-13 (as in AToyBreakingRulePlugsIntoTheKernel).
+  for (std::size_t b = 0; b < strain.size(); ++b)
+    EXPECT_NEAR(beams.breaking_measure[b], strain[b] / 0.002, 1e-9) << "beam " << b;
+  double dissipated = 0.0;
+  std::vector<int> broken;
+  EXPECT_EQ(ringfrag::dem::apply_breaking(beams, dissipated, &broken), 2u);
+  EXPECT_EQ(broken, (std::vector<int>{1, 3}));
+}
+
+TEST(BeamBreaking, AnUnknownRuleIsRefusedNamingTheKey) {
+  BeamParameters p;
+  p.breaking_rule = "strain_rotaton";
+  try {
+    p.validate();
+    FAIL() << "an unknown rule was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("beam.breaking_rule"), std::string::npos) << message;
+    EXPECT_NE(message.find("strain_rotaton"), std::string::npos) << message;
+    EXPECT_NE(message.find("strain_rotation"), std::string::npos) << message;  // the choices
+  }
 }
 
 TEST(BeamLaw, EnergyAtAStateMatchesTheKernelAndLeavesTheSetAlone) {

@@ -29,6 +29,19 @@
 #define RINGFRAG_BEAM_ALWAYS_INLINE inline
 #endif
 
+// The beam loop is compiled for several instruction sets and the best one the CPU has is picked
+// at load time (GCC/Clang function multiversioning): the kernel is compute bound, and AVX2 /
+// AVX-512 run it 2–3× faster than the x86-64 baseline a portable build targets. Every clone
+// does the same IEEE operations in the same order — the registered rules' files are compiled
+// with -ffp-contract=off (no FMA contraction; see dem/CMakeLists.txt) — so all of them, and the
+// vector body and scalar remainder of each, give bit-identical per-beam results.
+#if defined(__x86_64__) && defined(__linux__) && !defined(RINGFRAG_NO_MULTIVERSIONING) && \
+    ((defined(__GNUC__) && !defined(__clang__)) || (defined(__clang__) && __clang_major__ >= 14))
+#define RINGFRAG_BEAM_KERNEL_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define RINGFRAG_BEAM_KERNEL_CLONES
+#endif
+
 namespace ringfrag::dem {
 
 namespace detail {
@@ -235,6 +248,49 @@ std::size_t run_on_beam_chunks(std::ptrdiff_t n_beams, KernelOnRange&& kernel_on
 }
 
 }  // namespace detail
+
+/// Defines `void FUNCTION(BeamSet&, const double* x, const double* y, const double* phi,
+/// const BeamVelocities* v)` in an anonymous namespace, a BeamForcesFunction (beam_law.hpp) that
+/// runs the beam kernel with the breaking rule `RULE_FACTORY(beams)` (a RuleType), damped when `v`
+/// is given and the beams are damped. The two kernels behind it are non-template functions with the
+/// instruction-set clones (target_clones does not apply to templates), in an anonymous namespace of
+/// the translation unit that uses the macro — a registered rule's file
+/// (breaking_rule_registry.hpp), listed with the kernel files' COMPILE_OPTIONS in
+/// dem/CMakeLists.txt.
+#define RINGFRAG_DEFINE_BEAM_FORCES(FUNCTION, RuleType, RULE_FACTORY)                          \
+  namespace {                                                                                  \
+  RINGFRAG_BEAM_KERNEL_CLONES                                                                  \
+  std::size_t FUNCTION##_undamped_kernel(::ringfrag::dem::BeamSet& beams, const double* x,     \
+                                         const double* y, const double* phi, RuleType rule,    \
+                                         std::ptrdiff_t begin, std::ptrdiff_t end) {           \
+    return ::ringfrag::dem::detail::beam_kernel(beams, x, y, phi, rule, begin, end);           \
+  }                                                                                            \
+  RINGFRAG_BEAM_KERNEL_CLONES                                                                  \
+  std::size_t FUNCTION##_damped_kernel(::ringfrag::dem::BeamSet& beams, const double* x,       \
+                                       const double* y, const double* phi, RuleType rule,      \
+                                       std::ptrdiff_t begin, std::ptrdiff_t end,               \
+                                       ::ringfrag::dem::BeamVelocities v) {                    \
+    return ::ringfrag::dem::detail::beam_kernel<RuleType, true>(beams, x, y, phi, rule, begin, \
+                                                                end, v);                       \
+  }                                                                                            \
+  void FUNCTION(::ringfrag::dem::BeamSet& beams, const double* x, const double* y,             \
+                const double* phi, const ::ringfrag::dem::BeamVelocities* v) {                 \
+    const RuleType rule = RULE_FACTORY(beams);                                                 \
+    const auto n_beams = static_cast<std::ptrdiff_t>(beams.size());                            \
+    if (v != nullptr && beams.damped) {                                                        \
+      const ::ringfrag::dem::BeamVelocities velocities = *v;                                   \
+      beams.n_over_threshold = ::ringfrag::dem::detail::run_on_beam_chunks(                    \
+          n_beams, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {                             \
+            return FUNCTION##_damped_kernel(beams, x, y, phi, rule, begin, end, velocities);   \
+          });                                                                                  \
+    } else {                                                                                   \
+      beams.n_over_threshold = ::ringfrag::dem::detail::run_on_beam_chunks(                    \
+          n_beams, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {                             \
+            return FUNCTION##_undamped_kernel(beams, x, y, phi, rule, begin, end);             \
+          });                                                                                  \
+    }                                                                                          \
+  }                                                                                            \
+  }
 
 /// compute_beam_forces (beam_law.hpp) with any breaking rule, compiled in the caller's
 /// translation unit. The registered rules have non-template overloads in beam_law.hpp, which

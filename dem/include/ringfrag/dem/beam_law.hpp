@@ -43,7 +43,8 @@
 // The energy removed is reported apart from the breaking (DemModel::dissipated_by_damping).
 //
 // Breaking: a beam is removed for good when the breaking measure of the rule exceeds 1. The rule
-// is a compile-time policy of the kernel (breaking_rule.hpp); the model's rule (SPEC §3) is
+// is a compile-time policy of the kernel (breaking_rule.hpp), chosen by name (beam.breaking_rule)
+// from the registered rules (breaking_rule_registry.hpp); the default (SPEC §3) is
 //   (ε⁺/ε_th)² + max(|Θi|, |Θj|)/Θ_th > 1,   ε⁺ = max(ε, 0) with tension_only, ε otherwise.
 // The energy it held is handed back for the driver to book as dissipated. The kernel itself,
 // a template on the rule, is in beam_kernel.hpp.
@@ -63,6 +64,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "ringfrag/common/config.hpp"
@@ -73,6 +75,18 @@ struct RingMesh;
 }
 
 namespace ringfrag::dem {
+
+struct BeamSet;
+struct BeamVelocities;
+
+/// The beam forces with one breaking rule (a registered rule's entry point, see
+/// breaking_rule_registry.hpp): per-beam forces, torques, energies and breaking measures at the
+/// body state (x, y, phi); with the beams' damping at the body velocities `v` when v is not null.
+using BeamForcesFunction = void (*)(BeamSet& beams, const double* x, const double* y,
+                                    const double* phi, const BeamVelocities* v);
+
+/// The names of the registered breaking rules, in registration order (the built-in ones first).
+std::vector<std::string> breaking_rule_names();
 
 /// How per-beam strain thresholds are drawn when `threshold_spread > 0`.
 enum class ThresholdDistribution {
@@ -90,7 +104,9 @@ struct BeamParameters {
   double young_modulus = 1.0;  ///< E [ρ l0² / t²]; the project's unit
   double eps_th = 0.003;       ///< axial strain threshold ε_th [–]
   double theta_th = 0.05;      ///< end-rotation threshold Θ_th [rad]
-  bool tension_only = false;   ///< only ε > 0 counts in the strain term of the breaking rule
+  /// The breaking rule, by its registered name (breaking_rule_registry.hpp, docs/dem.md).
+  std::string breaking_rule = "strain_rotation";
+  bool tension_only = false;  ///< only ε > 0 counts in the strain term of the breaking rule
   /// Spread s of the per-beam ε_th; 0 = every beam has ε_th (off). Meaning per distribution.
   double threshold_spread = 0.0;
   ThresholdDistribution threshold_distribution = ThresholdDistribution::weibull;
@@ -112,6 +128,9 @@ struct BeamParameters {
            material_scale());
     b.real("beam.theta_th", theta_th, "rad", "end-rotation threshold of the breaking rule",
            material_scale());
+    b.string("beam.breaking_rule", breaking_rule,
+             "breaking rule of the beams, by name (see docs/dem.md, \"Breaking rules\")",
+             breaking_rule_names());
     b.boolean("beam.tension_only", tension_only, "only tensile strain counts in the breaking rule");
     b.real("beam.threshold_spread", threshold_spread, "1",
            "spread of per-beam strain thresholds (0 = all equal; see docs/dem.md)",
@@ -157,6 +176,9 @@ struct BeamSet {
   double theta_th = 0.05;          ///< Θ_th [rad], same for every beam
   double inv_theta_th = 20.0;
   bool tension_only = false;
+  /// The breaking rule's forces function (breaking_rule_registry.hpp), set by the builder from
+  /// BeamParameters::breaking_rule; compute_beam_forces calls it.
+  BeamForcesFunction forces = nullptr;
   /// Kelvin–Voigt relaxation time τ_b of each beam [t] (set_beam_damping); all 0 when undamped.
   std::vector<double> damping_time;
   bool damped = false;  ///< some τ_b > 0: the forces need the body velocities
@@ -264,16 +286,10 @@ inline StrainRotationBreakingRule strain_rotation_rule(const BeamSet& beams) {
 }
 
 /// Per-beam forces, torques, energies and breaking measures at the body state (x, y, phi)
-/// (arrays of n_bodies), breaking measures by `rule`. OpenMP parallel over beams, static
-/// schedule, no atomics, no allocation.
-///
-/// Registered breaking rules: one non-template overload each, defined in beam_law.cpp with the
-/// instruction-set clones of the kernel. A rule that is not registered here runs through the
-/// template overload in beam_kernel.hpp.
-void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi,
-                         const StrainRotationBreakingRule& rule);
-
-/// As above with the model's rule, strain_rotation_rule(beams).
+/// (arrays of n_bodies), breaking measures by the set's breaking rule (beams.forces, chosen by
+/// beam.breaking_rule; its kernel has the instruction-set clones). OpenMP parallel over beams,
+/// static schedule, no atomics, no allocation. A rule object that is not registered runs through
+/// the template overload in beam_kernel.hpp.
 void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi);
 
 /// As above with the beams' damping (beam_law.hpp, "Damping") at the body velocities `v`: also

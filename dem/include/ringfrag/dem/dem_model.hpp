@@ -38,6 +38,9 @@ struct ModelParameters {
   double density = 1.0;  ///< ρ [mass / l0²]
   BeamParameters beam;
   bool contact_enabled = true;
+  /// Polygons held by an intact beam also repel when they overlap (the contact law acts on
+  /// every touching pair, bonded or not); off: only pairs without an intact beam touch.
+  bool bonded_overlap = false;
   ContactParameters contact;
   double contact_skin = 0.3;  ///< Verlet skin of the contact candidate list [l0]
   /// verlet by default: the same fragment statistics as gear6 at 5–9× less wall time
@@ -57,6 +60,8 @@ struct ModelParameters {
     b.shared_real("material.density", density);
     beam.bind(b);
     b.boolean("contact.enabled", contact_enabled, "overlap-area contact between unbonded polygons");
+    b.boolean("contact.bonded_overlap", bonded_overlap,
+              "polygons held by an intact beam also repel when they overlap (docs/dem.md)");
     contact.bind(b);
     b.real("contact.skin", contact_skin, "l0", "Verlet skin of the contact candidate list",
            Range{0.0, 5.0, true, false});
@@ -253,7 +258,8 @@ class DemModel {
   // round-off of coordinates of a few hundred l0, far below any contact's depth [l0].
   static constexpr double kSeparationMargin = 1e-9;
   std::vector<PairSeparation> separation_;  // per candidate pair
-  // The candidate pairs without an intact beam, in pair order: the only ones that can touch.
+  // The candidate pairs that can touch, in pair order: those without an intact beam, and with
+  // contact.bonded_overlap the bonded ones as well.
   std::vector<std::uint32_t> live_pairs_;
   std::vector<std::int32_t> pair_of_beam_;         // per beam: its candidate pair, or −1
   std::vector<std::uint8_t> pair_needs_geometry_;  // per live pair, this step
