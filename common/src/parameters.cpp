@@ -17,10 +17,13 @@ void declare_run_parameters(ParameterRegistry& r) {
   r.declare_real("load.strain_rate", 0.004, "1",
                  "normalised loading rate eps_dot * R / v_e (the raw rate is reported)",
                  Range{0.0, 1000.0, true, false});
+  // homogeneous by default: the model choice of the screening in docs/reproduction.md ("Model
+  // variants"), for both methods (the same loading is the like-for-like comparison).
   r.declare_string(
-      "load.profile", "uniform",
-      "initial radial velocity: uniform speed v0 = eps_dot R, or homogeneous v = eps_dot r",
-      {"uniform", "homogeneous"});
+      "load.profile", "homogeneous",
+      "initial radial velocity: homogeneous expansion v = eps_dot r, or uniform speed v0 = "
+      "eps_dot R",
+      {"homogeneous", "uniform"});
   r.declare_real("run.t_max", 20.0, "R/v_e", "end of the run at the latest", positive);
   r.declare_real("run.quiet_time", 1.0, "R/v_e", "end the run when no link broke for this long",
                  positive);

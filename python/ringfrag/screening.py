@@ -343,7 +343,23 @@ def markdown(result):
         lines.append("| " + " | ".join(c[1](row) for c in columns) + " |")
     lines += ["", "Key:", ""]
     lines += [f"- *{c[0]}*: {c[2]}" for c in columns]
+    lines += ["", verdict_table(result)]
     return "\n".join(lines) + "\n"
+
+
+#: The verdicts as the claims table abbreviates them.
+_SHORT_VERDICT = {"reproduced": "**yes**", "partly": "partly", "not reproduced": "no",
+                  "undecided": "—"}
+
+
+def verdict_table(result):
+    """Claims × variants: the verdict of every claim of ringfrag.reproduction on each variant."""
+    names = [r["name"] for r in result["variants"]]
+    lines = ["| claim | " + " | ".join(names) + " |", "|" + "---|" * (len(names) + 1)]
+    for key, text, _ in reproduction.CLAIMS:
+        cells = [_SHORT_VERDICT.get(r["claims"].get(key), "—") for r in result["variants"]]
+        lines.append(f"| {text} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def write(out, result, table):

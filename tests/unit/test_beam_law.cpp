@@ -37,6 +37,15 @@ constexpr double pi = 3.14159265358979323846;
 
 using ringfrag::testing::same_bits;
 
+/// The model's beam parameters with every beam at ε_th (beam.threshold_spread = 0): the tests of
+/// the breaking rule's exact thresholds and of bit-identical per-beam results need them (the
+/// default draws per-beam Weibull thresholds).
+BeamParameters constant_thresholds() {
+  BeamParameters p;
+  p.threshold_spread = 0.0;
+  return p;
+}
+
 /// Body state, one value per body.
 struct State {
   std::vector<double> x, y, phi;
@@ -468,7 +477,7 @@ TEST(BeamBreaking, BreaksExactlyWhenTheRuleExceedsOne) {
   // Combined rule (ε/ε_th)² + max(|Θi|,|Θj|)/Θ_th: with ε = 0.6 ε_th the strain term is 0.36, so
   // the beam breaks when max|Θ| passes 0.64 Θ_th. Margins ±1e-9 relative are far above the
   // round-off of the measure (~1e-13: ε from L − L0 with L0 = 1) and far below anything physical.
-  const BeamParameters p;  // ε_th = 0.003, Θ_th = 0.05
+  const BeamParameters p = constant_thresholds();  // ε_th = 0.003, Θ_th = 0.05
   for (const double side : {-1.0, 1.0}) {
     for (const double margin : {1.0 - 1e-9, 1.0 + 1e-9}) {
       BeamSet beams = single_beam(1.0, 0.0, 0.5, p);
@@ -498,7 +507,7 @@ TEST(BeamBreaking, BreaksExactlyWhenTheRuleExceedsOne) {
 }
 
 TEST(BeamBreaking, PureStrainAndPureRotationThresholds) {
-  const BeamParameters p;
+  const BeamParameters p = constant_thresholds();
   struct Case {
     double strain, theta_i, theta_j;
     bool breaks;
@@ -518,7 +527,7 @@ TEST(BeamBreaking, PureStrainAndPureRotationThresholds) {
 }
 
 TEST(BeamBreaking, TensionOnlyIgnoresCompression) {
-  BeamParameters p;
+  BeamParameters p = constant_thresholds();
   p.tension_only = true;
   // Compression at 3 ε_th: (−3)² = 9 > 1 would break it, but only tension counts.
   BeamSet beams = single_beam(1.0, 0.0, 0.5, p);
@@ -588,7 +597,7 @@ TEST(BeamBreaking, BrokenBeamsStayBrokenAndContributeNothing) {
 
 TEST(BeamBreaking, PerBeamThresholdsFollowTheDocumentedLaws) {
   const ringfrag::RingMesh mesh = sector_mesh(20, 400, 100.0, 120.0);  // 15 600 beams
-  BeamParameters p;
+  BeamParameters p = constant_thresholds();
   // Off: every beam has ε_th.
   const BeamSet off = ringfrag::dem::build_beam_set(mesh, p);
   for (const double t : off.eps_th) ASSERT_EQ(t, p.eps_th);
@@ -656,7 +665,8 @@ BeamSet straight_chain(std::size_t n_beams) {
   }
   for (std::size_t k = 0; k <= n_beams; ++k) x0[k] = static_cast<double>(k);
   return ringfrag::dem::build_beam_set(n_beams + 1, n_beams, body_i.data(), body_j.data(),
-                                       width.data(), x0.data(), y0.data(), phi0.data(), {});
+                                       width.data(), x0.data(), y0.data(), phi0.data(),
+                                       constant_thresholds());
 }
 
 TEST(BeamBreaking, AToyBreakingRulePlugsIntoTheKernel) {
@@ -745,7 +755,7 @@ TEST(BeamBreaking, ARegisteredRuleIsChosenByItsKey) {
     body_j[static_cast<std::size_t>(b)] = b + 1;
   }
   for (std::size_t k = 0; k < 6; ++k) x0[k] = static_cast<double>(k);
-  BeamParameters p;
+  BeamParameters p = constant_thresholds();
   p.eps_th = 0.002;
   p.breaking_rule = "toy_strain_above_threshold";
   BeamSet beams = ringfrag::dem::build_beam_set(6, 5, body_i.data(), body_j.data(), width.data(),
@@ -1158,7 +1168,7 @@ TEST(BeamLaw, PerBeamResultsDoNotDependOnTheLoopPath) {
   const ringfrag::RingMesh mesh = sector_mesh(4, 50, 10.0, 14.0);
   const State s = moved(mesh_reference(mesh), 1.1, {0, 0}, {0, 0}, 3e-3, 1e-2, 37);
   const State ref = mesh_reference(mesh);
-  BeamSet all = ringfrag::dem::build_beam_set(mesh, {});
+  BeamSet all = ringfrag::dem::build_beam_set(mesh, constant_thresholds());
   compute(all, s);
   for (std::size_t b = 0; b < all.size(); b += 13) {
     const int i = all.body_i[b], j = all.body_j[b];
@@ -1167,7 +1177,8 @@ TEST(BeamLaw, PerBeamResultsDoNotDependOnTheLoopPath) {
     const double x0[2] = {ref.x[static_cast<std::size_t>(i)], ref.x[static_cast<std::size_t>(j)]};
     const double y0[2] = {ref.y[static_cast<std::size_t>(i)], ref.y[static_cast<std::size_t>(j)]};
     const double phi0[2] = {0.0, 0.0};
-    BeamSet one = ringfrag::dem::build_beam_set(2, 1, &local_i, &local_j, &w, x0, y0, phi0, {});
+    BeamSet one = ringfrag::dem::build_beam_set(2, 1, &local_i, &local_j, &w, x0, y0, phi0,
+                                                constant_thresholds());
     const State pair{{s.x[static_cast<std::size_t>(i)], s.x[static_cast<std::size_t>(j)]},
                      {s.y[static_cast<std::size_t>(i)], s.y[static_cast<std::size_t>(j)]},
                      {s.phi[static_cast<std::size_t>(i)], s.phi[static_cast<std::size_t>(j)]}};

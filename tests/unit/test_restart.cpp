@@ -119,10 +119,12 @@ ringfrag::testing::CliResult run_stopped_at(std::uint64_t step, const std::strin
 }
 
 /// A small ring at a moderate rate: cracks still form after the checkpoints below (at about a
-/// third of the run), while contacts act between the first fragments.
+/// third of the run), while contacts act between the first fragments. The uniform kick: the
+/// default homogeneous expansion shatters this ring at once (every beam broken by 0.04 R/v_e),
+/// leaving nothing to break after a checkpoint.
 const std::string kDemCase =
     " --set ring.R=8 --set ring.thickness=0.3 --set load.strain_rate=0.1 --set run.t_max=4"
-    " --set run.t_min=1 --set run.snapshots=5";
+    " --set run.t_min=1 --set run.snapshots=5 --set load.profile=uniform";
 
 void check_dem_restart(const std::string& name, const std::string& extra, std::uint64_t step) {
   const std::string whole = scratch_dir("restart", name + "_whole"),

@@ -108,7 +108,9 @@ struct BeamParameters {
   std::string breaking_rule = "strain_rotation";
   bool tension_only = false;  ///< only ε > 0 counts in the strain term of the breaking rule
   /// Spread s of the per-beam ε_th; 0 = every beam has ε_th (off). Meaning per distribution.
-  double threshold_spread = 0.0;
+  /// The default, Weibull modulus 10 (s = 0.1), is the model choice of the screening in
+  /// docs/reproduction.md ("Model variants").
+  double threshold_spread = 0.1;
   ThresholdDistribution threshold_distribution = ThresholdDistribution::weibull;
   /// Seed of the per-beam thresholds (std::mt19937_64 through std::seed_seq, drawn in ascending
   /// beam index; only used when threshold_spread > 0). Same seed → same thresholds.
