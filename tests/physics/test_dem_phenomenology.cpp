@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The regimes of SPEC §1 on the small thin ring (R = 30, ΔR/R = 0.1, three seeds): no breakup
-// below a threshold rate, spanning segments whose number grows with the rate, then non-spanning
-// pieces, then mostly powder. The rates were found by scanning (docs/dem.md, "Phenomenology").
+// The regimes of the reference study on the small thin ring (R = 30, ΔR/R = 0.1, three seeds): no
+// breakup below a threshold rate, spanning segments whose number grows with the rate, then
+// non-spanning pieces, then powder. The rates come from the reference campaign at R = 30
+// (docs/reproduction.md) and single runs (docs/dem.md, "Late breaks, damping and the end of a
+// run").
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -26,9 +28,14 @@ Outcome run_rate(double rate) {
 }  // namespace
 
 TEST(DemPhenomenology, ThinRingGoesThroughTheRegimes) {
+  // The defaults (homogeneous expansion, Weibull thresholds of modulus 10). Measured means over
+  // the three seeds: one piece at 0.001; 15 fragments (13.3 spanning, spanning mass 0.999) at
+  // 0.003; 29 (25.7) at 0.01; 106 (65, 0.87) at 0.05; at 0.1, above ε̇_sc and ε̇_f of this ring
+  // (0.079, 0.12 in docs/campaigns/reference_r30), 306 fragments, 7.7 spanning, spanning mass
+  // 0.058, powder mass 0.15; at 3 every cell apart (powder mass 1). Bounds between the regimes.
   std::map<double, Outcome> r;
-  for (double rate : {0.001, 0.003, 0.01, 0.05, 1.0, 3.0}) r[rate] = run_rate(rate);
-  // Below the threshold (≈ 0.0017 on these lattices) the ring only oscillates.
+  for (double rate : {0.001, 0.003, 0.01, 0.05, 0.1, 3.0}) r[rate] = run_rate(rate);
+  // Below the threshold (≈ 0.0018 on these lattices) the ring only oscillates.
   EXPECT_EQ(r[0.001].fragments, 1.0);
   // Segmentation: the ring falls into spanning pieces that hold most of the mass, more of
   // them at higher rates (Mott/Grady: spacing shrinks with the rate).
@@ -36,11 +43,13 @@ TEST(DemPhenomenology, ThinRingGoesThroughTheRegimes) {
   EXPECT_GT(r[0.003].fraction_spanning, 0.7);
   EXPECT_GT(r[0.01].spanning, r[0.003].spanning);
   EXPECT_GT(r[0.05].spanning, r[0.01].spanning);
-  // Crossover and 2D fragmentation: non-spanning pieces take over the mass.
-  EXPECT_LT(r[1.0].fraction_spanning, 0.3);
-  EXPECT_LT(r[1.0].spanning, r[0.05].spanning);
-  // Shattering: most of the mass is powder (single cells).
-  EXPECT_GT(r[3.0].fraction_powder, 0.5);
+  // Crossover and 2D fragmentation: non-spanning pieces take over the mass, before the powder
+  // does.
+  EXPECT_LT(r[0.1].fraction_spanning, 0.3);
+  EXPECT_LT(r[0.1].spanning, r[0.05].spanning);
+  EXPECT_LT(r[0.1].fraction_powder, 0.5);
+  // Shattering, complete: (nearly) all the mass is powder (single cells).
+  EXPECT_GT(r[3.0].fraction_powder, 0.95);
 }
 
 TEST(DemPhenomenology, VerletFragmentsTheRingLikeGear) {

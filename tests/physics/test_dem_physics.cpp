@@ -143,6 +143,75 @@ TEST(DemPhysics, UnbreakableRingConservesEnergyOverTenBreathingPeriods) {
   EXPECT_EQ(model.n_beams_broken(), 0u);
 }
 
+/// Axial strain of every beam of the model at its current state, the radius of its midpoint and
+/// sin² of the angle between the beam and that radius.
+struct BeamStrains {
+  std::vector<double> strain, radius, sin2;
+};
+BeamStrains beam_strains(const DemModel& model) {
+  const BeamSet& beams = model.beams();
+  BeamStrains out;
+  for (std::size_t b = 0; b < beams.size(); ++b) {
+    const auto i = static_cast<std::size_t>(beams.body_i[b]);
+    const auto j = static_cast<std::size_t>(beams.body_j[b]);
+    const double dx = model.x(j) - model.x(i), dy = model.y(j) - model.y(i);
+    const double mx = 0.5 * (model.x(i) + model.x(j)), my = 0.5 * (model.y(i) + model.y(j));
+    const double cosine = (dx * mx + dy * my) / (std::hypot(dx, dy) * std::hypot(mx, my));
+    out.strain.push_back(std::hypot(dx, dy) / beams.rest_length[b] - 1.0);
+    out.radius.push_back(std::hypot(mx, my));
+    out.sin2.push_back(1.0 - cosine * cosine);
+  }
+  return out;
+}
+
+TEST(DemLoading, HomogeneousExpansionStretchesEveryBeamAtTheStrainRate) {
+  // load.profile = homogeneous sets v = ε̇·r: every body's velocity is ε̇ times its position, the
+  // kinetic energy is ½ε̇² Σ m r², and any pair separates at ε̇ times its separation, so after one
+  // step from the rest state (no force yet: a = 0 in the first drift) every beam has the strain
+  // ε̇·dt, whatever its direction — to round-off (1e-9 of ε̇·dt: coordinates of order 10 l0,
+  // strains of order 1e-6; measured 5e-10). The uniform kick v = v0·e_r has the velocity gradient
+  // (v0/r) e_θ e_θ: a beam at the angle θ to the radius at its midpoint's radius r is stretched
+  // at (v0/r) sin²θ — a radial beam not at all, to first order in its length over r (what keeps
+  // radial pairs together at high rates, docs/reproduction.md). The beams are about 1 l0 long at
+  // r = 7–12, so the second-order terms are ~(L/2r)² of v0·dt/r: measured 0.5 %, bound 5 %.
+  const RingMesh mesh = build_ring_mesh(ring(12, 0.4));
+  const double rate = 1e-4, R = 12.0;
+  ModelParameters m = unbreakable(TimeIntegrator::verlet);
+  DemModel homogeneous(mesh, m);
+  homogeneous.set_radial_velocity_homogeneous(rate);
+  double kinetic = 0.0;
+  for (std::size_t b = 0; b < homogeneous.n_bodies(); ++b) {
+    const double x = homogeneous.x(b), y = homogeneous.y(b);
+    EXPECT_DOUBLE_EQ(homogeneous.vx(b), rate * x);
+    EXPECT_DOUBLE_EQ(homogeneous.vy(b), rate * y);
+    EXPECT_EQ(homogeneous.omega(b), 0.0);
+    kinetic += 0.5 * homogeneous.mass()[b] * rate * rate * (x * x + y * y);
+  }
+  EXPECT_NEAR(homogeneous.kinetic_energy(), kinetic, 1e-12 * kinetic);
+  homogeneous.step();
+  const double expected = rate * homogeneous.time_step();
+  const BeamStrains h = beam_strains(homogeneous);
+  double worst = 0.0;
+  for (double e : h.strain) worst = std::max(worst, std::abs(e - expected) / expected);
+  std::cout << "homogeneous: strain " << expected << " expected, worst relative deviation " << worst
+            << "\n";
+  EXPECT_LT(worst, 1e-9);
+
+  DemModel uniform(mesh, m);
+  const double v0 = rate * R;
+  uniform.set_radial_velocity_uniform(v0);
+  uniform.step();
+  const BeamStrains u = beam_strains(uniform);
+  worst = 0.0;
+  for (std::size_t b = 0; b < u.strain.size(); ++b) {
+    const double scale = v0 * uniform.time_step() / u.radius[b];
+    worst = std::max(worst, std::abs(u.strain[b] - scale * u.sin2[b]) / scale);
+  }
+  std::cout << "uniform: worst deviation from (v0 dt/r) sin^2(theta), relative to v0 dt/r: "
+            << worst << "\n";
+  EXPECT_LT(worst, 0.05);
+}
+
 TEST(DemPhysics, UnbreakableRingConservesEnergyWithVerlet) {
   // The same ring with the symplectic velocity Verlet at its default step (ω_max·dt ≈ 0.67, 6.5×
   // the Gear step). Its energy error does not accumulate: it oscillates with relative amplitude

@@ -54,7 +54,8 @@ TEST(MaterialProbe, SquareDemLatticeBreaksAtTheBeamThreshold) {
   // each broken beam dissipates ½EA·L0·ε_th² over its width w = 1. 1 %: the force is averaged
   // over windows of 0.05 L/v_e, and the strip is not quite static (ε̇L/v_e = 2.5·10⁻⁴); 5 % on
   // the fracture energy: beams that break in the strip's snap-back carry other strains.
-  const dem::ModelParameters material;
+  dem::ModelParameters material;
+  material.beam.threshold_spread = 0.0;  // every beam at ε_th (the default draws Weibull ones)
   const StrengthMeasurement s = measure_strength(
       small_probe(), square_lattice(), dem::dem_material_model(material).pull, 1.0, "dem");
   ASSERT_EQ(s.samples.size(), 1u);
