@@ -20,14 +20,12 @@ The rules are written next to each claim in :data:`CLAIMS` and printed below the
 tolerances are those of ``ringfrag compare`` (docs/compare.md) where one applies.
 """
 
-import argparse
 import csv
-import json
 import math
 import os
 import sys
 
-from ringfrag.files import write_atomically
+from ringfrag.files import table_tool_main
 from ringfrag.finite_size import (
     StudyError,
     is_finite_number,
@@ -401,25 +399,9 @@ def markdown(result):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(
-        prog="python3 -m ringfrag.reproduction",
-        description="Check the reference study's claims against ringfrag campaigns.")
-    parser.add_argument("campaigns", nargs="+", help="campaign directories")
-    parser.add_argument("--out", help="also write reproduction.md and reproduction.json here")
-    args = parser.parse_args(argv)
-    try:
-        result = check(args.campaigns)
-    except StudyError as why:
-        print(f"ringfrag: reproduction: {why}", file=sys.stderr)
-        return 2
-    text = markdown(result)
-    sys.stdout.write(text)
-    if args.out:
-        os.makedirs(args.out, exist_ok=True)
-        for name, content in (("reproduction.md", text),
-                              ("reproduction.json", json.dumps(result, indent=1))):
-            write_atomically(os.path.join(args.out, name), lambda f, c=content: f.write(c))
-    return 0
+    return table_tool_main(argv, "reproduction",
+                           "Check the reference study's claims against ringfrag campaigns.",
+                           "campaign directories", check, markdown, StudyError)
 
 
 if __name__ == "__main__":

@@ -47,7 +47,6 @@ campaign has none. The numbers are those of ringfrag.reproduction, read the same
   partly / not reproduced / undecided.
 """
 
-import argparse
 import json
 import math
 import os
@@ -55,7 +54,7 @@ import sys
 import tomllib
 
 from ringfrag import reproduction
-from ringfrag.files import write_atomically
+from ringfrag.files import table_tool_main
 from ringfrag.finite_size import (
     StudyError,
     _fit_of,
@@ -362,31 +361,10 @@ def verdict_table(result):
     return "\n".join(lines)
 
 
-def write(out, result, table):
-    """out/screening.md (the table) and out/screening.json (result), each atomically."""
-    os.makedirs(out, exist_ok=True)
-    write_atomically(os.path.join(out, "screening.md"), lambda f: f.write(table))
-    write_atomically(os.path.join(out, "screening.json"),
-                     lambda f: json.dump(result, f, indent=1))
-
-
 def main(argv=None):
-    parser = argparse.ArgumentParser(
-        prog="python3 -m ringfrag.screening",
-        description="The model variants screening table of ringfrag campaigns.")
-    parser.add_argument("dirs", nargs="+", help="campaign or comparison directories")
-    parser.add_argument("--out", help="also write screening.md and screening.json here")
-    args = parser.parse_args(argv)
-    try:
-        result = screen(args.dirs)
-    except StudyError as why:
-        print(f"ringfrag: screening: {why}", file=sys.stderr)
-        return 2
-    table = markdown(result)
-    sys.stdout.write(table)
-    if args.out:
-        write(args.out, result, table)
-    return 0
+    return table_tool_main(argv, "screening",
+                           "The model variants screening table of ringfrag campaigns.",
+                           "campaign or comparison directories", screen, markdown, StudyError)
 
 
 if __name__ == "__main__":
