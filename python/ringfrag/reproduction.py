@@ -45,6 +45,7 @@ PLANAR_TAU = 1.5
 NEARLY_ALL_SPANNING = 0.8  #: "nearly all fragments spanning": at least this share of them
 COMPLETE_SHATTERING = 0.05  #: "complete shattering": S = 1 - s at most this
 ROBUST_SPREAD = 0.2  #: a Weibull shape is robust when it varies by at most this share
+MIN_SHAPE_RATES = 3  #: fewest rates with a Weibull shape behind a ring's μ
 
 
 class Campaign:
@@ -198,16 +199,23 @@ def crossover_closes(c):
                   f"±{100 * (math.exp(max(w[2] for w in widths)) - 1):.0f} % each (at most)")
 
 
+def weibull_shapes(c):
+    """[(thickness, μ, error, spread, rates)] of the rings with a Weibull shape at
+    MIN_SHAPE_RATES or more rates of their segmentation range (segmentation_weibull_shape)."""
+    shapes = []
+    for e in c.rings():
+        mu = segmentation_weibull_shape(e)
+        if mu is not None and mu[3] >= MIN_SHAPE_RATES:
+            shapes.append((e["thickness"],) + mu)
+    return shapes
+
+
 def weibull_robust(c):
     """Rule: at every ring thickness with a shape at three or more rates of its segmentation
     range, the per-rate Weibull shapes μ spread by at most 20 % of their mean, and the means of
     the thicknesses lie within 20 % of each other (partly: one of the two). Only the shape is
     tested: the goodness of a Weibull fit is not."""
-    shapes = []
-    for e in c.rings():
-        mu = segmentation_weibull_shape(e)
-        if mu is not None and mu[3] >= 3:
-            shapes.append((e["thickness"],) + mu)
+    shapes = weibull_shapes(c)
     if not shapes:
         return _check("undecided", "no ring thickness with Weibull shapes at three rates")
     within = all(s[3] <= ROBUST_SPREAD * s[1] for s in shapes)
@@ -373,7 +381,11 @@ def check(campaign_dirs):
     measured, uncertainty}]}]}."""
     if not campaign_dirs:
         raise StudyError("no campaign directory given")
-    campaigns = [Campaign(d) for d in campaign_dirs]
+    return check_campaigns([Campaign(d) for d in campaign_dirs])
+
+
+def check_campaigns(campaigns):
+    """check() of campaigns already read (Campaign objects)."""
     claims = []
     for key, text, rule in CLAIMS:
         results = []

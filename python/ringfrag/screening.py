@@ -61,15 +61,12 @@ from ringfrag.finite_size import (
     fit_at_bound,
     is_finite_number,
     rate_with_ln_error,
-    segmentation_weibull_shape,
 )
 
 #: The verdicts of reproduction.check, in the order of the table's last column.
 VERDICTS = ("reproduced", "partly", "not reproduced", "undecided")
 #: The rates given as ratios to ε̇_c: key of the JSON, rate of summary.json.
 RATIOS = (("W", "rate_sc"), ("f_over_c", "rate_f"), ("s_over_c", "rate_s"))
-#: Fewest rates with a Weibull shape behind a ring's μ (the claim weibull_robust's rule).
-MIN_SHAPE_RATES = 3
 LATE_BREAK_COLUMN = "late_break_fraction"
 POWDER_COLUMN = "number_fraction_powder"
 
@@ -155,13 +152,10 @@ def _tau(entry):
 
 def _weibull(c):
     """{"mean", "per_thickness": [{thickness, mu, error, spread, rates}]}: the rings' μ as the
-    claim weibull_robust takes them and their plain mean (None without any)."""
-    shapes = []
-    for e in c.rings():
-        mu = segmentation_weibull_shape(e)
-        if mu is not None and mu[3] >= MIN_SHAPE_RATES:
-            shapes.append({"thickness": e["thickness"], "mu": mu[0], "error": mu[1],
-                           "spread": mu[2], "rates": mu[3]})
+    claim weibull_robust takes them (reproduction.weibull_shapes) and their plain mean (None
+    without any)."""
+    shapes = [{"thickness": t, "mu": mu, "error": error, "spread": spread, "rates": rates}
+              for t, mu, error, spread, rates in reproduction.weibull_shapes(c)]
     mean = sum(s["mu"] for s in shapes) / len(shapes) if shapes else None
     return {"mean": mean, "per_thickness": shapes}
 
@@ -200,7 +194,7 @@ def _timing(path):
 def variant(name, path):
     """The screening row of one campaign directory: a dict (one entry of screening.json)."""
     c = reproduction.Campaign(path)
-    claims = reproduction.check([path])["claims"]
+    claims = reproduction.check_campaigns([c])["claims"]
     verdicts = {claim["claim"]: claim["results"][0]["verdict"] for claim in claims}
     spanning = reproduction.spanning_rows(c)
     timing = _timing(path)

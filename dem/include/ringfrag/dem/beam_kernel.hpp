@@ -3,11 +3,13 @@
 // over beams, the per-beam arithmetic it shares with the energy observer, and the static split
 // of the beam range over OpenMP threads. The model of beam_law.hpp is written out there.
 //
-// This is an implementation header. beam_law.cpp includes it to build the registered rules'
-// kernels (instruction-set clones, -ffp-contract=off: bit-identical on every machine); code that
-// brings a rule of its own (e.g. a test) includes it and calls the template compute_beam_forces
-// below, which is then compiled with that code's flags. Keep the floating-point operations and
-// their order as they are: the regression summary and the bit-identity tests depend on them.
+// This is an implementation header. The registered rules' files (src/breaking_rules/) include it
+// to build their kernels with RINGFRAG_DEFINE_BEAM_FORCES (instruction-set clones,
+// -ffp-contract=off: bit-identical on every machine), beam_law.cpp for the per-beam arithmetic
+// of the energy observer; code that brings a rule object of its own may call the template
+// compute_beam_forces below, which is then compiled with that code's flags. Keep the floating-point
+// operations and their order as they are: the regression summary and the bit-identity tests depend
+// on them.
 #pragma once
 
 #include <algorithm>
@@ -292,9 +294,9 @@ std::size_t run_on_beam_chunks(std::ptrdiff_t n_beams, KernelOnRange&& kernel_on
   }                                                                                            \
   }
 
-/// compute_beam_forces (beam_law.hpp) with any breaking rule, compiled in the caller's
-/// translation unit. The registered rules have non-template overloads in beam_law.hpp, which
-/// overload resolution prefers: they run the cloned kernels of beam_law.cpp.
+/// compute_beam_forces (beam_law.hpp) with any breaking rule object, compiled in the caller's
+/// translation unit without the clones. The model's rule is the set's (BeamSet::forces, a
+/// registered rule's cloned kernels), which the non-template overloads of beam_law.hpp call.
 template <class BreakingRule>
 void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi,
                          const BreakingRule& rule) {

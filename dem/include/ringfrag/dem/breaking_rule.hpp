@@ -14,11 +14,11 @@
 // arrays indexed by b (use std::max/std::min or selects, not `if`), with no side effect. The
 // value is stored in BeamSet::breaking_measure and is masked to 0 for broken beams.
 //
-// Registration: a rule the model runs with gets a non-template overload of compute_beam_forces
-// (declared in beam_law.hpp, defined under "Registered breaking rules" in beam_law.cpp, three
-// lines), which instantiates the kernel with instruction-set clones and -ffp-contract=off. Any
-// other rule (e.g. one defined in a test) runs through the template compute_beam_forces of
-// beam_kernel.hpp, compiled in the caller's translation unit with the caller's flags.
+// Registration: a rule the model runs with is registered by name (breaking_rule_registry.hpp):
+// its file instantiates the kernel with RINGFRAG_DEFINE_BEAM_FORCES (instruction-set clones,
+// -ffp-contract=off) and the model calls it through BeamSet::forces. A rule object that is not
+// registered runs through the template compute_beam_forces of beam_kernel.hpp, compiled in the
+// caller's translation unit with the caller's flags.
 #pragma once
 
 #include <algorithm>
