@@ -343,11 +343,13 @@ TEST(Restart, SigtermOrCrashThenRestartIsBitIdentical) {
 }
 
 // stderr is a pipe here, no terminal: plain lines (no carriage return) with the time, the step,
-// the broken links and the ETA that says what it bounds.
+// the broken links and the ETA that says what it bounds. The interval is far below the wall time
+// of 64 steps, so a line comes at the first check however fast the machine is (the whole loop of
+// this small ring can take less than 10 ms).
 TEST(Restart, ProgressIsLoggedAsPlainLinesWithoutATerminal) {
   const std::string dir = scratch_dir("restart", "log");
   const auto r =
-      run_ringfrag_captured("dem" + kDemCase + " --set run.log_interval=0.01 --out " + dir);
+      run_ringfrag_captured("dem" + kDemCase + " --set run.log_interval=1e-9 --out " + dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.find('\r'), std::string::npos) << r.output;
   const auto at = r.output.find("progress: t = ");
@@ -369,7 +371,7 @@ TEST(Restart, SweepProgressIsLoggedAsPlainLinesWithoutATerminal) {
   const auto r = run_ringfrag_captured(
       "sweep --set ring.R=8 --set sweep.thicknesses=[0.3] --set sweep.strain_rates=[0.4,0.5]"
       " --set sweep.realizations=1 --set sweep.workers=1 --set run.t_max=2 --set run.t_min=1"
-      " --set run.log_interval=0.001 --out " +
+      " --set run.log_interval=1e-9 --out " +
       dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.find('\r'), std::string::npos) << r.output;
