@@ -2,8 +2,10 @@
 // `ringfrag compare [FILE] [--set k=v ...] [--check] --out DIR` (also under mpirun): every arm's
 // campaign on the same grid (resumable, one directory per arm), each analysed, then the
 // comparison (comparison.json, comparison.md, plots) and the pictures of compare.pictures;
-// `--check` exits with status 3 and one line per disagreement. `ringfrag compare --point`: one
-// run per arm at the configuration's own point, side by side (point.json, point.md).
+// `--check` exits with status 3 and one line per disagreement. The factors of compare.factors run
+// as arms of their own after the arms, and attribution.json/.md say what each does. `ringfrag
+// compare --point`: one run per arm at the configuration's own point, side by side (point.json,
+// point.md).
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <unistd.h>
@@ -12,6 +14,7 @@
 
 #include "app.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/compare/attribution.hpp"
 #include "ringfrag/compare/comparison.hpp"
 #include "ringfrag/compare/figures.hpp"
 #include "ringfrag/compare/sweep.hpp"
@@ -58,8 +61,11 @@ void run_comparison(const CompareOptions& options) {
   const compare::ComparisonParameters parameters =
       compare::ComparisonParameters::from_config(config);
   const std::size_t reference = compare::reference_arm(arms, parameters);
+  const std::vector<compare::Factor> factors = compare::comparison_factors(config, arms, reference);
+  std::vector<compare::Arm> every_arm = arms;  // the arms, then the factor arms
+  for (const compare::Factor& f : factors) every_arm.push_back(compare::factor_arm(f, arms));
   if (options.point) {
-    if (world_rank() == 0) run_point_comparison(config, arms, dir);
+    if (world_rank() == 0) run_point_comparison(config, every_arm, dir);
     return;
   }
   compare::picture_points(config);  // a bad compare.pictures stops here, before any campaign
@@ -67,7 +73,7 @@ void run_comparison(const CompareOptions& options) {
 
   // Every arm's campaign, one after the other (each spread over the workers or MPI ranks).
   const bool mpi = compare::launched_under_mpi();
-  for (const compare::Arm& arm : arms) {
+  for (const compare::Arm& arm : every_arm) {
     // A calibrated arm (fem.calibration = dem) takes its material before its campaign; each
     // process calibrates alone, so that the values do not depend on the rank count.
     const Config arm_config =
@@ -87,7 +93,7 @@ void run_comparison(const CompareOptions& options) {
   if (world_rank() != 0) return;
 
   std::vector<compare::ArmResults> results;
-  for (const compare::Arm& arm : arms) {
+  for (const compare::Arm& arm : every_arm) {
     results.push_back(compare::analyze_arm(arm, dir + "/" + arm.name, registry()));
     const auto& s = results.back().statistics;
     std::cout << fmt::format("ringfrag compare: arm {}: {} of {} runs done{}\n", arm.name,
@@ -95,8 +101,22 @@ void run_comparison(const CompareOptions& options) {
                              s.runs_failed ? fmt::format(", {} failed", s.runs_failed) : "");
   }
   const std::vector<compare::ArmRun> pictures = compare::run_pictures(config, arms, methods(), dir);
-  const compare::Comparison comparison = compare::compare_arms(results, reference, parameters);
-  compare::write_comparison(dir, comparison, results, pictures);
+  // The comparison is the arms'; the factor arms enter the attribution only.
+  const std::vector<compare::ArmResults> arm_results(results.begin(),
+                                                     results.begin() + arms.size());
+  const compare::Comparison comparison = compare::compare_arms(arm_results, reference, parameters);
+  compare::write_comparison(dir, comparison, arm_results, pictures);
+  if (!factors.empty()) {
+    const compare::Attribution attribution =
+        compare::attribute(factors, results, reference, parameters);
+    compare::write_attribution(dir, attribution);
+    std::size_t flipped = 0;
+    for (const auto& a : attribution.factors) flipped += a.flips.size();
+    std::cout << fmt::format(
+        "ringfrag compare: attribution of {} factor{} ({} verdict{} flipped): "
+        "{}/attribution.md, attribution.json written\n",
+        factors.size(), factors.size() == 1 ? "" : "s", flipped, flipped == 1 ? "" : "s", dir);
+  }
   const compare::FiguresOutcome figures = compare::draw_figures(dir);
   if (!figures.message.empty()) std::cerr << figures.message << "\n";
   const std::vector<std::string> failing = compare::disagreements(comparison);

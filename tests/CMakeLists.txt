@@ -134,6 +134,9 @@ ringfrag_add_test(test_refinement unit/test_refinement.cpp LIBS ringfrag_compare
 ringfrag_add_test(test_campaign_tables unit/test_campaign_tables.cpp LIBS ringfrag_compare ringfrag_dem)
 ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_compare ringfrag_dem)
 add_dependencies(test_comparison ringfrag)
+if(RINGFRAG_FEM)
+  target_compile_definitions(test_comparison PRIVATE RINGFRAG_HAVE_FEM)
+endif()
 if(RINGFRAG_MPI)
   # the same campaign over two MPI ranks (run_sweep_mpi), started by test_sweep_failures
   add_executable(sweep_failures_mpi_worker mpi/sweep_failures_mpi_worker.cpp)

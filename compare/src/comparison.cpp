@@ -15,6 +15,7 @@
 #include <limits>
 #include <sstream>
 
+#include "arm_table.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameter_binding.hpp"
@@ -25,42 +26,14 @@
 
 namespace ringfrag::compare {
 
+using detail::reason_of;
+using detail::shared_by_every_arm;
+using detail::toml_string;
+using detail::valid_arm_name;
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-/// The reason of a ConfigError without its "key: " prefix.
-std::string reason_of(const ConfigError& e) {
-  const std::string what = e.what();
-  const std::string prefix = e.key() + ": ";
-  return what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
-}
-
-/// The string a TOML text holds ("\"fem\"" → fem); empty when it is no string.
-std::optional<std::string> toml_string(const std::string& text) {
-  if (text.size() < 2 || text.front() != '"' || text.back() != '"') return std::nullopt;
-  std::string out;
-  for (std::size_t i = 1; i + 1 < text.size(); ++i) {
-    if (text[i] == '\\' && i + 2 < text.size()) ++i;
-    out += text[i];
-  }
-  return out;
-}
-
-bool valid_arm_name(const std::string& name) {
-  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-  });
-}
-
-/// Keys an arm may not set: the grid every arm shares, the method (the arm's own key), and the
-/// comparison's own.
-bool shared_by_every_arm(const std::string& key) {
-  for (const char* k : {"sweep.method", "sweep.thicknesses", "sweep.strain_rates",
-                        "sweep.realizations", "sweep.seed"})
-    if (key == k) return true;
-  return key.rfind("compare.", 0) == 0;
-}
 
 constexpr const char* kCalibrationKey = "fem.calibration";
 
@@ -89,6 +62,11 @@ void declare_comparison_parameters(ParameterRegistry& registry) {
       kArmsTable,
       "the arms: [compare.arms.NAME] method = \"dem\", calibration = \"dem\" (the FEM calibrated "
       "to the DEM), and [compare.arms.NAME.set] \"key\" = value (overrides applied last)");
+  registry.declare_open_table(
+      kFactorsTable,
+      "one-factor changes of an arm, each run as an arm of its own and attributed "
+      "(attribution.md): [compare.factors.NAME] arm = \"fem\" (the arm it changes), against = "
+      "\"dem\" (whose verdicts it may flip), and [compare.factors.NAME.set] \"key\" = value");
 }
 
 // --- arms ---------------------------------------------------------------------------------------
@@ -117,6 +95,7 @@ std::vector<Arm> default_arms(const MethodRegistry& methods, const ParameterRegi
 Config arm_config(const Config& base, const Arm& arm) {
   Config config = base;
   config.clear_open_table(kArmsTable);  // a plain campaign configuration: the arm's own
+  config.clear_open_table(kFactorsTable);
   config.set("sweep.method", arm.method);
   for (const ArmOverride& o : arm.overrides) {
     try {
@@ -315,12 +294,23 @@ Verdict compare_values(const ValueError& a, const ValueError& b, double toleranc
 
 namespace {
 
-/// The four characteristic rates of one thickness, in the order of SPEC §5.
-std::vector<std::pair<const char*, RateEstimate>> rate_estimates(const CharacteristicRates& c) {
-  return {{"rate_c", {c.breakup, c.breakup_bracket}},
-          {"rate_sc", {c.crossover_start, c.crossover_start_bracket}},
-          {"rate_f", {c.crossover_end, c.crossover_end_bracket}},
-          {"rate_s", {c.shattering, c.shattering_bracket}}};
+/// The four characteristic rates of one thickness with their bootstrap errors, in the order of
+/// docs/campaigns.md.
+std::vector<std::pair<const char*, RateEstimate>> rate_estimates(const ThicknessFits& f) {
+  const CharacteristicRates& c = f.characteristic;
+  const CharacteristicRateUncertainties& u = f.characteristic_uncertainty;
+  return {
+      {"rate_c", {c.breakup, c.breakup_bracket, u.breakup.standard_error}},
+      {"rate_sc", {c.crossover_start, c.crossover_start_bracket, u.crossover_start.standard_error}},
+      {"rate_f", {c.crossover_end, c.crossover_end_bracket, u.crossover_end.standard_error}},
+      {"rate_s", {c.shattering, c.shattering_bracket, u.shattering.standard_error}}};
+}
+
+/// b/a's standard error from those of a and b (NaN when either is unknown or not bracketed).
+double ratio_error(const RateEstimate& a, const RateEstimate& b) {
+  if (!a.value || !b.value) return kNaN;
+  const double ra = a.error / *a.value, rb = b.error / *b.value;
+  return *b.value / *a.value * std::sqrt(ra * ra + rb * rb);
 }
 
 /// τ and its error; none (NaN: "not available") when the fit ran to the bound of its search
@@ -373,8 +363,10 @@ bool same_grid(const SweepPlan& a, const SweepPlan& b) {
          a.base_seed == b.base_seed;
 }
 
-ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
-                           const ComparisonParameters& p) {
+}  // namespace
+
+ArmComparison compare_arm(const ArmResults& ref, const ArmResults& arm,
+                          const ComparisonParameters& p) {
   ArmComparison c;
   c.reference = ref.arm.name;
   c.arm = arm.arm.name;
@@ -382,7 +374,7 @@ ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
   for (std::size_t t = 0; t < plan.thicknesses.size(); ++t) {
     const ThicknessFits& fr = ref.fits.per_thickness[t];
     const ThicknessFits& fa = arm.fits.per_thickness[t];
-    const auto er = rate_estimates(fr.characteristic), ea = rate_estimates(fa.characteristic);
+    const auto er = rate_estimates(fr), ea = rate_estimates(fa);
     for (std::size_t k = 0; k < er.size(); ++k) {
       RateComparison r;
       r.quantity = er[k].first;
@@ -391,6 +383,7 @@ ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
       r.arm = ea[k].second;
       r.tolerance = p.rate_factor;
       r.verdict = compare_rates(r.reference, r.arm, p.rate_factor, r.ratio);
+      r.ratio_error = ratio_error(r.reference, r.arm);
       c.rates.push_back(r);
     }
     c.fits.push_back(fit_row("tau_planar", plan.thicknesses[t], std::nullopt,
@@ -452,6 +445,8 @@ ArmComparison compare_pair(const ArmResults& ref, const ArmResults& arm,
   return c;
 }
 
+namespace {
+
 std::string format_rate(const RateEstimate& r) {
   if (r.value)
     return fmt::format("{:.4g} (between {:.4g} and {:.4g})", *r.value, r.bracket.lower,
@@ -484,7 +479,7 @@ Comparison compare_arms(const std::vector<ArmResults>& arms, std::size_t referen
   }
   for (std::size_t k = 0; k < arms.size(); ++k) {
     if (k == reference) continue;
-    comparison.against_reference.push_back(compare_pair(ref, arms[k], parameters));
+    comparison.against_reference.push_back(compare_arm(ref, arms[k], parameters));
     fold(comparison.overall, comparison.against_reference.back().overall);
   }
   return comparison;

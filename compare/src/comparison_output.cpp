@@ -13,40 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "comparison_format.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/provenance.hpp"
 #include "ringfrag/compare/comparison.hpp"
 
 namespace ringfrag::compare {
 
-namespace {
-
-// --- JSON ---------------------------------------------------------------------------------------
-
-nlohmann::json finite_json(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
-nlohmann::json rate_json(const RateEstimate& r) {
-  return {{"value", r.value ? nlohmann::json(*r.value) : nlohmann::json(nullptr)},
-          {"lower", finite_json(r.bracket.lower)},
-          {"upper", finite_json(r.bracket.upper)},
-          {"bracketed", r.value.has_value()}};
-}
-
-nlohmann::json value_json(const ValueError& v) {
-  return {{"value", finite_json(v.value)}, {"error", finite_json(v.error)}};
-}
-
-nlohmann::json optional_json(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
-nlohmann::json tolerances_json(const ComparisonParameters& p) {
-  return {{"rate_factor", p.rate_factor},         {"tau_tolerance", p.tau_tolerance},
-          {"alpha_tolerance", p.alpha_tolerance}, {"mu_tolerance", p.mu_tolerance},
-          {"nu_tolerance", p.nu_tolerance},       {"ks_p_min", p.ks_p_min}};
-}
+namespace detail {
 
 nlohmann::json arm_comparison_json(const ArmComparison& c) {
   nlohmann::json rates = nlohmann::json::array(), fits = nlohmann::json::array(),
@@ -57,6 +31,7 @@ nlohmann::json arm_comparison_json(const ArmComparison& c) {
                      {"reference", rate_json(r.reference)},
                      {"arm", rate_json(r.arm)},
                      {"ratio", finite_json(r.ratio)},
+                     {"ratio_error", finite_json(r.ratio_error)},
                      {"rate_factor", r.tolerance},
                      {"verdict", verdict_name(r.verdict)}});
   for (const FitComparison& f : c.fits)
@@ -89,6 +64,12 @@ nlohmann::json arm_comparison_json(const ArmComparison& c) {
           {"characteristic_rates", rates}, {"fits", fits}, {"points", points}};
 }
 
+}  // namespace detail
+
+using namespace detail;
+
+namespace {
+
 nlohmann::json arms_json(const std::vector<ArmResults>& arms) {
   nlohmann::json list = nlohmann::json::array();
   for (const ArmResults& a : arms) {
@@ -105,40 +86,7 @@ nlohmann::json arms_json(const std::vector<ArmResults>& arms) {
   return list;
 }
 
-std::string relative_to(const std::string& dir, const std::string& path) {
-  return std::filesystem::relative(path, dir).generic_string();
-}
-
 // --- Markdown -----------------------------------------------------------------------------------
-
-std::string md_number(double v) {
-  return std::isfinite(v) ? fmt::format("{:.4g}", v) : "—";
-}
-
-std::string md_rate(const RateEstimate& r) {
-  if (r.value)
-    return fmt::format("{:.4g} [{:.3g}, {:.3g}]", *r.value, r.bracket.lower, r.bracket.upper);
-  if (r.bracket.below_grid()) return fmt::format("< {:.3g}", r.bracket.upper);
-  if (r.bracket.above_grid()) return fmt::format("> {:.3g}", r.bracket.lower);
-  return "—";
-}
-
-std::string md_value(const ValueError& v) {
-  if (!std::isfinite(v.value)) return "—";
-  return std::isfinite(v.error) ? fmt::format("{:.4g} ± {:.2g}", v.value, v.error)
-                                : fmt::format("{:.4g}", v.value);
-}
-
-std::string md_verdict(Verdict v) {
-  return v == Verdict::disagree ? "**disagree**" : verdict_name(v);
-}
-
-std::string overrides_text(const Arm& arm) {
-  std::string text;
-  for (const ArmOverride& o : arm.overrides)
-    text += (text.empty() ? "" : ", ") + fmt::format("`{} = {}`", o.key, o.text);
-  return text.empty() ? "—" : text;
-}
 
 std::string markdown(const std::string& dir, const Comparison& comparison,
                      const std::vector<ArmResults>& arms, const std::vector<ArmRun>& pictures) {
@@ -177,8 +125,8 @@ std::string markdown(const std::string& dir, const Comparison& comparison,
     md += "|---|---|---|---|---|---|---|\n";
     for (const RateComparison& r : c.rates)
       md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", r.thickness, r.quantity,
-                        md_rate(r.reference), md_rate(r.arm), md_number(r.ratio), r.tolerance,
-                        md_verdict(r.verdict));
+                        md_rate(r.reference), md_rate(r.arm), md_ratio(r.ratio, r.ratio_error),
+                        r.tolerance, md_verdict(r.verdict));
     md += "\n### Exponents and fits\n\n";
     md += fmt::format(
         "| quantity | ΔR/R | rate | {} | {} | difference | tolerance | allowed | "

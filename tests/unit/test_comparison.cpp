@@ -3,7 +3,9 @@
 // the verdict rules, the comparison of synthetic campaigns with known characteristic rates and
 // fragment masses (agree, disagree, not bracketed), and `ringfrag compare` end to end on a tiny
 // ring: the DEM against itself (exit 0) and against the DEM with a ten times larger strain
-// threshold (--check exits 3 naming rate_c), resumed without redoing a run, and --point.
+// threshold (--check exits 3 naming rate_c), resumed without redoing a run, and --point. The
+// attribution (compare/attribution.hpp): the factors and their errors, the effects and flips of
+// synthetic factor arms, and `ringfrag compare` with factors end to end.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +18,7 @@
 
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/method.hpp"
+#include "ringfrag/compare/attribution.hpp"
 #include "ringfrag/compare/comparison.hpp"
 #include "ringfrag/compare/sweep.hpp"
 #include "ringfrag/dem/dem_method.hpp"
@@ -210,6 +213,72 @@ TEST(ComparisonArms, PicturePointsMustLieOnTheGrid) {
   EXPECT_TRUE(picture_points(p.config(grid)).empty());
   for (const char* bad : {"0.2:0.01", "0.3:0.02", "0.3:0.01:2", "0.3", "0.3:x", "0.3:0.01:0.5"})
     EXPECT_EQ(config_error([&] { picture_points(with(bad)); }).first, "compare.pictures") << bad;
+}
+
+// --- factors ----------------------------------------------------------------------------------
+
+TEST(ComparisonFactors, EachChangesItsArmAndIsJudgedAgainstTheOtherSide) {
+  const Program p(false);
+  const std::vector<std::string> settings = {
+      "compare.arms.a.method=dem",
+      "compare.arms.b.method=dem",
+      "compare.arms.b.set.run.integrator=verlet",
+      "compare.factors.strong.set.beam.eps_th=0.03",
+      "compare.factors.ref_strong.arm=a",
+      "compare.factors.ref_strong.set.beam.eps_th=0.03",
+      "compare.factors.ref_strong.set.beam.threshold_spread=0"};
+  const Config config = p.config(settings);
+  const std::vector<Arm> arms = comparison_arms(config, p.methods);
+  const std::vector<Factor> factors = comparison_factors(config, arms, 0);
+  ASSERT_EQ(factors.size(), 2u);
+  // A factor without `arm` changes the first arm that is not the reference, and is judged
+  // against the reference; one on the reference, against the first other arm.
+  EXPECT_EQ(factors[0].name, "strong");
+  EXPECT_EQ(factors[0].base, "b");
+  EXPECT_EQ(factors[0].against, "a");
+  EXPECT_EQ(factors[1].base, "a");
+  EXPECT_EQ(factors[1].against, "b");
+  ASSERT_EQ(factors[1].overrides.size(), 2u);
+  EXPECT_EQ(factors[1].overrides[1].source, "compare.factors.ref_strong.set.beam.threshold_spread");
+  // The factor arm: the base arm's method and overrides, then the factor's.
+  const Arm strong = factor_arm(factors[0], arms);
+  EXPECT_EQ(strong.name, "strong");
+  const Config c = arm_config(config, strong);
+  EXPECT_EQ(c.string("run.integrator"), "verlet");
+  EXPECT_EQ(c.real("beam.eps_th"), 0.03);
+  EXPECT_TRUE(c.open_table("compare.factors").empty());  // a campaign keeps no factors
+  EXPECT_TRUE(comparison_factors(
+                  p.config({"compare.arms.a.method=dem", "compare.arms.b.method=dem"}), arms, 0)
+                  .empty());
+}
+
+TEST(ComparisonFactors, EveryBadFactorNamesItsKey) {
+  const Program p(false);
+  const auto error = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> settings = {"compare.arms.a.method=dem", "compare.arms.b.method=dem"};
+    settings.insert(settings.end(), extra.begin(), extra.end());
+    return config_error([&] {
+      const Config config = p.config(settings);
+      comparison_factors(config, comparison_arms(config, p.methods), 0);
+    });
+  };
+  auto [key, what] = error({"compare.factors.f.set.beam.eps=0.1"});
+  EXPECT_EQ(key, "compare.factors.f.set.beam.eps");
+  EXPECT_NE(what.find("unknown parameter"), std::string::npos) << what;
+  EXPECT_EQ(error({"compare.factors.f.set.beam.eps_th=-1"}).first,
+            "compare.factors.f.set.beam.eps_th");
+  EXPECT_EQ(error({"compare.factors.f.set.sweep.realizations=9"}).first,
+            "compare.factors.f.set.sweep.realizations");  // the grid is every arm's
+  EXPECT_EQ(error({"compare.factors.f.arm=c", "compare.factors.f.set.beam.eps_th=0.1"}).first,
+            "compare.factors.f.arm");
+  EXPECT_EQ(error({"compare.factors.f.against=b", "compare.factors.f.set.beam.eps_th=0.1"}).first,
+            "compare.factors.f.against");  // b is the arm it changes
+  EXPECT_EQ(error({"compare.factors.b.set.beam.eps_th=0.1"}).first,
+            "compare.factors.b.arm");  // the name of an arm
+  EXPECT_EQ(error({"compare.factors.f.arm=a"}).first, "compare.factors.f.set");  // no change
+  EXPECT_EQ(error({"compare.factors.f.sett.beam.eps_th=0.1"}).first,
+            "compare.factors.f.sett.beam.eps_th");
+  EXPECT_EQ(error({"compare.factors.f=1"}).first, "compare.factors.f");
 }
 
 // --- verdict rules ----------------------------------------------------------------------------
@@ -463,6 +532,59 @@ TEST(ComparisonOfCampaigns, ArmsMustShareTheGrid) {
             "compare.arms");
 }
 
+// A factor that moves the breakup tenfold (the rings break only from rate 1 on instead of 0.1)
+// flips the verdict on ε̇_c and shows the ratio 10 as its effect; a factor arm the same as its
+// base flips nothing and has the ratio 1 everywhere. On the reference arm, the factor arm takes
+// the reference's place: the other arm is judged against it.
+TEST(Attribution, AFactorThatMovesBreakupFlipsItsVerdictAndOneWithoutEffectFlipsNone) {
+  const std::vector<double> s = {1, 1, 1, 1};
+  const std::vector<ArmResults> results = {
+      synthetic_arm("a", {0, 1, 1, 1}, s), synthetic_arm("b", {0, 1, 1, 1}, s),
+      synthetic_arm("strong", {0, 0, 1, 1}, s), synthetic_arm("inert", {0, 1, 1, 1}, s),
+      synthetic_arm("ref_strong", {0, 0, 1, 1}, s)};
+  const std::vector<Factor> factors = {{"strong", "b", "a", {{"beam.eps_th", "0.03", "x"}}},
+                                       {"inert", "b", "a", {{"run.log_interval", "5", "y"}}},
+                                       {"ref_strong", "a", "b", {{"beam.eps_th", "0.03", "z"}}}};
+  const ComparisonParameters parameters;
+  const Attribution attribution = attribute(factors, results, 0, parameters);
+  ASSERT_EQ(attribution.factors.size(), 3u);
+
+  const FactorAttribution& strong = attribution.factors[0];
+  const RateComparison& moved = rate_row(strong.effect, "rate_c");
+  EXPECT_NEAR(moved.ratio, 10.0, 1e-9);  // both crossings halfway between their sampled rates
+  EXPECT_EQ(moved.verdict, Verdict::disagree);  // beyond compare.rate_factor
+  EXPECT_EQ(strong.before.reference, "a");
+  EXPECT_EQ(strong.after.arm, "strong");
+  ASSERT_FALSE(strong.flips.empty());
+  EXPECT_EQ(strong.flips[0].quantity, "rate_c");
+  EXPECT_EQ(strong.flips[0].thickness, 0.3);
+  EXPECT_EQ(strong.flips[0].before, Verdict::agree);
+  EXPECT_EQ(strong.flips[0].after, Verdict::disagree);
+  EXPECT_EQ(strong.after.overall, Verdict::disagree);
+
+  const FactorAttribution& inert = attribution.factors[1];
+  EXPECT_TRUE(inert.flips.empty());
+  EXPECT_DOUBLE_EQ(rate_row(inert.effect, "rate_c").ratio, 1.0);
+  EXPECT_EQ(rate_row(inert.effect, "rate_c").verdict, Verdict::agree);
+  for (const PointComparison& p : inert.effect.points) EXPECT_DOUBLE_EQ(p.count_ratio, 1.0);
+
+  const FactorAttribution& on_reference = attribution.factors[2];
+  EXPECT_EQ(on_reference.before.reference, "a");
+  EXPECT_EQ(on_reference.after.reference, "ref_strong");  // it stands in for the reference
+  EXPECT_EQ(on_reference.after.arm, "b");
+  ASSERT_FALSE(on_reference.flips.empty());
+  EXPECT_EQ(on_reference.flips[0].quantity, "rate_c");
+  EXPECT_NEAR(rate_row(on_reference.after, "rate_c").ratio, 0.1, 1e-9);
+
+  const std::string dir = ringfrag::testing::scratch_dir("comparison", "attribution");
+  std::filesystem::create_directories(dir);
+  const nlohmann::json j = write_attribution(dir, attribution);
+  EXPECT_EQ(j["factors"][0]["flips"][0]["after"], "disagree");
+  EXPECT_EQ(j["factors"][1]["flips"].size(), 0u);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/attribution.md"));
+  std::filesystem::remove_all(dir);
+}
+
 // --- `ringfrag compare` end to end ------------------------------------------------------------
 
 namespace {
@@ -533,6 +655,52 @@ TEST(CompareCommand, TheSameArmTwiceAgrees) {
   const nlohmann::json c = read_json(dir + "/comparison.json");
   EXPECT_EQ(c["overall"], "agree");
   for (const auto& point : c["comparisons"][0]["points"]) EXPECT_EQ(point["ks_distance"], 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+// compare.factors end to end: each factor runs as an arm of its own on the grid, and
+// attribution.json says what it does. Ten times the strength (the FEM's σ_c with G_c a hundred
+// times, so that the softening keeps its shape; in a build without the FEM the DEM's strain
+// threshold) flips the verdict on ε̇_c; a key the method does not read flips none.
+TEST(CompareCommand, FactorsRunAsArmsAndTheAttributionNamesWhatFlips) {
+  const std::string dir = ringfrag::testing::scratch_dir("compare", "factors");
+#ifdef RINGFRAG_HAVE_FEM
+  const std::string method = "fem",
+                    strong =
+                        " --set compare.factors.strong.set.cohesive.sigma_c=0.03"
+                        " --set compare.factors.strong.set.cohesive.G_c=4.5e-4",
+                    inert = " --set compare.factors.inert.set.beam.eps_th=0.03";
+#else
+  const std::string method = "dem", strong = " --set compare.factors.strong.set.beam.eps_th=0.03",
+                    inert = " --set compare.factors.inert.set.run.fragment_colours=\"fragment\"";
+#endif
+  const auto r = ringfrag::testing::run_ringfrag_captured(
+      "compare --set ring.R=8 --set 'sweep.thicknesses=[0.3]'"
+      " --set 'sweep.strain_rates=[0.0001,0.001,0.01,0.1,1]' --set sweep.realizations=2"
+      " --set run.t_max=4 --set sweep.workers=1 --set compare.arms.a.method=" +
+      method + " --set compare.arms.b.method=" + method + strong + inert + " --check --out " + dir);
+  // The arms agree (--check passes): the factors change the attribution, not the comparison.
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("attribution of 2 factors"), std::string::npos) << r.output;
+  for (const char* f : {"strong/summary.json", "inert/summary.json", "attribution.md"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  const nlohmann::json a = read_json(dir + "/attribution.json");
+  ASSERT_EQ(a["factors"].size(), 2u);
+  const nlohmann::json& s = a["factors"][0];
+  EXPECT_EQ(s["name"], "strong");
+  EXPECT_EQ(s["arm"], "b");
+  EXPECT_EQ(s["against"], "a");
+  const nlohmann::json& rate_c = s["effect"]["characteristic_rates"][0];
+  EXPECT_EQ(rate_c["quantity"], "rate_c");
+  EXPECT_GT(rate_c["ratio"].get<double>(), 5.0) << rate_c;  // the rings break at ≈ 10 × the rate
+  bool flipped = false;
+  for (const auto& f : s["flips"])
+    flipped |= f["quantity"] == "rate_c" && f["before"] == "agree" && f["after"] == "disagree";
+  EXPECT_TRUE(flipped) << s["flips"];
+  EXPECT_EQ(a["factors"][1]["name"], "inert");
+  EXPECT_EQ(a["factors"][1]["flips"].size(), 0u) << a["factors"][1]["flips"];
+  // The comparison holds the arms only.
+  EXPECT_EQ(read_json(dir + "/comparison.json")["arms"].size(), 2u);
   std::filesystem::remove_all(dir);
 }
 

@@ -17,6 +17,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -32,6 +33,9 @@ namespace ringfrag::compare {
 
 /// The open table of the arms: compare.arms.<arm>.method, .calibration, .set.<key>.
 inline constexpr const char* kArmsTable = "compare.arms";
+/// The open table of the one-factor changes of an arm (attribution.hpp): compare.factors.<factor>
+/// .arm, .against, .set.<key>.
+inline constexpr const char* kFactorsTable = "compare.factors";
 
 /// The comparison's parameters, each declared once with default, doc and range.
 struct ComparisonParameters {
@@ -76,7 +80,7 @@ struct ComparisonParameters {
   static ComparisonParameters from_config(const Config& config);
 };
 
-/// compare.* (ComparisonParameters) and the open table compare.arms.
+/// compare.* (ComparisonParameters) and the open tables compare.arms and compare.factors.
 void declare_comparison_parameters(ParameterRegistry& registry);
 
 // --- arms ---------------------------------------------------------------------------------------
@@ -114,7 +118,8 @@ std::vector<Arm> default_arms(const MethodRegistry& methods, const ParameterRegi
 std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& methods);
 
 /// `base` with sweep.method = the arm's method and its overrides applied in order (ConfigError
-/// naming the override's source key for a bad one), without the compare.arms table: the
+/// naming the override's source key for a bad one), without the compare.arms and
+/// compare.factors tables: the
 /// configuration `ringfrag sweep` would run for this arm (its campaign's sweep.toml).
 Config arm_config(const Config& base, const Arm& arm);
 /// What an arm runs with: arm_config, with the material of a calibrated arm (fem.calibration =
@@ -158,10 +163,12 @@ enum class Verdict {
 /// "agree", "disagree", "not bracketed", "not available".
 const char* verdict_name(Verdict verdict);
 
-/// A characteristic rate of one arm: its value when bracketed, and where it lies.
+/// A characteristic rate of one arm: its value when bracketed, where it lies, and its bootstrap
+/// standard error over the realisations (NaN: unknown; ThicknessFits::characteristic_uncertainty).
 struct RateEstimate {
   std::optional<double> value;
   RateBracket bracket;
+  double error = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The verdict on two characteristic rates with factor f ≥ 1. Both bracketed: agree when
@@ -189,6 +196,9 @@ struct RateComparison {
   double thickness = 0;
   RateEstimate reference, arm;
   double ratio = 0;  ///< arm / reference (NaN unless both bracketed)
+  /// Its standard error from the two rates' bootstrap errors, ratio · √((σ_a/a)² + (σ_r/r)²)
+  /// (NaN when either is unknown).
+  double ratio_error = std::numeric_limits<double>::quiet_NaN();
   double tolerance = 0;
   Verdict verdict = Verdict::not_available;
 };
@@ -240,6 +250,11 @@ struct Comparison {
   /// available.
   Verdict overall = Verdict::not_available;
 };
+
+/// One arm against another taken as the reference: every verdict above. Pure computation; the
+/// two must share the grid (not checked here: compare_arms checks it).
+ArmComparison compare_arm(const ArmResults& reference, const ArmResults& arm,
+                          const ComparisonParameters& parameters);
 
 /// Every arm against arms[reference]. The arms must share the grid (ConfigError("compare.arms",
 /// …) otherwise: a campaign directory of another grid). Pure computation.

@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// What the two open tables of a comparison, compare.arms (comparison.cpp) and compare.factors
+// (attribution.cpp), read alike: a name that is a directory name, a TOML string, the keys an arm
+// may not set, the reason of a ConfigError to name under another key. Internal to compare/.
+#pragma once
+
+#include <algorithm>
+#include <cctype>
+#include <optional>
+#include <string>
+
+#include "ringfrag/common/errors.hpp"
+
+namespace ringfrag::compare::detail {
+
+/// The reason of a ConfigError without its "key: " prefix.
+inline std::string reason_of(const ConfigError& e) {
+  const std::string what = e.what();
+  const std::string prefix = e.key() + ": ";
+  return what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
+}
+
+/// The string a TOML text holds ("\"fem\"" → fem); none when it is no string.
+inline std::optional<std::string> toml_string(const std::string& text) {
+  if (text.size() < 2 || text.front() != '"' || text.back() != '"') return std::nullopt;
+  std::string out;
+  for (std::size_t i = 1; i + 1 < text.size(); ++i) {
+    if (text[i] == '\\' && i + 2 < text.size()) ++i;
+    out += text[i];
+  }
+  return out;
+}
+
+/// An arm's (or a factor's) name: letters, digits, '_' and '-' (it is a directory name).
+inline bool valid_arm_name(const std::string& name) {
+  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+}
+
+/// Keys an arm may not set: the grid every arm shares, the method (the arm's own key), and the
+/// comparison's own.
+inline bool shared_by_every_arm(const std::string& key) {
+  for (const char* k : {"sweep.method", "sweep.thicknesses", "sweep.strain_rates",
+                        "sweep.realizations", "sweep.seed"})
+    if (key == k) return true;
+  return key.rfind("compare.", 0) == 0;
+}
+
+}  // namespace ringfrag::compare::detail
