@@ -203,7 +203,10 @@ StrengthMeasurement measure_strength(const MaterialProbe& probe, const MeshParam
   const double length = probe.pull_aspect * probe.pull_width;
   StrengthMeasurement out;
   out.rate = probe.pull_rate * wave_speed / length;
-  const double window = 0.05 * length / wave_speed;
+  // Windows of 0.05 L/v_e, or of a strain increment of 2.5e-5 when that is shorter (a fast
+  // pull: the peak comes within a few L/v_e, and the window must resolve it; a quasi-static
+  // pull's windows are 0.05 L/v_e).
+  const double window = 0.05 * length / wave_speed * std::min(1.0, 5e-4 / probe.pull_rate);
   std::vector<double> strength, energy, peak_strain;
   for (int s = 0; s < probe.pull_samples; ++s) {
     const auto start = std::chrono::steady_clock::now();
@@ -249,7 +252,7 @@ StrengthMeasurement measure_strength(const MaterialProbe& probe, const MeshParam
           break;
         }
       }
-      if (t > t_limit || (peak > 0 && t > 5.0 * t_peak && t > 20.0 * window)) break;
+      if (t > t_limit || (peak > 0 && t > 20.0 * t_peak && t > 20.0 * window)) break;
     }
     if (!r.separated)
       throw std::runtime_error(fmt::format(

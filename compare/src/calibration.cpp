@@ -2,6 +2,7 @@
 #include "ringfrag/compare/calibration.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
@@ -32,6 +33,15 @@ void declare_calibration_parameters(ParameterRegistry& r) {
                  "pull speed of the strength test: the ends part at this fraction of v_e "
                  "(quasi-static: << 1)",
                  Range{0.0, 0.1, true, false});
+  r.declare_real_list("calibration.dynamic_rates", d.dynamic_rates, "1",
+                      "pull speeds of the dynamic material, each as the fraction of v_e at which "
+                      "the ends part (eps_rate L / v_e; a ring of radius R at the normalised rate "
+                      "r is pulled at r L/R, L = 2 pull_width)",
+                      Range{0.0, 2.0, true, false});
+  r.declare_string("calibration.material", "static",
+                   "which calibrated material fem.calibration applies: static (the quasi-static "
+                   "pull) or dynamic (the pulls at calibration.dynamic_rates)",
+                   {"static", "dynamic"});
   r.declare_real("calibration.tolerance", 1e-3, "1",
                  "agreement of E (relative) and nu (absolute) that ends the elastic iteration",
                  Range{1e-6, 0.1, false, false});
@@ -49,6 +59,7 @@ MaterialProbe material_probe_from_config(const Config& c) {
   p.pull_width = c.real("calibration.pull_width");
   p.pull_samples = static_cast<int>(c.integer("calibration.pull_samples"));
   p.pull_rate = c.real("calibration.pull_rate");
+  p.dynamic_rates = c.real_list("calibration.dynamic_rates");
   return p;
 }
 
@@ -94,8 +105,9 @@ std::string calibration_cache_key(const Config& config, const Method& reference,
   set_by_calibration.push_back(k.calibration);
   std::vector<std::string> keys = {"lattice.type", "lattice.disorder", "mesh.min_area"};
   for (const auto& spec : config.registry().specs())
-    if (starts_with(spec.name, "material.") || starts_with(spec.name, "calibration."))
-      keys.push_back(spec.name);
+    if (starts_with(spec.name, "material.") ||
+        (starts_with(spec.name, "calibration.") && spec.name != "calibration.material"))
+      keys.push_back(spec.name);  // calibration.material chooses from what is measured
   for (const Method* m : {&reference, &target})
     for (const std::string& key : method_keys(*m)) {
       if (std::find(set_by_calibration.begin(), set_by_calibration.end(), key) !=
@@ -231,6 +243,70 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
     set_real(c, keys.fracture_energy, ref.strength.fracture_energy.mean * sum_g_param / sum_g);
   }
 
+  // The dynamic material: both methods pulled at every rate of calibration.dynamic_rates, the
+  // target from its static calibration; then its strength and fracture energy set by the same
+  // least-squares gain, now on the mean over the rates of ln(target / reference), so that no
+  // one rate decides.
+  if (!probe.dynamic_rates.empty()) {
+    DynamicCalibration& d = out.dynamic;
+    d.pull_rates = probe.dynamic_rates;
+    const auto pulls = [&](const Method& method, const Config& config_of) {
+      std::vector<StrengthMeasurement> curve;
+      const MaterialModel model = method.material(config_of, communicator);
+      const MakePullSample& pull = model.dynamic_pull ? model.dynamic_pull : model.pull;
+      for (double rate : d.pull_rates) {
+        MaterialProbe at = probe;
+        at.pull_rate = rate;
+        curve.push_back(measure_strength(at, lattice, pull, pull_wave_speed, method.name));
+      }
+      return curve;
+    };
+    // mean over the rates of ln(target / reference), of the strength or the fracture energy
+    const auto mean_log_ratio = [&](const std::vector<StrengthMeasurement>& curve, bool energy) {
+      double sum = 0;
+      for (std::size_t k = 0; k < curve.size(); ++k) {
+        const Measured& a = energy ? curve[k].fracture_energy : curve[k].strength;
+        const Measured& b = energy ? d.reference[k].fracture_energy : d.reference[k].strength;
+        sum += std::log(a.mean / b.mean);
+      }
+      return sum / static_cast<double>(curve.size());
+    };
+    say(fmt::format("{}: pulling {} strips at eps_rate L/v_e = {}", reference.name,
+                    probe.pull_samples, fmt::join(d.pull_rates, ", ")));
+    d.reference = pulls(reference, config);
+    d.target_static = pulls(target, c);
+    Config dyn = c;
+    std::vector<StrengthMeasurement> curve = d.target_static;
+    double dyn_sigma = 0, dyn_s = 0, dyn_g_param = 0, dyn_g = 0;
+    for (int it = 1;; ++it) {
+      const double s_error = mean_log_ratio(curve, false);
+      const double g_error = mean_log_ratio(curve, true);
+      say(
+          fmt::format("{} dynamic iteration {}: {} = {:.6g}, {} = {:.6g} -> mean ln(strength "
+                      "ratio) {:+.4f}, mean ln(fracture energy ratio) {:+.4f}",
+                      target.name, it, keys.strength, dyn.real(keys.strength), keys.fracture_energy,
+                      dyn.real(keys.fracture_energy), s_error, g_error));
+      d.iterations = it - 1;
+      if (std::abs(s_error) < strength_tolerance && std::abs(g_error) < strength_tolerance) break;
+      if (it > 8)
+        throw std::runtime_error(fmt::format(
+            "calibration: the dynamic iteration did not converge to "
+            "calibration.strength_tolerance = {:g} (mean ln ratio of the strength {:.2g}, of "
+            "the fracture energy {:.2g})",
+            strength_tolerance, s_error, g_error));
+      // The least-squares gain of each parameter over all steps so far, as in the static
+      // iteration, with the response in units of the reference's: exp(mean ln ratio).
+      dyn_sigma += dyn.real(keys.strength), dyn_s += std::exp(s_error);
+      dyn_g_param += dyn.real(keys.fracture_energy), dyn_g += std::exp(g_error);
+      set_real(dyn, keys.strength, dyn_sigma / dyn_s);
+      set_real(dyn, keys.fracture_energy, dyn_g_param / dyn_g);
+      curve = pulls(target, dyn);
+    }
+    d.target_dynamic = curve;
+    for (const std::string& key : keys.calibrated())
+      d.parameters.push_back({key, dyn.real(key), c.real(key)});
+  }
+
   // The calibrated target: its elastic sample (the last iteration), strength, own wave speed.
   Config measured_target = c;
   if (!keys.wave_speed.empty()) set_real(measured_target, keys.wave_speed, 0.0);
@@ -302,6 +378,35 @@ nlohmann::json to_json(const StrengthMeasurement& s) {
           {"samples", samples}};
 }
 
+nlohmann::json to_json(const DynamicCalibration& d) {
+  nlohmann::json parameters = nlohmann::json::object(), static_ones = nlohmann::json::object(),
+                 rates = nlohmann::json::array();
+  for (const CalibratedParameter& p : d.parameters) {
+    parameters[p.key] = p.value;
+    static_ones[p.key] = p.before;
+  }
+  for (std::size_t k = 0; k < d.pull_rates.size(); ++k) {
+    const StrengthMeasurement &r = d.reference[k], &s = d.target_static[k],
+                              &t = d.target_dynamic[k];
+    rates.push_back(
+        {{"pull_rate", d.pull_rates[k]},
+         {"strain_rate", r.rate},
+         {"reference", to_json(r)},
+         {"target_static", to_json(s)},
+         {"target_dynamic", to_json(t)},
+         {"agreement_static",
+          {{"strength", relative(s.strength.mean, r.strength.mean)},
+           {"fracture_energy", relative(s.fracture_energy.mean, r.fracture_energy.mean)}}},
+         {"agreement_dynamic",
+          {{"strength", relative(t.strength.mean, r.strength.mean)},
+           {"fracture_energy", relative(t.fracture_energy.mean, r.fracture_energy.mean)}}}});
+  }
+  return {{"parameters", parameters},
+          {"parameters_static", static_ones},
+          {"iterations", d.iterations},
+          {"rates", rates}};
+}
+
 nlohmann::json to_json(const MaterialReport& m, bool with_strength) {
   nlohmann::json j = {
       {"method", m.method}, {"elastic", to_json(m.elastic)}, {"wave_speed", m.wave_speed}};
@@ -334,6 +439,7 @@ nlohmann::json to_json(const Calibration& c) {
           {"reference_material", to_json(ref, true)},
           {"target_before", to_json(c.target_before, false)},
           {"target_after", to_json(after, true)},
+          {"dynamic", c.dynamic.measured() ? to_json(c.dynamic) : nlohmann::json(nullptr)},
           {"elastic_iterations", c.elastic_iterations},
           {"strength_iterations", c.strength_iterations},
           {"tolerance", c.tolerance},
@@ -353,8 +459,17 @@ Config apply_calibration(const Config& config, const MethodRegistry& methods, co
   const nlohmann::json document = cached_document(
       "calibration.json", calibration_cache_key(config, reference, target),
       [&] { return to_json(calibrate(config, reference, target, communicator, log)); }, from_cache);
+  // The static material is "parameters"; the dynamic one "dynamic"/"parameters".
+  const bool dynamic = config.string("calibration.material") == "dynamic";
+  if (dynamic && (!document.contains("dynamic") || document.at("dynamic").is_null()))
+    throw ConfigError(
+        "calibration.material",
+        "dynamic: this calibration has no dynamic material (calibration.dynamic_rates "
+        "gave no rates)");
+  const nlohmann::json& parameters =
+      dynamic ? document.at("dynamic").at("parameters") : document.at("parameters");
   Config out = config;
-  for (const auto& [k, v] : document.at("parameters").items()) set_real(out, k, v.get<double>());
+  for (const auto& [k, v] : parameters.items()) set_real(out, k, v.get<double>());
   return out;
 }
 

@@ -112,7 +112,7 @@ class DemPullSample : public PullSample {
       vx[c] = rate * (strip.centroid[c].x - 0.5 * length);
       if (left[c] || right[c]) {
         driven.push_back(static_cast<int>(c));
-        speeds.push_back(left[c] ? -0.5 * rate * length : 0.5 * rate * length);
+        speeds.push_back(vx[c]);  // moving with the field they start in: no jump at t = 0
       }
     }
     model_.set_velocity(vx, zero, zero);
@@ -172,6 +172,12 @@ MaterialModel dem_material_model(const ModelParameters& explosion_material) {
   m.pull = [material](const RingMesh& strip, const StripBoundary& ends,
                       double rate) -> std::unique_ptr<PullSample> {
     return std::make_unique<DemPullSample>(strip, material, ends, rate);
+  };
+  // The dynamic material is the run's: the damped snap-back and ringing are part of what a
+  // breaking ring dissipates.
+  m.dynamic_pull = [explosion_material](const RingMesh& strip, const StripBoundary& ends,
+                                        double rate) -> std::unique_ptr<PullSample> {
+    return std::make_unique<DemPullSample>(strip, explosion_material, ends, rate);
   };
   return m;
 }

@@ -135,31 +135,35 @@ class FemElasticSample : public ElasticSample {
   int rank_ = 0, ranks_ = 1;
 };
 
-/// The strip pulled apart by FemModel. The ends' force is the power of the driven nodes over
-/// their relative speed, from the model's external work (trapezoidal in time, exact for the
-/// constant speeds): P = F·(ε̇L/2) + (−F)·(−ε̇L/2) = F·ε̇L.
+/// The strip pulled apart by FemModel. Its end cells move with the homogeneous field they start
+/// in, every node at its own v_x = ε̇(X − L/2) (no velocity jump at t = 0, the DEM's rigid end
+/// cells' drive at their centres); the ends' force is the reaction that holds their nodes,
+/// averaged over the two ends and over the time since the last call (from its time integral).
 class FemPullSample : public PullSample {
  public:
   FemPullSample(const RingMesh& strip, const FemParameters& p, MPI_Comm comm,
                 const StripBoundary& ends, double rate)
-      : model_(strip, p, comm) {
+      : model_(strip, p, comm), ends_left_(ends.left), ends_right_(ends.right) {
     const double length = ends.length;
-    relative_speed_ = rate * length;
-    model_.set_state([&](double X, double, double du[2], double dv[2]) {
+    const auto field = [rate, length](double X, double) { return rate * (X - 0.5 * length); };
+    model_.set_state([&](double X, double Y, double du[2], double dv[2]) {
       du[0] = du[1] = 0.0;
-      dv[0] = rate * (X - 0.5 * length);
+      dv[0] = field(X, Y);
       dv[1] = 0.0;
     });
-    model_.prescribe_cell_velocity(ends.left, 0, -0.5 * relative_speed_);
-    model_.prescribe_cell_velocity(ends.right, 0, 0.5 * relative_speed_);
+    model_.prescribe_cell_velocity_field(ends.left, 0, field);
+    model_.prescribe_cell_velocity_field(ends.right, 0, field);
   }
 
   void step() override { model_.step(); }
   double time() const override { return model_.time(); }
   double mean_end_force() override {
-    const double w = model_.external_work(), t = model_.time();
-    const double f = t > t_last_ ? (w - work_last_) / (t - t_last_) / relative_speed_ : 0.0;
-    work_last_ = w, t_last_ = t;
+    // Tension: the right end is held towards +x, the left towards −x.
+    const double impulse =
+        0.5 * (model_.reaction_impulse(ends_right_) - model_.reaction_impulse(ends_left_));
+    const double t = model_.time();
+    const double f = t > t_last_ ? (impulse - impulse_last_) / (t - t_last_) : 0.0;
+    impulse_last_ = impulse, t_last_ = t;
     return f;
   }
   double dissipated_energy() override { return model_.dissipated_energy(); }
@@ -173,7 +177,8 @@ class FemPullSample : public PullSample {
 
  private:
   FemModel model_;
-  double relative_speed_ = 0, work_last_ = 0, t_last_ = 0;
+  std::vector<std::uint8_t> ends_left_, ends_right_;
+  double impulse_last_ = 0, t_last_ = 0;
 };
 
 }  // namespace

@@ -493,7 +493,11 @@ void FemModel::compute_forces() {
   interface_forces(f, u_ptr());
   reaction_power_ = 0.0;
   const double* v = v_ptr();
-  for (const auto& [i, vp] : prescribed_) reaction_power_ -= f[i] * v[i];
+  for (std::size_t k = 0; k < prescribed_.size(); ++k) {
+    const int i = prescribed_[k].first;
+    reaction_power_ -= f[i] * v[i];
+    prescribed_reaction_[k] = -f[i];
+  }
 }
 
 void FemModel::step() {
@@ -536,7 +540,12 @@ void FemModel::step() {
     local_state_finite_ = std::isfinite(v2);
     const double power_old = reaction_power_;
     reaction_power_ = 0.0;
-    for (const auto& [i, vp] : prescribed_) reaction_power_ -= f[i] * v[i];
+    for (std::size_t k = 0; k < prescribed_.size(); ++k) {
+      const int i = prescribed_[k].first;
+      reaction_power_ -= f[i] * v[i];
+      prescribed_impulse_[k] += half * (prescribed_reaction_[k] - f[i]);
+      prescribed_reaction_[k] = -f[i];
+    }
     external_work_ += half * (power_old + reaction_power_);
     time_ += dt;
     ++n_steps_;
@@ -664,6 +673,15 @@ double FemModel::dissipated_energy() const {
 
 double FemModel::external_work() const {
   return sum_over_ranks(external_work_, comm_);
+}
+
+double FemModel::reaction_impulse(const std::vector<std::uint8_t>& cells) const {
+  double sum = 0;
+  for (std::size_t k = 0; k < prescribed_.size(); ++k) {
+    const auto node = node_begin_ + static_cast<std::size_t>(prescribed_[k].first) / 2;
+    if (cells[static_cast<std::size_t>(mesh_.node_cell[node])] != 0) sum += prescribed_impulse_[k];
+  }
+  return sum_over_ranks(sum, comm_);
 }
 
 std::vector<std::uint8_t> FemModel::link_intact() const {

@@ -4,7 +4,10 @@
 // elastic tolerance, its strength and fracture energy to the strength tolerance, and its own
 // wave probe then measures the DEM's wave speed within 1 % (nothing in the calibration fits the
 // wave speed: it follows from E, ν and ρ if both models are the same elastic solid). The
-// cached result is what fem.calibration = dem applies.
+// dynamic material: after it the mean over the pull rates of ln(FEM / DEM) is within the
+// strength tolerance for both the dynamic strength and the dynamic fracture energy. The cached
+// result is what fem.calibration = dem applies, the static or the dynamic material as
+// calibration.material says.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,6 +40,7 @@ Config small_calibration(const ParameterRegistry& registry) {
   c.set("calibration.samples", std::int64_t{2});
   c.set("calibration.pull_width", 8.0);
   c.set("calibration.pull_samples", std::int64_t{2});
+  c.set("calibration.dynamic_rates", std::vector<double>{0.01, 0.1});
   return c;
 }
 
@@ -63,6 +67,31 @@ TEST(Calibration, TheCalibratedFemIsTheDemMaterial) {
   EXPECT_GT(std::abs(c.target_before.wave_speed / ref.wave_speed - 1), 0.03);
   ASSERT_EQ(c.parameters.size(), 4u);
   EXPECT_EQ(c.parameters[0].key, "fem.young_modulus");
+
+  // The dynamic material: what the fit sets to zero is the mean over the rates of the log
+  // ratios; what is left at each rate is the rate dependence one method has and the other not
+  // (reported, not fitted).
+  const compare::DynamicCalibration& d = c.dynamic;
+  ASSERT_EQ(d.pull_rates.size(), 2u);
+  ASSERT_EQ(d.reference.size(), 2u);
+  ASSERT_EQ(d.target_dynamic.size(), 2u);
+  const auto mean_log_ratio = [&](const std::vector<StrengthMeasurement>& fem_curve, bool energy) {
+    double sum = 0;
+    for (std::size_t k = 0; k < fem_curve.size(); ++k)
+      sum +=
+          std::log(energy ? fem_curve[k].fracture_energy.mean / d.reference[k].fracture_energy.mean
+                          : fem_curve[k].strength.mean / d.reference[k].strength.mean);
+    return sum / static_cast<double>(fem_curve.size());
+  };
+  EXPECT_LT(std::abs(mean_log_ratio(d.target_dynamic, false)), strength_tol);
+  EXPECT_LT(std::abs(mean_log_ratio(d.target_dynamic, true)), strength_tol);
+  // The static material does not match it (so that this can fail): the statically calibrated
+  // FEM is stronger than the DEM when pulled fast — its cohesive zones take time to open.
+  EXPECT_GT(mean_log_ratio(d.target_static, false), 0.1);
+  // The elastic parameters are the static ones; strength and fracture energy are refitted.
+  ASSERT_EQ(d.parameters.size(), 4u);
+  EXPECT_EQ(d.parameters[0].value, c.parameters[0].value);
+  EXPECT_NE(d.parameters[2].value, c.parameters[2].value);
 }
 
 TEST(Calibration, FemCalibrationDemAppliesTheCachedParameters) {
@@ -81,6 +110,15 @@ TEST(Calibration, FemCalibrationDemAppliesTheCachedParameters) {
     EXPECT_EQ(first.real(key), second.real(key)) << key;
     EXPECT_NE(first.real(key), config.real(key)) << key;
   }
+  // calibration.material = dynamic applies the dynamic material of the same calibration (the
+  // key does not enter the cache key: one measurement gives both).
+  Config dynamic = config;
+  dynamic.set("calibration.material", std::string("dynamic"));
+  const Config third = compare::apply_calibration(dynamic, methods, methods.find("fem"),
+                                                  Communicator::self, {}, &from_cache);
+  EXPECT_TRUE(from_cache);
+  EXPECT_EQ(third.real("fem.young_modulus"), first.real("fem.young_modulus"));
+  EXPECT_NE(third.real("cohesive.sigma_c"), first.real("cohesive.sigma_c"));
   // "none" changes nothing; the DEM has no calibration key.
   config.set("fem.calibration", std::string("none"));
   EXPECT_EQ(compare::apply_calibration(config, methods, methods.find("fem"), Communicator::self)

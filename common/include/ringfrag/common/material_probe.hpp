@@ -19,12 +19,15 @@
 //
 // Strength test (dynamic, each method's own integrator, links breakable, contact as the run
 // has it): a strip of the same lattice, its velocity set to the homogeneous field
-// v_x = ε̇ (x − L/2), its end cells then driven apart at ∓ε̇L/2 (no start-up wave). The
-// tensile force of the ends is averaged over windows of 0.05 L/v_e; the strength is its peak
+// v_x = ε̇ (x − L/2), its end cells then held at that velocity (each cell, or each FEM node, at
+// its own: no velocity jump anywhere at t = 0, so no start-up wave). The
+// tensile force of the ends is averaged over windows of 0.05 L/v_e (or of a strain increment of
+// 2.5e-5 when that is shorter: a fast pull, ε̇L/v_e > 5e-4); the strength is its peak
 // per unit width, the fracture energy the energy dissipated by the end of the test per unit
 // length of broken links. The test ends when the ends are no longer connected through intact
-// links and the force has fallen below 5 % of its peak, or (failure to fail) at 5 times the
-// peak strain or a strain of 0.2.
+// links and the force has fallen below 5 % of its peak, or (failure to fail) at 20 times the
+// peak strain (a dynamic pull can leave a ligament that the later stretch breaks) or a strain
+// of 0.2.
 #pragma once
 
 #include <cstdint>
@@ -53,6 +56,9 @@ struct MaterialProbe {
   int pull_samples = 4;
   /// ε̇ L / v_e of the pull: the ends part at this fraction of the wave speed (quasi-static ≪ 1)
   double pull_rate = 2.5e-4;
+  /// ε̇ L / v_e of the dynamic pulls (the dynamic material: compare/calibration.hpp); none: no
+  /// dynamic material
+  std::vector<double> dynamic_rates = {0.01, 0.03, 0.1, 0.3};
 };
 
 /// A method's linear model of one strip at rest.
@@ -87,14 +93,18 @@ class PullSample {
 struct StripBoundary;
 
 /// Builds a method's PullSample: every cell given v_x = rate·(x − L/2), v_y = 0, and the cells
-/// of ends.left / ends.right then driven in x at −rate·L/2 / +rate·L/2 (L = ends.length).
+/// of ends.left / ends.right then held in x at that velocity (L = ends.length).
 using MakePullSample = std::function<std::unique_ptr<PullSample>(
     const RingMesh& strip, const StripBoundary& ends, double rate)>;
 
 /// What a method offers to be measured.
 struct MaterialModel {
   MakeElasticSample elastic;
+  /// The elastic-brittle material: what the static calibration matches.
   MakePullSample pull;
+  /// The material as a run has it, its dissipation on (the DEM's beam damping): what the dynamic
+  /// calibration matches. Empty: the same as `pull`.
+  MakePullSample dynamic_pull;
 };
 
 /// A value over samples: mean, standard deviation, standard error of the mean.

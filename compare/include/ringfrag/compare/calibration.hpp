@@ -12,6 +12,16 @@
 //             calibration.strength_tolerance (2 %: a pull resolves its peak to about 1 %);
 //   check     the calibrated target measured once more, and its wave speed by its own probe.
 //
+// That is the *static* material: the quasi-static pull (calibration.pull_rate ≪ 1). The ring
+// breaks up dynamically, so the calibration also measures both methods at the pull rates of
+// calibration.dynamic_rates (ε̇L/v_e up to the order of one, the ring's range), with their
+// default dissipation on, and derives the target's *dynamic* material: the elastic parameters
+// as before, strength and fracture energy set by the same least-squares gain so that the mean
+// over the rates of ln(target / reference) vanishes for both the peak stress and the energy
+// dissipated per unit length of broken links. What is left at each rate — the rate dependence
+// one method has and the other lacks — is reported, not fitted. calibration.material says which
+// of the two materials fem.calibration = dem applies.
+//
 // The result is a typed Calibration (written as calibration.json by `ringfrag calibrate`), and
 // the derived parameters are cached per reference material, target configuration and probe
 // (cache file calibration.json), so that `fem.calibration = dem` costs a lookup after the first
@@ -47,13 +57,25 @@ struct CalibratedParameter {
   double before = 0;  ///< the configured value it replaces
 };
 
+/// The dynamic material: both methods at every rate of calibration.dynamic_rates.
+struct DynamicCalibration {
+  std::vector<double> pull_rates;                   ///< ε̇L/v_e
+  std::vector<StrengthMeasurement> reference;       ///< the reference at each rate
+  std::vector<StrengthMeasurement> target_static;   ///< the statically calibrated target
+  std::vector<StrengthMeasurement> target_dynamic;  ///< the dynamically calibrated target
+  std::vector<CalibratedParameter> parameters;      ///< every calibrated key; `before`: the static
+  int iterations = 0;
+  bool measured() const { return !pull_rates.empty(); }
+};
+
 struct Calibration {
   std::string reference, target;
   std::string cache_key;  ///< what the result depends on
   MaterialReport reference_material;
   MaterialReport target_before;  ///< the target as configured (elastic and wave speed only)
   MaterialReport target_after;   ///< the calibrated target
-  std::vector<CalibratedParameter> parameters;
+  std::vector<CalibratedParameter> parameters;  ///< the static material
+  DynamicCalibration dynamic;                   ///< none when calibration.dynamic_rates is empty
   int elastic_iterations = 0, strength_iterations = 0;
   double tolerance = 0;
   double seconds = 0;
@@ -76,8 +98,10 @@ std::string calibration_cache_key(const Config& config, const Method& reference,
                                   const Method& target);
 
 /// `config` with the target's calibrated parameters set, when the target's calibration key
-/// names a method (else `config` as it is). The parameters come from the cache, or from a
-/// calibration run now (and cached). *from_cache tells which.
+/// names a method (else `config` as it is): the material calibration.material names, static or
+/// dynamic (ConfigError naming it when the dynamic one was not measured: calibration.dynamic_rates
+/// empty). The parameters come from the cache, or from a calibration run now (and cached).
+/// *from_cache tells which.
 Config apply_calibration(const Config& config, const MethodRegistry& methods, const Method& target,
                          Communicator communicator, const CalibrationLog& log = {},
                          bool* from_cache = nullptr);

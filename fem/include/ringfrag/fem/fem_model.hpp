@@ -72,6 +72,21 @@ class FemModel {
         component, velocity);
   }
 
+  /// The same with each node's own velocity, `velocity(X, Y)` of its reference position (a
+  /// strip's ends moving with the homogeneous field they start in: no velocity jump at t = 0).
+  template <class Velocity>
+  void prescribe_cell_velocity_field(const std::vector<std::uint8_t>& cells, int component,
+                                     Velocity&& velocity) {
+    for (std::size_t i = 0; i < n_owned_dofs(); i += 2)
+      if (cells[static_cast<std::size_t>(mesh_.node_cell[node_begin_ + i / 2])] != 0)
+        prescribe_owned_dofs([i](std::size_t k) { return k == i; }, component,
+                             velocity(X_[i], X_[i + 1]));
+  }
+  /// The time integral since t = 0 of the force that holds the prescribed DoFs of the nodes of
+  /// `cells` (the reaction −f, summed over those DoFs; trapezoidal in time), summed over the
+  /// ranks. Collective. Not part of a checkpoint (the probes use it, not the runs).
+  double reaction_impulse(const std::vector<std::uint8_t>& cells) const;
+
   // --- time stepping ----------------------------------------------------------------------
   void step();
   /// Recomputes the forces of the present displacement (after set_state).
@@ -237,6 +252,8 @@ class FemModel {
 
   // Prescribed DoFs (owned local index, velocity) and the work done on them.
   std::vector<std::pair<int, double>> prescribed_;
+  std::vector<double> prescribed_reaction_;  ///< −f of each at the last force evaluation
+  std::vector<double> prescribed_impulse_;   ///< ∫ −f dt of each since t = 0
   double external_work_ = 0.0;
   double reaction_power_ = 0.0;  ///< Σ R·v at the last force evaluation
 
@@ -281,6 +298,8 @@ void FemModel::prescribe_owned_dofs(SelectDof&& select, int component, double ve
   for (std::size_t i = 0; i < n_owned_dofs(); i += 2)
     if (select(i)) {
       prescribed_.emplace_back(static_cast<int>(i) + component, velocity);
+      prescribed_reaction_.push_back(0.0);
+      prescribed_impulse_.push_back(0.0);
       v[i + static_cast<std::size_t>(component)] = velocity;
       inv_mass_[i + static_cast<std::size_t>(component)] = 0.0;  // the kicks leave it alone
     }
