@@ -63,6 +63,29 @@ std::string markdown(const compare::Calibration& c, const MaterialProbe& probe) 
       c.target, c.elastic_iterations, c.strength_iterations, c.tolerance);
   for (const auto& p : c.parameters)
     md += fmt::format("| `{}` | {:.6g} | {:.6g} |\n", p.key, p.before, p.value);
+  if (c.dynamic.measured()) {
+    const compare::DynamicCalibration& d = c.dynamic;
+    md += fmt::format(
+        "\n## The dynamic material\n\n{} strips pulled at each rate with each method's run "
+        "dissipation on; the {} from its static calibration, then fitted ({} iterations) so that "
+        "the mean over the rates of ln({} / {}) vanishes for strength and fracture energy.\n\n"
+        "| ε̇L/v_e | ε̇ [1/t] | strength {} | static {} | dynamic {} | fracture energy {} | "
+        "static {} | dynamic {} |\n|---|---|---|---|---|---|---|---|\n",
+        probe.pull_samples, c.target, d.iterations, c.target, c.reference, c.reference, c.target,
+        c.target, c.reference, c.target, c.target);
+    for (std::size_t k = 0; k < d.pull_rates.size(); ++k)
+      md += fmt::format("| {:g} | {:.3g} | {} | {} | {} | {} | {} | {} |\n", d.pull_rates[k],
+                        d.reference[k].rate, cell(d.reference[k].strength, "{:.4g}"),
+                        cell(d.target_static[k].strength, "{:.4g}"),
+                        cell(d.target_dynamic[k].strength, "{:.4g}"),
+                        cell(d.reference[k].fracture_energy, "{:.4g}"),
+                        cell(d.target_static[k].fracture_energy, "{:.4g}"),
+                        cell(d.target_dynamic[k].fracture_energy, "{:.4g}"));
+    md += "\n| key | static | dynamic |\n|---|---|---|\n";
+    for (const auto& p : d.parameters)
+      md += fmt::format("| `{}` | {:.6g} | {:.6g} |\n", p.key, p.before, p.value);
+    md += "\n`calibration.material` chooses which material `fem.calibration` applies.\n";
+  }
   md += fmt::format(
       "\nConvergence of the {}'s static moduli with the strip width:\n\n"
       "| width [l0] | E | ν | M |\n|---|---|---|---|\n",

@@ -121,7 +121,8 @@ std::string calibration_cache_key(const Config& config, const Method& reference,
     if (config.registry().find(shared)) keys.push_back(shared);
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-  std::string out = fmt::format("v1 {} -> {}", reference.name, target.name);
+  // v2: the pulls' end cells move with the homogeneous field (v1: driven at ∓ε̇L/2).
+  std::string out = fmt::format("v2 {} -> {}", reference.name, target.name);
   for (const std::string& key : keys)
     if (config.registry().find(key)) out += fmt::format(" {}={}", key, config.value_text(key));
   // The strips of the probes follow the sliver rule; the drop rule's key is the one used before
