@@ -447,6 +447,39 @@ nlohmann::json to_json(const Calibration& c) {
           {"seconds", c.seconds}};
 }
 
+namespace {
+
+/// Why a calibration document cannot be used (empty: it can): a missing or non-numeric
+/// calibrated key, or a value outside its parameter's range, in the static or dynamic material.
+std::string invalid_calibration_entry(const nlohmann::json& document, const Method& target,
+                                      const ParameterRegistry& registry) {
+  if (!document.is_object()) return "not a JSON object";
+  const auto check = [&](const nlohmann::json& parameters, const std::string& where) {
+    if (!parameters.is_object()) return where + " is not an object";
+    for (const std::string& key : target.material_keys.calibrated()) {
+      if (!parameters.contains(key)) return where + " has no " + key;
+      const nlohmann::json& v = parameters.at(key);
+      if (!v.is_number()) return where + "." + key + " is not a number";
+      const ParameterSpec* spec = registry.find(key);
+      if (spec && !spec->range.contains(v.get<double>()))
+        return fmt::format("{}.{} = {} is outside {}", where, key, v.dump(),
+                           spec->range.describe());
+    }
+    return std::string();
+  };
+  if (!document.contains("parameters")) return "no parameters";
+  std::string why = check(document.at("parameters"), "parameters");
+  if (why.empty() && document.contains("dynamic") && !document.at("dynamic").is_null()) {
+    const nlohmann::json& d = document.at("dynamic");
+    why = d.is_object() && d.contains("parameters")
+              ? check(d.at("parameters"), "dynamic.parameters")
+              : "dynamic has no parameters";
+  }
+  return why;
+}
+
+}  // namespace
+
 Config apply_calibration(const Config& config, const MethodRegistry& methods, const Method& target,
                          Communicator communicator, const CalibrationLog& log, bool* from_cache) {
   if (from_cache) *from_cache = false;
@@ -457,9 +490,21 @@ Config apply_calibration(const Config& config, const MethodRegistry& methods, co
   if (name == target.name)
     throw ConfigError(key, fmt::format("method {} cannot be calibrated to itself", name));
   const Method& reference = methods.find(name, key);
-  const nlohmann::json document = cached_document(
-      "calibration.json", calibration_cache_key(config, reference, target),
-      [&] { return to_json(calibrate(config, reference, target, communicator, log)); }, from_cache);
+  const std::string cache_key = calibration_cache_key(config, reference, target);
+  const auto measure = [&] {
+    return to_json(calibrate(config, reference, target, communicator, log));
+  };
+  nlohmann::json document = cached_document("calibration.json", cache_key, measure, from_cache);
+  // A cached entry is used only when it holds every calibrated key of both materials, each a
+  // number in its parameter's range; else it is measured again (one line says why) and
+  // replaced, never used.
+  const std::string invalid = invalid_calibration_entry(document, target, config.registry());
+  if (!invalid.empty()) {
+    if (log) log(fmt::format("the cached calibration is not valid ({}): measuring again", invalid));
+    document = measure();
+    store_cached_document("calibration.json", cache_key, document);
+    if (from_cache) *from_cache = false;
+  }
   // The static material is "parameters"; the dynamic one "dynamic"/"parameters".
   const bool dynamic = config.string("calibration.material") == "dynamic";
   if (dynamic && (!document.contains("dynamic") || document.at("dynamic").is_null()))

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
 #include "ringfrag/compare/calibration.hpp"
 #include "ringfrag/compare/sweep.hpp"
@@ -119,6 +120,26 @@ TEST(Calibration, FemCalibrationDemAppliesTheCachedParameters) {
   EXPECT_TRUE(from_cache);
   EXPECT_EQ(third.real("fem.young_modulus"), first.real("fem.young_modulus"));
   EXPECT_NE(third.real("cohesive.sigma_c"), first.real("cohesive.sigma_c"));
+  // A cached entry without one of the calibrated keys is not used: measured again, one line
+  // says why, and the entry is replaced.
+  nlohmann::json damaged = nlohmann::json::object();
+  damaged["parameters"] = {
+      {"fem.young_modulus", 0.9}, {"fem.poisson_ratio", 0.1}, {"cohesive.sigma_c", 0.002}};
+  const std::string cache_key =
+      compare::calibration_cache_key(config, methods.find("dem"), methods.find("fem"));
+  store_cached_document("calibration.json", cache_key, damaged);
+  std::string said;
+  const Config remeasured = compare::apply_calibration(
+      config, methods, methods.find("fem"), Communicator::self,
+      [&](const std::string& line) { said += line + "\n"; }, &from_cache);
+  EXPECT_FALSE(from_cache);
+  EXPECT_NE(said.find("the cached calibration is not valid (parameters has no cohesive.G_c)"),
+            std::string::npos)
+      << said;
+  EXPECT_EQ(remeasured.real("cohesive.G_c"), first.real("cohesive.G_c"));  // deterministic
+  compare::apply_calibration(config, methods, methods.find("fem"), Communicator::self, {},
+                             &from_cache);
+  EXPECT_TRUE(from_cache);  // the entry was replaced
   // "none" changes nothing; the DEM has no calibration key.
   config.set("fem.calibration", std::string("none"));
   EXPECT_EQ(compare::apply_calibration(config, methods, methods.find("fem"), Communicator::self)
