@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# The explicit cohesive FEM solver (SPEC §4): gmsh meshes the cells, deal.II holds the
+# The explicit cohesive FEM solver (docs/fem.md): gmsh meshes the cells, deal.II holds the
 # triangulation, finite element, DoF numbering and the distributed (ghosted) vectors.
 add_library(ringfrag_fem
   src/cohesive_law.cpp

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The reference study's qualitative claims (SPEC §1) checked against finished campaigns, each
+"""The reference study's qualitative claims (docs/reproduction.md) checked against finished campaigns, each
 claim with the number we measure, its uncertainty, the rule that turns it into a verdict and the
 verdict: the tables of docs/reproduction.md.
 
@@ -356,7 +356,7 @@ def complete_shattering(c):
     return _check(verdict, measured, ", ".join(f"±{se:.2g}" for *_, se in values))
 
 
-#: The claims of SPEC §1 (and of the reference study as the reference-study issue quotes it).
+#: The reference study's claims (docs/reproduction.md lists each with its source).
 CLAIMS = (
     ("threshold_flat", "the breakup threshold ε̇_c is nearly flat in thickness", threshold_flat),
     ("spanning_above_threshold", "just above the threshold nearly all fragments span the ring",

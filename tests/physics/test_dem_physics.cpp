@@ -426,7 +426,7 @@ TEST(DemPhysics, ThinRingBreathesAtTheMeasuredWaveSpeed) {
 }
 
 TEST(DemPhysics, TrajectoryConvergesWithTheTimeStep) {
-  // SPEC §8 time-step convergence: the same unbreakable ring to the same time with dt, dt/2,
+  // Time-step convergence: the same unbreakable ring to the same time with dt, dt/2,
   // dt/4. With r2 and r3 started from the initial accelerations and jerk (DemModel::
   // set_velocity) and r4 = r5 = 0, the start-up limits the global order to 3 at worst; the
   // corrector itself is of order 5 (test_gear). A slope below 2.7 would mean an inconsistent

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The regimes of SPEC §1 with the FEM on the small thin ring (R = 30, ΔR/R = 0.1, two seeds):
-// no breakup below a threshold rate, spanning segments whose number grows with the rate,
+// The regimes of docs/reproduction.md with the FEM on the small thin ring (R = 30, ΔR/R = 0.1, two
+// seeds): no breakup below a threshold rate, spanning segments whose number grows with the rate,
 // non-spanning pieces and powder, then shattering. Rates from the scan in docs/fem.md
 // ("Phenomenology").
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The FEM against theory (SPEC §4, §8): patch test, objectivity, wave speed, energy
+// The FEM against theory (docs/fem.md): patch test, objectivity, wave speed, energy
 // conservation, cohesive dissipation = G_c × length, fragment bookkeeping in a stretched bar.
 #include <gtest/gtest.h>
 #include <mpi.h>

@@ -937,7 +937,7 @@ TEST(BeamOmegaMax, IsARigorousAndUsefulUpperBound) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The beam law under the Gear integrator: energy and momentum conservation (SPEC §8).
+// The beam law under the Gear integrator: energy and momentum conservation (docs/architecture.md).
 
 TEST(BeamNetworkDynamics, ConservesEnergyAndMomentaWithoutBreaking) {
   // A Voronoi ring (R = 8, ΔR/R = 0.5, 183 cells) with random velocities of 1e-3 (strains

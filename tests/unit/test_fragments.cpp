@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Unit tests of the fragment identification (SPEC §5). The meshes are built by hand here —
-// an annulus of quadrilateral cells, a disc whose centre cells are triangles, and a straight
-// bar — so that every expected fragment, mass and type follows from the construction and the
-// tests do not depend on the Voronoi generator.
+// Unit tests of the fragment identification (docs/campaigns.md). The meshes are built by hand here
+// — an annulus of quadrilateral cells, a disc whose centre cells are triangles, and a straight bar
+// — so that every expected fragment, mass and type follows from the construction and the tests do
+// not depend on the Voronoi generator.
 #include <gtest/gtest.h>
 
 #include <algorithm>

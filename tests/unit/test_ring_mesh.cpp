@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The shared Voronoi ring mesh (SPEC §2) against geometry.
+// The shared Voronoi ring mesh (docs/mesh.md) against geometry.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Unit tests of the ensemble statistics and fits (SPEC §5). Every fit is checked on synthetic
-// data drawn, by exact methods and from fixed seeds, from a distribution with known parameters;
-// the tolerances are statistical (multiples of the reported or of the expected standard error)
-// and each says where it comes from. Draws use std::mt19937_64 (fully specified by the standard)
-// with our own conversion to doubles, so the numbers are the same with every standard library.
+// Unit tests of the ensemble statistics and fits (docs/campaigns.md). Every fit is checked on
+// synthetic data drawn, by exact methods and from fixed seeds, from a distribution with known
+// parameters; the tolerances are statistical (multiples of the reported or of the expected standard
+// error) and each says where it comes from. Draws use std::mt19937_64 (fully specified by the
+// standard) with our own conversion to doubles, so the numbers are the same with every standard
+// library.
 #include <gtest/gtest.h>
 
 #include <boost/math/special_functions/expint.hpp>

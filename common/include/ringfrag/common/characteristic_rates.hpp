@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The characteristic strain rates of one thickness (SPEC §5: ε̇_c, ε̇_sc, ε̇_f, ε̇_s), each the
-// first crossing of a level by an ensemble mean, interpolated in ln ε̇ between sampled rates
+// The characteristic strain rates of one thickness (docs/campaigns.md: ε̇_c, ε̇_sc, ε̇_f, ε̇_s), each
+// the first crossing of a level by an ensemble mean, interpolated in ln ε̇ between sampled rates
 // (`first_crossing`, `characteristic_rates`). Pure computation, thread-safe.
 //
 // Error handling: arguments a caller can get wrong (sizes that do not match, rates that are not
@@ -54,7 +54,8 @@ struct Crossing {
 Crossing locate_crossing(const std::vector<double>& rates, const std::vector<double>& values,
                          double level, bool rising);
 
-/// The four characteristic rates of one thickness (SPEC §5); each nullopt when not bracketed.
+/// The four characteristic rates of one thickness (docs/campaigns.md); each nullopt when not
+/// bracketed.
 struct CharacteristicRates {
   /// ε̇_c, onset of breakup: fraction_broken.mean rises to 1/2.
   std::optional<double> breakup;

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Ensemble statistics of fragment data (SPEC §5): means with standard errors over realizations
+// Ensemble statistics of fragment data (docs/campaigns.md): means with standard errors over
+// realizations
 // (`mean_and_error`, `ensemble_statistics`) and logarithmically binned, normalised mass
 // histograms (`log_histogram`). Pure computation: no I/O, no global state; every function may
 // be called from several threads at once. The fits of these data are in fits.hpp, the
@@ -70,7 +71,7 @@ LogHistogram log_histogram(const std::vector<double>& masses, double unit_mass,
 
 // --- Ensemble statistics of one grid point ----------------------------------------------------
 
-/// The fragment masses of one realization [solver mass unit], split as in SPEC §5.
+/// The fragment masses of one realization [solver mass unit], split as in docs/campaigns.md.
 struct RealizationMasses {
   std::vector<double> spanning;      ///< masses of the spanning fragments
   std::vector<double> non_spanning;  ///< masses of all other fragments (bulk, inner, outer)
@@ -84,9 +85,9 @@ struct EnsembleOptions {
   double bins_per_decade = 5.0;  ///< of the two histograms
 };
 
-/// Means and standard errors over the realizations of one (thickness, rate) point (SPEC §5).
-/// Every `MeanError` is `mean_and_error` of one per-realization number, so `n` is the number
-/// of realizations that have that number.
+/// Means and standard errors over the realizations of one (thickness, rate) point
+/// (docs/campaigns.md). Every `MeanError` is `mean_and_error` of one per-realization number, so `n`
+/// is the number of realizations that have that number.
 struct EnsembleStatistics {
   std::size_t realizations = 0;
 
@@ -116,7 +117,7 @@ struct EnsembleStatistics {
   // Mean fragment mass per type [unit mass]: for each realization that has at least one
   // fragment of the type, (mass of the type) / (number of the type) / unit; then the mean over
   // those realizations (so n counts only them, and is 0 — mean NaN — when none has one).
-  // `mean_mass` is over all fragments (mass_total / N_t), the ⟨m⟩ of SPEC §5.
+  // `mean_mass` is over all fragments (mass_total / N_t), the ⟨m⟩ of docs/campaigns.md.
   MeanError mean_mass, mean_mass_spanning, mean_mass_non_spanning, mean_mass_bulk,
       mean_mass_inner_surface, mean_mass_outer_surface, mean_mass_powder;
 

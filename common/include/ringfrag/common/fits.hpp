@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fits of fragment data (SPEC §5), each with an uncertainty: maximum-likelihood power law with
-// exponential cutoff (`fit_power_law_cutoff`, τ and m0), Weibull (`fit_weibull`, μ and λ) with
+// Fits of fragment data (docs/campaigns.md), each with an uncertainty: maximum-likelihood power law
+// with exponential cutoff (`fit_power_law_cutoff`, τ and m0), Weibull (`fit_weibull`, μ and λ) with
 // the collapse rescaling, power laws y = A x^a by least squares (`fit_power`, for α and
 // ν_direct), and the exponent ν of the data collapse of S(ε̇, ΔR) (`fit_collapse_exponent`).
 // Pure computation: no I/O, no global state; every function may be called from several threads
@@ -53,8 +53,8 @@ struct PowerLawCutoffFit {
 };
 
 /// Maximum-likelihood fit of τ and m0 to the `masses` ≥ `m_min` (masses below are ignored), in
-/// the continuous approximation (SPEC §5 applies it to the non-spanning masses in units of the
-/// mean cell mass, m_min = 2).
+/// the continuous approximation (docs/campaigns.md applies it to the non-spanning masses in units
+/// of the mean cell mass, m_min = 2).
 ///
 /// Likelihood: ℓ(τ, m0) = −τ Σ ln m_i − Σ m_i / m0 − n ln Z(τ, m0), with
 /// Z = ∫_{m_min}^∞ m^-τ e^{−m/m0} dm = m_min^{1−τ} ∫_0^∞ exp((1−τ)u − (m_min/m0) e^u) du
@@ -98,7 +98,7 @@ struct WeibullFit {
   double log_likelihood = 0.0;
 };
 
-/// Weibull fit of the positive values `x` (SPEC §5: the spanning masses).
+/// Weibull fit of the positive values `x` (docs/campaigns.md: the spanning masses).
 ///
 /// μ solves the profile equation Σ x^μ ln x / Σ x^μ − 1/μ − mean(ln x) = 0 (increasing in μ,
 /// so its root is unique), found by TOMS 748 after bracketing in μ ∈ [10⁻³, 10³]; then

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fragment identification (SPEC §5, first part). Both solvers hand the analysis the same
+// Fragment identification (docs/campaigns.md, first part). Both solvers hand the analysis the same
 // thing: the shared mesh, the mass of every cell and a mask of the links that are still
 // intact (plus, optionally, where the cells are and how fast they move). A fragment is a
 // connected component of cells over intact links; this module finds them, classifies them by
@@ -47,8 +47,9 @@ struct Fragment {
   bool powder = false;  ///< exactly one cell (a powder grain keeps its `type` as well)
 };
 
-/// Per-run reduction of a fragment list (SPEC §5): counts, masses and mass fractions by type.
-/// The four types partition the fragments, so `spanning + bulk + inner_surface + outer_surface
+/// Per-run reduction of a fragment list (docs/campaigns.md): counts, masses and mass fractions by
+/// type. The four types partition the fragments, so `spanning + bulk + inner_surface +
+/// outer_surface
 /// == total` and the four type fractions sum to 1; powder grains are counted in their type and
 /// again in `powder`. With no mass at all (an empty mesh) every fraction is 0 and `S` is 1.
 struct FragmentSummary {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Generator points of the Voronoi tessellation (SPEC §2), density one point per l0².
+// Generator points of the Voronoi tessellation (docs/mesh.md), density one point per l0².
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The measurement of a method's model solid as a material (SPEC §6, the calibration): one
-// protocol for every method, like the wave probe (wave_probe.hpp). Each solver only says how
+// The measurement of a method's model solid as a material (docs/calibration.md, the calibration):
+// one protocol for every method, like the wave probe (wave_probe.hpp). Each solver only says how
 // its model of a strip of the lattice deforms — its linear stiffness (ElasticSample) and its
 // dynamics when the strip is pulled apart (PullSample); the strips, boundary conditions, strain
 // measurement, failure detection and averaging over seeds are here, so that the DEM and the FEM

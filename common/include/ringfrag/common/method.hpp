@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// A simulation method as the layers above the solvers see it (SPEC §6): a name, its parameters,
-// what a campaign does once before its runs, and the run itself, which returns a typed RunResult.
-// Each solver describes itself in one Method (dem/dem_method.cpp, fem/fem_method.cpp); the program
-// registers each with one line (app/methods.cpp). A variant of a method (the DEM with another
-// contact law, say) is one more Method built from the base one, in one new file, plus one line.
-// The campaign and the CLI know methods only through this interface, never by name.
+// A simulation method as the layers above the solvers see it (docs/architecture.md): a name, its
+// parameters, what a campaign does once before its runs, and the run itself, which returns a typed
+// RunResult. Each solver describes itself in one Method (dem/dem_method.cpp, fem/fem_method.cpp);
+// the program registers each with one line (app/methods.cpp). A variant of a method (the DEM with
+// another contact law, say) is one more Method built from the base one, in one new file, plus one
+// line. The campaign and the CLI know methods only through this interface, never by name.
 #pragma once
 
 #include <functional>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The window of the τ fit chosen by the data (SPEC §5), after Clauset, Shalizi and Newman
+// The window of the τ fit chosen by the data (docs/campaigns.md), after Clauset, Shalizi and Newman
 // (SIAM Review 51, 661 (2009), "CSN"): the lower end xmin by the Kolmogorov–Smirnov criterion,
 // the upper end by the exponential cutoff fitted above xmin (fit_power_law_cutoff), the
 // goodness of fit of the power law (KS distance, p-value by CSN's semi-parametric bootstrap),

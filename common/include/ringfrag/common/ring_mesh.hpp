@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The shared discretisation (SPEC §2): Voronoi cells of a random lattice, cut to an annulus
+// The shared discretisation (docs/mesh.md): Voronoi cells of a random lattice, cut to an annulus
 // with straight chords, slivers dropped or merged. One data structure used by the DEM, the FEM and
 // the fragment analysis. Lengths are in units of the lattice spacing l0.
 #pragma once

@@ -32,7 +32,7 @@ std::string interrupted_message(std::uint64_t step, double t_normalized,
 /// "42 s", "3 min 07 s", "2 h 05 min".
 std::string format_duration(double seconds);
 
-/// The time line every run follows, DEM and FEM alike (the run.* keys, SPEC §3): samples of the
+/// The time line every run follows, DEM and FEM alike (the run.* keys, docs/dem.md): samples of the
 /// time series every run.output_interval, run.snapshots snapshots over the run (below), and the
 /// end-of-run rule: t_max at the latest, otherwise the quiet time after the last break, but
 /// not before t_min. Times in the solver's unit.
@@ -146,7 +146,7 @@ struct LoopOutcome {
   double loop_seconds = 0;
 };
 
-/// The loading of a run (load.strain_rate, load.profile; SPEC §3) once v_e is known: every
+/// The loading of a run (load.strain_rate, load.profile; docs/dem.md) once v_e is known: every
 /// element gets an outward radial velocity, of uniform speed ε̇R or homogeneous ε̇r.
 struct RunLoading {
   RunLoading(const Config& config, double outer_radius, double wave_speed);

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// What one run of any method hands back (SPEC §5, §7): a typed summary, the fragment analysis,
-// the energy time series and the section timings. Every layer above the solvers (the run files,
-// the campaign, the CLI, the tests) reads these structs; JSON exists only at the edges
-// (to_json for summary.json and the campaign journal, run_summary_from_json to read them back).
+// What one run of any method hands back (docs/campaigns.md, docs/output.md): a typed summary, the
+// fragment analysis, the energy time series and the section timings. Every layer above the solvers
+// (the run files, the campaign, the CLI, the tests) reads these structs; JSON exists only at the
+// edges (to_json for summary.json and the campaign journal, run_summary_from_json to read them
+// back).
 #pragma once
 
 #include <cstddef>
@@ -64,7 +65,7 @@ struct BreakTiming {
 /// BreakTiming from the time each link broke [t] (< 0: intact), with time_unit = R/v_e [t].
 BreakTiming break_timing(const std::vector<double>& break_time, double time_unit);
 
-/// The headline numbers of one run, the same fields for every method (SPEC §7).
+/// The headline numbers of one run, the same fields for every method (docs/output.md).
 struct RunSummary {
   std::string method;
   std::size_t n_cells = 0;

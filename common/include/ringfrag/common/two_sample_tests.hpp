@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Two-sample tests of fragment data (SPEC §6: whether two methods give the same fragment-mass
-// distribution at a grid point): the two-sample Kolmogorov–Smirnov distance with its asymptotic
-// p-value (`kolmogorov_smirnov`), and the Kolmogorov distribution it rests on
+// Two-sample tests of fragment data (docs/compare.md: whether two methods give the same
+// fragment-mass distribution at a grid point): the two-sample Kolmogorov–Smirnov distance with its
+// asymptotic p-value (`kolmogorov_smirnov`), and the Kolmogorov distribution it rests on
 // (`kolmogorov_survival`). Pure computation, thread-safe.
 //
 // Error handling: a value that is not finite throws std::invalid_argument naming the argument;

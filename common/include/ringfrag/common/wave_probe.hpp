@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The measurement of the elastic wave speed v_e on the lattice itself (SPEC §3, §4), one protocol
-// for every method: a piston drives the left end of a straight strip of the same Voronoi cells;
-// the front's arrival at two stations gives v_e by time of flight. Each solver only says how its
-// model of a strip steps and how fast its cells move (ProbeStrip); the strips, stations,
-// detection and averaging are here, so that both methods measure v_e the same way.
+// The measurement of the elastic wave speed v_e on the lattice itself (docs/dem.md, docs/fem.md),
+// one protocol for every method: a piston drives the left end of a straight strip of the same
+// Voronoi cells; the front's arrival at two stations gives v_e by time of flight. Each solver only
+// says how its model of a strip steps and how fast its cells move (ProbeStrip); the strips,
+// stations, detection and averaging are here, so that both methods measure v_e the same way.
 #pragma once
 
 #include <functional>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Campaign analysis (SPEC §5): statistics per grid point, fits, characteristic rates, the
+// Campaign analysis (docs/campaigns.md): statistics per grid point, fits, characteristic rates, the
 // phase diagram, tables and plots — recomputed from the finished runs of a sweep directory
 // without simulating anything (also for a sweep that is only partly done).
 //

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The calibration of one method's material to another's (SPEC §6): both are measured with the
-// same material probe (common/material_probe.hpp) on the same strips of the same lattice —
+// The calibration of one method's material to another's (docs/calibration.md): both are measured
+// with the same material probe (common/material_probe.hpp) on the same strips of the same lattice —
 // modulus, Poisson's ratio, strength and fracture energy — plus each method's own wave speed,
 // and the target's parameters named by its MaterialKeys are set so that its *sample*
 // (interfaces included) is the reference's material:

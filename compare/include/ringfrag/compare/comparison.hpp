@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The comparison harness (SPEC §6, docs/compare.md): two or more *arms*, each a registered method
+// The comparison harness (docs/compare.md): two or more *arms*, each a registered method
 // plus parameter overrides, run the same campaign grid with the same seeds (one resumable sweep
 // per arm, sweep.hpp), are analysed each on its own (analysis.hpp), and compared quantity by
 // quantity against a reference arm, each with a tolerance and a verdict.

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Campaigns (SPEC §6): the grid thickness × normalised rate × realisation, run by one registered
-// method (common/method.hpp) through its one run interface, spread over threads or MPI ranks with
-// dynamic load balancing, resumable, with results in one HDF5 store (campaign_store.hpp). The
-// campaign knows no method by name, and does not analyse (the command does: analysis.hpp).
+// Campaigns (docs/campaigns.md): the grid thickness × normalised rate × realisation, run by one
+// registered method (common/method.hpp) through its one run interface, spread over threads or MPI
+// ranks with dynamic load balancing, resumable, with results in one HDF5 store
+// (campaign_store.hpp). The campaign knows no method by name, and does not analyse (the command
+// does: analysis.hpp).
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The Euler–Bernoulli beam law of the polygon–beam DEM (SPEC §3) and its breaking rule, as
+// The Euler–Bernoulli beam law of the polygon–beam DEM (docs/dem.md) and its breaking rule, as
 // structure-of-arrays kernels. This file only computes physics: it never integrates, prints or
 // owns the step pipeline (the driver does: predict → forces → correct → break → observe).
 //
@@ -44,7 +44,7 @@
 //
 // Breaking: a beam is removed for good when the breaking measure of the rule exceeds 1. The rule
 // is a compile-time policy of the kernel (breaking_rule.hpp), chosen by name (beam.breaking_rule)
-// from the registered rules (breaking_rule_registry.hpp); the default (SPEC §3) is
+// from the registered rules (breaking_rule_registry.hpp); the default (docs/dem.md) is
 //   (ε⁺/ε_th)² + max(|Θi|, |Θj|)/Θ_th > 1,   ε⁺ = max(ε, 0) with tension_only, ε otherwise.
 // The energy it held is handed back for the driver to book as dissipated. The kernel itself,
 // a template on the rule, is in beam_kernel.hpp.
@@ -281,7 +281,8 @@ BeamSet build_beam_set(std::size_t n_bodies, std::size_t n_beams, const int* bod
 /// and n_intact consistent. Its per-beam results are zeroed when it is marked broken.
 void set_beam_intact(BeamSet& beams, std::size_t b, bool intact);
 
-/// The model's breaking rule (SPEC §3) with the thresholds and the tension-only option of the set.
+/// The model's breaking rule (docs/dem.md) with the thresholds and the tension-only option of the
+/// set.
 inline StrainRotationBreakingRule strain_rotation_rule(const BeamSet& beams) {
   return StrainRotationBreakingRule(beams.inv_eps_th.data(), beams.inv_theta_th,
                                     beams.tension_only);

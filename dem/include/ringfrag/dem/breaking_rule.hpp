@@ -28,8 +28,8 @@
 
 namespace ringfrag::dem {
 
-/// SPEC §3: a beam breaks when (ε⁺/ε_th,b)² + max(|Θi|, |Θj|)/Θ_th > 1, with ε⁺ = max(ε, 0) when
-/// only tension counts and ε⁺ = ε otherwise, and per-beam strain thresholds ε_th,b.
+/// docs/dem.md: a beam breaks when (ε⁺/ε_th,b)² + max(|Θi|, |Θj|)/Θ_th > 1, with ε⁺ = max(ε, 0)
+/// when only tension counts and ε⁺ = ε otherwise, and per-beam strain thresholds ε_th,b.
 struct StrainRotationBreakingRule {
   const double* inv_eps_th;  ///< 1/ε_th,b of every beam [–]
   double inv_theta_th;       ///< 1/Θ_th [1/rad]

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Candidate contact pairs from a uniform grid (SPEC §3: "candidate pairs come from a cell
+// Candidate contact pairs from a uniform grid (docs/dem.md: "candidate pairs come from a cell
 // list, not from all pairs").
 //
 // Bodies are circles (centre, bounding radius). A pair (i, j) is a candidate exactly when

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Geometry of a contact between two rigid convex polygons (SPEC §3, Contact): the overlap
+// Geometry of a contact between two rigid convex polygons (docs/dem.md, Contact): the overlap
 // polygon, its area and centroid, the points where the two outlines cross and the contact
 // normal. Pure functions, no heap allocation, safe to call from many threads at once.
 // Lengths are in l0, areas in l0².

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The overlap-area contact law between two rigid convex polygons (SPEC §3, Contact).
+// The overlap-area contact law between two rigid convex polygons (docs/dem.md, Contact).
 //
 // Units: l0 = 1, ρ = 1, E = 1, thickness 1. Forces are per unit thickness [E·l0], torques
 // [E·l0²], energies [E·l0²], velocities in [l0/t] with t the model's time unit, masses

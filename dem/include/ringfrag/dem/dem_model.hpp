@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The polygon–beam DEM (SPEC §3): state of the rigid polygons and the fixed step pipeline
+// The polygon–beam DEM (docs/dem.md): state of the rigid polygons and the fixed step pipeline
 //   predict → beam forces → contact forces → correct → break.
 // The model owns no I/O: the driver (dem_run) sets the loading, calls step(), observes and
 // writes results. Every per-body sum runs in a fixed order (per-beam and per-pair results

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // 6-value (5th-order) Gear predictor–corrector for second-order ODEs q'' = a(q, q'), structure of
-// arrays over N degrees of freedom (SPEC §3). It only integrates: the driver computes the
+// arrays over N degrees of freedom (docs/dem.md). It only integrates: the driver computes the
 // accelerations between predict() and correct().
 //
 // State: the scaled derivatives (Nordsieck vector) r_k = (dt^k / k!) d^k q/dt^k, k = 0..5.
 //   predict():   r ← P r with the Pascal triangle P_kl = C(l, k) (a 5th-degree Taylor step);
 //   correct(a):  Δ = (dt²/2) a(r0, r1/dt) − r2,   r_k += c_k Δ,
-//                c = (3/16, 251/360, 1, 11/18, 1/6, 1/60)   (SPEC §3; the test shows 5th order
+//                c = (3/16, 251/360, 1, 11/18, 1/6, 1/60)   (docs/dem.md; the test shows 5th order
 //                with velocity-dependent forces, as with contact damping, too).
 // One force evaluation per step.
 //

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The elastic wave speed v_e of the model solid, measured on the lattice itself (SPEC §3):
+// The elastic wave speed v_e of the model solid, measured on the lattice itself (docs/dem.md):
 // the speed of the front that a piston sends along a straight strip of the same Voronoi
 // cells and beams. The static uniaxial modulus Y of the same strip (linear solve) gives the
 // independent check v_e ≈ √(Y/ρ) used by the tests.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The elastic bulk law of the cells (SPEC §4): isotropic, plane stress or plane strain, in
+// The elastic bulk law of the cells (docs/fem.md): isotropic, plane stress or plane strain, in
 // total-Lagrangian form, with F = I + H, J = det F. Three laws (fem.bulk_law), all with the
 // same tangent at rest (λ, μ), hence the same wave speeds and small-strain response:
 // - neo_hookean (default), compressible: W = μ/2 (|F|² − 2) − μ ln J + λ/2 (ln J)²,

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The laws of the interfaces between two cells (SPEC §4), one class each: `CohesiveLaw`, the
+// The laws of the interfaces between two cells (docs/fem.md), one class each: `CohesiveLaw`, the
 // intrinsic, irreversible, mixed-mode traction–separation law with contact penalty, and
 // `WeldedLaw`, its elastic branch alone (cohesive.enabled = false; the wave probe). FemModel
 // holds one of them, chosen at construction, and runs its kernels for that type (compile-time

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The finite element mesh of the shared Voronoi cells (SPEC §4): gmsh meshes every cell with
+// The finite element mesh of the shared Voronoi cells (docs/fem.md): gmsh meshes every cell with
 // triangles, conformingly along the edges two cells share (one gmsh curve per shared edge, so
 // both sides get the same nodes); the nodes are then duplicated per cell, so that each cell is
 // an island and the cells hold together only through the cohesive interfaces. The interface

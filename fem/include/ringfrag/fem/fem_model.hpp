@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The explicit cohesive finite element model (SPEC §4): linear triangles on every cell
+// The explicit cohesive finite element model (docs/fem.md): linear triangles on every cell
 // (deal.II Triangulation<2> of simplices, FESystem(FE_SimplexP(1), 2), one DoFHandler), lumped
 // masses, cohesive interfaces between the cells, velocity-Verlet (central difference) steps.
 //

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The parameters of the FEM model (SPEC §4), each declared once: the struct members hold the
+// The parameters of the FEM model (docs/fem.md), each declared once: the struct members hold the
 // defaults, bind() lists every key with unit, doc and range (common/parameter_binding.hpp), and
 // the two functions below declare the keys and read them back. fem.wave_speed belongs to the
 // run (fem_run.cpp), material.density to the shared material.* group.

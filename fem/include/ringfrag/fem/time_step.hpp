@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The stable time step of the explicit scheme (SPEC §4): the central-difference limit 2/ω_max
+// The stable time step of the explicit scheme (docs/fem.md): the central-difference limit 2/ω_max
 // with ω_max bounded without assembling the global stiffness and with no communication but a
 // max. The cohesive springs of each island (cell) are doubled and grounded
 // (½k(u_a − u_b)² ≤ k u_a² + k u_b²), so the global stiffness is bounded by the block-diagonal
