@@ -3,6 +3,8 @@
 // list in FemParameters::bind.
 #include "ringfrag/fem/fem_parameters.hpp"
 
+#include "ringfrag/common/errors.hpp"
+
 namespace ringfrag::fem {
 
 void declare_fem_model_parameters(ParameterRegistry& registry) {
@@ -12,6 +14,15 @@ void declare_fem_model_parameters(ParameterRegistry& registry) {
 FemParameters fem_parameters_from_config(const Config& config) {
   const FemParameters p = read_parameters<FemParameters>(config);
   const CohesiveLaw check(p.cohesive);  // throws ConfigError naming the key for an impossible law
+  // The cell kick is a direction of the uniform kick; the homogeneous expansion gives every
+  // node v = rate·X, the DEM's cell-centre field at the nodes (docs/fem.md, "Loading").
+  if (p.kick_per_cell && config.registry().find("load.profile") &&
+      config.string("load.profile") != "uniform")
+    throw ConfigError("fem.kick",
+                      "cell is a direction of the uniform kick (load.profile = uniform); the " +
+                          config.string("load.profile") +
+                          " expansion gives every node v = rate X, the cell-centre field of the "
+                          "DEM at the nodes: set fem.kick = node or load.profile = uniform");
   return p;
 }
 

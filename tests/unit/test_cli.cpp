@@ -119,6 +119,9 @@ TEST(Cli, DemBadInputNamesTheKey) {
 #ifdef RINGFRAG_HAVE_FEM
   expect_bad_input("fem --set cohesive.beta=1e300" + out, "cohesive.beta");
   expect_bad_input("fem --set cohesive.stiffness=1e300" + out, "cohesive.stiffness");
+  // The cell kick is a direction of the uniform kick: under the homogeneous expansion (the
+  // default) it would change nothing, so it is refused, not silently ignored.
+  expect_bad_input("fem --set fem.kick=cell" + out, "fem.kick");
 #endif
 }
 

@@ -48,8 +48,9 @@ struct FemParameters {
            "this fraction of the span of its frame",
            Range{0.0, 1.0, true, false});
     b.choice("fem.kick", kick_per_cell,
-             "direction of the uniform kick: each node along its own radius, or every node of a "
-             "cell along the radius through the cell's mass centre (the DEM's rigid-cell kick)",
+             "direction of the uniform kick (load.profile = uniform only): each node along its "
+             "own radius, or every node of a cell along the radius through the cell's mass "
+             "centre (the DEM's rigid-cell kick)",
              {{false, "node"}, {true, "cell"}});
     b.boolean("cohesive.enabled", cohesive_enabled,
               "cohesive interfaces can open (false: links welded, unbreakable)");
