@@ -38,7 +38,7 @@ void declare_calibration_parameters(ParameterRegistry& r) {
                       "the ends part (eps_rate L / v_e; a ring of radius R at the normalised rate "
                       "r is pulled at r L/R, L = 2 pull_width)",
                       Range{0.0, 2.0, true, false});
-  r.declare_string("calibration.material", "static",
+  r.declare_string("calibration.material", "dynamic",
                    "which calibrated material fem.calibration applies: static (the quasi-static "
                    "pull) or dynamic (the pulls at calibration.dynamic_rates)",
                    {"static", "dynamic"});

@@ -100,6 +100,7 @@ TEST(Calibration, FemCalibrationDemAppliesTheCachedParameters) {
   const ParameterRegistry registry = compare::campaign_parameter_registry(methods);
   Config config = small_calibration(registry);
   config.set("fem.calibration", std::string("dem"));
+  config.set("calibration.material", std::string("static"));
   bool from_cache = false;
   const Config first = compare::apply_calibration(config, methods, methods.find("fem"),
                                                   Communicator::self, {}, &from_cache);
@@ -111,8 +112,8 @@ TEST(Calibration, FemCalibrationDemAppliesTheCachedParameters) {
     EXPECT_EQ(first.real(key), second.real(key)) << key;
     EXPECT_NE(first.real(key), config.real(key)) << key;
   }
-  // calibration.material = dynamic applies the dynamic material of the same calibration (the
-  // key does not enter the cache key: one measurement gives both).
+  // calibration.material = dynamic (the default) applies the dynamic material of the same
+  // calibration (the key does not enter the cache key: one measurement gives both).
   Config dynamic = config;
   dynamic.set("calibration.material", std::string("dynamic"));
   const Config third = compare::apply_calibration(dynamic, methods, methods.find("fem"),
