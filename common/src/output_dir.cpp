@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -304,13 +305,22 @@ double cached_value(const std::string& key, const std::function<double()>& measu
   bool cached = false;
   const nlohmann::json v = cached_document(
       "wave_speed.json", key, [&] { return nlohmann::json(measure()); }, &cached);
-  if (v.is_number()) {
+  // A measured value here is a positive number (a wave speed): an entry that is not one —
+  // hand-edited, truncated, negative, infinite — is measured again, said once, and replaced.
+  if (v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0) {
     if (from_cache) *from_cache = cached;
     return v.get<double>();
   }
-  // A malformed entry: measure again (and do not keep the bad one).
   if (from_cache) *from_cache = false;
-  return measure();
+  // Measured just now and not positive: returned as it is, for the caller's check to name.
+  if (!cached) return v.is_number() ? v.get<double>() : measure();
+  std::fprintf(stderr,
+               "ringfrag: the cached value in wave_speed.json is not a positive number (%s): "
+               "measuring again\n",
+               v.dump().substr(0, 40).c_str());
+  const double measured = measure();
+  store_cached_document("wave_speed.json", key, nlohmann::json(measured));
+  return measured;
 }
 
 }  // namespace ringfrag

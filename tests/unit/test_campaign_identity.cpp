@@ -142,6 +142,44 @@ TEST(CampaignIdentity, AnotherCachedWaveSpeedIsAnotherCampaign) {
   std::filesystem::remove_all(cache);
 }
 
+// Before: a cached wave speed of −1 was used as it stood (status 0, a negative strain rate, "ended
+// at t = −0.00 R/v_e after 1 step"). Now the entry is measured again, said on one line, and
+// replaced.
+TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
+  const std::string dir = fresh_dir("bad_wave_speed"), cache = fresh_dir("bad_wave_speed_cache");
+  std::filesystem::create_directories(cache);
+  const std::string command = "RINGFRAG_CACHE_DIR=" + cache + " " + RINGFRAG_BINARY +
+                              " dem --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=1"
+                              " --out " +
+                              dir + " 2>&1";
+  const auto run_dem = [&] {
+    ringfrag::testing::CliResult r;
+    FILE* pipe = popen(command.c_str(), "r");
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
+    const int raw = pclose(pipe);
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    return r;
+  };
+  ASSERT_EQ(run_dem().status, 0);
+  const std::string cache_file = cache + "/wave_speed.json";
+  nlohmann::json speeds;
+  std::ifstream(cache_file) >> speeds;
+  ASSERT_FALSE(speeds.empty());
+  nlohmann::json good = speeds;
+  for (auto& [key, value] : speeds.items()) value = -1.0;
+  std::ofstream(cache_file, std::ios::trunc) << speeds.dump();
+  const auto again = run_dem();
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_TRUE(contains(again.output, "is not a positive number (-1.0): measuring again"))
+      << again.output;
+  nlohmann::json replaced;
+  std::ifstream(cache_file) >> replaced;
+  EXPECT_EQ(replaced, good);  // the measurement is deterministic
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(cache);
+}
+
 // Before: run_id 999 counted as a 13th of 12 runs; a line with another thickness or with fragment
 // arrays of different lengths was stored as written.
 TEST(CampaignIdentity, InvalidJournalLinesAreReportedAndTheirRunsRedone) {

@@ -81,8 +81,9 @@ class OutputStage {
 /// A measured number (such as a wave speed) kept in a small JSON cache under `key`:
 /// $RINGFRAG_CACHE_DIR/wave_speed.json, else $XDG_CACHE_HOME/ringfrag/, else ~/.cache/ringfrag/.
 /// Returns the cached value, or calls `measure` and stores its result. An unreadable cache is
-/// measured again and rewritten; one that cannot be written is silently skipped (the value is
-/// then measured next time). *from_cache tells which happened.
+/// measured again and rewritten; an entry that is not a positive finite number is measured
+/// again with one line on stderr, and replaced; a cache that cannot be written is silently
+/// skipped (the value is then measured next time). *from_cache tells which happened.
 double cached_value(const std::string& key, const std::function<double()>& measure,
                     bool* from_cache = nullptr);
 
