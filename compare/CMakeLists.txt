@@ -13,6 +13,7 @@ add_library(ringfrag_compare
   src/comparison.cpp
   src/comparison_output.cpp
   src/attribution.cpp
+  src/arm_table.cpp
 )
 target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The campaign layer knows methods only through common/method.hpp: no solver is linked here.

@@ -1,15 +1,20 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // What the two open tables of a comparison, compare.arms (comparison.cpp) and compare.factors
-// (attribution.cpp), read alike: a name that is a directory name, a TOML string, the keys an arm
-// may not set, the reason of a ConfigError to name under another key. Internal to compare/.
+// (attribution.cpp), read alike: their entries grouped into named tables (`named_entries`), a
+// name that is a directory name, a TOML string, the keys an arm may not set, the reason of a
+// ConfigError to name under another key. Internal to compare/.
 #pragma once
 
 #include <algorithm>
 #include <cctype>
+#include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "ringfrag/common/config.hpp"
 #include "ringfrag/common/errors.hpp"
+#include "ringfrag/compare/comparison.hpp"
 
 namespace ringfrag::compare::detail {
 
@@ -46,5 +51,32 @@ inline bool shared_by_every_arm(const std::string& key) {
     if (key == k) return true;
   return key.rfind("compare.", 0) == 0;
 }
+
+/// How an open table of named tables reads (TABLE.NAME.FIELD = "…", TABLE.NAME.set.KEY = value)
+/// and how its errors say so.
+struct NamedTableGrammar {
+  const char* table;                ///< "compare.arms"
+  const char* noun;                 ///< "an arm": "an arm is a table", "an arm name has …"
+  const char* shape;                ///< what follows TABLE.NAME in the example of a table
+  std::vector<std::string> fields;  ///< the string fields, e.g. method, calibration
+  const char* field_kind;           ///< what a field holds: "expected FIELD_KIND, got …"
+  const char* shared_by;            ///< "KEY is the same for SHARED_BY: set it outside TABLE"
+};
+
+/// One named table as given: its string fields and its set.<key> overrides, in order.
+struct NamedEntries {
+  std::string name;
+  std::map<std::string, std::string> fields;
+  std::vector<ArmOverride> set;
+  std::optional<std::string> field(const std::string& key) const {
+    const auto it = fields.find(key);
+    return it == fields.end() ? std::nullopt : std::optional<std::string>(it->second);
+  }
+};
+
+/// The entries of `grammar.table` in `config`, grouped by name in the order first given, each
+/// checked: a valid name, a known field holding a string, a set key an arm may set (ConfigError
+/// naming the entry's key). The values of the set keys are checked by arm_config.
+std::vector<NamedEntries> named_entries(const Config& config, const NamedTableGrammar& grammar);
 
 }  // namespace ringfrag::compare::detail

@@ -101,66 +101,42 @@ std::vector<VerdictFlip> flips_between(const ArmComparison& before, const ArmCom
 
 std::vector<Factor> comparison_factors(const Config& config, const std::vector<Arm>& arms,
                                        std::size_t reference) {
-  struct Given {
-    std::optional<std::string> arm, against;
-    std::vector<ArmOverride> set;
-  };
-  std::vector<std::pair<std::string, Given>> given;  // in the order first given
-  for (const OpenTableEntry& e : config.open_table(kFactorsTable)) {
-    const std::string source = std::string(kFactorsTable) + "." + e.key;
-    const auto dot = e.key.find('.');
-    if (dot == std::string::npos)
-      throw ConfigError(source, "a factor is a table: compare.factors." + e.key +
-                                    ".set.<parameter> = value (and .arm, .against)");
-    const std::string name = e.key.substr(0, dot), below = e.key.substr(dot + 1);
-    if (!valid_arm_name(name))
-      throw ConfigError(source, "a factor name has letters, digits, '_' and '-' only");
-    auto it =
-        std::find_if(given.begin(), given.end(), [&](const auto& g) { return g.first == name; });
-    if (it == given.end()) it = given.insert(given.end(), {name, Given{}});
-    Given& g = it->second;
-    if (below == "arm" || below == "against") {
-      const std::optional<std::string> value = toml_string(e.text);
-      if (!value) throw ConfigError(source, "expected the name of an arm, got " + e.text);
-      (below == "arm" ? g.arm : g.against) = *value;
-    } else if (below.rfind("set.", 0) == 0 && below.size() > 4) {
-      const std::string key = below.substr(4);
-      if (shared_by_every_arm(key))
-        throw ConfigError(source, key + " is the same for every arm and factor: set it outside " +
-                                      std::string(kFactorsTable));
-      g.set.push_back({key, e.text, source});
-    } else {
-      throw ConfigError(source, "unknown key of a factor (arm, against, set.<parameter>)");
-    }
-  }
+  const std::vector<NamedEntries> given =
+      named_entries(config, {kFactorsTable,
+                             "a factor",
+                             ".set.<parameter> = value (and .arm, .against)",
+                             {"arm", "against"},
+                             "the name of an arm",
+                             "every arm and factor"});
   std::vector<Factor> factors;
-  for (auto& [given_name, g] : given) {
-    const std::string& name = given_name;
+  for (const NamedEntries& g : given) {
+    const std::string& name = g.name;
+    const std::optional<std::string> base_arm = g.field("arm"), against_arm = g.field("against");
     if (arm_index(arms, name))
       throw ConfigError(factor_key(name, "arm"),
                         "a factor runs as an arm of its own name, and '" + name +
                             "' is an arm already (the arms: " + arm_names(arms) + ")");
     Factor f;
     f.name = name;
-    if (g.arm) {
-      if (!arm_index(arms, *g.arm))
+    if (base_arm) {
+      if (!arm_index(arms, *base_arm))
         throw ConfigError(factor_key(name, "arm"),
-                          "no arm named '" + *g.arm + "' (the arms: " + arm_names(arms) + ")");
-      f.base = *g.arm;
+                          "no arm named '" + *base_arm + "' (the arms: " + arm_names(arms) + ")");
+      f.base = *base_arm;
     } else {
       f.base = arms[reference == 0 ? 1 : 0].name;  // the first arm that is not the reference
     }
     const std::size_t base = *arm_index(arms, f.base);
-    if (g.against) {
-      const auto against = arm_index(arms, *g.against);
+    if (against_arm) {
+      const auto against = arm_index(arms, *against_arm);
       if (!against)
-        throw ConfigError(factor_key(name, "against"),
-                          "no arm named '" + *g.against + "' (the arms: " + arm_names(arms) + ")");
+        throw ConfigError(factor_key(name, "against"), "no arm named '" + *against_arm +
+                                                           "' (the arms: " + arm_names(arms) + ")");
       if (*against == base)
         throw ConfigError(
             factor_key(name, "against"),
             "the arm the factor changes (" + f.base + "): a factor is judged against another arm");
-      f.against = *g.against;
+      f.against = *against_arm;
     } else {
       std::size_t against = reference;
       if (base == reference) against = reference == 0 ? 1 : 0;

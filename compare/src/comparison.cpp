@@ -27,9 +27,6 @@
 namespace ringfrag::compare {
 
 using detail::reason_of;
-using detail::shared_by_every_arm;
-using detail::toml_string;
-using detail::valid_arm_name;
 
 namespace {
 
@@ -125,55 +122,32 @@ Config arm_run_config(const Config& base, const Arm& arm, const MethodRegistry& 
 std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& methods) {
   const ParameterRegistry& parameters = config.registry();
   std::vector<Arm> arms;
-  struct Given {
-    std::optional<std::string> method, calibration;
-    std::vector<ArmOverride> set;
-  };
-  std::vector<std::pair<std::string, Given>> given;  // in the order first given
-  for (const OpenTableEntry& e : config.open_table(kArmsTable)) {
-    const std::string source = std::string(kArmsTable) + "." + e.key;
-    const auto dot = e.key.find('.');
-    if (dot == std::string::npos)
-      throw ConfigError(source, "an arm is a table: compare.arms." + e.key +
-                                    ".method = \"dem\" (and .calibration, .set.<key>)");
-    const std::string name = e.key.substr(0, dot), below = e.key.substr(dot + 1);
-    if (!valid_arm_name(name))
-      throw ConfigError(source, "an arm name has letters, digits, '_' and '-' only");
-    auto it =
-        std::find_if(given.begin(), given.end(), [&](const auto& g) { return g.first == name; });
-    if (it == given.end()) it = given.insert(given.end(), {name, Given{}});
-    Given& g = it->second;
-    if (below == "method" || below == "calibration") {
-      const std::optional<std::string> value = toml_string(e.text);
-      if (!value) throw ConfigError(source, "expected a string, got " + e.text);
-      (below == "method" ? g.method : g.calibration) = *value;
-    } else if (below.rfind("set.", 0) == 0 && below.size() > 4) {
-      const std::string key = below.substr(4);
-      if (shared_by_every_arm(key))
-        throw ConfigError(
-            source, key + " is the same for every arm: set it outside " + std::string(kArmsTable));
-      g.set.push_back({key, e.text, source});
-    } else {
-      throw ConfigError(source, "unknown key of an arm (method, calibration, set.<parameter>)");
-    }
-  }
+  const std::vector<detail::NamedEntries> given =
+      detail::named_entries(config, {kArmsTable,
+                                     "an arm",
+                                     ".method = \"dem\" (and .calibration, .set.<key>)",
+                                     {"method", "calibration"},
+                                     "a string",
+                                     "every arm"});
   // Without any method in the table the arms are the default ones, each modified by what the
   // table gives for it (e.g. --set compare.arms.fem.set.cohesive.sigma_c=…); with one, the table
   // is the whole list and every arm gives its method.
   const bool any_method =
-      std::any_of(given.begin(), given.end(), [](const auto& g) { return g.second.method; });
+      std::any_of(given.begin(), given.end(), [](const auto& g) { return g.field("method"); });
   if (!any_method) arms = default_arms(methods, parameters);
-  for (auto& [given_name, g] : given) {
-    const std::string& name = given_name;  // a lambda may not capture a structured binding (C++17)
+  for (const detail::NamedEntries& g : given) {
+    const std::string& name = g.name;
+    const std::optional<std::string> method = g.field("method"),
+                                     calibration = g.field("calibration");
     Arm* arm = nullptr;
     if (any_method) {
-      if (!g.method)
+      if (!method)
         throw ConfigError(arm_key(name, "method"),
                           "missing: the method of the arm (this build has: " +
                               fmt::format("{}", fmt::join(methods.names(), ", ")) + ")");
       arm = &arms.emplace_back();
       arm->name = name;
-      arm->method = methods.find(*g.method, arm_key(name, "method")).name;
+      arm->method = methods.find(*method, arm_key(name, "method")).name;
     } else {
       const auto it =
           std::find_if(arms.begin(), arms.end(), [&](const Arm& a) { return a.name == name; });
@@ -184,7 +158,7 @@ std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& met
                               "), and this is not one of them; give every arm its method");
       arm = &*it;
     }
-    if (g.calibration) {
+    if (calibration) {
       const std::string source = arm_key(name, "calibration");
       if (!parameters.find(kCalibrationKey))
         throw ConfigError(source, std::string("this build has no calibrated FEM (no parameter ") +
@@ -197,7 +171,7 @@ std::vector<Arm> comparison_arms(const Config& config, const MethodRegistry& met
                              [](const ArmOverride& x) { return x.key == kCalibrationKey; }),
               o.end());
       arm->overrides.insert(arm->overrides.begin(),
-                            {kCalibrationKey, "\"" + *g.calibration + "\"", source});
+                            {kCalibrationKey, "\"" + *calibration + "\"", source});
     }
     arm->overrides.insert(arm->overrides.end(), g.set.begin(), g.set.end());
   }

@@ -117,14 +117,7 @@ TEST(CampaignIdentity, AnotherCachedWaveSpeedIsAnotherCampaign) {
   const std::string env = "RINGFRAG_CACHE_DIR=" + cache + " ";
   // The shell sets the cache of the one command (the assignment before the binary's path).
   const auto with_cache = [&](const std::string& args) {
-    ringfrag::testing::CliResult r;
-    const std::string command = env + RINGFRAG_BINARY + " " + args + " --out " + dir + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[4096];
-    while (std::fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
-    const int raw = pclose(pipe);
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    return r;
+    return ringfrag::testing::run_captured(env + RINGFRAG_BINARY + " " + args + " --out " + dir);
   };
   ASSERT_EQ(with_cache("sweep" + kSmall).status, 0);
   const std::string cache_file = cache + "/wave_speed.json";
@@ -151,16 +144,8 @@ TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
   const std::string command = "RINGFRAG_CACHE_DIR=" + cache + " " + RINGFRAG_BINARY +
                               " dem --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=1"
                               " --out " +
-                              dir + " 2>&1";
-  const auto run_dem = [&] {
-    ringfrag::testing::CliResult r;
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[4096];
-    while (std::fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
-    const int raw = pclose(pipe);
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    return r;
-  };
+                              dir;
+  const auto run_dem = [&] { return ringfrag::testing::run_captured(command); };
   ASSERT_EQ(run_dem().status, 0);
   const std::string cache_file = cache + "/wave_speed.json";
   nlohmann::json speeds;
