@@ -65,11 +65,8 @@ class FemModel {
   /// edge between a selected and another cell are told apart, unlike by position).
   void prescribe_cell_velocity(const std::vector<std::uint8_t>& cells, int component,
                                double velocity) {
-    prescribe_owned_dofs(
-        [&](std::size_t i) {
-          return cells[static_cast<std::size_t>(mesh_.node_cell[node_begin_ + i / 2])] != 0;
-        },
-        component, velocity);
+    prescribe_cell_velocity_field(cells, component,
+                                  [velocity](double, double) { return velocity; });
   }
 
   /// The same with each node's own velocity, `velocity(X, Y)` of its reference position (a
@@ -77,10 +74,11 @@ class FemModel {
   template <class Velocity>
   void prescribe_cell_velocity_field(const std::vector<std::uint8_t>& cells, int component,
                                      Velocity&& velocity) {
-    for (std::size_t i = 0; i < n_owned_dofs(); i += 2)
-      if (cells[static_cast<std::size_t>(mesh_.node_cell[node_begin_ + i / 2])] != 0)
-        prescribe_owned_dofs([i](std::size_t k) { return k == i; }, component,
-                             velocity(X_[i], X_[i + 1]));
+    prescribe_owned_dofs(
+        [&](std::size_t i) {
+          return cells[static_cast<std::size_t>(mesh_.node_cell[node_begin_ + i / 2])] != 0;
+        },
+        component, [&](std::size_t i) { return velocity(X_[i], X_[i + 1]); });
   }
   /// The time integral since t = 0 of the force that holds the prescribed DoFs of the nodes of
   /// `cells` (the reaction −f, summed over those DoFs; trapezoidal in time), summed over the
@@ -261,9 +259,10 @@ class FemModel {
   std::uint64_t n_steps_ = 0;
   SectionTimes times_{{"update", "ghosts", "bulk", "cohesive", "links"}};
 
-  /// Holds DoF `component` of every owned node whose local x-DoF index i has select(i) true.
-  template <class SelectDof>
-  void prescribe_owned_dofs(SelectDof&& select, int component, double velocity);
+  /// Holds DoF `component` of every owned node whose local x-DoF index i has select(i) true, at
+  /// the velocity velocity_of(i).
+  template <class SelectDof, class VelocityOf>
+  void prescribe_owned_dofs(SelectDof&& select, int component, VelocityOf&& velocity_of);
 
   double* u_ptr();
   double* v_ptr();
@@ -289,14 +288,15 @@ void FemModel::set_state(F&& displacement_and_velocity) {
 template <class Select>
 void FemModel::prescribe_velocity(Select&& select, int component, double velocity) {
   prescribe_owned_dofs([&](std::size_t i) { return select(X_[i], X_[i + 1]); }, component,
-                       velocity);
+                       [velocity](std::size_t) { return velocity; });
 }
 
-template <class SelectDof>
-void FemModel::prescribe_owned_dofs(SelectDof&& select, int component, double velocity) {
+template <class SelectDof, class VelocityOf>
+void FemModel::prescribe_owned_dofs(SelectDof&& select, int component, VelocityOf&& velocity_of) {
   double* v = v_ptr();
   for (std::size_t i = 0; i < n_owned_dofs(); i += 2)
     if (select(i)) {
+      const double velocity = velocity_of(i);
       prescribed_.emplace_back(static_cast<int>(i) + component, velocity);
       prescribed_reaction_.push_back(0.0);
       prescribed_impulse_.push_back(0.0);
