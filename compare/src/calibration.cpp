@@ -95,6 +95,19 @@ double relative(double value, double reference) {
   return value / reference - 1.0;
 }
 
+/// The least-squares gain through the origin of a response proportional to its parameter, over
+/// every step so far: next() takes this step's parameter and response and returns the parameter
+/// that would give `reference` — which averages the measurements' scatter out instead of
+/// chasing it, as a plain ratio update does.
+struct LeastSquaresGain {
+  double parameters = 0, responses = 0;
+  double next(double parameter, double response, double reference) {
+    parameters += parameter;
+    responses += response;
+    return reference * parameters / responses;
+  }
+};
+
 }  // namespace
 
 std::string calibration_cache_key(const Config& config, const Method& reference,
@@ -218,7 +231,7 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
   // chasing it.
   const double strength_tolerance = config.real("calibration.strength_tolerance");
   StrengthMeasurement strength;
-  double sum_sigma = 0, sum_s = 0, sum_g_param = 0, sum_g = 0;
+  LeastSquaresGain strength_gain, energy_gain;
   for (int it = 1;; ++it) {
     strength = measure_strength(probe, lattice, target.material(c, communicator).pull,
                                 pull_wave_speed, target.name);
@@ -238,10 +251,12 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
           "calibration: the strength iteration did not converge to calibration.strength_tolerance "
           "= {:g} (strength off by {:.2g}, fracture energy by {:.2g})",
           strength_tolerance, s_error, g_error));
-    sum_sigma += c.real(keys.strength), sum_s += strength.strength.mean;
-    sum_g_param += c.real(keys.fracture_energy), sum_g += strength.fracture_energy.mean;
-    set_real(c, keys.strength, ref.strength.strength.mean * sum_sigma / sum_s);
-    set_real(c, keys.fracture_energy, ref.strength.fracture_energy.mean * sum_g_param / sum_g);
+    set_real(c, keys.strength,
+             strength_gain.next(c.real(keys.strength), strength.strength.mean,
+                                ref.strength.strength.mean));
+    set_real(c, keys.fracture_energy,
+             energy_gain.next(c.real(keys.fracture_energy), strength.fracture_energy.mean,
+                              ref.strength.fracture_energy.mean));
   }
 
   // The dynamic material: both methods pulled at every rate of calibration.dynamic_rates, the
@@ -278,7 +293,7 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
     d.target_static = pulls(target, c);
     Config dyn = c;
     std::vector<StrengthMeasurement> curve = d.target_static;
-    double dyn_sigma = 0, dyn_s = 0, dyn_g_param = 0, dyn_g = 0;
+    LeastSquaresGain dynamic_strength_gain, dynamic_energy_gain;
     for (int it = 1;; ++it) {
       const double s_error = mean_log_ratio(curve, false);
       const double g_error = mean_log_ratio(curve, true);
@@ -295,12 +310,12 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
             "calibration.strength_tolerance = {:g} (mean ln ratio of the strength {:.2g}, of "
             "the fracture energy {:.2g})",
             strength_tolerance, s_error, g_error));
-      // The least-squares gain of each parameter over all steps so far, as in the static
-      // iteration, with the response in units of the reference's: exp(mean ln ratio).
-      dyn_sigma += dyn.real(keys.strength), dyn_s += std::exp(s_error);
-      dyn_g_param += dyn.real(keys.fracture_energy), dyn_g += std::exp(g_error);
-      set_real(dyn, keys.strength, dyn_sigma / dyn_s);
-      set_real(dyn, keys.fracture_energy, dyn_g_param / dyn_g);
+      // As in the static iteration, with the response in units of the reference's:
+      // exp(mean ln ratio), the reference 1.
+      set_real(dyn, keys.strength,
+               dynamic_strength_gain.next(dyn.real(keys.strength), std::exp(s_error), 1.0));
+      set_real(dyn, keys.fracture_energy,
+               dynamic_energy_gain.next(dyn.real(keys.fracture_energy), std::exp(g_error), 1.0));
       curve = pulls(target, dyn);
     }
     d.target_dynamic = curve;
