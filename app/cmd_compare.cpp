@@ -92,23 +92,23 @@ void run_comparison(const CompareOptions& options) {
   }
   if (world_rank() != 0) return;
 
-  std::vector<compare::ArmResults> results;
-  for (const compare::Arm& arm : every_arm) {
-    results.push_back(compare::analyze_arm(arm, dir + "/" + arm.name, registry()));
-    const auto& s = results.back().statistics;
+  // The arms' results, then the factor arms' (which enter the attribution only).
+  std::vector<compare::ArmResults> results, factor_results;
+  for (std::size_t k = 0; k < every_arm.size(); ++k) {
+    const compare::Arm& arm = every_arm[k];
+    auto& into = k < arms.size() ? results : factor_results;
+    into.push_back(compare::analyze_arm(arm, dir + "/" + arm.name, registry()));
+    const auto& s = into.back().statistics;
     std::cout << fmt::format("ringfrag compare: arm {}: {} of {} runs done{}\n", arm.name,
                              s.runs_finished + s.runs_failed, s.plan.points.size(),
                              s.runs_failed ? fmt::format(", {} failed", s.runs_failed) : "");
   }
   const std::vector<compare::ArmRun> pictures = compare::run_pictures(config, arms, methods(), dir);
-  // The comparison is the arms'; the factor arms enter the attribution only.
-  const std::vector<compare::ArmResults> arm_results(results.begin(),
-                                                     results.begin() + arms.size());
-  const compare::Comparison comparison = compare::compare_arms(arm_results, reference, parameters);
-  compare::write_comparison(dir, comparison, arm_results, pictures);
+  const compare::Comparison comparison = compare::compare_arms(results, reference, parameters);
+  compare::write_comparison(dir, comparison, results, pictures);
   if (!factors.empty()) {
     const compare::Attribution attribution =
-        compare::attribute(factors, results, reference, parameters);
+        compare::attribute(factors, results, factor_results, reference, parameters);
     compare::write_attribution(dir, attribution);
     std::size_t flipped = 0;
     for (const auto& a : attribution.factors) flipped += a.flips.size();

@@ -163,12 +163,12 @@ Arm factor_arm(const Factor& factor, const std::vector<Arm>& arms) {
 }
 
 Attribution attribute(const std::vector<Factor>& factors, const std::vector<ArmResults>& arms,
-                      std::size_t reference, const ComparisonParameters& parameters) {
-  if (arms.size() < factors.size() + 2)
-    throw std::invalid_argument("attribute: fewer results than arms and factors");
-  const std::size_t n_arms = arms.size() - factors.size();
+                      const std::vector<ArmResults>& factor_arms, std::size_t reference,
+                      const ComparisonParameters& parameters) {
+  if (factor_arms.size() != factors.size())
+    throw std::invalid_argument("attribute: one factor arm per factor");
   const auto index = [&](const std::string& name) {
-    for (std::size_t k = 0; k < n_arms; ++k)
+    for (std::size_t k = 0; k < arms.size(); ++k)
       if (arms[k].arm.name == name) return k;
     throw std::invalid_argument("attribute: no arm named " + name);
   };
@@ -177,7 +177,7 @@ Attribution attribute(const std::vector<Factor>& factors, const std::vector<ArmR
   for (std::size_t k = 0; k < factors.size(); ++k) {
     const Factor& f = factors[k];
     const std::size_t base = index(f.base);
-    const ArmResults& changed = arms[n_arms + k];
+    const ArmResults& changed = factor_arms[k];
     const ArmResults& counterpart = arms[index(f.against)];
     FactorAttribution a;
     a.factor = f;

@@ -538,15 +538,16 @@ TEST(ComparisonOfCampaigns, ArmsMustShareTheGrid) {
 // the reference's place: the other arm is judged against it.
 TEST(Attribution, AFactorThatMovesBreakupFlipsItsVerdictAndOneWithoutEffectFlipsNone) {
   const std::vector<double> s = {1, 1, 1, 1};
-  const std::vector<ArmResults> results = {
-      synthetic_arm("a", {0, 1, 1, 1}, s), synthetic_arm("b", {0, 1, 1, 1}, s),
-      synthetic_arm("strong", {0, 0, 1, 1}, s), synthetic_arm("inert", {0, 1, 1, 1}, s),
-      synthetic_arm("ref_strong", {0, 0, 1, 1}, s)};
+  const std::vector<ArmResults> results = {synthetic_arm("a", {0, 1, 1, 1}, s),
+                                           synthetic_arm("b", {0, 1, 1, 1}, s)};
+  const std::vector<ArmResults> factor_results = {synthetic_arm("strong", {0, 0, 1, 1}, s),
+                                                  synthetic_arm("inert", {0, 1, 1, 1}, s),
+                                                  synthetic_arm("ref_strong", {0, 0, 1, 1}, s)};
   const std::vector<Factor> factors = {{"strong", "b", "a", {{"beam.eps_th", "0.03", "x"}}},
                                        {"inert", "b", "a", {{"run.log_interval", "5", "y"}}},
                                        {"ref_strong", "a", "b", {{"beam.eps_th", "0.03", "z"}}}};
   const ComparisonParameters parameters;
-  const Attribution attribution = attribute(factors, results, 0, parameters);
+  const Attribution attribution = attribute(factors, results, factor_results, 0, parameters);
   ASSERT_EQ(attribution.factors.size(), 3u);
 
   const FactorAttribution& strong = attribution.factors[0];

@@ -72,11 +72,12 @@ struct Attribution {
   ComparisonParameters parameters;
 };
 
-/// The attribution of every factor. `arms` holds the results of the comparison's arms, in the
-/// order of comparison_arms, then those of the factor arms in the order of `factors`;
-/// `reference` indexes the comparison's arms. Pure computation.
+/// The attribution of every factor. `arms` holds the results of the comparison's arms (in the
+/// order of comparison_arms; `reference` indexes them), `factor_arms` those of the factor arms,
+/// one per factor in the order of `factors`. Pure computation.
 Attribution attribute(const std::vector<Factor>& factors, const std::vector<ArmResults>& arms,
-                      std::size_t reference, const ComparisonParameters& parameters);
+                      const std::vector<ArmResults>& factor_arms, std::size_t reference,
+                      const ComparisonParameters& parameters);
 
 /// DIR/attribution.json and DIR/attribution.md; returns the JSON.
 nlohmann::json write_attribution(const std::string& dir, const Attribution& attribution);
