@@ -153,7 +153,8 @@ void add_calibrate_command(CLI::App& app) {
     const Method& ref = methods().find(*reference, "--reference");
     const Method& tgt = methods().find(*target, "--target");
     // Refused before the measurement, not after it.
-    if (world_rank() == 0) claim_output_dir(options->output_dir, OutputKind::calibration);
+    DirectoryLock lock;
+    if (world_rank() == 0) lock = claim_output_dir(options->output_dir, OutputKind::calibration);
     const compare::Calibration c =
         compare::calibrate(config, ref, tgt, Communicator::world, print_calibration_line);
     const nlohmann::json document = compare::to_json(c);

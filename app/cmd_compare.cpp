@@ -31,7 +31,8 @@ struct CompareOptions {
 
 void run_point_comparison(const Config& config, const std::vector<compare::Arm>& arms,
                           const std::string& dir) {
-  claim_output_dir(dir, OutputKind::comparison);  // its point/<arm> directories hold runs
+  // Its point/<arm> directories hold runs, each with its own lock.
+  const DirectoryLock lock = claim_output_dir(dir, OutputKind::comparison);
   std::vector<compare::ArmRun> runs;
   for (const compare::Arm& arm : arms) {
     std::cout << fmt::format("ringfrag compare: {} ({}) at dR/R = {}, rate {} ...\n", arm.name,
@@ -69,7 +70,8 @@ void run_comparison(const CompareOptions& options) {
     return;
   }
   compare::picture_points(config);  // a bad compare.pictures stops here, before any campaign
-  if (world_rank() == 0) compare::begin_comparison(dir, config);
+  DirectoryLock lock;               // held by rank 0 until the comparison's products are written
+  if (world_rank() == 0) lock = compare::begin_comparison(dir, config);
 
   // Every arm's campaign, one after the other (each spread over the workers or MPI ranks).
   const bool mpi = compare::launched_under_mpi();

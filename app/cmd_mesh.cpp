@@ -21,7 +21,7 @@ namespace {
 void run_mesh(const RunOptions& options) {
   const Config config = options.load();
   const MeshParameters parameters = MeshParameters::from_config(config);
-  claim_output_dir(options.output_dir, OutputKind::mesh);
+  const DirectoryLock lock = claim_output_dir(options.output_dir, OutputKind::mesh);
   // The files appear together, when all are written (a failure leaves the directory as it was).
   OutputStage stage(options.output_dir,
                     {"config.toml", "mesh.h5", "mesh.xdmf", "mesh.png", "summary.json"});

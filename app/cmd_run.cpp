@@ -81,12 +81,15 @@ RunCheckpoints run_checkpoints(const Method& method, const Config& config, const
 }
 
 void run_method_command(const Method& method, const RunOptions& options, bool restart) {
-  const Config config =
-      calibrated_config(method, options.load(), Communicator::world, options.overrides);
+  const Config loaded = options.load();
   const bool root = world_rank() == 0;
+  // DIR is this process's from before the calibration until its files are published: a second
+  // command into the same --out is refused at once (the other ranks write nothing).
+  DirectoryLock lock;
+  if (root) lock = begin_run_files(options.output_dir);
+  const Config config = calibrated_config(method, loaded, Communicator::world, options.overrides);
   RunControl control;
   control.checkpoints = run_checkpoints(method, config, options.output_dir, restart);
-  if (root) begin_run_files(options.output_dir);
   control.progress = isatty(fileno(stderr)) != 0;
   // Not a terminal (a batch job's log): plain lines now and then instead of a redrawn one.
   control.log_interval_s = config.real("run.log_interval");

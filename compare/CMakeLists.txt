@@ -4,7 +4,6 @@ add_library(ringfrag_compare
   src/journal.cpp
   src/store.cpp
   src/sweep_mpi.cpp
-  src/sweep_lock.cpp
   src/refinement.cpp
   src/analysis.cpp
   src/analysis_output.cpp

@@ -112,6 +112,9 @@ add_dependencies(test_sweep_failures ringfrag)
 # a campaign owns its runs: identity in the journals, journal lines checked, the directory lock
 ringfrag_add_test(test_campaign_identity unit/test_campaign_identity.cpp LIBS ringfrag_common)
 add_dependencies(test_campaign_identity ringfrag)
+# one writer per output directory: the lock of every command that writes one
+ringfrag_add_test(test_directory_lock unit/test_directory_lock.cpp LIBS ringfrag_common)
+add_dependencies(test_directory_lock ringfrag)
 # the configuration and journal readers on random and mutated inputs (fixed seed)
 if(RINGFRAG_FEM)
   ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp

@@ -190,14 +190,16 @@ std::optional<std::pair<OutputKind, std::string>> held_kind(const fs::path& dir)
 
 }  // namespace
 
-void claim_output_dir(const std::string& dir, OutputKind kind) {
+DirectoryLock claim_output_dir(const std::string& dir, OutputKind kind) {
   prepare_output_dir(dir);
+  DirectoryLock lock(dir, "a " + output_kind_name(kind));
   const auto held = held_kind(dir);
   if (held && held->first != kind)
     throw ConfigError("--out", fmt::format("{} holds a {} ({}); use another --out directory", dir,
                                            output_kind_name(held->first), held->second));
   if (!held || held->second != kMarker)
     write_text_file((fs::path(dir) / kMarker).string(), output_kind_name(kind) + "\n");
+  return lock;
 }
 
 // --- stages

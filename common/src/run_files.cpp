@@ -14,8 +14,8 @@
 
 namespace ringfrag {
 
-void begin_run_files(const std::string& dir) {
-  claim_output_dir(dir, OutputKind::run);
+DirectoryLock begin_run_files(const std::string& dir) {
+  return claim_output_dir(dir, OutputKind::run);
 }
 
 double write_run_files(const std::string& run_dir, const Config& config, const RunResult& result) {

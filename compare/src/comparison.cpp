@@ -198,10 +198,11 @@ std::size_t reference_arm(const std::vector<Arm>& arms, const ComparisonParamete
 
 // --- the campaigns
 
-void begin_comparison(const std::string& dir, const Config& config) {
-  claim_output_dir(dir, OutputKind::comparison);
+DirectoryLock begin_comparison(const std::string& dir, const Config& config) {
+  DirectoryLock lock = claim_output_dir(dir, OutputKind::comparison);
   write_text_file(dir + "/compare.toml",
                   provenance_toml_header(current_provenance()) + config.to_toml(true));
+  return lock;
 }
 // --------------------------------------------------------------------------------
 
@@ -581,7 +582,7 @@ ArmRun run_arm_point(const Arm& arm, const Config& run_config, const MethodRegis
     return run;
   }
   const Method& method = methods.find(arm.method, arm_key(arm.name, "method"));
-  begin_run_files(dir);
+  const DirectoryLock lock = begin_run_files(dir);
   RunControl control;
   control.keep_outputs = true;
   control.communicator = Communicator::self;

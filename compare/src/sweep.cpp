@@ -346,13 +346,12 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
 
   // Rank 0 owns the directory for the whole sweep (a second sweep of it is refused) and checks
   // the configuration as given against sweep.toml before anything expensive.
-  std::optional<SweepLock> directory_lock;
+  DirectoryLock directory_lock;
   const std::string recorded_configuration = dir + "/sweep.toml";
   bool recorded = false;
   agreed([&] {
     if (options.rank != 0) return;
-    claim_output_dir(dir, OutputKind::campaign);
-    directory_lock.emplace(dir);
+    directory_lock = claim_output_dir(dir, OutputKind::campaign);
     recorded = std::filesystem::exists(recorded_configuration);
     check_recorded_configuration(campaign_config, dir, method);
   });  // the directory exists for everyone

@@ -238,18 +238,18 @@ TEST(CampaignIdentity, ASecondSweepIsRefusedWhileTheFirstRunsAndADeadOnesLockIsT
   int status = 0;
   const bool first_still_running = waitpid(first, &status, WNOHANG) == 0;
   EXPECT_EQ(second.status, 2) << second.output;
-  EXPECT_TRUE(contains(second.output, "is being swept by process " + std::to_string(first)))
+  EXPECT_TRUE(contains(second.output, "is in use: process " + std::to_string(first)))
       << second.output;
   ASSERT_TRUE(first_still_running) << "the first sweep ended before the second was tried";
 
   // Killed hard, the first leaves its lock file; the next sweep takes it over and finishes.
   kill(first, SIGKILL);
   waitpid(first, &status, 0);
-  ASSERT_TRUE(std::filesystem::exists(dir + "/sweep.lock"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/.ringfrag.lock"));
   const auto resumed = run("sweep" + many + " --out " + dir);
   EXPECT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_TRUE(contains(resumed.output, "12 of 12 runs done;")) << resumed.output;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/sweep.lock")) << "released at the end";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/.ringfrag.lock")) << "released at the end";
   std::filesystem::remove_all(dir);
 }
 
@@ -262,11 +262,11 @@ TEST(CampaignIdentity, AStaleLockFileIsTakenOver) {
   waitpid(gone, nullptr, 0);
   char host[256] = {};
   gethostname(host, sizeof host - 1);
-  std::ofstream(dir + "/sweep.lock")
+  std::ofstream(dir + "/.ringfrag.lock")
       << nlohmann::json{{"host", host}, {"pid", static_cast<long>(gone)}}.dump() << "\n";
   const auto swept = run("sweep" + kSmall + " --out " + dir);
   EXPECT_EQ(swept.status, 0) << swept.output;
   EXPECT_TRUE(contains(swept.output, "3 of 3 runs done;")) << swept.output;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/sweep.lock"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/.ringfrag.lock"));
   std::filesystem::remove_all(dir);
 }

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "ringfrag/common/directory_lock.hpp"
+
 namespace ringfrag {
 
 /// Creates `dir` (and parents) if needed; throws ConfigError("--out", ...) if impossible.
@@ -22,11 +24,13 @@ void prepare_output_dir(const std::string& dir);
 enum class OutputKind { run, campaign, comparison, calibration, mesh };
 std::string output_kind_name(OutputKind kind);
 
-/// Creates `dir` if needed and marks it as holding `kind`. A directory that holds another kind
-/// (by its marker or, written before markers existed, by its files: sweep.toml or journals, a
-/// campaign; compare.toml, a comparison; calibration.json, a calibration; mesh.h5, a mesh;
-/// run.h5 or summary.json, a run) is refused with ConfigError("--out", …).
-void claim_output_dir(const std::string& dir, OutputKind kind);
+/// Creates `dir` if needed, takes its lock (DirectoryLock: refused with ConfigError("--out", "DIR
+/// is in use: …") while another process writes it) and marks it as holding `kind`. A directory
+/// that holds another kind (by its marker or, written before markers existed, by its files:
+/// sweep.toml or journals, a campaign; compare.toml, a comparison; calibration.json, a
+/// calibration; mesh.h5, a mesh; run.h5 or summary.json, a run) is refused with
+/// ConfigError("--out", …). The caller holds the returned lock until its results are published.
+[[nodiscard]] DirectoryLock claim_output_dir(const std::string& dir, OutputKind kind);
 
 /// A file that appears under its final name only on commit(); otherwise its temporary is
 /// removed when the object dies. commit() syncs the temporary and renames it; it is also where

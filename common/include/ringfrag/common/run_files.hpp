@@ -7,14 +7,16 @@
 #include <string>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/directory_lock.hpp"
 #include "ringfrag/common/run_result.hpp"
 
 namespace ringfrag {
 
 /// Before the run: creates DIR and claims it for a run (claim_output_dir; ConfigError("--out", …)
-/// if impossible or if DIR holds a campaign, a comparison, …). Writes nothing else: a run that
-/// fails or is interrupted leaves DIR as it was.
-void begin_run_files(const std::string& dir);
+/// if impossible, if another process writes DIR or if DIR holds a campaign, a comparison, …).
+/// Writes nothing else: a run that fails or is interrupted leaves DIR as it was. Hold the
+/// returned lock until write_run_files has returned.
+[[nodiscard]] DirectoryLock begin_run_files(const std::string& dir);
 
 /// Writes config.toml (the resolved configuration), run.h5, run.xdmf, fragments.xdmf,
 /// fragments.png and summary.json (its wall time including this writing) into a stage and

@@ -25,6 +25,7 @@
 
 #include "ringfrag/common/characteristic_rates.hpp"
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/directory_lock.hpp"
 #include "ringfrag/common/method.hpp"
 #include "ringfrag/common/two_sample_tests.hpp"
 #include "ringfrag/compare/analysis.hpp"
@@ -134,10 +135,12 @@ std::size_t reference_arm(const std::vector<Arm>& arms, const ComparisonParamete
 
 // --- the campaigns
 
-/// Creates DIR (ConfigError("--out", …) if impossible) and writes DIR/compare.toml, the resolved
-/// configuration of the comparison (the base of every arm and the arms as given): the command
-/// `ringfrag compare DIR/compare.toml --out DIR` resumes it.
-void begin_comparison(const std::string& dir, const Config& config);
+/// Creates DIR and takes it (claim_output_dir: ConfigError("--out", …) if impossible or while
+/// another process writes it) and writes DIR/compare.toml, the resolved configuration of the
+/// comparison (the base of every arm and the arms as given): the command
+/// `ringfrag compare DIR/compare.toml --out DIR` resumes it. Hold the returned lock until the
+/// comparison's products are written.
+[[nodiscard]] DirectoryLock begin_comparison(const std::string& dir, const Config& config);
 // --------------------------------------------------------------------------------
 
 /// An arm with its analysed campaign.

@@ -128,32 +128,14 @@ struct SweepOutcome {
 /// value.
 CampaignIdentity campaign_identity(const Config& prepared, const Method& method);
 
-/// DIR/sweep.lock, held (flock(2)) by the one process that sweeps DIR, from before it checks the
-/// campaign until it returns; it holds that process's host name and pid, for the message of a
-/// second sweep. A lock whose owner is gone (its flock released by the kernel) is taken over.
-class SweepLock {
- public:
-  /// Takes the lock of DIR (which exists). Throws ConfigError("--out", "DIR is being swept by
-  /// process N on HOST; …") while another process holds it, std::runtime_error when the file
-  /// cannot be opened or written.
-  explicit SweepLock(const std::string& dir);
-  ~SweepLock();  ///< removes the lock file and releases it
-  SweepLock(const SweepLock&) = delete;
-  SweepLock& operator=(const SweepLock&) = delete;
-
- private:
-  std::string path_;
-  int fd_ = -1;
-};
-
 /// Runs what is missing in DIR with the method sweep.method of `methods` (creating DIR, or
-/// refusing it if another sweep holds its lock, or if it holds a sweep with another identity: the
-/// journals' header lines, and sweep.toml; a journal line that is not a valid record of the plan
-/// is reported, one warning line per journal on stderr, and its run is done again); on rank 0
-/// then writes store.h5 and timing.json. A run that throws InstabilityError or another
-/// std::exception is journalled as failed and the sweep goes on (with sweep.retry_halved_step it is
-/// first retried once at half the method's time-step safety factor); a ConfigError or
-/// RunInterrupted stops the sweep and is rethrown.
+/// refusing it while another process writes it (its DirectoryLock), or if it holds a sweep with
+/// another identity: the journals' header lines, and sweep.toml; a journal line that is not a valid
+/// record of the plan is reported, one warning line per journal on stderr, and its run is done
+/// again); on rank 0 then writes store.h5 and timing.json. A run that throws InstabilityError or
+/// another std::exception is journalled as failed and the sweep goes on (with
+/// sweep.retry_halved_step it is first retried once at half the method's time-step safety factor);
+/// a ConfigError or RunInterrupted stops the sweep and is rethrown.
 SweepOutcome run_sweep(const Config& config, const std::string& dir, const MethodRegistry& methods,
                        SweepOptions options);
 

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The lock of a campaign directory (DIR/sweep.lock): flock(2) on the file, so that the kernel
+// The lock of an output directory (DIR/.ringfrag.lock): flock(2) on the file, so that the kernel
 // releases it when its owner ends in any way (a kill -9 or a node failure included) and a lock
-// left behind is simply taken over. The file holds the owner's host and pid, for the message.
+// left behind is simply taken over. The file holds the owner's host, pid and what it writes, for
+// the message.
+#include "ringfrag/common/directory_lock.hpp"
+
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
@@ -15,11 +18,11 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "ringfrag/common/errors.hpp"
-#include "ringfrag/compare/sweep.hpp"
 
-namespace ringfrag::compare {
+namespace ringfrag {
 
 namespace {
 
@@ -32,6 +35,7 @@ std::string host_name() {
 struct LockOwner {
   std::string host;
   long pid = 0;
+  std::string what;  ///< what it writes ("a campaign"); empty when the file does not say
 };
 
 /// The owner written in the lock file; pid 0 when the file holds none (it is being written).
@@ -44,6 +48,7 @@ LockOwner read_owner(int fd) {
     const nlohmann::json j = nlohmann::json::parse(text);
     owner.host = j.at("host").get<std::string>();
     owner.pid = j.at("pid").get<long>();
+    owner.what = j.value("writes", std::string());
   } catch (const std::exception&) {
     owner = {};
   }
@@ -61,22 +66,23 @@ bool owner_alive(const LockOwner& owner) {
 ConfigError held_by(const std::string& dir, const LockOwner& owner) {
   const std::string who =
       owner.pid > 0 ? fmt::format("process {} on {}", owner.pid, owner.host) : "another process";
-  return ConfigError("--out",
-                     fmt::format("{} is being swept by {}; wait for it to end or use another --out "
-                                 "directory",
-                                 dir, who));
+  const std::string what = owner.what.empty() ? "its results" : owner.what;
+  return ConfigError("--out", fmt::format("{} is in use: {} is writing {} into it; wait for it to "
+                                          "end or use another --out directory",
+                                          dir, who, what));
 }
 
 }  // namespace
 
-SweepLock::SweepLock(const std::string& dir) : path_(dir + "/sweep.lock") {
+DirectoryLock::DirectoryLock(const std::string& dir, const std::string& what)
+    : path_(dir + "/" + kFileName) {
   // A lock file removed by its owner between our open and our flock is no lock any more: then
   // open it again (the owner removes it only while holding it).
   for (int attempt = 0; attempt < 100; ++attempt) {
     const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0)
       throw std::runtime_error(
-          fmt::format("cannot open the sweep lock {}: {}", path_, std::strerror(errno)));
+          fmt::format("cannot open the lock {}: {}", path_, std::strerror(errno)));
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
       const LockOwner owner = read_owner(fd);
@@ -88,7 +94,7 @@ SweepLock::SweepLock(const std::string& dir) : path_(dir + "/sweep.lock") {
       if (error != ENOLCK && error != EOPNOTSUPP && error != ENOSYS && error != EINVAL) {
         ::close(fd);
         throw std::runtime_error(
-            fmt::format("cannot lock the sweep lock {}: {}", path_, std::strerror(error)));
+            fmt::format("cannot lock the lock {}: {}", path_, std::strerror(error)));
       }
     }
     struct stat locked {
@@ -99,24 +105,44 @@ SweepLock::SweepLock(const std::string& dir) : path_(dir + "/sweep.lock") {
       continue;
     }
     const std::string owner =
-        nlohmann::json{{"host", host_name()}, {"pid", static_cast<long>(::getpid())}}.dump() + "\n";
+        nlohmann::json{
+            {"host", host_name()}, {"pid", static_cast<long>(::getpid())}, {"writes", what}}
+            .dump() +
+        "\n";
     if (::ftruncate(fd, 0) != 0 ||
         ::pwrite(fd, owner.data(), owner.size(), 0) != static_cast<ssize_t>(owner.size())) {
       const int error = errno;
       ::close(fd);
       throw std::runtime_error(
-          fmt::format("cannot write the sweep lock {}: {}", path_, std::strerror(error)));
+          fmt::format("cannot write the lock {}: {}", path_, std::strerror(error)));
     }
     fd_ = fd;
     return;
   }
-  throw std::runtime_error("cannot take the sweep lock " + path_ + ": it keeps being replaced");
+  throw std::runtime_error("cannot take the lock " + path_ + ": it keeps being replaced");
 }
 
-SweepLock::~SweepLock() {
+DirectoryLock::~DirectoryLock() {
+  release();
+}
+
+DirectoryLock::DirectoryLock(DirectoryLock&& other) noexcept
+    : path_(std::move(other.path_)), fd_(std::exchange(other.fd_, -1)) {}
+
+DirectoryLock& DirectoryLock::operator=(DirectoryLock&& other) noexcept {
+  if (this != &other) {
+    release();
+    path_ = std::move(other.path_);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
+
+void DirectoryLock::release() {
   if (fd_ < 0) return;
   ::unlink(path_.c_str());  // while holding it: a process waiting on this file opens it again
   ::close(fd_);
+  fd_ = -1;
 }
 
-}  // namespace ringfrag::compare
+}  // namespace ringfrag
