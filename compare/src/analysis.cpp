@@ -5,6 +5,8 @@
 // each one gets.
 #include "ringfrag/compare/analysis.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -60,9 +62,11 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
   if (!std::filesystem::exists(sweep_file))
     throw ConfigError(
         dir, "no campaign here (sweep.toml missing); run ringfrag sweep --out " + dir + " first");
+  const std::string recorded_id = recorded_campaign_id(sweep_file);  // refused when edited
   const Config config = load_config(parameters, sweep_file, {});
   CampaignStatistics campaign;
   campaign.plan = SweepPlan::from_config(config);
+  campaign.plan.campaign_id = recorded_id;
   campaign.tau_min_mass = config.real("analysis.tau_min_mass");
   campaign.tau_min_tail = static_cast<std::size_t>(config.integer("analysis.tau_min_tail"));
   campaign.tau_xmin_candidates =
@@ -78,12 +82,23 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
   // valid record of the plan are skipped, and said so.
   // With sweep.refine the plan is extended by the rounds the finished runs determine, as the
   // sweep did (refinement.hpp).
+  // A store of another campaign is not read (its runs are not this campaign's).
   CampaignRuns runs;
-  if (std::filesystem::exists(dir + "/store.h5")) runs = read_store(dir + "/store.h5");
+  const std::string store = dir + "/store.h5";
+  if (std::filesystem::exists(store)) {
+    const std::string store_id = store_campaign_id(store);
+    if (!recorded_id.empty() && !store_id.empty() && store_id != recorded_id)
+      campaign.journal_warnings.push_back(fmt::format(
+          "ringfrag: warning: {}: a store of another campaign ignored (campaign {}; this campaign "
+          "is {})",
+          store, store_id, recorded_id));
+    else
+      runs = read_store(store);
+  }
   JournalContents journals = extend_refinement(plan, dir, runs);
   runs.merge(std::move(journals.runs));
   for (const JournalFile& file : journals.files)
-    if (std::string warning = invalid_lines_warning(file); !warning.empty())
+    for (std::string& warning : journal_warnings(file, recorded_id))
       campaign.journal_warnings.push_back(std::move(warning));
   campaign.runs_finished = runs.finished.size();
   campaign.runs_failed = runs.failed.size();

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <boost/crc.hpp>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -222,8 +223,32 @@ FailedRun failure_from_journal(const nlohmann::json& j, const SweepPlan& plan) {
 }
 
 /// The campaign of a header line {"campaign": {key: text, …}}, or nothing for any other line.
-std::optional<std::map<std::string, std::string>> header_identity(const nlohmann::json& j) {
-  if (!j.is_object() || j.size() != 1 || !j.contains("campaign")) return std::nullopt;
+/// The CRC-64 of a campaign header's {key: text} table as 16 hex digits.
+std::string identity_hash(const nlohmann::json& campaign) {
+  boost::crc_optimal<64, 0x42F0E1EBA9EA3693ULL, ~0ULL, ~0ULL, true, true> crc;  // CRC-64/XZ
+  const std::string text = campaign.dump();
+  crc.process_bytes(text.data(), text.size());
+  return fmt::format("{:016x}", crc.checksum());
+}
+
+/// A journal header: {"campaign": {…}} (its id then empty: written before headers had one) or
+/// {"campaign": {…}, "campaign_id": ID, "check": CRC} with CRC the checksum of the rest.
+std::optional<std::map<std::string, std::string>> header_identity(nlohmann::json j,
+                                                                  std::string& id) {
+  if (!j.is_object() || !j.contains("campaign")) return std::nullopt;
+  const bool current = j.contains("campaign_id") && j.contains("check");
+  if (j.size() != (current ? 3U : 1U)) return std::nullopt;
+  if (current) {
+    if (!j.at("check").is_string() || !j.at("campaign_id").is_string())
+      throw InvalidLine("the campaign header's check or campaign_id is no text");
+    const std::string check = j.at("check").get<std::string>();
+    j.erase("check");
+    if (text_checksum(j.dump()) != check)
+      throw InvalidLine(
+          "the campaign header's checksum does not match (it was changed after it "
+          "was written)");
+    id = j.at("campaign_id").get<std::string>();
+  }
   const nlohmann::json& campaign = j.at("campaign");
   if (!campaign.is_object()) throw InvalidLine("the campaign header is no table");
   std::map<std::string, std::string> identity;
@@ -234,10 +259,43 @@ std::optional<std::map<std::string, std::string>> header_identity(const nlohmann
   return identity;
 }
 
-nlohmann::json header_json(const CampaignIdentity& identity) {
+nlohmann::json identity_table(const CampaignIdentity& identity) {
   nlohmann::json campaign = nlohmann::json::object();
   for (const auto& [key, text] : identity) campaign[key] = text;
-  return {{"campaign", campaign}};
+  return campaign;
+}
+
+nlohmann::json header_json(const CampaignIdentity& identity, const std::string& id) {
+  nlohmann::json header = {{"campaign", identity_table(identity)}, {"campaign_id", id}};
+  header["check"] = text_checksum(header.dump());
+  return header;
+}
+
+/// Checks a run line's campaign and checksum; returns false for a line of another campaign
+/// (counted in `file`), throws InvalidLine for one whose checksum fails or that lacks them in a
+/// journal whose lines have them. Removes both fields from `j`.
+bool own_checked_line(nlohmann::json& j, const std::string& campaign, JournalFile& file) {
+  const bool has_id = j.contains("campaign_id"), has_check = j.contains("check");
+  if (!has_id || !has_check) {
+    if (!file.campaign_id.empty())
+      throw InvalidLine(
+          fmt::format("no {} (the lines of this journal have one: this one was "
+                      "written by hand or by another program)",
+                      has_id ? "check" : "campaign_id"));
+    return true;  // a journal of an earlier version, or a header-less one
+  }
+  if (!j.at("check").is_string() || !j.at("campaign_id").is_string())
+    throw InvalidLine("check or campaign_id is no text");
+  const std::string check = j.at("check").get<std::string>();
+  j.erase("check");
+  if (text_checksum(j.dump()) != check)
+    throw InvalidLine("its checksum does not match (the line was changed after it was written)");
+  const std::string id = j.at("campaign_id").get<std::string>();
+  j.erase("campaign_id");
+  const std::string& own = !campaign.empty() ? campaign : file.campaign_id;
+  if (own.empty() || id == own) return true;
+  if (file.foreign_lines++ == 0) file.foreign_campaign = id;
+  return false;
 }
 
 std::string read_whole_file(const std::filesystem::path& path) {
@@ -275,13 +333,19 @@ void read_journal_file(const std::filesystem::path& path, const SweepPlan& plan,
         throw InvalidLine("not JSON");
       }
       if (!j.is_object()) throw InvalidLine("no JSON object");
-      if (auto identity = header_identity(j)) {
+      std::string header_id;
+      if (auto identity = header_identity(j, header_id)) {
         if (number != 1) throw InvalidLine("a campaign header after the first line");
         file.identity = std::move(identity);
+        file.campaign_id = std::move(header_id);
         continue;
       }
       run_line = true;
       ++file.run_lines;
+      if (!own_checked_line(j, plan.campaign_id, file)) {
+        --file.run_lines;  // not this campaign's
+        continue;
+      }
       const nlohmann::json& status_field = j.contains("status") ? j.at("status") : nlohmann::json();
       if (status_field.is_string() && status_field.get<std::string>() == "failed")
         runs.add(failure_from_journal(j, plan));
@@ -318,7 +382,59 @@ RunRecord make_record(const SweepPoint& point, const RunResult& result) {
   return record;
 }
 
-Journal::Journal(const std::string& path, const CampaignIdentity& identity) : path_(path) {
+std::string campaign_id(const CampaignIdentity& identity) {
+  return identity_hash(identity_table(identity));
+}
+
+std::string text_checksum(const std::string& text) {
+  boost::crc_32_type crc;
+  crc.process_bytes(text.data(), text.size());
+  return fmt::format("{:08x}", crc.checksum());
+}
+
+namespace {
+constexpr const char* kCampaignLine = "# campaign ";
+}
+
+std::string recorded_configuration_text(const std::string& header, const std::string& id,
+                                        const std::string& body) {
+  return header +
+         fmt::format(
+             "{}{}, checksum {} of what follows (the sweep and the analysis refuse this "
+             "campaign when it changes)\n",
+             kCampaignLine, id, text_checksum(body)) +
+         body;
+}
+
+std::string recorded_campaign_id(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The campaign line among the leading comments.
+  std::size_t begin = 0;
+  while (begin < text.size() && text[begin] == '#') {
+    const std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) break;
+    const std::string line = text.substr(begin, end - begin);
+    begin = end + 1;
+    if (line.rfind(kCampaignLine, 0) != 0) continue;
+    const std::size_t id_begin = std::string(kCampaignLine).size();
+    const std::string id = line.substr(id_begin, 16);
+    const std::size_t check_at = line.find(", checksum ");
+    const std::string check =
+        check_at == std::string::npos ? std::string() : line.substr(check_at + 11, 8);
+    if (id.size() != 16 || check.size() != 8 || text_checksum(text.substr(begin)) != check)
+      throw ConfigError(path,
+                        "was changed after the campaign began (its checksum does not "
+                        "match): a campaign's grid and parameters are those of its "
+                        "journals; restore the file, or sweep the new configuration into "
+                        "another --out directory");
+    return id;
+  }
+  return {};
+}
+
+Journal::Journal(const std::string& path, const CampaignIdentity& identity, std::string id)
+    : path_(path), campaign_id_(id.empty() ? campaign_id(identity) : std::move(id)) {
   // Drop a partial last line left by a kill.
   if (std::filesystem::exists(path)) {
     std::ifstream in(path, std::ios::binary);
@@ -334,7 +450,7 @@ Journal::Journal(const std::string& path, const CampaignIdentity& identity) : pa
   struct stat file_status {};
   if (::fstat(fd_, &file_status) == 0 && file_status.st_size == 0) {
     try {
-      append_line(header_json(identity).dump() + "\n");
+      append_line(header_json(identity, campaign_id_).dump() + "\n");
     } catch (...) {
       ::close(fd_);
       throw;
@@ -347,11 +463,17 @@ Journal::~Journal() {
 }
 
 void Journal::append(const RunRecord& record) {
-  append_line(to_journal(record).dump() + "\n");
+  append_checked(to_journal(record));
 }
 
 void Journal::append(const FailedRun& failure) {
-  append_line(to_journal(failure).dump() + "\n");
+  append_checked(to_journal(failure));
+}
+
+void Journal::append_checked(nlohmann::json line) {
+  line["campaign_id"] = campaign_id_;
+  line["check"] = text_checksum(line.dump());
+  append_line(line.dump() + "\n");
 }
 
 void Journal::append_line(const std::string& line) {
@@ -380,11 +502,21 @@ JournalContents read_journals(const std::string& dir, const SweepPlan& plan) {
   return contents;
 }
 
-std::string invalid_lines_warning(const JournalFile& file) {
-  if (file.invalid_lines == 0) return {};
-  return fmt::format("ringfrag: warning: {}: {} invalid journal line{} skipped (the first, {})",
-                     file.path, file.invalid_lines, file.invalid_lines == 1 ? "" : "s",
-                     file.first_invalid);
+std::vector<std::string> journal_warnings(const JournalFile& file, const std::string& campaign) {
+  std::vector<std::string> lines;
+  if (file.invalid_lines > 0)
+    lines.push_back(fmt::format(
+        "ringfrag: warning: {}: {} invalid journal line{} skipped (the first, {})", file.path,
+        file.invalid_lines, file.invalid_lines == 1 ? "" : "s", file.first_invalid));
+  if (file.foreign_lines > 0) {
+    const std::string& own = !campaign.empty() ? campaign : file.campaign_id;
+    lines.push_back(fmt::format(
+        "ringfrag: warning: {}: {} journal line{} of another campaign ignored (campaign {}; this "
+        "campaign is {})",
+        file.path, file.foreign_lines, file.foreign_lines == 1 ? "" : "s", file.foreign_campaign,
+        own));
+  }
+  return lines;
 }
 
 }  // namespace ringfrag::compare

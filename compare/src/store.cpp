@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 
+#include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/provenance.hpp"
@@ -87,6 +88,25 @@ std::map<std::size_t, FailedRun> read_failed_runs(const Hdf5File& h5) {
   return failed;
 }
 
+/// The check of a store's run data: the CRC-32 of what the analysis reads of it (the summaries,
+/// and the bytes of the per-run and per-fragment columns as written).
+std::string store_checksum(const std::string& summaries, const std::vector<double>& mean_cell_mass,
+                           const std::vector<std::int64_t>& offset, const std::vector<double>& mass,
+                           const std::vector<std::int32_t>& type,
+                           const std::vector<std::uint8_t>& powder) {
+  std::string bytes = summaries;
+  const auto add = [&bytes](const auto& values) {
+    bytes.append(reinterpret_cast<const char*>(values.data()),
+                 values.size() * sizeof(values.front()));
+  };
+  add(mean_cell_mass);
+  add(offset);
+  add(mass);
+  add(type);
+  add(powder);
+  return text_checksum(bytes);
+}
+
 }  // namespace
 
 void write_store(const std::string& path, const SweepPlan& plan, const CampaignRuns& runs) {
@@ -124,6 +144,9 @@ void write_store(const std::string& path, const SweepPlan& plan, const CampaignR
     write_failed_runs(h5, runs.failed);
     h5.set_attribute("/", "format_version", kStoreFormatVersion);
     h5.set_attribute("/", "method", plan.method);
+    if (!plan.campaign_id.empty()) h5.write_text("/campaign_id", plan.campaign_id);
+    h5.write_text("/checksum",
+                  store_checksum(summaries, mean_cell_mass, offset, mass, type, powder));
     write_provenance(h5, current_provenance());
     h5.set_attribute("/", "n_runs_planned", static_cast<std::int64_t>(plan.points.size()));
     h5.set_attribute("/", "n_runs_finished", static_cast<std::int64_t>(runs.finished.size()));
@@ -152,7 +175,17 @@ CampaignRuns read_store(const std::string& path) {
   const auto mass = h5.read_doubles("/fragments/mass");
   const auto type = h5.read_integers("/fragments/type");
   const auto powder = h5.read_integers("/fragments/powder");
-  const auto summaries = nlohmann::json::parse(h5.read_text("/runs/summaries"));
+  const std::string summaries_text = h5.read_text("/runs/summaries");
+  if (h5.exists("/checksum")) {
+    const std::vector<std::int32_t> type32(type.begin(), type.end());
+    const std::vector<std::uint8_t> powder8(powder.begin(), powder.end());
+    if (h5.read_text("/checksum") !=
+        store_checksum(summaries_text, mean_cell_mass, offset, mass, type32, powder8))
+      throw ConfigError(path,
+                        "is corrupt: its checksum does not match its runs (remove it: the "
+                        "sweep writes it again from the journals)");
+  }
+  const auto summaries = nlohmann::json::parse(summaries_text);
   for (std::size_t k = 0; k < points.size(); ++k) {
     RunRecord r;
     r.point = points[k];
@@ -169,6 +202,11 @@ CampaignRuns read_store(const std::string& path) {
     runs.add(std::move(r));
   }
   return runs;
+}
+
+std::string store_campaign_id(const std::string& path) {
+  Hdf5File h5(path, Hdf5File::Mode::read);
+  return h5.exists("/campaign_id") ? h5.read_text("/campaign_id") : std::string();
 }
 
 // --- Kept final states (sweep.keep_states) ---------------------------------------------------

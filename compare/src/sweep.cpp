@@ -236,6 +236,7 @@ void check_recorded_configuration(const Config& config, const std::string& dir,
                                   const Method& method) {
   const std::string path = dir + "/sweep.toml";
   if (!std::filesystem::exists(path)) return;
+  (void)recorded_campaign_id(path);  // an edited sweep.toml is refused, naming it
   const Config previous = load_config(config.registry(), path, {});
   for (const auto& spec : config.registry().specs()) {
     if (!affects_results(spec.name, method)) continue;
@@ -365,6 +366,12 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
     // campaign: part of its identity.
     prepared = method.prepare_campaign ? method.prepare_campaign(campaign_config) : campaign_config;
     identity = campaign_identity(*prepared, method);
+    // The id the campaign began with (sweep.toml's, checked: an edited file is refused), so that
+    // a version that knows more parameters continues the same campaign; else this identity's.
+    const std::string begun = std::filesystem::exists(recorded_configuration)
+                                  ? recorded_campaign_id(recorded_configuration)
+                                  : std::string();
+    plan.campaign_id = begun.empty() ? campaign_id(identity) : begun;
     // What is left to do; every rank computes the same list before anyone appends. A failed run
     // is done (deterministic: it would fail again) unless the caller asks for it again. An
     // invalid journal line is no run done: it is reported and its run is done again. The
@@ -373,15 +380,20 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
     if (options.rank == 0) {
       check_journal_identity(journals, identity, Config(prepared->registry()), dir, recorded);
       if (!recorded)
-        write_text_file(recorded_configuration, provenance_toml_header(current_provenance()) +
-                                                    campaign_config.to_toml(true));
+        write_text_file(
+            recorded_configuration,
+            recorded_configuration_text(provenance_toml_header(current_provenance()),
+                                        plan.campaign_id, campaign_config.to_toml(true)));
       for (const JournalFile& file : journals.files)
-        if (const std::string warning = invalid_lines_warning(file); !warning.empty())
+        for (const std::string& warning : journal_warnings(file, plan.campaign_id))
           std::fprintf(stderr, "%s\n", warning.c_str());
     }
   });
   // Every rank's journal opens only once every check passed (rank 0 wrote its header first).
-  agreed([&] { journal.emplace(fmt::format("{}/journal.{}.jsonl", dir, options.rank), identity); });
+  agreed([&] {
+    journal.emplace(fmt::format("{}/journal.{}.jsonl", dir, options.rank), identity,
+                    plan.campaign_id);
+  });
   if (options.started) options.started();
   const Config& config = *prepared;
   const CampaignRuns& before = journals.runs;  // of this pass: read again before each

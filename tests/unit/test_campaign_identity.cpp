@@ -270,3 +270,128 @@ TEST(CampaignIdentity, AStaleLockFileIsTakenOver) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/.ringfrag.lock"));
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// A finished campaign of kSmall in `dir`, and one of another ring (R = 9: another identity,
+/// the same grid, so that its lines are valid records of the plan) in `other`.
+void two_campaigns(const std::string& dir, const std::string& other) {
+  ASSERT_EQ(run("sweep" + kSmall + " --out " + dir).status, 0);
+  ASSERT_EQ(run("sweep" + kSmall + " --set ring.R=9 --out " + other).status, 0);
+}
+
+}  // namespace
+
+// Before: a line of another campaign's journal (same thickness, rate, realisation and seed)
+// appended to journal.0.jsonl, or that whole journal saved as journal.1.jsonl, was taken by
+// `analyze` without a word and changed the tables; in an empty campaign it made `sweep` skip the
+// run and use the other ring's result.
+TEST(CampaignIdentity, LinesAndJournalsOfAnotherCampaignAreIgnoredWithALine) {
+  const std::string dir = fresh_dir("foreign_lines"), other = fresh_dir("foreign_other");
+  two_campaigns(dir, other);
+  const std::string points = read_text(dir + "/tables/points.csv");
+  const std::vector<std::string> foreign = lines_of(other + "/journal.0.jsonl");
+  ASSERT_EQ(foreign.size(), 4U);
+  std::vector<std::string> own = lines_of(dir + "/journal.0.jsonl");
+  std::vector<std::string> appended = own;
+  appended.push_back(foreign[1]);  // run 0 of the other ring
+  write_lines(dir + "/journal.0.jsonl", appended);
+  std::filesystem::copy_file(other + "/journal.0.jsonl", dir + "/journal.1.jsonl");
+
+  const auto analyzed = run("analyze " + dir);
+  EXPECT_EQ(analyzed.status, 0) << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output,
+                       "journal.0.jsonl: 1 journal line of another campaign ignored (campaign "))
+      << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "journal.1.jsonl: 3 journal lines of another campaign"))
+      << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "3 of 3 runs done")) << analyzed.output;
+  EXPECT_EQ(read_text(dir + "/tables/points.csv"), points) << "the tables are the campaign's own";
+
+  // An empty campaign (its header only) with the other ring's run 0 appended: the sweep runs run
+  // 0 itself, and says why.
+  std::filesystem::remove(dir + "/journal.1.jsonl");
+  std::filesystem::remove(dir + "/store.h5");
+  write_lines(dir + "/journal.0.jsonl", {own[0], foreign[1]});
+  const auto swept = run("sweep" + kSmall + " --out " + dir);
+  EXPECT_EQ(swept.status, 0) << swept.output;
+  EXPECT_TRUE(contains(swept.output, "1 journal line of another campaign ignored")) << swept.output;
+  EXPECT_TRUE(contains(swept.output, "3 of 3 runs done")) << swept.output;
+  EXPECT_EQ(read_text(dir + "/tables/points.csv"), points) << "run 0 is this ring's again";
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(other);
+}
+
+// Before: a journal line edited after it was written (a mass ×10) was used as it was.
+TEST(CampaignIdentity, AnEditedJournalLineFailsItsChecksumAndItsRunIsDoneAgain) {
+  const std::string dir = fresh_dir("edited_line");
+  ASSERT_EQ(run("sweep" + kSmall + " --out " + dir).status, 0);
+  const std::string points = read_text(dir + "/tables/points.csv");
+  std::vector<std::string> lines = lines_of(dir + "/journal.0.jsonl");
+  ASSERT_EQ(lines.size(), 4U);
+  const std::size_t at = lines[2].find("\"fragment_mass\":[");
+  ASSERT_NE(at, std::string::npos);
+  lines[2].insert(at + std::string("\"fragment_mass\":[").size(), "1");  // 0.93 → 10.93
+  write_lines(dir + "/journal.0.jsonl", lines);
+  std::filesystem::remove(dir + "/store.h5");
+
+  const auto analyzed = run("analyze " + dir);
+  EXPECT_EQ(analyzed.status, 0) << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output,
+                       "1 invalid journal line skipped (the first, line 3: its "
+                       "checksum does not match"))
+      << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "2 of 3 runs done")) << analyzed.output;
+
+  const auto resumed = run("sweep" + kSmall + " --out " + dir);
+  EXPECT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_TRUE(contains(resumed.output, "3 of 3 runs done")) << resumed.output;
+  EXPECT_EQ(read_text(dir + "/tables/points.csv"), points) << "the run done again, as it was";
+  std::filesystem::remove_all(dir);
+}
+
+// Before: a store.h5 of another campaign was merged into the analysis.
+TEST(CampaignIdentity, AStoreOfAnotherCampaignIsNotRead) {
+  const std::string dir = fresh_dir("foreign_store"), other = fresh_dir("foreign_store_other");
+  two_campaigns(dir, other);
+  const std::string points = read_text(dir + "/tables/points.csv");
+  std::filesystem::copy_file(other + "/store.h5", dir + "/store.h5",
+                             std::filesystem::copy_options::overwrite_existing);
+  // Its journal cut to the header and one run: the store would otherwise fill the other two.
+  const std::vector<std::string> lines = lines_of(dir + "/journal.0.jsonl");
+  write_lines(dir + "/journal.0.jsonl", {lines[0], lines[1]});
+  const auto analyzed = run("analyze " + dir);
+  EXPECT_EQ(analyzed.status, 0) << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "store.h5: a store of another campaign ignored"))
+      << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "1 of 3 runs done")) << analyzed.output;
+  EXPECT_NE(read_text(dir + "/tables/points.csv"), points);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(other);
+}
+
+// Before: sweep.toml edited to two rates instead of four: `analyze` said "12 of 8 runs done" and
+// a point showed another point's fragments.
+TEST(CampaignIdentity, AnEditedSweepTomlIsRefusedByTheAnalysisAndTheSweep) {
+  const std::string dir = fresh_dir("edited_toml");
+  ASSERT_EQ(run("sweep" + kSmall + " --out " + dir).status, 0);
+  std::string text = read_text(dir + "/sweep.toml");
+  const std::size_t at = text.find("realizations = 3");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, std::string("realizations = 3").size(), "realizations = 2");
+  std::ofstream(dir + "/sweep.toml", std::ios::trunc) << text;
+
+  const auto analyzed = run("analyze " + dir);
+  EXPECT_EQ(analyzed.status, 2) << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, dir + "/sweep.toml: was changed after the campaign began"))
+      << analyzed.output;
+  const auto swept = run("sweep " + dir + "/sweep.toml --set sweep.workers=1 --out " + dir);
+  EXPECT_EQ(swept.status, 2) << swept.output;
+  EXPECT_TRUE(contains(swept.output, "was changed after the campaign began")) << swept.output;
+  std::filesystem::remove_all(dir);
+}

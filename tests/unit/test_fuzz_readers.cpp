@@ -400,7 +400,11 @@ TEST(FuzzReaders, TheJournalReaderSkipsAndCountsWhatIsNoRecordOfThePlan) {
   ASSERT_EQ(real.size(), 1 + plan.points.size());  // the header, then one line per run
   const std::string header = real.front();
   real.erase(real.begin());
-  // A failed run's line too.
+  // A failed run's line too, journalled by the same campaign.
+  compare::CampaignIdentity identity;
+  const nlohmann::json header_line = nlohmann::json::parse(header);
+  for (const auto& [key, text] : header_line.at("campaign").items())
+    identity.emplace_back(key, text.get<std::string>());
   compare::FailedRun failed;
   failed.point = plan.points[1];
   failed.failure = {compare::FailureKind::instability, "at step 7"};
@@ -409,7 +413,7 @@ TEST(FuzzReaders, TheJournalReaderSkipsAndCountsWhatIsNoRecordOfThePlan) {
   {
     const std::string scratch = dir + "/failed";
     std::filesystem::create_directories(scratch);
-    compare::Journal(scratch + "/journal.0.jsonl", {}).append(failed);
+    compare::Journal(scratch + "/journal.0.jsonl", identity).append(failed);
     std::ifstream in(scratch + "/journal.0.jsonl");
     std::string line;
     std::getline(in, line);  // the header
@@ -439,8 +443,10 @@ TEST(FuzzReaders, TheJournalReaderSkipsAndCountsWhatIsNoRecordOfThePlan) {
     ASSERT_EQ(contents.files.size(), 1u);
     const compare::JournalFile& file = contents.files[0];
     EXPECT_TRUE(file.identity.has_value()) << "batch " << batch;
-    // Every line is counted once, as a valid record or as skipped.
+    // Every line is counted once, as a valid record or as skipped (a mutation breaks the line's
+    // checksum, so none becomes a line of another campaign).
     EXPECT_EQ(file.run_lines, lines.size()) << "batch " << batch;
+    EXPECT_EQ(file.foreign_lines, 0U) << "batch " << batch;
     EXPECT_LE(file.invalid_lines, file.run_lines);
     EXPECT_EQ(file.invalid_lines == 0, file.first_invalid.empty());
     EXPECT_LE(contents.runs.done(), plan.points.size());
@@ -457,7 +463,8 @@ TEST(FuzzReaders, TheJournalReaderSkipsAndCountsWhatIsNoRecordOfThePlan) {
     for (const auto& [id, f] : contents.runs.failed) ASSERT_LT(id, plan.points.size());
     cases += lines.size();
     skipped += file.invalid_lines;
-    EXPECT_EQ(compare::invalid_lines_warning(file).empty(), file.invalid_lines == 0);
+    EXPECT_EQ(compare::journal_warnings(file, plan.campaign_id).empty(),
+              file.invalid_lines == 0 && file.foreign_lines == 0);
   }
   EXPECT_GE(cases, 3900u);
   EXPECT_GT(skipped, cases / 3) << "the mutations reach the checks";

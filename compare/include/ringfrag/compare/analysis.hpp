@@ -69,7 +69,8 @@ struct CampaignStatistics {
   /// [thickness index][rate index of the plan]: the grid's rates first, then those added by the
   /// refinement (SweepPlan::rate; SweepPlan::rate_order gives them by ascending rate).
   std::vector<std::vector<PointStatistics>> points;
-  /// One line per journal file with lines skipped as invalid (invalid_lines_warning).
+  /// One line per journal file with lines skipped as invalid or of another campaign
+  /// (journal_warnings), and one for a store of another campaign, not read.
   std::vector<std::string> journal_warnings;
 };
 

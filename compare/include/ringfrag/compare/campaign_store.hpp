@@ -118,15 +118,37 @@ void write_kept_state(const std::string& path, const RunRecord& record, const st
 /// declaration order. The first line of every journal, {"campaign": {key: text, …}}, keeps it.
 using CampaignIdentity = std::vector<std::pair<std::string, std::string>>;
 
+/// The campaign's identity as 16 hex digits: the CRC-64 (ECMA-182, as xz) of its identity as the
+/// journal header holds it ({key: text, …}, serialised with sorted keys) when the campaign
+/// began. Every journal header and line, the store and sweep.toml carry it; a campaign resumed
+/// by a version that knows more parameters keeps the id it began with (sweep.toml's).
+std::string campaign_id(const CampaignIdentity& identity);
+
+/// The CRC-32 of `text` as 8 hex digits: the check of a journal line and of sweep.toml.
+std::string text_checksum(const std::string& text);
+
+/// sweep.toml as written by the sweep: `header` (the provenance comment), then the comment line
+/// "# campaign ID, checksum CRC of what follows …", then `body` (the configuration as given).
+std::string recorded_configuration_text(const std::string& header, const std::string& id,
+                                        const std::string& body);
+
+/// The campaign id recorded in the sweep.toml at `path`; empty for a file written before
+/// campaigns had one. Throws ConfigError(path, "… was changed after the campaign began …") when
+/// the text after the campaign line no longer has its recorded checksum.
+std::string recorded_campaign_id(const std::string& path);
+
 /// Append-only journal of one rank, DIR/journal.<rank>.jsonl: the campaign's identity as its first
-/// line, then each finished or failed run as one JSON line, each written with a single write() and
-/// fsync'ed, so a kill leaves at most one incomplete last line (cut off when the journal is opened
-/// again). Thread-safe.
+/// line ({"campaign": {…}, "campaign_id": ID, "check": CRC}), then each finished or failed run as
+/// one JSON line carrying "campaign_id" and "check" (text_checksum of the line without it; the
+/// header's likewise), each written with
+/// a single write() and fsync'ed, so a kill leaves at most one incomplete last line (cut off when
+/// the journal is opened again). Thread-safe.
 class Journal {
  public:
-  /// Opens the journal at `path`; a new (or empty) one begins with the header line of `identity`.
-  /// A journal of an earlier version (no header) is appended to as it is.
-  Journal(const std::string& path, const CampaignIdentity& identity);
+  /// Opens the journal at `path` for the campaign `id` (empty: campaign_id(identity)); a new (or
+  /// empty) one begins with the header line of `identity` and `id`. A journal of an earlier
+  /// version (no header) is appended to as it is.
+  Journal(const std::string& path, const CampaignIdentity& identity, std::string id = {});
   ~Journal();
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
@@ -135,7 +157,9 @@ class Journal {
 
  private:
   void append_line(const std::string& line);
+  void append_checked(nlohmann::json line);
   std::string path_;
+  std::string campaign_id_;
   int fd_ = -1;
   std::mutex mutex_;
 };
@@ -145,12 +169,18 @@ struct JournalFile {
   std::string path;
   /// The campaign of its header line; empty for a journal written before journals had one.
   std::optional<std::map<std::string, std::string>> identity;
+  /// The campaign id of its header line; empty for a journal written before headers had one.
+  std::string campaign_id;
   std::size_t run_lines = 0;      ///< lines of runs, valid or not (a line cut short by a kill not)
   std::size_t invalid_lines = 0;  ///< of those, the ones skipped
   std::string first_invalid;      ///< "line N: reason" of the first one skipped
   /// Lines of refinement runs (sweep.refine) beyond the plan they were read with: not invalid,
   /// not read (extend_refinement reads them again once the plan holds their round).
   std::size_t beyond_plan_lines = 0;
+  /// Lines of another campaign (their campaign_id is not the plan's, or — with the plan's id
+  /// unknown — not their journal header's): ignored, not invalid; their runs are not done.
+  std::size_t foreign_lines = 0;
+  std::string foreign_campaign;  ///< the campaign id of the first of them
 };
 
 /// The runs of DIR's journals and what each journal file held.
@@ -160,7 +190,11 @@ struct JournalContents {
 };
 
 /// Every finished and failed run found in DIR's journals, journal by journal in rank order, each
-/// line checked against `plan`: a line is valid when it parses, its run_id is one of the plan's
+/// line checked against `plan`: a line of another campaign (its campaign_id is not
+/// plan.campaign_id, or with that empty not its journal header's) is counted in foreign_lines and
+/// not read; a line is valid when it parses, its check (where it has one) is its checksum, a
+/// line without campaign_id or check is in a journal whose header has none (written before
+/// lines carried them), its run_id is one of the plan's
 /// (with sweep.refine, a run_id beyond the grid and the plan is counted in beyond_plan_lines),
 /// its thickness, rate, realization and seed are those of that run of the plan, and a finished
 /// run's fragment arrays have one length, finite non-negative masses and known fragment types.
@@ -169,15 +203,20 @@ struct JournalContents {
 /// Never throws for what a file holds (only when a journal cannot be read at all).
 JournalContents read_journals(const std::string& dir, const SweepPlan& plan);
 
-/// The warning about the invalid lines of one journal file: "ringfrag: warning: FILE: N invalid
-/// journal line(s) skipped (the first, line K: REASON)", or empty when it has none.
-std::string invalid_lines_warning(const JournalFile& file);
+/// The warnings about one journal file, one line each: "ringfrag: warning: FILE: N invalid
+/// journal line(s) skipped (the first, line K: REASON)" and "ringfrag: warning: FILE: N journal
+/// line(s) of another campaign ignored (campaign X; this campaign is Y)" (Y: `campaign`, or the
+/// journal header's when that is empty); none when it has neither.
+std::vector<std::string> journal_warnings(const JournalFile& file, const std::string& campaign);
 
 /// Writes store.h5 atomically from the finished runs (/runs, in run_id order) and the failed ones
-/// (/failed_runs), format version 3.
+/// (/failed_runs), format version 3, with plan.campaign_id (where known) as /campaign_id.
 void write_store(const std::string& path, const SweepPlan& plan, const CampaignRuns& runs);
 /// Reads the runs back from a store of version 3; or of version 2 or 1 (no failed runs; version 1
 /// before the links were named alike: DEM summaries with n_beams, n_beams_broken).
 CampaignRuns read_store(const std::string& path);
+/// The campaign id a store was written for (/campaign_id); empty for a store written before
+/// stores had one.
+std::string store_campaign_id(const std::string& path);
 
 }  // namespace ringfrag::compare

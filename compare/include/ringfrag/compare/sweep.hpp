@@ -55,6 +55,10 @@ struct SweepPlan {
   /// sweep.keep_states as indices into `rates`, ascending: realisation 0 at these rates keeps its
   /// final state (at every thickness).
   std::vector<std::size_t> kept_rate_indices;
+  /// The campaign's identity as a hash (campaign_id; empty when unknown: a campaign recorded
+  /// before campaigns had one). Journal lines and stores of another campaign are not read into
+  /// this plan's campaign (read_journals, read_store's callers).
+  std::string campaign_id;
 
   /// Throws ConfigError naming the key for grids that are not ascending and for a
   /// sweep.keep_states rate that is not one of sweep.strain_rates.
