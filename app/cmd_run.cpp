@@ -74,9 +74,19 @@ RunCheckpoints run_checkpoints(const Method& method, const Config& config, const
                                                dir, kCheckpointFile));
   std::vector<std::string> free_keys = method.keys_without_effect;
   for (const std::string& key : restart_keys_without_effect()) free_keys.push_back(key);
-  check_checkpoint_identity(read_checkpoint_identity(c.path), c.identity, config, free_keys,
-                            c.path);
-  c.restart = std::make_shared<const RunState>(read_checkpoint_state(c.path));
+  // A file that is no readable checkpoint — damaged, cut short, another file — is the user's
+  // input to --restart: status 2 with the reason, not a failure of the run.
+  try {
+    check_checkpoint_identity(read_checkpoint_identity(c.path), c.identity, config, free_keys,
+                              c.path);
+    c.restart = std::make_shared<const RunState>(read_checkpoint_state(c.path));
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ConfigError("--restart", fmt::format("{} cannot be read as a checkpoint ({}); start the "
+                                               "run without --restart",
+                                               c.path, e.what()));
+  }
   return c;
 }
 

@@ -14,6 +14,7 @@ add_library(ringfrag_common
   src/hdf5_file.cpp
   src/mesh_io.cpp
   src/picture.cpp
+  src/checksum.cpp
   src/directory_lock.cpp
   src/output_dir.cpp
   src/interruption.cpp

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "ringfrag/common/checksum.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/provenance.hpp"
@@ -219,10 +220,25 @@ CheckpointIdentity checkpoint_identity(const std::string& method, const Config& 
   return identity;
 }
 
+namespace {
+
+/// The check of a checkpoint: the CRC-32 of its configuration, method, rank count and state.
+std::string checkpoint_checksum(const std::string& configuration, const std::string& method,
+                                std::int64_t ranks, const RunState& state) {
+  const std::vector<char> bytes = state.pack();
+  return text_checksum(configuration + '\n' + method + '\n' + std::to_string(ranks) + '\n' +
+                       std::string(bytes.begin(), bytes.end()));
+}
+
+}  // namespace
+
 void write_checkpoint(const std::string& path, const CheckpointIdentity& identity,
                       const RunState& state) {
   Hdf5File h5(path, Hdf5File::Mode::create);
-  h5.write_text("/checkpoint/configuration", nlohmann::json(identity.parameters).dump(1));
+  const std::string configuration = nlohmann::json(identity.parameters).dump(1);
+  h5.write_text("/checkpoint/configuration", configuration);
+  h5.write_text("/checkpoint/checksum",
+                checkpoint_checksum(configuration, identity.method, identity.ranks, state));
   std::vector<std::string> real_names, integer_names;
   for (const auto& [name, values] : state.reals) {
     h5.write("/state/" + name, values, "internal");
@@ -274,6 +290,15 @@ RunState read_checkpoint_state(const std::string& path) {
     state.reals[name] = h5.read_doubles("/state/" + name);
   for (const std::string& name : split_lines(h5.read_text("/checkpoint/integer_arrays")))
     state.integers[name] = h5.read_integers("/state/" + name);
+  // A checkpoint written before checkpoints had a checksum is read as it is.
+  if (h5.exists("/checkpoint/checksum") &&
+      h5.read_text("/checkpoint/checksum") !=
+          checkpoint_checksum(h5.read_text("/checkpoint/configuration"),
+                              h5.read_text("/checkpoint/method"),
+                              h5.read_integers("/checkpoint/ranks").at(0), state))
+    throw ConfigError("--restart", fmt::format("{} is corrupt: its checksum does not match its "
+                                               "contents; start the run without --restart",
+                                               path));
   return state;
 }
 

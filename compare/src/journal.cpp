@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <boost/crc.hpp>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -14,6 +13,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "ringfrag/common/checksum.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
@@ -225,10 +225,7 @@ FailedRun failure_from_journal(const nlohmann::json& j, const SweepPlan& plan) {
 /// The campaign of a header line {"campaign": {key: text, …}}, or nothing for any other line.
 /// The CRC-64 of a campaign header's {key: text} table as 16 hex digits.
 std::string identity_hash(const nlohmann::json& campaign) {
-  boost::crc_optimal<64, 0x42F0E1EBA9EA3693ULL, ~0ULL, ~0ULL, true, true> crc;  // CRC-64/XZ
-  const std::string text = campaign.dump();
-  crc.process_bytes(text.data(), text.size());
-  return fmt::format("{:016x}", crc.checksum());
+  return crc64_hex(campaign.dump());
 }
 
 /// A journal header: {"campaign": {…}} (its id then empty: written before headers had one) or
@@ -384,12 +381,6 @@ RunRecord make_record(const SweepPoint& point, const RunResult& result) {
 
 std::string campaign_id(const CampaignIdentity& identity) {
   return identity_hash(identity_table(identity));
-}
-
-std::string text_checksum(const std::string& text) {
-  boost::crc_32_type crc;
-  crc.process_bytes(text.data(), text.size());
-  return fmt::format("{:08x}", crc.checksum());
 }
 
 namespace {

@@ -231,6 +231,55 @@ TEST(Restart, CheckpointOfAnotherConfigurationIsRefused) {
   std::filesystem::remove_all(dir);
 }
 
+// Before: 50 flipped bytes in checkpoint.h5 and --restart exited 0 with 40 datasets unlike the
+// uninterrupted run's. A damaged state is refused by its checksum, a damaged file by the reader;
+// both with status 2 naming the file, and nothing run.
+TEST(Restart, ADamagedCheckpointIsRefusedNamingTheFile) {
+  const std::string dir = scratch_dir("restart", "damaged");
+  ASSERT_EQ(run_stopped_at(500, "dem" + kDemCase + " --out " + dir).status, 130);
+  const std::string path = dir + "/checkpoint.h5";
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  const auto write_bytes = [&path](const std::string& text) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+  };
+
+  // One byte of the state's data: the largest real array, found by its bytes in the file.
+  const ringfrag::RunState state = ringfrag::read_checkpoint_state(path);
+  const std::vector<double>* largest = nullptr;
+  for (const auto& [name, values] : state.reals)
+    if (!largest || values.size() > largest->size()) largest = &values;
+  ASSERT_TRUE(largest && largest->size() >= 4);
+  const std::string pattern(reinterpret_cast<const char*>(largest->data()), 4 * sizeof(double));
+  const std::size_t at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  std::string damaged = bytes;
+  damaged[at + 3 * sizeof(double) - 1] ^= 0x10;  // the third value's top byte
+  write_bytes(damaged);
+  const auto data = run_ringfrag_captured("dem" + kDemCase + " --out " + dir + " --restart");
+  EXPECT_EQ(data.status, 2) << data.output;
+  EXPECT_NE(data.output.find("--restart: " + path + " is corrupt: its checksum does not match"),
+            std::string::npos)
+      << data.output;
+
+  // 50 bytes flipped across the file (its metadata too).
+  damaged = bytes;
+  for (std::size_t k = 0; k < 50; ++k) damaged[(k * 7919 + 512) % damaged.size()] ^= 0x5a;
+  write_bytes(damaged);
+  const auto file = run_ringfrag_captured("dem" + kDemCase + " --out " + dir + " --restart");
+  EXPECT_EQ(file.status, 2) << file.output;
+  EXPECT_NE(file.output.find("--restart: " + path), std::string::npos) << file.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json")) << "nothing was run";
+
+  write_bytes(bytes);  // the checkpoint as written continues
+  const auto intact = run_ringfrag_captured("dem" + kDemCase + " --out " + dir + " --restart");
+  EXPECT_EQ(intact.status, 0) << intact.output;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Restart, RestartWithoutCheckpointIsRefused) {
   const std::string dir = scratch_dir("restart", "none");
   const auto r = run_ringfrag_captured("dem" + kDemCase + " --out " + dir + " --restart");

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "ringfrag/common/checksum.hpp"
 #include "ringfrag/common/run_result.hpp"
 
 namespace ringfrag::compare {
@@ -123,9 +124,6 @@ using CampaignIdentity = std::vector<std::pair<std::string, std::string>>;
 /// began. Every journal header and line, the store and sweep.toml carry it; a campaign resumed
 /// by a version that knows more parameters keeps the id it began with (sweep.toml's).
 std::string campaign_id(const CampaignIdentity& identity);
-
-/// The CRC-32 of `text` as 8 hex digits: the check of a journal line and of sweep.toml.
-std::string text_checksum(const std::string& text);
 
 /// sweep.toml as written by the sweep: `header` (the provenance comment), then the comment line
 /// "# campaign ID, checksum CRC of what follows …", then `body` (the configuration as given).
