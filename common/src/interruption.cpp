@@ -2,6 +2,7 @@
 #include "ringfrag/common/interruption.hpp"
 
 #include <pthread.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,7 +30,19 @@ std::vector<std::string>& temporaries() {
   return files;
 }
 
+std::mutex children_mutex;
+std::vector<int>& children() {
+  static std::vector<int> pids;
+  return pids;
+}
+
+void signal_children(int signal) {
+  std::lock_guard<std::mutex> lock(children_mutex);
+  for (const int pid : children()) ::kill(pid, signal);
+}
+
 [[noreturn]] void end_process_now() {
+  signal_children(SIGKILL);
   {
     std::lock_guard<std::mutex> lock(temporaries_mutex);
     for (const std::string& path : temporaries()) {
@@ -66,6 +79,7 @@ void install_interruption_handling(std::chrono::milliseconds grace) {
       }
       stop_signal = signal;
       stop_flag = 1;
+      signal_children(signal);
       using Clock = std::chrono::steady_clock;
       const Clock::time_point signalled = Clock::now();
       const Clock::time_point latest =
@@ -110,6 +124,18 @@ CheckpointWriting::CheckpointWriting() {
 
 CheckpointWriting::~CheckpointWriting() {
   --checkpoints_being_written;
+}
+
+void register_child_process(int pid) {
+  std::lock_guard<std::mutex> lock(children_mutex);
+  children().push_back(pid);
+  if (stop_flag != 0) ::kill(pid, stop_signal.load());  // raised before the child was known
+}
+
+void unregister_child_process(int pid) {
+  std::lock_guard<std::mutex> lock(children_mutex);
+  auto& pids = children();
+  pids.erase(std::remove(pids.begin(), pids.end(), pid), pids.end());
 }
 
 void register_temporary_file(const std::string& path) {

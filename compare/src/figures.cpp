@@ -13,6 +13,9 @@
 #include <cstring>
 #include <iostream>
 
+#include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/interruption.hpp"
+
 extern char** environ;
 
 namespace ringfrag::compare {
@@ -77,13 +80,26 @@ FiguresOutcome draw_figures(const std::string& dir, const std::vector<std::strin
         scripts.interpreter, std::strerror(spawned), dir);
     return outcome;
   }
+  // A stop (Ctrl-C, SIGTERM) is forwarded to the script, which removes its temporaries and
+  // ends; the command then says what it leaves (common/interruption.hpp).
+  register_child_process(pid);
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) {
-      outcome.message = fmt::format("ringfrag: figures not drawn: waiting for {}: {}",
-                                    scripts.interpreter, std::strerror(errno));
-      return outcome;
-    }
+  int waited = 0;
+  while ((waited = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
+  }
+  const int wait_error = errno;
+  unregister_child_process(pid);
+  if (interruption_requested())
+    throw RunInterrupted(
+        fmt::format("interrupted while drawing the figures; the tables of {} are "
+                    "written, the figures not (draw them with `ringfrag plot "
+                    "{}`)",
+                    dir, dir));
+  if (waited < 0) {
+    outcome.message = fmt::format("ringfrag: figures not drawn: waiting for {}: {}",
+                                  scripts.interpreter, std::strerror(wait_error));
+    return outcome;
+  }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
     outcome.drawn = true;
   } else if (WIFEXITED(status) && WEXITSTATUS(status) == kMatplotlibMissing) {

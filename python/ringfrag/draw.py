@@ -14,6 +14,7 @@ or figure name, 3 matplotlib or numpy is not installed (the line printed says so
 
 import argparse
 import os
+import signal
 import sys
 
 try:
@@ -83,6 +84,10 @@ def draw_all(directory, names=None, formats=("png", "pdf"), out=sys.stdout):
     return drawn, skipped
 
 
+def _stop(_signum, _frame):
+    raise SystemExit(130)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog="python3 -m ringfrag.draw",
@@ -92,6 +97,9 @@ def main(argv=None):
     parser.add_argument("figures", nargs="*", help="figures to draw (default: all)")
     parser.add_argument("--format", default="png,pdf", help="comma-separated formats (png,pdf)")
     args = parser.parse_args(argv)
+    # SIGTERM (forwarded by ringfrag when it is stopped) ends the script as Ctrl-C does: through
+    # the writers' cleanup (files.write_atomically removes its temporary), with status 130.
+    signal.signal(signal.SIGTERM, _stop)
     try:
         import matplotlib  # noqa: F401, PLC0415
     except ImportError:

@@ -131,6 +131,62 @@ TEST(Interruption, SweepStopsWith130) {
   std::filesystem::remove_all(dir);
 }
 
+// Before: `ringfrag plot DIR` given SIGTERM exited while its figure script kept running (its
+// parent gone), writing figures 40 s later and leaving *.tmp files. The stop is forwarded to the
+// script, which removes its temporaries; the command exits with 130 and says the figures are
+// not drawn.
+TEST(Interruption, PlotStopsItsFigureScriptWithIt) {
+  const std::string dir = ringfrag::testing::scratch_dir("interruption", "plot");
+  ASSERT_EQ(ringfrag::testing::run_ringfrag(
+                "sweep --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=2 --set "
+                "'sweep.thicknesses=[0.3]' --set 'sweep.strain_rates=[0.05,0.5]' --set "
+                "sweep.realizations=2 --set sweep.workers=1 --out " +
+                dir),
+            0);
+  const std::string log = ringfrag::testing::scratch_dir("interruption", "plot_log");
+  const pid_t plot = fork();
+  if (plot == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(RINGFRAG_BINARY, RINGFRAG_BINARY, "plot", dir.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Its script: the child process of `plot` (found in /proc), once it has started.
+  pid_t script = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (script == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::ifstream children("/proc/" + std::to_string(plot) + "/task/" + std::to_string(plot) +
+                           "/children");
+    children >> script;
+    if (script == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_NE(script, 0) << "plot started no script";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into its imports or drawing
+  kill(plot, SIGTERM);
+  int raw = 0;
+  waitpid(plot, &raw, 0);
+  // The script ends with it (it is reaped by init once its parent is gone).
+  bool script_gone = false;
+  for (int k = 0; k < 200 && !script_gone; ++k) {
+    std::ifstream stat("/proc/" + std::to_string(script) + "/stat");
+    std::string pid, name, state;
+    stat >> pid >> name >> state;
+    script_gone = !stat || state == "Z" || state == "X";
+    if (!script_gone) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::ifstream in(log);
+  const std::string output((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(WIFEXITED(raw)) << output;
+  EXPECT_EQ(WEXITSTATUS(raw), 130) << output;
+  EXPECT_TRUE(script_gone) << "the figure script outlived plot";
+  EXPECT_NE(output.find("interrupted while drawing the figures"), std::string::npos) << output;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir))
+    EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
+  std::filesystem::remove(log);
+  std::filesystem::remove_all(dir);
+}
+
 #ifdef RINGFRAG_HAVE_FEM
 // The FEM's set-up — gmsh and the wave-speed probe on a fine mesh — used to ignore SIGTERM for
 // 30–90 s. A fresh cache directory makes sure the probe runs.

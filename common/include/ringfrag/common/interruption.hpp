@@ -54,6 +54,13 @@ class CheckpointWriting {
   CheckpointWriting& operator=(const CheckpointWriting&) = delete;
 };
 
+/// Child processes of the command (the figure script): a stop is forwarded to each at once (the
+/// same signal, to its pid), and when the process has to end itself it kills them first
+/// (SIGKILL), so that none outlives the command. Register right after starting one (a stop
+/// already raised is forwarded then), unregister once it has been waited for.
+void register_child_process(int pid);
+void unregister_child_process(int pid);
+
 /// Files and directories being written now (the temporaries of AtomicFile, an OutputStage):
 /// removed by the waiting thread when it has to end the process.
 void register_temporary_file(const std::string& path);
