@@ -187,6 +187,10 @@ void ParameterRegistry::declare_real_list(const std::string& name,
   add({name, ParameterType::real_list, std::move(default_value), unit, doc, range, {}});
 }
 
+void ParameterRegistry::declare_constraint(std::function<void(const Config&)> check) {
+  constraints_.push_back(std::move(check));
+}
+
 void ParameterRegistry::declare_open_table(const std::string& prefix, const std::string& doc) {
   for (const OpenTableSpec& t : open_tables_)
     if (t.prefix == prefix) throw std::logic_error("open table declared twice: " + prefix);
@@ -494,6 +498,7 @@ Config load_config(const ParameterRegistry& registry, const std::optional<std::s
       throw ConfigError(item.empty() ? "--set" : item, "expected --set key=value");
     config.set_from_string(trim(item.substr(0, eq)), item.substr(eq + 1));
   }
+  for (const auto& check : registry.constraints()) check(config);
   return config;
 }
 

@@ -190,6 +190,10 @@ std::optional<std::pair<OutputKind, std::string>> held_kind(const fs::path& dir)
 
 }  // namespace
 
+std::optional<std::pair<OutputKind, std::string>> output_dir_kind(const std::string& dir) {
+  return held_kind(dir);
+}
+
 DirectoryLock claim_output_dir(const std::string& dir, OutputKind kind) {
   prepare_output_dir(dir);
   DirectoryLock lock(dir, "a " + output_kind_name(kind));

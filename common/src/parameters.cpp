@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ringfrag/common/parameters.hpp"
 
+#include <fmt/format.h>
+
 #include "ringfrag/common/parameter_binding.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 
@@ -30,6 +32,17 @@ void declare_run_parameters(ParameterRegistry& r) {
   r.declare_real("run.t_min", 6.283185307179586, "R/v_e",
                  "never end before this (one breathing period 2 pi R/v_e by default)",
                  Range{0.0, {}, false, false});
+  // A run.t_min set after run.t_max would never act (the run ends at run.t_max): a mistake. The
+  // default one (2 pi) is only a floor, and a short run.t_max alone ends the run earlier.
+  r.declare_constraint([](const Config& c) {
+    const bool set = c.real("run.t_min") != Config(c.registry()).real("run.t_min");
+    if (set && c.real("run.t_min") > c.real("run.t_max"))
+      throw ConfigError("run.t_min",
+                        fmt::format("{:g} R/v_e is after run.t_max = {:g} R/v_e (a run "
+                                    "never lasts beyond run.t_max); lower run.t_min "
+                                    "or raise run.t_max",
+                                    c.real("run.t_min"), c.real("run.t_max")));
+  });
   r.declare_real("run.output_interval", 0.05, "R/v_e",
                  "time between samples of the energy time series", positive);
   r.declare_integer("run.snapshots", 10, "", "snapshots of the deformed state in run.h5 / run.xdmf",

@@ -17,6 +17,7 @@
 
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/fragments.hpp"
+#include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/refinement.hpp"
 
 namespace ringfrag::compare {
@@ -59,9 +60,15 @@ double log_rate_error(const std::vector<double>& rates,
 
 CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegistry& parameters) {
   const std::string sweep_file = dir + "/sweep.toml";
-  if (!std::filesystem::exists(sweep_file))
+  if (!std::filesystem::exists(sweep_file)) {
+    // A directory of another kind says what it holds instead.
+    if (const auto held = output_dir_kind(dir); held && held->first != OutputKind::campaign)
+      throw ConfigError(dir, fmt::format("holds a {} ({}), not a campaign: `ringfrag analyze` "
+                                         "reads the directory of `ringfrag sweep`",
+                                         output_kind_name(held->first), held->second));
     throw ConfigError(
         dir, "no campaign here (sweep.toml missing); run ringfrag sweep --out " + dir + " first");
+  }
   const std::string recorded_id = recorded_campaign_id(sweep_file);  // refused when edited
   const Config config = load_config(parameters, sweep_file, {});
   CampaignStatistics campaign;

@@ -395,3 +395,15 @@ TEST(CampaignIdentity, AnEditedSweepTomlIsRefusedByTheAnalysisAndTheSweep) {
   EXPECT_TRUE(contains(swept.output, "was changed after the campaign began")) << swept.output;
   std::filesystem::remove_all(dir);
 }
+
+// Before: `analyze` on a run's directory said "sweep.toml missing".
+TEST(CampaignIdentity, AnalyzingARunsDirectorySaysWhatItHolds) {
+  const std::string dir = fresh_dir("run_dir");
+  ASSERT_EQ(
+      run("dem --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=1 --out " + dir).status, 0);
+  const auto analyzed = run("analyze " + dir);
+  EXPECT_EQ(analyzed.status, 2) << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, dir + ": holds a run (.ringfrag), not a campaign"))
+      << analyzed.output;
+  std::filesystem::remove_all(dir);
+}

@@ -107,6 +107,22 @@ TEST(Config, EveryBadInputNamesItsKey) {
   for (const auto& f : {wrong_type, unknown, broken}) std::remove(f.c_str());
 }
 
+// Before: run.t_min = 50 with run.t_max = 10 was accepted (the floor never acts). A rule between
+// keys is checked at load, naming the key; the default floor under a short run.t_max is no
+// mistake (the run just ends at run.t_max).
+TEST(Config, ACrossKeyRuleIsCheckedAtLoadNamingTheKey) {
+  ParameterRegistry r;
+  declare_run_parameters(r);
+  EXPECT_EQ(error_key(r, std::nullopt, {"run.t_min=50", "run.t_max=10"}), "run.t_min");
+  try {
+    (void)load_config(r, std::nullopt, {"run.t_max=10", "run.t_min=50"});
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("is after run.t_max = 10"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW((void)load_config(r, std::nullopt, {"run.t_max=2"}));
+  EXPECT_NO_THROW((void)load_config(r, std::nullopt, {"run.t_min=5", "run.t_max=10"}));
+}
+
 TEST(Config, ErrorMessageIsOneLineWithTheReason) {
   const auto r = make_registry();
   try {

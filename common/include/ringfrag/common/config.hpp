@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -37,6 +38,8 @@ struct Range {
 inline Range material_scale(bool zero = false) {
   return Range{zero ? 0.0 : 1e-12, 1e12, false, false};
 }
+
+class Config;
 
 struct ParameterSpec {
   std::string name;  ///< dotted key, e.g. "ring.R"
@@ -73,6 +76,13 @@ class ParameterRegistry {
   /// parameter lies below the prefix or the table is declared twice.
   void declare_open_table(const std::string& prefix, const std::string& doc);
 
+  /// A rule between keys (run.t_min ≤ run.t_max, …), checked by load_config once the file and
+  /// every --set are applied, before any work: `check` throws ConfigError naming the key.
+  void declare_constraint(std::function<void(const Config&)> check);
+  const std::vector<std::function<void(const Config&)>>& constraints() const {
+    return constraints_;
+  }
+
   const ParameterSpec* find(const std::string& name) const;
   /// In declaration order.
   const std::vector<ParameterSpec>& specs() const { return specs_; }
@@ -85,6 +95,7 @@ class ParameterRegistry {
   std::vector<ParameterSpec> specs_;
   std::map<std::string, std::size_t> index_;
   std::vector<OpenTableSpec> open_tables_;
+  std::vector<std::function<void(const Config&)>> constraints_;
 };
 
 /// One entry of an open table: its key below the table's prefix (e.g. "fem.set.cohesive.sigma_c"

@@ -10,7 +10,9 @@
 
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ringfrag/common/directory_lock.hpp"
@@ -23,6 +25,10 @@ void prepare_output_dir(const std::string& dir);
 /// What an output directory holds; its name is the one line of the marker file DIR/.ringfrag.
 enum class OutputKind { run, campaign, comparison, calibration, mesh };
 std::string output_kind_name(OutputKind kind);
+
+/// What `dir` holds (by its marker, or by its files as claim_output_dir reads them) and the file
+/// that tells; nothing for an empty, unknown or missing directory.
+std::optional<std::pair<OutputKind, std::string>> output_dir_kind(const std::string& dir);
 
 /// Creates `dir` if needed, takes its lock (DirectoryLock: refused with ConfigError("--out", "DIR
 /// is in use: …") while another process writes it) and marks it as holding `kind`. A directory
