@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,7 +14,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <optional>
+#include <set>
 #include <system_error>
 
 #include "ringfrag/common/config.hpp"
@@ -267,6 +270,17 @@ void store_cached_document(const std::string& file, const std::string& key,
   if (path.empty()) return;
   try {
     std::filesystem::create_directories(path.parent_path());
+    // Two processes storing at once would each rewrite the file from what they read, and one
+    // entry would be lost: the read-modify-write holds FILE.lock (flock, waited for).
+    const std::string lock_path = path.string() + ".lock";
+    const int lock = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock < 0) throw std::runtime_error(std::strerror(errno));
+    struct Unlock {
+      int fd;
+      ~Unlock() { ::close(fd); }  // closing releases the flock
+    } unlock{lock};
+    while (::flock(lock, LOCK_EX) != 0 && errno == EINTR) {
+    }
     std::ifstream in(path);
     nlohmann::json cache = nlohmann::json::object();
     if (in) {
@@ -279,8 +293,17 @@ void store_cached_document(const std::string& file, const std::string& key,
     if (!cache.is_object()) cache = nlohmann::json::object();
     cache[key] = document;
     write_json_file(path.string(), cache);
-  } catch (const std::exception&) {
-    // A read-only home is no reason to fail a run: the value is simply measured next time.
+  } catch (const std::exception& e) {
+    // A read-only or full cache is no reason to fail a run: the value is measured again next
+    // time. Said once per process and file, so that the cost of it is no mystery.
+    static std::mutex said_mutex;
+    static std::set<std::string> said;
+    std::lock_guard<std::mutex> guard(said_mutex);
+    if (said.insert(path.string()).second)
+      std::fprintf(stderr,
+                   "ringfrag: warning: cannot write the cache %s (%s): what it would keep is "
+                   "measured again next time\n",
+                   path.string().c_str(), e.what());
   }
 }
 

@@ -165,6 +165,23 @@ TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
   std::filesystem::remove_all(cache);
 }
 
+// Before: a cache that could not be written failed silently (a fresh measurement every run).
+TEST(CampaignIdentity, ACacheThatCannotBeWrittenSaysSoOnce) {
+  const std::string dir = fresh_dir("unwritable_cache"), blocker = fresh_dir("cache_blocker");
+  std::ofstream(blocker) << "a file where the cache directory's parent should be\n";
+  const auto ran = ringfrag::testing::run_captured(
+      "RINGFRAG_CACHE_DIR=" + blocker + "/cache " + RINGFRAG_BINARY +
+      " dem --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=1 --out " + dir);
+  EXPECT_EQ(ran.status, 0) << ran.output;  // the run goes on with its measured value
+  const std::string warning =
+      "ringfrag: warning: cannot write the cache " + blocker + "/cache/wave_speed.json";
+  const std::size_t first = ran.output.find(warning);
+  EXPECT_NE(first, std::string::npos) << ran.output;
+  EXPECT_EQ(ran.output.find(warning, first + 1), std::string::npos) << "said once\n" << ran.output;
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(blocker);
+}
+
 // Before: run_id 999 counted as a 13th of 12 runs; a line with another thickness or with fragment
 // arrays of different lengths was stored as written.
 TEST(CampaignIdentity, InvalidJournalLinesAreReportedAndTheirRunsRedone) {
