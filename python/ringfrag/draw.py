@@ -114,7 +114,11 @@ def main(argv=None):
         print(f"ringfrag: error: {error}", file=sys.stderr)
         return 2
     except OSError as error:
-        print(f"ringfrag: failed: cannot write {error.filename}: {error.strerror}", file=sys.stderr)
+        # An error raised inside a library (matplotlib's writers) may name no file: the
+        # directory being written is then the one to name.
+        where = error.filename or os.path.join(args.dir, "plots")
+        why = error.strerror or str(error)
+        print(f"ringfrag: failed: cannot write {where}: {why}", file=sys.stderr)
         return 1
     print(f"ringfrag: {len(drawn)} figure(s) written to {os.path.join(args.dir, 'plots')} "
           f"({', '.join(formats)})")

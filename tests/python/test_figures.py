@@ -211,6 +211,27 @@ class CampaignFigures(unittest.TestCase):
 
 
 @unittest.skipIf(SKIP is not None, SKIP)
+class DrawErrors(unittest.TestCase):
+    def test_an_error_that_names_no_file_names_the_plots_directory(self):
+        # Before: "cannot write None: No space left on device" (an OSError from a library).
+        import contextlib  # noqa: PLC0415
+        import errno  # noqa: PLC0415
+        from unittest import mock  # noqa: PLC0415
+
+        from ringfrag import draw  # noqa: PLC0415
+
+        full = OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        stderr = io.StringIO()
+        with mock.patch.object(draw, "draw_all", side_effect=full), \
+                contextlib.redirect_stderr(stderr):
+            status = draw.main(["some/campaign"])
+        self.assertEqual(status, 1)
+        self.assertIn(f"cannot write {os.path.join('some/campaign', 'plots')}: No space left",
+                      stderr.getvalue())
+        self.assertNotIn("None", stderr.getvalue())
+
+
+@unittest.skipIf(SKIP is not None, SKIP)
 class ComparisonFigures(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
