@@ -10,7 +10,7 @@ import unittest
 from ringfrag import finite_size, reproduction, screening
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-CAMPAIGNS = [os.path.join("docs", "campaigns", f"reference_r{r}") for r in (30, 60)]
+CAMPAIGNS = [os.path.join("docs", "campaigns", f"reference_r{r}") for r in (30, 60, 120)]
 SCREENING = os.path.join("docs", "campaigns", "screening_r30")
 
 
