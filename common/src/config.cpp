@@ -18,6 +18,14 @@ namespace ringfrag {
 
 namespace {
 
+/// A value as an error message quotes it: whole when short, else its beginning and its length
+/// (a message is one line, whatever was pasted into --set).
+std::string quoted(const std::string& text) {
+  constexpr std::size_t kLongest = 60;
+  if (text.size() <= kLongest) return "\"" + text + "\"";
+  return fmt::format("\"{}…\" ({} characters)", text.substr(0, kLongest - 20), text.size());
+}
+
 std::string format_real(double v) {
   // Shortest text that reads back to the same double, always with a decimal point or exponent
   // so TOML keeps it a float.
@@ -294,7 +302,7 @@ void Config::set(const std::string& key, ParameterValue value) {
       found = found || c == s;
       allowed += (allowed.empty() ? "" : " | ") + c;
     }
-    if (!found) throw ConfigError(key, "value \"" + s + "\" is not one of " + allowed);
+    if (!found) throw ConfigError(key, "value " + quoted(s) + " is not one of " + allowed);
   }
   values_[key] = std::move(value);
 }
@@ -311,16 +319,16 @@ void Config::set_from_string(const std::string& key, const std::string& raw) {
   switch (spec->type) {
     case ParameterType::boolean:
       if (text == "true" || text == "false") return set(key, text == "true");
-      throw ConfigError(key, "expected a boolean (true or false), got \"" + text + "\"");
+      throw ConfigError(key, "expected a boolean (true or false), got " + quoted(text));
     case ParameterType::integer: {
       std::int64_t v = 0;
       if (parse_integer(text, v)) return set(key, v);
-      throw ConfigError(key, "expected an integer, got \"" + text + "\"");
+      throw ConfigError(key, "expected an integer, got " + quoted(text));
     }
     case ParameterType::real: {
       double v = 0;
       if (parse_real(text, v)) return set(key, v);
-      throw ConfigError(key, "expected a number, got \"" + text + "\"");
+      throw ConfigError(key, "expected a number, got " + quoted(text));
     }
     case ParameterType::string: {
       std::string s = text;
@@ -336,8 +344,7 @@ void Config::set_from_string(const std::string& key, const std::string& raw) {
       while (std::getline(stream, item, ',')) {
         double v = 0;
         if (!parse_real(trim(item), v))
-          throw ConfigError(key,
-                            "expected a list of numbers like [0.1, 0.2], got \"" + text + "\"");
+          throw ConfigError(key, "expected a list of numbers like [0.1, 0.2], got " + quoted(text));
         list.push_back(v);
       }
       return set(key, list);

@@ -123,6 +123,21 @@ TEST(Config, ACrossKeyRuleIsCheckedAtLoadNamingTheKey) {
   EXPECT_NO_THROW((void)load_config(r, std::nullopt, {"run.t_min=5", "run.t_max=10"}));
 }
 
+// Before: a 100 000-character value was echoed whole in the message.
+TEST(Config, ALongBadValueIsQuotedByItsBeginningAndLength) {
+  const auto r = make_registry();
+  const std::string value(100000, '7');
+  try {
+    (void)load_config(r, std::nullopt, {"ring.R=x" + value});
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.key(), "ring.R");
+    EXPECT_LT(what.size(), 200U) << what.substr(0, 300);
+    EXPECT_NE(what.find("(100001 characters)"), std::string::npos) << what.substr(0, 300);
+  }
+}
+
 TEST(Config, ErrorMessageIsOneLineWithTheReason) {
   const auto r = make_registry();
   try {
