@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +30,11 @@ struct MpiSession {
 /// This process's rank in MPI_COMM_WORLD (0 without MPI).
 int world_rank();
 int world_size();  ///< processes in MPI_COMM_WORLD (1 without MPI)
+/// Runs `step` on rank 0 only, and lets every rank know how it went: rank 0 rethrows what it
+/// threw, the others throw FailedOnAnotherRank with its exit status (2 for a ConfigError, 130
+/// for RunInterrupted, else 1), so that no rank waits in a collective call for one that has
+/// stopped (e.g. rank 0 refused the output directory).
+void on_rank0_agreed(const std::function<void()>& step);
 /// " on rank N" under an MPI launch of more than one process, else empty: a failure that only
 /// some ranks have says where it happened.
 std::string rank_suffix();

@@ -154,7 +154,7 @@ void add_calibrate_command(CLI::App& app) {
     const Method& tgt = methods().find(*target, "--target");
     // Refused before the measurement, not after it.
     DirectoryLock lock;
-    if (world_rank() == 0) lock = claim_output_dir(options->output_dir, OutputKind::calibration);
+    on_rank0_agreed([&] { lock = claim_output_dir(options->output_dir, OutputKind::calibration); });
     const compare::Calibration c =
         compare::calibrate(config, ref, tgt, Communicator::world, print_calibration_line);
     const nlohmann::json document = compare::to_json(c);

@@ -71,7 +71,7 @@ void run_comparison(const CompareOptions& options) {
   }
   compare::picture_points(config);  // a bad compare.pictures stops here, before any campaign
   DirectoryLock lock;               // held by rank 0 until the comparison's products are written
-  if (world_rank() == 0) lock = compare::begin_comparison(dir, config);
+  on_rank0_agreed([&] { lock = compare::begin_comparison(dir, config); });
 
   // Every arm's campaign, one after the other (each spread over the workers or MPI ranks).
   const bool mpi = compare::launched_under_mpi();

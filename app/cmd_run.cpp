@@ -96,7 +96,7 @@ void run_method_command(const Method& method, const RunOptions& options, bool re
   // DIR is this process's from before the calibration until its files are published: a second
   // command into the same --out is refused at once (the other ranks write nothing).
   DirectoryLock lock;
-  if (root) lock = begin_run_files(options.output_dir);
+  on_rank0_agreed([&] { lock = begin_run_files(options.output_dir); });
   const Config config = calibrated_config(method, loaded, Communicator::world, options.overrides);
   RunControl control;
   control.checkpoints = run_checkpoints(method, config, options.output_dir, restart);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "ringfrag/common/directory_lock.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
 #include "support/ringfrag_cli.hpp"
 
@@ -72,6 +73,26 @@ TEST(FemCli, BadInputIsOneLineNamingTheParameter) {
   EXPECT_EQ(ringfrag::testing::run_ringfrag(
                 "fem --set fem.poisson_ratio=0.7 --out /tmp/ringfrag_fem_cli_x"),
             2);
+}
+
+// Before: under mpirun, rank 0 refusing --out (held by another process) left rank 1 waiting in
+// the calibration's collective calls. Every rank learns of the refusal: status 2, one line.
+TEST(FemCli, ARefusedDirectoryEndsEveryRank) {
+  const std::string dir = scratch_dir("fem_cli", "held");
+  std::filesystem::create_directories(dir);
+  const DirectoryLock held(dir, "a test's files");
+  const auto r = ringfrag::testing::run_captured(
+      "timeout 120 mpirun --oversubscribe --allow-run-as-root -np 2 " +
+      std::string(RINGFRAG_BINARY) + " fem" + kCase + " --out " + dir);
+  EXPECT_NE(r.output.find("--out: " + dir + " is in use"), std::string::npos) << r.output;
+  EXPECT_NE(r.status, 124) << "a rank was left waiting\n" << r.output;
+  EXPECT_NE(r.status, 0) << r.output;
+  std::size_t lines = 0;
+  for (std::size_t at = r.output.find("is in use"); at != std::string::npos;
+       at = r.output.find("is in use", at + 1))
+    ++lines;
+  EXPECT_EQ(lines, 1U) << "said once, by rank 0\n" << r.output;
+  std::filesystem::remove_all(dir);
 }
 
 // A campaign of FEM runs (sweep.method = fem): each run on MPI_COMM_SELF, spread over two
