@@ -31,9 +31,9 @@ struct MpiSession {
 int world_rank();
 int world_size();  ///< processes in MPI_COMM_WORLD (1 without MPI)
 /// Runs `step` on rank 0 only, and lets every rank know how it went: rank 0 rethrows what it
-/// threw, the others throw FailedOnAnotherRank with its exit status (2 for a ConfigError, 130
-/// for RunInterrupted, else 1), so that no rank waits in a collective call for one that has
-/// stopped (e.g. rank 0 refused the output directory).
+/// threw, the others throw FailedOnAnotherRank with its exit status (exit_status), so that no
+/// rank waits in a collective call for one that has stopped (e.g. rank 0 refused the output
+/// directory).
 void on_rank0_agreed(const std::function<void()>& step);
 /// " on rank N" under an MPI launch of more than one process, else empty: a failure that only
 /// some ranks have says where it happened.

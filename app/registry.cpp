@@ -48,22 +48,15 @@ int world_size() {
 #endif
 
 void on_rank0_agreed(const std::function<void()>& step) {
-  int status = 0;
   std::exception_ptr failure;
   if (world_rank() == 0) {
     try {
       step();
-    } catch (const ConfigError&) {
-      status = 2;
-      failure = std::current_exception();
-    } catch (const RunInterrupted&) {
-      status = 130;
-      failure = std::current_exception();
     } catch (...) {
-      status = 1;
       failure = std::current_exception();
     }
   }
+  int status = failure ? exit_status(failure) : 0;
 #ifdef RINGFRAG_HAVE_MPI
   if (world_size() > 1) MPI_Bcast(&status, 1, MPI_INT, 0, MPI_COMM_WORLD);
 #endif

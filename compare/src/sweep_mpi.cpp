@@ -45,21 +45,19 @@ struct SharedError {
 };
 
 SharedError share(const std::exception_ptr& failure) {
+  SharedError shared{exit_status(failure), "", "unknown error"};
   try {
     std::rethrow_exception(failure);
   } catch (const ConfigError& e) {
     const std::string what = e.what();
     const std::string prefix = e.key() + ": ";
-    return {2, e.key(), what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what};
-  } catch (const RunInterrupted& e) {
-    return {130, "", e.what()};
-  } catch (const FailedOnAnotherRank& e) {
-    return {e.status(), "", e.what()};
+    shared.key = e.key();
+    shared.text = what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
   } catch (const std::exception& e) {
-    return {1, "", e.what()};
+    shared.text = e.what();
   } catch (...) {
-    return {1, "", "unknown error"};
   }
+  return shared;
 }
 
 [[noreturn]] void rethrow_shared(const SharedError& e, int from_rank) {

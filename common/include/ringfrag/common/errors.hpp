@@ -3,6 +3,7 @@
 // its exit status (ConfigError 2, RunInterrupted 130, anything else 1).
 #pragma once
 
+#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -43,5 +44,22 @@ class InstabilityError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The exit status a command ends with for `failure` (not null): ConfigError 2, RunInterrupted
+/// 130, FailedOnAnotherRank its status, anything else 1. The one mapping that the ranks of an
+/// MPI launch share an error by.
+inline int exit_status(const std::exception_ptr& failure) {
+  try {
+    std::rethrow_exception(failure);
+  } catch (const ConfigError&) {
+    return 2;
+  } catch (const RunInterrupted&) {
+    return 130;
+  } catch (const FailedOnAnotherRank& e) {
+    return e.status();
+  } catch (...) {
+    return 1;
+  }
+}
 
 }  // namespace ringfrag
