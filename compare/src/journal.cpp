@@ -228,6 +228,21 @@ std::string identity_hash(const nlohmann::json& campaign) {
   return crc64_hex(campaign.dump());
 }
 
+/// `j` with "check": the checksum of the rest of it (a journal line or header as written).
+nlohmann::json with_check(nlohmann::json j) {
+  j["check"] = text_checksum(j.dump());
+  return j;
+}
+
+/// Whether the "check" of `j` (removed from it) is the checksum of the rest; InvalidLine when it
+/// is no text.
+bool check_holds(nlohmann::json& j) {
+  if (!j.at("check").is_string()) throw InvalidLine("its check is no text");
+  const std::string check = j.at("check").get<std::string>();
+  j.erase("check");
+  return text_checksum(j.dump()) == check;
+}
+
 /// A journal header: {"campaign": {…}} (its id then empty: written before headers had one) or
 /// {"campaign": {…}, "campaign_id": ID, "check": CRC} with CRC the checksum of the rest.
 std::optional<std::map<std::string, std::string>> header_identity(nlohmann::json j,
@@ -236,11 +251,9 @@ std::optional<std::map<std::string, std::string>> header_identity(nlohmann::json
   const bool current = j.contains("campaign_id") && j.contains("check");
   if (j.size() != (current ? 3U : 1U)) return std::nullopt;
   if (current) {
-    if (!j.at("check").is_string() || !j.at("campaign_id").is_string())
-      throw InvalidLine("the campaign header's check or campaign_id is no text");
-    const std::string check = j.at("check").get<std::string>();
-    j.erase("check");
-    if (text_checksum(j.dump()) != check)
+    if (!j.at("campaign_id").is_string())
+      throw InvalidLine("the campaign header's campaign_id is no text");
+    if (!check_holds(j))
       throw InvalidLine(
           "the campaign header's checksum does not match (it was changed after it "
           "was written)");
@@ -263,9 +276,7 @@ nlohmann::json identity_table(const CampaignIdentity& identity) {
 }
 
 nlohmann::json header_json(const CampaignIdentity& identity, const std::string& id) {
-  nlohmann::json header = {{"campaign", identity_table(identity)}, {"campaign_id", id}};
-  header["check"] = text_checksum(header.dump());
-  return header;
+  return with_check({{"campaign", identity_table(identity)}, {"campaign_id", id}});
 }
 
 /// Checks a run line's campaign and checksum; returns false for a line of another campaign
@@ -281,11 +292,8 @@ bool own_checked_line(nlohmann::json& j, const std::string& campaign, JournalFil
                       has_id ? "check" : "campaign_id"));
     return true;  // a journal of an earlier version, or a header-less one
   }
-  if (!j.at("check").is_string() || !j.at("campaign_id").is_string())
-    throw InvalidLine("check or campaign_id is no text");
-  const std::string check = j.at("check").get<std::string>();
-  j.erase("check");
-  if (text_checksum(j.dump()) != check)
+  if (!j.at("campaign_id").is_string()) throw InvalidLine("its campaign_id is no text");
+  if (!check_holds(j))
     throw InvalidLine("its checksum does not match (the line was changed after it was written)");
   const std::string id = j.at("campaign_id").get<std::string>();
   j.erase("campaign_id");
@@ -463,8 +471,7 @@ void Journal::append(const FailedRun& failure) {
 
 void Journal::append_checked(nlohmann::json line) {
   line["campaign_id"] = campaign_id_;
-  line["check"] = text_checksum(line.dump());
-  append_line(line.dump() + "\n");
+  append_line(with_check(std::move(line)).dump() + "\n");
 }
 
 void Journal::append_line(const std::string& line) {
