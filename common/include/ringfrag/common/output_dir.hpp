@@ -92,8 +92,9 @@ class OutputStage {
 /// $RINGFRAG_CACHE_DIR/wave_speed.json, else $XDG_CACHE_HOME/ringfrag/, else ~/.cache/ringfrag/.
 /// Returns the cached value, or calls `measure` and stores its result. An unreadable cache is
 /// measured again and rewritten; an entry that is not a positive finite number is measured
-/// again with one line on stderr, and replaced; a cache that cannot be written is silently
-/// skipped (the value is then measured next time). *from_cache tells which happened.
+/// again with one line on stderr, and replaced; a cache that cannot be written is skipped with
+/// one warning line per process and file (store_cached_document; the value is then measured
+/// next time). *from_cache tells which happened.
 double cached_value(const std::string& key, const std::function<double()>& measure,
                     bool* from_cache = nullptr);
 
@@ -102,7 +103,9 @@ double cached_value(const std::string& key, const std::function<double()>& measu
 nlohmann::json cached_document(const std::string& file, const std::string& key,
                                const std::function<nlohmann::json()>& measure,
                                bool* from_cache = nullptr);
-/// Puts `document` under `key` into the cache file `file` (replacing an entry there).
+/// Puts `document` under `key` into the cache file `file` (replacing an entry there), holding
+/// FILE.lock (flock) for the read-modify-write so that concurrent stores lose no entry. A cache
+/// that cannot be written stops nothing: one warning line per process and file says so.
 void store_cached_document(const std::string& file, const std::string& key,
                            const nlohmann::json& document);
 
