@@ -28,11 +28,10 @@ struct SignalledRun {
   std::string output;           ///< stdout and stderr
 };
 
-/// Starts `ringfrag ARGS` (with RINGFRAG_CACHE_DIR = `cache_dir` when given, so that set-up work
-/// is not read from a cache), sends `signal` after `delay`, waits for the end.
-SignalledRun run_and_signal(const std::vector<std::string>& args, std::chrono::milliseconds delay,
-                            int signal, const std::string& cache_dir = {}) {
-  const std::string log = ringfrag::testing::scratch_dir("interruption", "log");
+/// Starts `ringfrag ARGS` with stdout and stderr into the file `log` (and RINGFRAG_CACHE_DIR =
+/// `cache_dir` when given, so that set-up work is not read from a cache); returns its pid.
+pid_t start_logged(const std::vector<std::string>& args, const std::string& log,
+                   const std::string& cache_dir = {}) {
   const pid_t child = fork();
   if (child == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -45,6 +44,14 @@ SignalledRun run_and_signal(const std::vector<std::string>& args, std::chrono::m
     execv(RINGFRAG_BINARY, argv.data());
     _exit(127);
   }
+  return child;
+}
+
+/// Starts `ringfrag ARGS` (start_logged), sends `signal` after `delay`, waits for the end.
+SignalledRun run_and_signal(const std::vector<std::string>& args, std::chrono::milliseconds delay,
+                            int signal, const std::string& cache_dir = {}) {
+  const std::string log = ringfrag::testing::scratch_dir("interruption", "log");
+  const pid_t child = start_logged(args, log, cache_dir);
   std::this_thread::sleep_for(delay);
   kill(child, signal);
   const auto sent = std::chrono::steady_clock::now();
@@ -144,14 +151,7 @@ TEST(Interruption, PlotStopsItsFigureScriptWithIt) {
                 dir),
             0);
   const std::string log = ringfrag::testing::scratch_dir("interruption", "plot_log");
-  const pid_t plot = fork();
-  if (plot == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execl(RINGFRAG_BINARY, RINGFRAG_BINARY, "plot", dir.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t plot = start_logged({"plot", dir}, log);
   // Its script: the child process of `plot` (found in /proc), once it has started.
   pid_t script = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
