@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.24)
 project(ringfrag VERSION 0.1.0 LANGUAGES C CXX)
 
 option(RINGFRAG_FEM "Build the deal.II cohesive FEM solver (needs libdeal.ii-dev, libgmsh-dev)" ON)
@@ -15,8 +15,10 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-# The executable lands at build/ringfrag.
+# The executable lands at build/ringfrag; the shared libraries and the plugins, which lie beside
+# libringfrag-common.so (common/plugin.hpp), in build/lib.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+set(RINGFRAG_LIBRARY_DIR ${CMAKE_BINARY_DIR}/lib)
 
 find_package(CGAL REQUIRED)
 # deal.II links the MPI flavour of HDF5 (Debian's libhdf5-openmpi): with the FEM on, common/

@@ -9,10 +9,14 @@ if(RINGFRAG_MPI OR RINGFRAG_FEM)
   target_link_libraries(ringfrag_program PRIVATE MPI::MPI_CXX)
   target_compile_definitions(ringfrag_program PRIVATE RINGFRAG_HAVE_MPI)
 endif()
+# The FEM solver and the PETSc solve are plugins (common/plugin.hpp): the program links only the
+# FEM's method part and opens libringfrag-fem.so on the first FEM run, which is built with it.
 if(RINGFRAG_FEM)
-  target_link_libraries(ringfrag_program PRIVATE ringfrag_fem)
+  target_link_libraries(ringfrag_program PRIVATE ringfrag_fem_method)
   target_compile_definitions(ringfrag_program PRIVATE RINGFRAG_HAVE_FEM)
+  add_dependencies(ringfrag_program ringfrag_fem)
 endif()
+
 
 add_executable(ringfrag launcher.cpp)
 target_link_libraries(ringfrag PRIVATE ringfrag_warnings)

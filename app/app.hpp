@@ -10,6 +10,7 @@
 
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/method.hpp"
+#include "ringfrag/common/mpi_process.hpp"
 
 namespace ringfrag::app {
 
@@ -19,17 +20,15 @@ const MethodRegistry& methods();
 /// Every parameter of every module and method, declared once.
 const ParameterRegistry& registry();
 
-/// MPI for the life of the program, initialised once in main (MPI_THREAD_MULTIPLE) when the
-/// build has MPI; a process started without mpirun is a world of one.
+/// MPI for the program (common/mpi_process.hpp): started at once under an MPI launcher, else
+/// when a command first needs it (ensure_mpi); finalised at the end of main. world_rank() and
+/// world_size() are common/mpi_process.hpp's (0 and 1 while MPI is not started).
 struct MpiSession {
   MpiSession();
   ~MpiSession();
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
 };
-/// This process's rank in MPI_COMM_WORLD (0 without MPI).
-int world_rank();
-int world_size();  ///< processes in MPI_COMM_WORLD (1 without MPI)
 /// Runs `step` on rank 0 only, and lets every rank know how it went: rank 0 rethrows what it
 /// threw, the others throw FailedOnAnotherRank with its exit status (exit_status), so that no
 /// rank waits in a collective call for one that has stopped (e.g. rank 0 refused the output

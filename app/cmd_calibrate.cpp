@@ -149,6 +149,9 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--target", *target, "the method whose parameters are derived")
       ->capture_default_str();
   cmd->callback([options, reference, target] {
+    // Before the campaign's threads: its FEM runs and the probes' solves need MPI
+    // (common/mpi_process.hpp).
+    ensure_mpi();
     const Config config = options->load();
     const Method& ref = methods().find(*reference, "--reference");
     const Method& tgt = methods().find(*target, "--target");

@@ -146,7 +146,11 @@ void add_compare_command(CLI::App& app) {
   cmd->add_flag("--point", options->point,
                 "one run per arm at the configuration's ring.thickness, load.strain_rate and "
                 "lattice.seed, side by side (no campaign): DIR/point.md");
-  cmd->callback([options] { run_comparison(*options); });
+  cmd->callback([options] {
+    // Before the arms' threads: a campaign's FEM runs and the probes' solves need MPI.
+    ensure_mpi();
+    run_comparison(*options);
+  });
 }
 
 }  // namespace ringfrag::app

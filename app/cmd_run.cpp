@@ -76,10 +76,13 @@ RunCheckpoints run_checkpoints(const Method& method, const Config& config, const
   for (const std::string& key : restart_keys_without_effect()) free_keys.push_back(key);
   // A file that is no readable checkpoint — damaged, cut short, another file — is the user's
   // input to --restart: status 2 with the reason, not a failure of the run.
+  // The state first: its checksum covers the recorded configuration too, so that a damaged
+  // file is called damaged rather than a run of another configuration.
   try {
+    auto state = std::make_shared<const RunState>(read_checkpoint_state(c.path));
     check_checkpoint_identity(read_checkpoint_identity(c.path), c.identity, config, free_keys,
                               c.path);
-    c.restart = std::make_shared<const RunState>(read_checkpoint_state(c.path));
+    c.restart = std::move(state);
   } catch (const ConfigError&) {
     throw;
   } catch (const std::exception& e) {

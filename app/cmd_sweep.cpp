@@ -71,6 +71,9 @@ void add_sweep_commands(CLI::App& app) {
                   "run again the runs that failed in an earlier session (they count as done "
                   "otherwise)");
   sweep->callback([options, retry_failed] {
+    // Before the campaign's threads: its FEM runs and the probes' solves need MPI
+    // (common/mpi_process.hpp).
+    ensure_mpi();
     // A calibrated method's material is fixed before the campaign (each process calibrates
     // alone, so that the values do not depend on the rank count) and recorded in sweep.toml.
     Config config = options->load();

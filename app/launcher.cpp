@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `ringfrag`: blocks SIGINT and SIGTERM, then becomes `ringfrag-program` (the program itself, next
-// to this file) with exec. Loading the program's libraries (deal.II, PETSc, gmsh, CGAL: some 200
-// shared objects) takes a noticeable fraction of a second before any of its code runs; a signal in
-// that time would kill it with status 143. Blocked, the signal waits through the exec until the
-// program's own interruption handling (common/interruption.hpp) takes it. Plain POSIX calls only,
-// so that this step costs a millisecond.
+// to this file) with exec. Loading the program's libraries (HDF5, MPI, CGAL's, cairo: some 60
+// shared objects; the FEM's ~150 more when a plugin opens them, common/plugin.hpp) takes time
+// before any of its code runs; a signal in that time would kill it with status 143. Blocked, the
+// signal waits through the exec until the program's own interruption handling
+// (common/interruption.hpp) takes it. Plain POSIX calls only, so that this step costs a
+// millisecond.
 #include <errno.h>
 #include <limits.h>
 #include <signal.h>

@@ -56,11 +56,11 @@ int main(int argc, char** argv) {
     return e.status();  // rank 0 has said why
   } catch (const ringfrag::RunInterrupted& e) {
     // Agreed by every rank (the stop is combined, the input is the same): said once.
-    if (ringfrag::app::world_rank() == 0) std::cerr << "\nringfrag: " << e.what() << "\n";
+    if (ringfrag::world_rank() == 0) std::cerr << "\nringfrag: " << e.what() << "\n";
     ringfrag::interruption_reported();
     return 130;
   } catch (const ringfrag::ConfigError& e) {
-    if (ringfrag::app::world_rank() == 0) std::cerr << "ringfrag: error: " << e.what() << "\n";
+    if (ringfrag::world_rank() == 0) std::cerr << "ringfrag: error: " << e.what() << "\n";
     return 2;
   } catch (const std::bad_alloc&) {
     std::cerr << "ringfrag: failed: out of memory" << ringfrag::app::rank_suffix()

@@ -14,38 +14,14 @@ const ParameterRegistry& registry() {
   return all;
 }
 
-#ifdef RINGFRAG_HAVE_MPI
 MpiSession::MpiSession() {
-  int provided = 0;
-  // Multiple: a threaded campaign runs one MPI_COMM_SELF model per thread, and the MPI sweep's
-  // coordinator thread talks while its own run goes on.
-  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_MULTIPLE, &provided);
+  // Under a launcher every rank takes part from the start; otherwise MPI starts when a command
+  // needs it (common/mpi_process.hpp).
+  if (mpi_launch_size() > 0) ensure_mpi();
 }
 MpiSession::~MpiSession() {
-  int finalized = 0;
-  MPI_Finalized(&finalized);
-  if (!finalized) MPI_Finalize();
+  finish_mpi();
 }
-int world_rank() {
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  return rank;
-}
-int world_size() {
-  int size = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  return size;
-}
-#else
-MpiSession::MpiSession() = default;
-MpiSession::~MpiSession() = default;
-int world_rank() {
-  return 0;
-}
-int world_size() {
-  return 1;
-}
-#endif
 
 void on_rank0_agreed(const std::function<void()>& step) {
   std::exception_ptr failure;

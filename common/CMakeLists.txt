@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-add_library(ringfrag_common
+add_library(ringfrag_common SHARED
   src/config.cpp
   src/parameters.cpp
   src/lattice.cpp
@@ -26,6 +26,8 @@ add_library(ringfrag_common
   src/method.cpp
   src/wave_probe.cpp
   src/sparse_solver.cpp
+  src/plugin.cpp
+  src/mpi_process.cpp
   src/material_probe.cpp
   src/provenance.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/build_commit.cpp
@@ -39,6 +41,12 @@ add_custom_target(ringfrag_build_commit
           -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
   COMMENT "ringfrag: looking up the commit of the tree" VERBATIM)
 add_dependencies(ringfrag_common ringfrag_build_commit)
+# A shared library, so that the plugins (common/plugin.hpp) and the program share one copy of
+# its state (the stop request, the files to remove on a stop, the caches' locks). Calls inside
+# it bind locally, so that it optimises as a static library would.
+set_target_properties(ringfrag_common PROPERTIES OUTPUT_NAME ringfrag-common
+  LIBRARY_OUTPUT_DIRECTORY ${RINGFRAG_LIBRARY_DIR})
+target_compile_options(ringfrag_common PRIVATE -fno-semantic-interposition)
 target_include_directories(ringfrag_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 set_source_files_properties(src/provenance.cpp PROPERTIES COMPILE_DEFINITIONS
   "RINGFRAG_VERSION=\"${PROJECT_VERSION}\";RINGFRAG_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
@@ -48,15 +56,26 @@ target_link_libraries(ringfrag_common
   PRIVATE ringfrag_warnings CGAL::CGAL tomlplusplus::tomlplusplus hdf5::hdf5 PkgConfig::CAIRO)
 target_include_directories(ringfrag_common SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(ringfrag_common PUBLIC ${HDF5_C_LIBRARIES})
-if(HDF5_IS_PARALLEL)
-  # The MPI flavour of hdf5.h includes mpi.h.
+# MPI, started when first needed (common/mpi_process.hpp); the MPI flavour of hdf5.h includes
+# mpi.h as well.
+if(TARGET MPI::MPI_C)
   target_link_libraries(ringfrag_common PUBLIC MPI::MPI_C)
+  target_compile_definitions(ringfrag_common PRIVATE RINGFRAG_HAVE_MPI)
+  # The C interface only: mpi.h would otherwise pull Open MPI's deprecated C++ bindings into
+  # every object that includes it.
+  target_compile_definitions(ringfrag_common PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 endif()
 # The static solver: PETSc (CG + GAMG over MPI) when found, else Eigen's direct solver.
+# The static solve's PETSc part is a plugin (common/plugin.hpp), opened on the first solve.
 if(PETSC_FOUND)
-  target_link_libraries(ringfrag_common PRIVATE PkgConfig::PETSC MPI::MPI_C)
   target_compile_definitions(ringfrag_common PRIVATE RINGFRAG_HAVE_PETSC)
+  add_library(ringfrag_petsc MODULE src/sparse_solver_petsc.cpp)
+  set_target_properties(ringfrag_petsc PROPERTIES OUTPUT_NAME ringfrag-petsc PREFIX lib
+    LIBRARY_OUTPUT_DIRECTORY ${RINGFRAG_LIBRARY_DIR})
+  target_link_libraries(ringfrag_petsc PRIVATE ringfrag_common ringfrag_warnings PkgConfig::PETSC
+    MPI::MPI_C)
 endif()
+target_link_libraries(ringfrag_common PRIVATE ${CMAKE_DL_LIBS})
 # The thread that waits for SIGINT / SIGTERM (interruption.cpp).
 find_package(Threads REQUIRED)
 target_link_libraries(ringfrag_common PRIVATE Threads::Threads)

@@ -25,3 +25,7 @@ set_source_files_properties(src/beam_law.cpp src/gear_integrator.cpp src/verlet_
   src/breaking_rules/strain_rotation.cpp
   PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
+# The material probe's static solve opens the PETSc plugin (common/plugin.hpp).
+if(TARGET ringfrag_petsc)
+  add_dependencies(ringfrag_dem ringfrag_petsc)
+endif()

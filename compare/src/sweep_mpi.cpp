@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The MPI layer of the sweep (MPI itself is initialised once, by the program's main): rank 0
+// The MPI layer of the sweep (MPI itself is started by the program under a launcher): rank 0
 // answers work requests from a coordinator thread that polls (MPI_Iprobe + a short sleep) instead
 // of blocking in MPI_Recv, because a blocking receive spins and would steal a core from the runs.
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <string>
 #include <thread>
 
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/interruption.hpp"
+#include "ringfrag/common/mpi_process.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
 #ifdef RINGFRAG_HAVE_MPI
@@ -21,12 +21,7 @@
 namespace ringfrag::compare {
 
 bool launched_under_mpi() {
-#ifdef RINGFRAG_HAVE_MPI
-  for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"}) {
-    if (const char* v = std::getenv(variable)) return std::atoi(v) > 1;
-  }
-#endif
-  return false;
+  return mpi_launch_size() > 1;
 }
 
 #ifdef RINGFRAG_HAVE_MPI

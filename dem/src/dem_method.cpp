@@ -10,7 +10,9 @@ namespace ringfrag::dem {
 
 Method dem_method() {
   // The lattice's wave speed is measured (or read from the cache) once for a whole campaign and
-  // handed to every run, so that no run repeats the probe. The thread count changes no result.
+  // handed to every run, so that no run repeats the probe. The thread count and the contact
+  // list's rebuild criterion change no result (docs/dem.md, "Determinism and threads",
+  // "Contact").
   // A failed campaign run may be retried with a smaller run.dt_safety.
   return {"dem",
           "one DEM explosion (run.h5, run.xdmf, fragments.png, summary.json)",
@@ -21,7 +23,7 @@ Method dem_method() {
                                                   MeshParameters::from_config(c));
                        }),
           run_dem,
-          {"run.threads"},
+          {"run.threads", "contact.rebuild"},
           scale_parameter("run.dt_safety"),
           [](const Config& c, Communicator) {
             return dem_material_model(model_parameters_from_config(c));

@@ -354,6 +354,7 @@ void DemModel::rebuild_contact_list() {
     reference_phi_[b] = q[2 * n_ + b];
     search_radius_[b] = bounding_radius_[b] + half_skin;
   }
+  update_reference_centre();
   cell_list_.update(reference_x_.data(), reference_y_.data(), search_radius_.data(), n_);
   cell_list_.candidate_pairs(candidates_);
   // Keep a pair only if it can touch before the next rebuild: it is bonded (its beam may break
@@ -399,6 +400,48 @@ void DemModel::rebuild_contact_list() {
   collect_live_pairs();
   rebuild_needed_ = false;
   ++n_rebuilds_;
+}
+
+void DemModel::update_reference_centre() {
+  // In body order on one thread: the sums, and so the rebuild steps, do not depend on the
+  // thread count.
+  double sx = 0, sy = 0;
+  for (std::size_t b = 0; b < n_; ++b) sx += reference_x_[b], sy += reference_y_[b];
+  reference_centre_x_ = n_ > 0 ? sx / static_cast<double>(n_) : 0.0;
+  reference_centre_y_ = n_ > 0 ? sy / static_cast<double>(n_) : 0.0;
+  double spread = 0;
+  for (std::size_t b = 0; b < n_; ++b) {
+    const double rx = reference_x_[b] - reference_centre_x_,
+                 ry = reference_y_[b] - reference_centre_y_;
+    spread += rx * rx + ry * ry;
+  }
+  reference_spread_ = spread;
+}
+
+DemModel::CommonMotion DemModel::common_motion() const {
+  // The translation t and expansion λ ≥ 0 about the reference centre that fit the bodies'
+  // displacements u_b since the rebuild best (least squares): t = mean u, λ = Σ (u − t)·r /
+  // Σ r², r = reference − centre. Moving every centroid by t + λ r moves no pair closer: the
+  // distance of two centroids grows by the factor 1 + λ, so a separating axis of the pair at the
+  // rebuild separates it by λ|d| more. What is left, u − t − λ r, bounds how far a pair can
+  // approach. In body order on one thread (see update_reference_centre).
+  CommonMotion m;
+  if (parameters_.contact_rebuild == ContactRebuild::absolute || n_ == 0) return m;
+  const double* q = positions();
+  double tx = 0, ty = 0;
+  for (std::size_t b = 0; b < n_; ++b)
+    tx += q[b] - reference_x_[b], ty += q[n_ + b] - reference_y_[b];
+  m.tx = tx / static_cast<double>(n_);
+  m.ty = ty / static_cast<double>(n_);
+  if (reference_spread_ <= 0) return m;
+  double stretch = 0;
+  for (std::size_t b = 0; b < n_; ++b) {
+    const double rx = reference_x_[b] - reference_centre_x_,
+                 ry = reference_y_[b] - reference_centre_y_;
+    stretch += (q[b] - reference_x_[b] - m.tx) * rx + (q[n_ + b] - reference_y_[b] - m.ty) * ry;
+  }
+  m.expansion = std::max(0.0, stretch / reference_spread_);
+  return m;
 }
 
 void DemModel::keep_separation(std::uint32_t p, Vec2 axis, Vec2 relative, double gap) {
@@ -491,13 +534,18 @@ void DemModel::compute_contact_forces() {
     ScopedSectionTimer timer(times_, Section::contact_search);
     if (!rebuild_needed_) {
       // Verlet criterion: rebuild once any vertex may have moved by half the skin since the last
-      // rebuild: translation plus rotation times the bounding radius.
+      // rebuild: translation (less the common motion, contact.rebuild) plus rotation times the
+      // bounding radius.
       const double limit = 0.5 * parameters_.contact_skin;
+      const CommonMotion common = common_motion();
       bool moved = false;
       const auto n_bodies = static_cast<std::ptrdiff_t>(n_);
 #pragma omp parallel for schedule(static) reduction(|| : moved)
       for (std::ptrdiff_t b = 0; b < n_bodies; ++b) {
-        const double dx = q[b] - reference_x_[b], dy = q[n_ + b] - reference_y_[b];
+        const double dx = q[b] - reference_x_[b] - common.tx -
+                          common.expansion * (reference_x_[b] - reference_centre_x_),
+                     dy = q[n_ + b] - reference_y_[b] - common.ty -
+                          common.expansion * (reference_y_[b] - reference_centre_y_);
         const double turn = std::abs(q[2 * n_ + b] - reference_phi_[b]) * bounding_radius_[b];
         displacement_[b] = std::sqrt(dx * dx + dy * dy) + turn;
         moved = moved || displacement_[b] > limit;
@@ -786,6 +834,7 @@ void DemModel::archive(StateArchive archive) {
     n_active_contacts_ = static_cast<std::size_t>(n_active);
     // Per-step results and the separation cache are not state: the forces do not depend on them.
     separation_.assign(candidates_.size(), PairSeparation{});
+    update_reference_centre();
     collect_live_pairs();
   }
 

@@ -17,16 +17,6 @@
 
 namespace ringfrag::fem {
 
-void declare_fem_parameters(ParameterRegistry& r) {
-  declare_fem_model_parameters(r);
-  r.declare_real("fem.wave_speed", 0.0, "l0/t",
-                 "elastic wave speed v_e; 0 = measured on a strip (cached)", material_scale(true));
-  r.declare_string("fem.calibration", "none",
-                   "take the material of this method, measured (ringfrag calibrate; cached): "
-                   "sets fem.young_modulus, fem.poisson_ratio, cohesive.sigma_c and cohesive.G_c",
-                   {"none", "dem"});
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

@@ -365,6 +365,59 @@ TEST(DemPhysics, EveryOverlappingPairIsInContactWhileTheRingBreaks) {
   EXPECT_GT(steps_with_contacts, 100u);    // and its pieces touched
 }
 
+TEST(DemPhysics, RelativeRebuildKeepsEveryContactWithFewerRebuilds) {
+  // contact.rebuild = relative takes the common translation and expansion of all bodies out of
+  // each body's motion before the Verlet criterion: a ring expanding as v = rate·X moves no pair
+  // closer (docs/dem.md, "Contact search"), so the list is rebuilt only when bodies move against
+  // each other. The list still holds every pair that can touch, and pairs are visited and summed
+  // in (i, j) order whatever else it holds, so the run must be the same as with the absolute
+  // criterion bit for bit (positions, velocities, beams, contacts), with fewer rebuilds. The
+  // breaking ring at a normalised rate of 0.1 (every boundary's neighbourhood: segments, then
+  // pieces touching as they separate) for 3 R/v_e.
+  const RingMesh mesh = build_ring_mesh(ring(20, 0.2, 3));
+  const double R = 20.0, v_e = 0.925;  // approximate; only sets the rate and the run length
+  struct Outcome {
+    std::vector<double> state;
+    std::size_t broken = 0, contacts = 0, most_contacts = 0;
+    std::uint64_t rebuilds = 0;
+  };
+  auto run = [&](ContactRebuild criterion) {
+    ModelParameters m;  // the defaults: velocity Verlet, breakable beams, damping, contacts
+    m.contact_rebuild = criterion;
+    DemModel model(mesh, m);
+    model.set_radial_velocity_homogeneous(0.1 * v_e / R);
+    Outcome out;
+    while (model.time() < 3 * R / v_e) {
+      model.step();
+      out.most_contacts = std::max(out.most_contacts, model.n_active_contacts());
+    }
+    for (std::size_t b = 0; b < model.n_bodies(); ++b)
+      for (double v :
+           {model.x(b), model.y(b), model.phi(b), model.vx(b), model.vy(b), model.omega(b)})
+        out.state.push_back(v);
+    out.broken = model.n_beams_broken();
+    out.contacts = model.n_active_contacts();
+    out.rebuilds = model.n_contact_rebuilds();
+    return out;
+  };
+  const Outcome absolute = run(ContactRebuild::absolute);
+  const Outcome relative = run(ContactRebuild::relative);
+  std::cout << "rebuilds: absolute " << absolute.rebuilds << ", relative " << relative.rebuilds
+            << "; " << absolute.broken << " beams broken, up to " << absolute.most_contacts
+            << " contacts\n";
+  EXPECT_GT(absolute.broken, 50u);        // it broke
+  EXPECT_GT(absolute.most_contacts, 0u);  // and its pieces touched
+  EXPECT_EQ(relative.broken, absolute.broken);
+  EXPECT_EQ(relative.contacts, absolute.contacts);
+  EXPECT_EQ(relative.most_contacts, absolute.most_contacts);
+  ASSERT_EQ(relative.state.size(), absolute.state.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < absolute.state.size(); ++k)
+    differ += relative.state[k] != absolute.state[k] ? 1 : 0;  // bitwise, no tolerance
+  EXPECT_EQ(differ, 0u) << "of " << absolute.state.size() << " state values";
+  EXPECT_LT(3 * relative.rebuilds, absolute.rebuilds);
+}
+
 TEST(DemPhysics, MeasuredWaveSpeedMatchesTheStaticModulus) {
   // A bar's longitudinal waves travel at √(Y/ρ) in the long-wave limit; the piston front's
   // half-amplitude point does so too. 5 % covers the lattice's dispersion and the

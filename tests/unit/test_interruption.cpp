@@ -94,10 +94,13 @@ void expect_no_final_results(const std::string& dir) {
 // before any run or set-up began — is no death with 143: the launcher has blocked it, and the
 // program takes it as soon as it starts.
 TEST(Interruption, SignalAtStartUpExitsWith130) {
+  // A DEM run starts in a few tens of milliseconds (no FEM stack, no MPI: docs/architecture.md,
+  // "Plugins"): the signals land in the start-up, the meshing and the set-up, and the time loop
+  // of a ring (R = 60, ~1 s) long enough that none lands after the run's end.
   const std::string dir = ringfrag::testing::scratch_dir("interruption", "start");
-  for (const int delay_ms : {50, 200, 500}) {
-    const SignalledRun r =
-        run_and_signal({"dem", "--out", dir}, std::chrono::milliseconds(delay_ms), SIGTERM);
+  for (const int delay_ms : {20, 50, 200, 500}) {
+    const SignalledRun r = run_and_signal({"dem", "--set", "ring.R=60", "--out", dir},
+                                          std::chrono::milliseconds(delay_ms), SIGTERM);
     expect_interrupted(r, 5.0);
     expect_no_final_results(dir);
   }

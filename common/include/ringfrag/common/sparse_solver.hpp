@@ -3,8 +3,10 @@
 // symmetric positive (semi-)definite stiffness with prescribed displacements, through PETSc —
 // conjugate gradients preconditioned by PETSc's smoothed-aggregation algebraic multigrid (GAMG)
 // with the rigid-body modes as its near null space, in parallel over the ranks of a
-// communicator. Builds without PETSc (RINGFRAG_HAVE_PETSC undefined: no MPI) solve the same
-// system with Eigen's sparse Cholesky factorisation on one process.
+// communicator. The PETSc solve is a plugin (libringfrag-petsc.so, common/plugin.hpp) opened on
+// the first solve, so that commands without a static solve do not load PETSc. Builds without
+// PETSc (RINGFRAG_HAVE_PETSC undefined: no MPI) solve the same system with Eigen's sparse
+// Cholesky factorisation on one process.
 //
 // Why a wrapper of our own: the two methods assemble their stiffness from different
 // discretisations (beams with rotations, triangles with interface springs) into the same
@@ -64,5 +66,21 @@ LinearSolution solve_linear_system(const LinearSystem& system,
 
 /// True when this build solves through PETSc.
 bool linear_solver_is_parallel();
+
+/// Throws std::invalid_argument when the system's parts do not fit together (a prescribed value
+/// or force per DoF, whole blocks, entries inside the matrix).
+void check_linear_system(const LinearSystem& system);
+
+/// The shift added to every diagonal entry: a relative 1e-12 of the largest diagonal entry, which
+/// pins a free DoF that no entry couples (a cell held by nothing) without changing any other
+/// displacement measurably.
+double linear_system_regularisation(const std::vector<MatrixEntry>& entries);
+
+/// The entry of the PETSc plugin (its extern "C" ringfrag_parallel_linear_solver()).
+struct ParallelLinearSolver {
+  static constexpr int version = 1;
+  int interface_version = version;
+  LinearSolution (*solve)(const LinearSystem&, Communicator, const LinearSolverOptions&) = nullptr;
+};
 
 }  // namespace ringfrag

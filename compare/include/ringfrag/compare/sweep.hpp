@@ -146,10 +146,11 @@ SweepOutcome run_sweep(const Config& config, const std::string& dir, const Metho
 /// True when this process was started by mpirun with more than one rank and ringfrag was
 /// built with MPI.
 bool launched_under_mpi();
-/// run_sweep over MPI_COMM_WORLD (MPI initialised by the program, with MPI_THREAD_MULTIPLE):
-/// rank 0 hands out the runs one at a time to whoever asks (dynamic load balancing) and works
-/// itself; each rank appends to its own journal (its failed runs too); rank 0 writes the store.
-/// Of `options`, progress and retry_failed are used (the rest is set here). Returns the rank.
+/// run_sweep over MPI_COMM_WORLD (MPI started by the program under a launcher, with
+/// MPI_THREAD_MULTIPLE): rank 0 hands out the runs one at a time to whoever asks (dynamic load
+/// balancing) and works itself; each rank appends to its own journal (its failed runs too); rank 0
+/// writes the store. Of `options`, progress and retry_failed are used (the rest is set here).
+/// Returns the rank.
 int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegistry& methods,
                   SweepOptions options);
 

@@ -33,6 +33,12 @@ enum class TimeIntegrator {
 };
 
 /// Physical and numerical parameters of the model (no loading, no output). The defaults live
+/// When the contact candidate list is rebuilt (docs/dem.md, "Contact search"): once a body may
+/// have moved by half the skin since the last rebuild, measured absolutely or relative to the
+/// common motion of all bodies (the translation and expansion that fit it best, which bring no
+/// pair closer).
+enum class ContactRebuild { relative, absolute };
+
 /// only in the member initialisers; bind() lists every configuration key (see dem_parameters.hpp).
 struct ModelParameters {
   double density = 1.0;  ///< ρ [mass / l0²]
@@ -43,6 +49,9 @@ struct ModelParameters {
   bool bonded_overlap = false;
   ContactParameters contact;
   double contact_skin = 0.3;  ///< Verlet skin of the contact candidate list [l0]
+  /// relative by default: the same contacts as absolute (bit-identical runs) with far fewer
+  /// rebuilds of an expanding ring (docs/dem.md, "Contact search").
+  ContactRebuild contact_rebuild = ContactRebuild::relative;
   /// verlet by default: the same fragment statistics as gear6 at 5–9× less wall time
   /// (docs/dem.md, "Which is the default").
   TimeIntegrator integrator = TimeIntegrator::verlet;
@@ -65,6 +74,11 @@ struct ModelParameters {
     contact.bind(b);
     b.real("contact.skin", contact_skin, "l0", "Verlet skin of the contact candidate list",
            Range{0.0, 5.0, true, false});
+    b.choice("contact.rebuild", contact_rebuild,
+             "when the contact candidate list is rebuilt: once a body may have moved by half the "
+             "skin relative to the common translation and expansion of all bodies (relative) or "
+             "at all (absolute)",
+             {{ContactRebuild::relative, "relative"}, {ContactRebuild::absolute, "absolute"}});
     b.choice("run.integrator", integrator,
              "time integrator of the polygons: gear6 (Gear predictor-corrector) or verlet "
              "(symplectic velocity Verlet)",
@@ -166,6 +180,14 @@ class DemModel {
   void compute_forces();
   void compute_contact_forces();
   void rebuild_contact_list();
+  /// The mean and spread of the reference positions (after a rebuild or a restore).
+  void update_reference_centre();
+  /// The common translation and expansion of all bodies since the last rebuild
+  /// (contact.rebuild = relative; zero for absolute).
+  struct CommonMotion {
+    double tx = 0, ty = 0, expansion = 0;
+  };
+  CommonMotion common_motion() const;
   void check_finite() const;
   /// Throws InstabilityError naming the first body with a non-finite position.
   void check_finite_positions() const;
@@ -232,6 +254,8 @@ class DemModel {
   std::vector<double> displacement_;   // bound of each body's vertex motion since the rebuild [l0]
   std::vector<double> residual_overlap_;  // per beam: overlap at its break, not pushed back [l0²]
   std::vector<double> reference_x_, reference_y_, reference_phi_;  // state at the last rebuild
+  // Their mean (the centre of the common expansion) and Σ|reference − mean|² (contact.rebuild).
+  double reference_centre_x_ = 0, reference_centre_y_ = 0, reference_spread_ = 0;
   std::vector<double> search_radius_;
   // The beams of body b to bodies of higher index: beams_at_[beams_at_offset_[b] ..
   // beams_at_offset_[b + 1]).

@@ -61,6 +61,11 @@ struct FemParameters {
 /// Declares the keys FemParameters binds, with its member defaults.
 void declare_fem_model_parameters(ParameterRegistry& registry);
 
+/// fem.* and cohesive.*: the model's keys (declare_fem_model_parameters) and fem.wave_speed and
+/// fem.calibration (the shared material.density, load.* and run.* keys come from
+/// declare_run_parameters). The model parameters are read by fem_parameters_from_config.
+void declare_fem_parameters(ParameterRegistry& registry);
+
 /// The model parameters from a resolved configuration; throws ConfigError naming the key,
 /// also for an impossible cohesive law (e.g. G_c too small for the softening).
 FemParameters fem_parameters_from_config(const Config& config);

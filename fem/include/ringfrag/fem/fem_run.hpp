@@ -18,11 +18,6 @@
 
 namespace ringfrag::fem {
 
-/// fem.* and cohesive.*: the model's keys (declare_fem_model_parameters, fem_parameters.hpp)
-/// and fem.wave_speed (the shared material.density, load.* and run.* keys come from
-/// declare_run_parameters). The model parameters are read by fem_parameters_from_config.
-void declare_fem_parameters(ParameterRegistry& registry);
-
 /// Runs the explosion, collective over control.communicator (world: every rank of the launch;
 /// self: this process alone, as in a campaign). Returns the same summary and fragments on every
 /// rank; only rank 0's result holds the outputs for the run files. Throws ConfigError for bad
