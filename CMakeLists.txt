@@ -19,6 +19,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # libringfrag-common.so (common/plugin.hpp), in build/lib.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 set(RINGFRAG_LIBRARY_DIR ${CMAKE_BINARY_DIR}/lib)
+# Installed (cmake --install, README "Install"): bin/ringfrag, the program in libexec/ringfrag,
+# the shared libraries and plugins in lib/ringfrag (private to the program, found through its
+# RUNPATH), the Python package, examples and docs in share.
+include(GNUInstallDirs)
+set(RINGFRAG_INSTALL_LIBDIR ${CMAKE_INSTALL_LIBDIR}/ringfrag)
+set(RINGFRAG_INSTALL_LIBEXECDIR ${CMAKE_INSTALL_LIBEXECDIR}/ringfrag)
+set(RINGFRAG_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/ringfrag)
 
 find_package(CGAL REQUIRED)
 # deal.II links the MPI flavour of HDF5 (Debian's libhdf5-openmpi): with the FEM on, common/
@@ -71,6 +78,12 @@ if(RINGFRAG_FEM)
 endif()
 add_subdirectory(compare)
 add_subdirectory(app)
+
+install(DIRECTORY python/ringfrag DESTINATION ${RINGFRAG_INSTALL_DATADIR}/python
+  PATTERN __pycache__ EXCLUDE)
+install(DIRECTORY examples DESTINATION ${RINGFRAG_INSTALL_DATADIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(RINGFRAG_TESTS)
   enable_testing()

@@ -20,4 +20,14 @@ endif()
 
 add_executable(ringfrag launcher.cpp)
 target_link_libraries(ringfrag PRIVATE ringfrag_warnings)
+# Where the installed launcher finds the program, relative to its own directory.
+file(RELATIVE_PATH RINGFRAG_PROGRAM_FROM_BIN ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+  ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_LIBEXECDIR}/ringfrag-program)
+target_compile_definitions(ringfrag PRIVATE RINGFRAG_PROGRAM_FROM_BIN="${RINGFRAG_PROGRAM_FROM_BIN}")
+file(RELATIVE_PATH RINGFRAG_LIBDIR_FROM_LIBEXEC ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_LIBEXECDIR}
+  ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_LIBDIR})
+set_target_properties(ringfrag_program PROPERTIES
+  INSTALL_RPATH "$ORIGIN/${RINGFRAG_LIBDIR_FROM_LIBEXEC}" INSTALL_RPATH_USE_LINK_PATH ON)
+install(TARGETS ringfrag RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ringfrag_program RUNTIME DESTINATION ${RINGFRAG_INSTALL_LIBEXECDIR})
 add_dependencies(ringfrag ringfrag_program)

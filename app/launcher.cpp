@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `ringfrag`: blocks SIGINT and SIGTERM, then becomes `ringfrag-program` (the program itself, next
-// to this file) with exec. Loading the program's libraries (HDF5, MPI, CGAL's, cairo: some 60
-// shared objects; the FEM's ~150 more when a plugin opens them, common/plugin.hpp) takes time
-// before any of its code runs; a signal in that time would kill it with status 143. Blocked, the
-// signal waits through the exec until the program's own interruption handling
-// (common/interruption.hpp) takes it. Plain POSIX calls only, so that this step costs a
-// millisecond.
+// to this file in the build tree, in libexec/ringfrag where it is installed) with exec. Loading the
+// program's libraries (HDF5, MPI, CGAL's, cairo: some 60 shared objects; the FEM's ~150 more when a
+// plugin opens them, common/plugin.hpp) takes time before any of its code runs; a signal in that
+// time would kill it with status 143. Blocked, the signal waits through the exec until the
+// program's own interruption handling (common/interruption.hpp) takes it. Plain POSIX calls only,
+// so that this step costs a millisecond.
 #include <errno.h>
 #include <limits.h>
 #include <signal.h>
@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <initializer_list>
 
 int main(int, char** argv) {
   sigset_t set;
@@ -29,14 +30,27 @@ int main(int, char** argv) {
     return 1;
   }
   self[n] = '\0';
+  // Next to this file in the build tree; RINGFRAG_PROGRAM_FROM_BIN (e.g.
+  // ../libexec/ringfrag/ringfrag-program) where it is installed.
   char* slash = strrchr(self, '/');
-  const char program_name[] = "ringfrag-program";
-  if (!slash || static_cast<std::size_t>(slash - self) + sizeof program_name + 1 > sizeof self) {
-    std::fprintf(stderr, "ringfrag: failed: cannot place %s next to %s\n", program_name, self);
+  if (!slash) {
+    std::fprintf(stderr, "ringfrag: failed: cannot find this program's directory in %s\n", self);
     return 1;
   }
-  memcpy(slash + 1, program_name, sizeof program_name);
-  execv(self, argv);
-  std::fprintf(stderr, "ringfrag: failed: cannot start %s: %s\n", self, strerror(errno));
+  slash[1] = '\0';
+  const std::size_t dir_length = strlen(self);
+  char program[PATH_MAX];
+  for (const char* relative : {"ringfrag-program", RINGFRAG_PROGRAM_FROM_BIN}) {
+    if (dir_length + strlen(relative) + 1 > sizeof program) continue;
+    memcpy(program, self, dir_length);
+    memcpy(program + dir_length, relative, strlen(relative) + 1);
+    if (access(program, X_OK) == 0) {
+      execv(program, argv);
+      break;
+    }
+  }
+  std::fprintf(stderr,
+               "ringfrag: failed: cannot start ringfrag-program (next to %s, or %s%s): %s\n", self,
+               self, RINGFRAG_PROGRAM_FROM_BIN, strerror(errno));
   return 1;
 }

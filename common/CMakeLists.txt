@@ -81,3 +81,11 @@ find_package(Threads REQUIRED)
 target_link_libraries(ringfrag_common PRIVATE Threads::Threads)
 # Eigen: the least-squares strain fits of the material probe (and the direct solve without PETSc).
 target_link_libraries(ringfrag_common PRIVATE Eigen3::Eigen)
+
+# Installed beside the plugins (common/plugin.hpp finds them by this library's directory).
+install(TARGETS ringfrag_common LIBRARY DESTINATION ${RINGFRAG_INSTALL_LIBDIR})
+if(TARGET ringfrag_petsc)
+  set_target_properties(ringfrag_petsc PROPERTIES INSTALL_RPATH "$ORIGIN"
+    INSTALL_RPATH_USE_LINK_PATH ON)
+  install(TARGETS ringfrag_petsc LIBRARY DESTINATION ${RINGFRAG_INSTALL_LIBDIR})
+endif()

@@ -20,7 +20,10 @@ target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(ringfrag_compare PUBLIC ringfrag_common PRIVATE ringfrag_warnings
   OpenMP::OpenMP_CXX)
 # The figure scripts (compare/figures.hpp): the source tree's python/ package and the interpreter.
+file(RELATIVE_PATH RINGFRAG_PYTHON_FROM_LIBDIR ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_LIBDIR}
+  ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_DATADIR}/python)
 target_compile_definitions(ringfrag_compare PRIVATE
+  RINGFRAG_PYTHON_FROM_LIBDIR="${RINGFRAG_PYTHON_FROM_LIBDIR}"
   RINGFRAG_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
   RINGFRAG_PYTHON_EXECUTABLE="${RINGFRAG_PYTHON_EXECUTABLE}")
 if(RINGFRAG_MPI)

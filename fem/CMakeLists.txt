@@ -52,3 +52,5 @@ set_source_files_properties(src/fem_model.cpp src/cohesive_law.cpp src/time_step
 if(TARGET ringfrag_petsc)
   add_dependencies(ringfrag_fem ringfrag_petsc)
 endif()
+set_target_properties(ringfrag_fem PROPERTIES INSTALL_RPATH "$ORIGIN" INSTALL_RPATH_USE_LINK_PATH ON)
+install(TARGETS ringfrag_fem LIBRARY DESTINATION ${RINGFRAG_INSTALL_LIBDIR})

@@ -186,6 +186,17 @@ endif()
 
 # python/ringfrag: the reader against a run and a campaign made by the executable, the figures
 # of that campaign (skipped, with the reason, without python3-matplotlib). One test process.
+# the installed tree (cmake --install into a temporary prefix) runs on its own: the program, the
+# plugins, the figures' Python package; the package alone installs with pip
+if(RINGFRAG_FEM)
+  set(RINGFRAG_INSTALL_TEST_FEM 1)
+else()
+  set(RINGFRAG_INSTALL_TEST_FEM 0)
+endif()
+add_test(NAME install_tree
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${CMAKE_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR} ${RINGFRAG_INSTALL_TEST_FEM} ${RINGFRAG_PYTHON_EXECUTABLE})
+set_tests_properties(install_tree PROPERTIES TIMEOUT 900)
 add_test(NAME python_ringfrag
   COMMAND ${RINGFRAG_PYTHON_EXECUTABLE} -m unittest discover -v -s ${CMAKE_CURRENT_SOURCE_DIR}/python -t ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(python_ringfrag PROPERTIES TIMEOUT 900 LABELS python

@@ -10,10 +10,6 @@
 
 namespace ringfrag {
 
-namespace {
-
-/// The directory this library was loaded from (the plugins lie beside it, in the build tree and
-/// where it is installed alike).
 std::string library_directory() {
   Dl_info info{};
   if (dladdr(reinterpret_cast<void*>(&plugin_path), &info) == 0 || !info.dli_fname)
@@ -22,8 +18,6 @@ std::string library_directory() {
   const auto slash = file.rfind('/');
   return slash == std::string::npos ? std::string(".") : file.substr(0, slash);
 }
-
-}  // namespace
 
 std::string plugin_path(const std::string& name) {
   return library_directory() + "/libringfrag-" + name + ".so";

@@ -11,10 +11,12 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/interruption.hpp"
+#include "ringfrag/common/plugin.hpp"
 
 extern char** environ;
 
@@ -35,8 +37,14 @@ constexpr int kBadInput = 2;
 }  // namespace
 
 FigureScripts figure_scripts() {
+  // The installed package (share/ringfrag/python, found from lib/ringfrag), else the source
+  // tree's of the build.
+  std::string package_dir = RINGFRAG_PYTHON_DIR;
+  const std::string installed = library_directory() + "/" + RINGFRAG_PYTHON_FROM_LIBDIR;
+  std::error_code error;
+  if (std::filesystem::exists(installed + "/ringfrag/draw.py", error)) package_dir = installed;
   return {env_or("RINGFRAG_PYTHON3", RINGFRAG_PYTHON_EXECUTABLE),
-          env_or("RINGFRAG_PYTHON", RINGFRAG_PYTHON_DIR)};
+          env_or("RINGFRAG_PYTHON", package_dir.c_str())};
 }
 
 FiguresOutcome draw_figures(const std::string& dir, const std::vector<std::string>& figures) {

@@ -16,7 +16,11 @@
 
 namespace ringfrag {
 
-/// The file of plugin `name`: libringfrag-NAME.so in the directory of libringfrag-common.so.
+/// The directory of libringfrag-common.so: build/lib in the build tree, lib/ringfrag where it is
+/// installed (what else is installed is found from there, e.g. the figures' Python package).
+std::string library_directory();
+
+/// The file of plugin `name`: libringfrag-NAME.so in library_directory().
 std::string plugin_path(const std::string& name);
 
 /// The address of `symbol` in plugin `name`, opened on first use (thread-safe; never closed).

@@ -15,7 +15,8 @@ struct FigureScripts {
   /// $RINGFRAG_PYTHON3, else the interpreter found when the project was configured
   /// (RINGFRAG_PYTHON_EXECUTABLE: Debian's /usr/bin/python3, which has python3-matplotlib).
   std::string interpreter;
-  /// $RINGFRAG_PYTHON, else the source tree's python/ directory (a compile definition).
+  /// $RINGFRAG_PYTHON, else the installed package (share/ringfrag/python beside lib/ringfrag),
+  /// else the source tree's python/ directory of the build (a compile definition).
   std::string package_dir;
 };
 FigureScripts figure_scripts();
