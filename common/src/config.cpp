@@ -151,9 +151,12 @@ std::string closest_key(const ParameterRegistry& registry, const std::string& ke
 
 std::string Range::describe() const {
   if (!min && !max) return "";
-  std::string s = min ? (min_open ? "(" : "[") + format_real(*min) : std::string("(-inf");
+  const auto bound = [this](double v) {
+    return integer ? std::to_string(static_cast<long long>(v)) : format_real(v);
+  };
+  std::string s = min ? (min_open ? "(" : "[") + bound(*min) : std::string("(-inf");
   s += ", ";
-  s += max ? format_real(*max) + (max_open ? ")" : "]") : std::string("inf)");
+  s += max ? bound(*max) + (max_open ? ")" : "]") : std::string("inf)");
   return s;
 }
 
@@ -178,6 +181,7 @@ void ParameterRegistry::declare_real(const std::string& name, double default_val
 void ParameterRegistry::declare_integer(const std::string& name, std::int64_t default_value,
                                         const std::string& unit, const std::string& doc,
                                         Range range) {
+  range.integer = true;
   add({name, ParameterType::integer, default_value, unit, doc, range, {}});
 }
 void ParameterRegistry::declare_boolean(const std::string& name, bool default_value,

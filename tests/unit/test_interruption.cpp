@@ -169,9 +169,11 @@ TEST(Interruption, PlotStopsItsFigureScriptWithIt) {
   kill(plot, SIGTERM);
   int raw = 0;
   waitpid(plot, &raw, 0);
-  // The script ends with it (it is reaped by init once its parent is gone).
+  // The script ends with it (it is reaped by init once its parent is gone). It takes the signal
+  // between two bytecodes, so an import of matplotlib's C extensions holds it up: up to 10 s on a
+  // machine loaded by the rest of the suite (a bound on waiting, not a performance figure).
   bool script_gone = false;
-  for (int k = 0; k < 200 && !script_gone; ++k) {
+  for (int k = 0; k < 1000 && !script_gone; ++k) {
     std::ifstream stat("/proc/" + std::to_string(script) + "/stat");
     std::string pid, name, state;
     stat >> pid >> name >> state;

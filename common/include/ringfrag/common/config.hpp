@@ -27,7 +27,8 @@ struct Range {
   std::optional<double> max;
   bool min_open = false;
   bool max_open = false;
-  std::string describe() const;  ///< e.g. "(0, 1]"
+  bool integer = false;          ///< the bounds of an integer parameter (set by declare_integer)
+  std::string describe() const;  ///< e.g. "(0, 1]", "[0, 1024]" for an integer
   bool contains(double v) const;
 };
 
