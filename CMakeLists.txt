@@ -85,6 +85,25 @@ install(DIRECTORY examples DESTINATION ${RINGFRAG_INSTALL_DATADIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
+# A Debian package of the installed tree (`cpack -G DEB` in the build directory, README
+# "Install"): its library dependencies from dpkg-shlibdeps, plus what it runs (the figures'
+# Python packages, Open MPI's orted for the singleton start of MPI).
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME ringfrag)
+set(CPACK_PACKAGE_VENDOR "ringfrag")
+set(CPACK_PACKAGE_CONTACT "ringfrag developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+  "explosive fragmentation of brittle rings: polygon-beam DEM and cohesive FEM on one mesh")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-numpy, python3-h5py, python3-matplotlib")
+if(RINGFRAG_MPI OR RINGFRAG_FEM)
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", openmpi-bin")
+endif()
+include(CPack)
+
 if(RINGFRAG_TESTS)
   enable_testing()
   add_subdirectory(tests)
