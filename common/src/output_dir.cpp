@@ -19,6 +19,7 @@
 #include <set>
 #include <system_error>
 
+#include "ringfrag/common/checksum.hpp"
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/interruption.hpp"
 
@@ -262,10 +263,24 @@ std::filesystem::path cache_file(const std::string& name) {
   return {};
 }
 
+/// The cache file's entry that holds the checksum of every other entry.
+constexpr const char* kChecksums = "checksums";
+
+/// What an entry's checksum is: of its key and its document as written.
+std::string entry_checksum(const std::string& key, const nlohmann::json& document) {
+  return text_checksum(key + '\n' + document.dump());
+}
+
+void check_cache_key(const std::string& key) {
+  if (key == kChecksums)
+    throw std::logic_error(std::string("\"") + kChecksums + "\" is the cache's own entry");
+}
+
 }  // namespace
 
 void store_cached_document(const std::string& file, const std::string& key,
                            const nlohmann::json& document) {
+  check_cache_key(key);
   const auto path = cache_file(file);
   if (path.empty()) return;
   try {
@@ -292,6 +307,8 @@ void store_cached_document(const std::string& file, const std::string& key,
     }
     if (!cache.is_object()) cache = nlohmann::json::object();
     cache[key] = document;
+    if (!cache[kChecksums].is_object()) cache[kChecksums] = nlohmann::json::object();
+    cache[kChecksums][key] = entry_checksum(key, document);
     write_json_file(path.string(), cache);
   } catch (const std::exception& e) {
     // A read-only or full cache is no reason to fail a run: the value is measured again next
@@ -309,6 +326,7 @@ void store_cached_document(const std::string& file, const std::string& key,
 
 nlohmann::json cached_document(const std::string& file, const std::string& key,
                                const std::function<nlohmann::json()>& measure, bool* from_cache) {
+  check_cache_key(key);
   const auto path = cache_file(file);
   if (!path.empty()) {
     std::ifstream in(path);
@@ -319,8 +337,20 @@ nlohmann::json cached_document(const std::string& file, const std::string& key,
       cache = nullptr;  // unreadable cache: measure again and rewrite it
     }
     if (cache.is_object() && cache.contains(key)) {
-      if (from_cache) *from_cache = true;
-      return cache[key];
+      // An entry is used only as it was stored: one that was edited or damaged since (or written
+      // before entries had checksums) is measured again, said on one line, and replaced.
+      const nlohmann::json* checksums = cache.contains(kChecksums) && cache[kChecksums].is_object()
+                                            ? &cache[kChecksums]
+                                            : nullptr;
+      if (checksums && checksums->contains(key) && (*checksums)[key].is_string() &&
+          (*checksums)[key].get<std::string>() == entry_checksum(key, cache[key])) {
+        if (from_cache) *from_cache = true;
+        return cache[key];
+      }
+      std::fprintf(stderr,
+                   "ringfrag: the cached entry of %s does not match its checksum (edited, damaged "
+                   "or of an older ringfrag): measuring again\n",
+                   path.string().c_str());
     }
   }
   const nlohmann::json v = measure();

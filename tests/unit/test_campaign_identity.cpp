@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ringfrag/common/hdf5_file.hpp"
+#include "ringfrag/common/output_dir.hpp"
 #include "support/ringfrag_cli.hpp"
 
 namespace {
@@ -110,6 +111,24 @@ TEST(CampaignIdentity, HeaderlessJournalsAreTheCampaignOfSweepToml) {
   std::filesystem::remove_all(dir);
 }
 
+namespace {
+
+/// Every wave speed of the cache in `cache` through `change`, stored as ringfrag stores them
+/// (with their checksums): what another ringfrag, or a measurement on another machine, leaves.
+template <class Change>
+void store_changed_wave_speeds(const std::string& cache, Change change) {
+  nlohmann::json speeds;
+  std::ifstream(cache + "/wave_speed.json") >> speeds;
+  ASSERT_FALSE(speeds.empty());
+  setenv("RINGFRAG_CACHE_DIR", cache.c_str(), 1);
+  for (const auto& [key, value] : speeds.items())
+    if (key != "checksums")
+      ringfrag::store_cached_document("wave_speed.json", key, change(value.template get<double>()));
+  unsetenv("RINGFRAG_CACHE_DIR");
+}
+
+}  // namespace
+
 // Before: resuming with another cached wave speed mixed two wave speeds in one campaign.
 TEST(CampaignIdentity, AnotherCachedWaveSpeedIsAnotherCampaign) {
   const std::string dir = fresh_dir("wave_speed"), cache = fresh_dir("wave_speed_cache");
@@ -120,13 +139,8 @@ TEST(CampaignIdentity, AnotherCachedWaveSpeedIsAnotherCampaign) {
     return ringfrag::testing::run_captured(env + RINGFRAG_BINARY + " " + args + " --out " + dir);
   };
   ASSERT_EQ(with_cache("sweep" + kSmall).status, 0);
-  const std::string cache_file = cache + "/wave_speed.json";
-  ASSERT_TRUE(std::filesystem::exists(cache_file));
-  nlohmann::json speeds;
-  std::ifstream(cache_file) >> speeds;
-  ASSERT_FALSE(speeds.empty());
-  for (auto& [key, value] : speeds.items()) value = value.get<double>() * 1.01;
-  std::ofstream(cache_file, std::ios::trunc) << speeds.dump();
+  ASSERT_TRUE(std::filesystem::exists(cache + "/wave_speed.json"));
+  store_changed_wave_speeds(cache, [](double v) { return v * 1.01; });
 
   const auto resumed = with_cache("sweep" + kSmall);
   EXPECT_EQ(resumed.status, 2) << resumed.output;
@@ -148,12 +162,9 @@ TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
   const auto run_dem = [&] { return ringfrag::testing::run_captured(command); };
   ASSERT_EQ(run_dem().status, 0);
   const std::string cache_file = cache + "/wave_speed.json";
-  nlohmann::json speeds;
-  std::ifstream(cache_file) >> speeds;
-  ASSERT_FALSE(speeds.empty());
-  nlohmann::json good = speeds;
-  for (auto& [key, value] : speeds.items()) value = -1.0;
-  std::ofstream(cache_file, std::ios::trunc) << speeds.dump();
+  nlohmann::json good;
+  std::ifstream(cache_file) >> good;
+  store_changed_wave_speeds(cache, [](double) { return -1.0; });
   const auto again = run_dem();
   EXPECT_EQ(again.status, 0) << again.output;
   EXPECT_TRUE(contains(again.output, "is not a positive number (-1.0): measuring again"))
@@ -161,6 +172,34 @@ TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
   nlohmann::json replaced;
   std::ifstream(cache_file) >> replaced;
   EXPECT_EQ(replaced, good);  // the measurement is deterministic
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(cache);
+}
+
+// Before: a wave speed edited in the cache (0.5 for 0.925) was used as it stood: status 0 and
+// every rate of the run 0.54 of what was asked. Now an entry that does not match the checksum it
+// was stored with is measured again, said on one line, and replaced.
+TEST(CampaignIdentity, AnEditedCachedWaveSpeedIsMeasuredAgain) {
+  const std::string dir = fresh_dir("edited_wave_speed"), cache = fresh_dir("edited_cache");
+  std::filesystem::create_directories(cache);
+  const std::string command = "RINGFRAG_CACHE_DIR=" + cache + " " + RINGFRAG_BINARY +
+                              " dem --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=1"
+                              " --out " +
+                              dir;
+  ASSERT_EQ(ringfrag::testing::run_captured(command).status, 0);
+  const std::string cache_file = cache + "/wave_speed.json";
+  nlohmann::json good, edited;
+  std::ifstream(cache_file) >> good;
+  edited = good;
+  for (auto& [key, value] : edited.items())
+    if (key != "checksums") value = 0.5;  // the checksums left as they were
+  std::ofstream(cache_file, std::ios::trunc) << edited.dump();
+  const auto again = ringfrag::testing::run_captured(command);
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_TRUE(contains(again.output, "does not match its checksum")) << again.output;
+  nlohmann::json replaced;
+  std::ifstream(cache_file) >> replaced;
+  EXPECT_EQ(replaced, good);
   std::filesystem::remove_all(dir);
   std::filesystem::remove_all(cache);
 }

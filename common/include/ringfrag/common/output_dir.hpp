@@ -90,9 +90,11 @@ class OutputStage {
 
 /// A measured number (such as a wave speed) kept in a small JSON cache under `key`:
 /// $RINGFRAG_CACHE_DIR/wave_speed.json, else $XDG_CACHE_HOME/ringfrag/, else ~/.cache/ringfrag/.
-/// Returns the cached value, or calls `measure` and stores its result. An unreadable cache is
-/// measured again and rewritten; an entry that is not a positive finite number is measured
-/// again with one line on stderr, and replaced; a cache that cannot be written is skipped with
+/// Returns the cached value, or calls `measure` and stores its result. Every entry is stored with
+/// a checksum of its key and value (the file's "checksums" entry): an entry that does not match
+/// it — edited by hand, damaged, or written before entries had checksums — is measured again
+/// with one line on stderr, and replaced; so is an unreadable cache, and an entry that is not a
+/// positive finite number; a cache that cannot be written is skipped with
 /// one warning line per process and file (store_cached_document; the value is then measured
 /// next time). *from_cache tells which happened.
 double cached_value(const std::string& key, const std::function<double()>& measure,
