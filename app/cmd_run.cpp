@@ -13,6 +13,7 @@
 
 #include "app.hpp"
 #include "ringfrag/common/checkpoint.hpp"
+#include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_files.hpp"
 
 namespace ringfrag::app {
@@ -100,6 +101,8 @@ void run_method_command(const Method& method, const RunOptions& options, bool re
   // command into the same --out is refused at once (the other ranks write nothing).
   DirectoryLock lock;
   on_rank0_agreed([&] { lock = begin_run_files(options.output_dir); });
+  // A ring that cannot be meshed is refused before a calibration (minutes) is spent on it.
+  check_mesh_geometry(MeshParameters::from_config(loaded));
   const Config config = calibrated_config(method, loaded, Communicator::world, options.overrides);
   RunControl control;
   control.checkpoints = run_checkpoints(method, config, options.output_dir, restart);

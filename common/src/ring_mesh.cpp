@@ -137,31 +137,6 @@ void remove_zero_edges(TaggedPolygon& poly, double tolerance) {
 /// cannot fit is refused.
 constexpr double kMeshBytesPerLatticePoint = 500.0;
 
-void check_geometry(const MeshParameters& p) {
-  if (!(p.outer_radius >= 2.0))
-    throw ConfigError("ring.R",
-                      fmt::format("R = {} l0 is too small (at least 2 l0)", p.outer_radius));
-  // The lattice covers the square around the ring (build_tessellation), whatever its thickness.
-  const double side = 2.0 * (std::ceil(p.outer_radius) + 8.0);
-  check_fits_in_memory(
-      side * side * kMeshBytesPerLatticePoint,
-      fmt::format("a mesh of R = {} l0 ({:.2g} lattice points)", p.outer_radius, side * side),
-      "ring.R");
-  const double dr = p.outer_radius * p.thickness;
-  if (dr < 1.0)
-    throw ConfigError(
-        "ring.thickness",
-        fmt::format("the ring is {:.3g} l0 thick (R*thickness); it must be at least one "
-                    "cell (1 l0) thick",
-                    dr));
-  if (p.thickness < 1.0 && p.inner_radius() < 2.0)
-    throw ConfigError(
-        "ring.thickness",
-        fmt::format("the hole (radius {:.3g} l0) would be smaller than a few cells; use "
-                    "thickness = 1 for a full disc or leave a hole of at least 2 l0",
-                    p.inner_radius()));
-}
-
 struct Tessellation {
   Delaunay dt;
   std::vector<Vec2> points;
@@ -487,8 +462,33 @@ void assemble_cells(const Tessellation& t, const MeshParameters& p, double toler
 
 }  // namespace
 
+void check_mesh_geometry(const MeshParameters& p) {
+  if (!(p.outer_radius >= 2.0))
+    throw ConfigError("ring.R",
+                      fmt::format("R = {} l0 is too small (at least 2 l0)", p.outer_radius));
+  // The lattice covers the square around the ring (build_tessellation), whatever its thickness.
+  const double side = 2.0 * (std::ceil(p.outer_radius) + 8.0);
+  check_fits_in_memory(
+      side * side * kMeshBytesPerLatticePoint,
+      fmt::format("a mesh of R = {} l0 ({:.2g} lattice points)", p.outer_radius, side * side),
+      "ring.R");
+  const double dr = p.outer_radius * p.thickness;
+  if (dr < 1.0)
+    throw ConfigError(
+        "ring.thickness",
+        fmt::format("the ring is {:.3g} l0 thick (R*thickness); it must be at least one "
+                    "cell (1 l0) thick",
+                    dr));
+  if (p.thickness < 1.0 && p.inner_radius() < 2.0)
+    throw ConfigError(
+        "ring.thickness",
+        fmt::format("the hole (radius {:.3g} l0) would be smaller than a few cells; use "
+                    "thickness = 1 for a full disc or leave a hole of at least 2 l0",
+                    p.inner_radius()));
+}
+
 RingMesh build_ring_mesh(const MeshParameters& p) {
-  check_geometry(p);
+  check_mesh_geometry(p);
   Tessellation t;
   build_tessellation(p, t, static_cast<int>(std::ceil(p.outer_radius)));
 
@@ -550,7 +550,7 @@ RingMesh build_strip_mesh(const MeshParameters& lattice, double length, double w
 }
 
 double chord_annulus_area(const MeshParameters& p) {
-  check_geometry(p);
+  check_mesh_geometry(p);
   Tessellation t;
   build_tessellation(p, t, static_cast<int>(std::ceil(p.outer_radius)));
   const double r_out = p.outer_radius, r_in = p.thickness >= 1.0 ? 0.0 : p.inner_radius();

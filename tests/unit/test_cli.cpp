@@ -125,6 +125,22 @@ TEST(Cli, DemBadInputNamesTheKey) {
 #endif
 }
 
+#ifdef RINGFRAG_HAVE_FEM
+// A ring that cannot be meshed is refused before a calibration is spent on it: the calibration
+// (minutes, then cached) used to run first and the run to be refused after it.
+TEST(Cli, ARingThatCannotBeMeshedIsRefusedBeforeTheCalibration) {
+  const std::string cache = temp_dir("refused_before_calibration_cache");
+  std::filesystem::remove_all(cache);
+  const Result r = ringfrag::testing::run_captured(
+      "RINGFRAG_CACHE_DIR=" + cache + " " + std::string(RINGFRAG_BINARY) +
+      " fem --set ring.R=8 --set fem.calibration=dem --out " + temp_dir("refused_before"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("ring.thickness"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(cache + "/calibration.json")) << "it calibrated first";
+  std::filesystem::remove_all(cache);
+}
+#endif
+
 // A ring that cannot fit in memory is refused before it starts, naming ring.R (it used to end in
 // a bare std::bad_alloc).
 TEST(Cli, MeshBeyondTheMemoryLimitIsRefusedNamingTheKey) {

@@ -62,6 +62,11 @@ struct MeshParameters {
   static MeshParameters from_config(const Config& config);
 };
 
+/// Throws ConfigError naming ring.R or ring.thickness for a ring that cannot be meshed (too small,
+/// thinner than a cell, a hole of less than a few cells, a lattice that cannot fit in memory):
+/// what build_ring_mesh refuses first, for a command to check before its expensive steps.
+void check_mesh_geometry(const MeshParameters& p);
+
 /// A link: two cells that share an edge of positive length.
 struct Link {
   int cell_a = -1;
