@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // store.h5: every finished and failed run of a campaign in one HDF5 file, and the final states
 // kept by sweep.keep_states (layouts in docs/campaigns.md).
+#include <fmt/format.h>
+
 #include <cstdint>
 #include <filesystem>
+#include <stdexcept>
 
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
@@ -159,7 +162,17 @@ void write_store(const std::string& path, const SweepPlan& plan, const CampaignR
   }
 }
 
-CampaignRuns read_store(const std::string& path) {
+namespace {
+
+/// A store that HDF5 cannot read (damaged, cut short, another file) is the campaign's input: a
+/// ConfigError naming it, with the reason and what to do, rather than HDF5's own words.
+[[noreturn]] void unreadable_store(const std::string& path, const std::exception& e) {
+  throw ConfigError(path, fmt::format("cannot be read as a campaign store ({}); remove it: the "
+                                      "sweep writes it again from the journals",
+                                      e.what()));
+}
+
+CampaignRuns read_store_file(const std::string& path) {
   Hdf5File h5(path, Hdf5File::Mode::read);
   CampaignRuns runs;
   // Versions 1 and 2 have neither failed runs nor retried ones.
@@ -176,6 +189,14 @@ CampaignRuns read_store(const std::string& path) {
   const auto type = h5.read_integers("/fragments/type");
   const auto powder = h5.read_integers("/fragments/powder");
   const std::string summaries_text = h5.read_text("/runs/summaries");
+  // The arrays fit together (a store written before stores had checksums is not checked by one).
+  const std::size_t n = points.size();
+  bool fits = mean_cell_mass.size() == n && wall.size() == n && time_step_factor.size() == n &&
+              offset.size() == n + 1 && type.size() == mass.size() &&
+              powder.size() == mass.size() && offset.front() == 0;
+  for (std::size_t k = 0; fits && k < n; ++k)
+    fits = offset[k] <= offset[k + 1] && static_cast<std::size_t>(offset[k + 1]) <= mass.size();
+  if (!fits) throw std::runtime_error("its arrays do not fit together");
   if (h5.exists("/checksum")) {
     const std::vector<std::int32_t> type32(type.begin(), type.end());
     const std::vector<std::uint8_t> powder8(powder.begin(), powder.end());
@@ -204,9 +225,25 @@ CampaignRuns read_store(const std::string& path) {
   return runs;
 }
 
+}  // namespace
+
+CampaignRuns read_store(const std::string& path) {
+  try {
+    return read_store_file(path);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    unreadable_store(path, e);
+  }
+}
+
 std::string store_campaign_id(const std::string& path) {
-  Hdf5File h5(path, Hdf5File::Mode::read);
-  return h5.exists("/campaign_id") ? h5.read_text("/campaign_id") : std::string();
+  try {
+    Hdf5File h5(path, Hdf5File::Mode::read);
+    return h5.exists("/campaign_id") ? h5.read_text("/campaign_id") : std::string();
+  } catch (const std::exception& e) {
+    unreadable_store(path, e);
+  }
 }
 
 // --- Kept final states (sweep.keep_states) ---------------------------------------------------

@@ -431,6 +431,30 @@ TEST(CampaignIdentity, AStoreOfAnotherCampaignIsNotRead) {
   std::filesystem::remove_all(other);
 }
 
+// Before: a store.h5 with 50 bytes flipped ended `analyze` with status 1 and HDF5's own words
+// ("no dataset /runs/run_id", once "cannot create std::vector larger than max_size()"). Now it is
+// the campaign's input: status 2 naming the file, the reason, and what to do — which works.
+TEST(CampaignIdentity, AGarbledStoreIsRefusedNamingItAndWhatToDo) {
+  const std::string dir = fresh_dir("garbled_store");
+  ASSERT_EQ(run("sweep" + kSmall + " --out " + dir).status, 0);
+  const std::string store = dir + "/store.h5";
+  std::string bytes = read_text(store);
+  ASSERT_GT(bytes.size(), 1000u);
+  for (std::size_t k = 0; k < 50; ++k) bytes[(k * 7919 + 512) % bytes.size()] ^= 0x5a;
+  std::ofstream(store, std::ios::binary | std::ios::trunc) << bytes;
+  const auto analyzed = run("analyze " + dir);
+  EXPECT_EQ(analyzed.status, 2) << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "ringfrag: error: " + store + ": ")) << analyzed.output;
+  EXPECT_TRUE(contains(analyzed.output, "remove it: the sweep writes it again from the journals"))
+      << analyzed.output;
+  std::filesystem::remove(store);
+  const auto resumed = run("sweep" + kSmall + " --out " + dir);
+  EXPECT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_TRUE(contains(resumed.output, "3 of 3 runs done")) << resumed.output;
+  EXPECT_TRUE(std::filesystem::exists(store));
+  std::filesystem::remove_all(dir);
+}
+
 // Before: sweep.toml edited to two rates instead of four: `analyze` said "12 of 8 runs done" and
 // a point showed another point's fragments.
 TEST(CampaignIdentity, AnEditedSweepTomlIsRefusedByTheAnalysisAndTheSweep) {
