@@ -421,26 +421,24 @@ void DemModel::update_reference_centre() {
 DemModel::CommonMotion DemModel::common_motion() const {
   // The translation t and expansion λ ≥ 0 about the reference centre that fit the bodies'
   // displacements u_b since the rebuild best (least squares): t = mean u, λ = Σ (u − t)·r /
-  // Σ r², r = reference − centre. Moving every centroid by t + λ r moves no pair closer: the
-  // distance of two centroids grows by the factor 1 + λ, so a separating axis of the pair at the
-  // rebuild separates it by λ|d| more. What is left, u − t − λ r, bounds how far a pair can
-  // approach. In body order on one thread (see update_reference_centre).
+  // Σ r², r = reference − centre, where Σ (u − t)·r = Σ u·r since Σ r = 0 (to rounding, which
+  // only moves λ, and any λ ≥ 0 is safe). Moving every centroid by t + λ r moves no pair closer:
+  // the distance of two centroids grows by the factor 1 + λ, so a separating axis of the pair at
+  // the rebuild separates it by λ|d| more. What is left, u − t − λ r, bounds how far a pair can
+  // approach. One pass in body order on one thread (see update_reference_centre).
   CommonMotion m;
   if (parameters_.contact_rebuild == ContactRebuild::absolute || n_ == 0) return m;
   const double* q = positions();
-  double tx = 0, ty = 0;
-  for (std::size_t b = 0; b < n_; ++b)
-    tx += q[b] - reference_x_[b], ty += q[n_ + b] - reference_y_[b];
+  double tx = 0, ty = 0, stretch = 0;
+  for (std::size_t b = 0; b < n_; ++b) {
+    const double ux = q[b] - reference_x_[b], uy = q[n_ + b] - reference_y_[b];
+    tx += ux, ty += uy;
+    stretch +=
+        ux * (reference_x_[b] - reference_centre_x_) + uy * (reference_y_[b] - reference_centre_y_);
+  }
   m.tx = tx / static_cast<double>(n_);
   m.ty = ty / static_cast<double>(n_);
-  if (reference_spread_ <= 0) return m;
-  double stretch = 0;
-  for (std::size_t b = 0; b < n_; ++b) {
-    const double rx = reference_x_[b] - reference_centre_x_,
-                 ry = reference_y_[b] - reference_centre_y_;
-    stretch += (q[b] - reference_x_[b] - m.tx) * rx + (q[n_ + b] - reference_y_[b] - m.ty) * ry;
-  }
-  m.expansion = std::max(0.0, stretch / reference_spread_);
+  if (reference_spread_ > 0) m.expansion = std::max(0.0, stretch / reference_spread_);
   return m;
 }
 

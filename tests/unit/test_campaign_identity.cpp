@@ -127,6 +127,13 @@ void store_changed_wave_speeds(const std::string& cache, Change change) {
   unsetenv("RINGFRAG_CACHE_DIR");
 }
 
+/// A small DEM run into `dir` with its wave speed cached in `cache` (the shell sets the cache of
+/// the one command).
+std::string dem_with_cache(const std::string& cache, const std::string& dir) {
+  return "RINGFRAG_CACHE_DIR=" + cache + " " + RINGFRAG_BINARY +
+         " dem --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=1 --out " + dir;
+}
+
 }  // namespace
 
 // Before: resuming with another cached wave speed mixed two wave speeds in one campaign.
@@ -155,10 +162,7 @@ TEST(CampaignIdentity, AnotherCachedWaveSpeedIsAnotherCampaign) {
 TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
   const std::string dir = fresh_dir("bad_wave_speed"), cache = fresh_dir("bad_wave_speed_cache");
   std::filesystem::create_directories(cache);
-  const std::string command = "RINGFRAG_CACHE_DIR=" + cache + " " + RINGFRAG_BINARY +
-                              " dem --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=1"
-                              " --out " +
-                              dir;
+  const std::string command = dem_with_cache(cache, dir);
   const auto run_dem = [&] { return ringfrag::testing::run_captured(command); };
   ASSERT_EQ(run_dem().status, 0);
   const std::string cache_file = cache + "/wave_speed.json";
@@ -182,10 +186,7 @@ TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
 TEST(CampaignIdentity, AnEditedCachedWaveSpeedIsMeasuredAgain) {
   const std::string dir = fresh_dir("edited_wave_speed"), cache = fresh_dir("edited_cache");
   std::filesystem::create_directories(cache);
-  const std::string command = "RINGFRAG_CACHE_DIR=" + cache + " " + RINGFRAG_BINARY +
-                              " dem --set ring.R=8 --set ring.thickness=0.3 --set run.t_max=1"
-                              " --out " +
-                              dir;
+  const std::string command = dem_with_cache(cache, dir);
   ASSERT_EQ(ringfrag::testing::run_captured(command).status, 0);
   const std::string cache_file = cache + "/wave_speed.json";
   nlohmann::json good, edited;
