@@ -415,6 +415,8 @@ TEST(DemPhysics, RelativeRebuildKeepsEveryContactWithFewerRebuilds) {
   for (std::size_t k = 0; k < absolute.state.size(); ++k)
     differ += relative.state[k] != absolute.state[k] ? 1 : 0;  // bitwise, no tolerance
   EXPECT_EQ(differ, 0u) << "of " << absolute.state.size() << " state values";
+  // Measured 4 against 40: the ring's outward motion (ε̇R·t, past half the 0.3 l0 skin every
+  // 0.075 R/v_e at this rate: 40 in 3 R/v_e) no longer counts; a third is the margin.
   EXPECT_LT(3 * relative.rebuilds, absolute.rebuilds);
 }
 
