@@ -1,10 +1,16 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # ringfrag-program: the command line itself. ringfrag: what users run, a launcher that blocks
 # SIGINT / SIGTERM and execs ringfrag-program next to it (launcher.cpp says why).
+# The parameter registry of the whole program (program_parameters.hpp), a library of its own so
+# that the tests build the same registry as the program.
+add_library(ringfrag_app_parameters STATIC program_parameters.cpp)
+target_include_directories(ringfrag_app_parameters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ringfrag_app_parameters PUBLIC ringfrag_compare PRIVATE ringfrag_warnings)
+
 add_executable(ringfrag_program main.cpp registry.cpp methods.cpp cmd_mesh.cpp cmd_config.cpp
   cmd_run.cpp cmd_sweep.cpp cmd_calibrate.cpp cmd_compare.cpp)
 set_target_properties(ringfrag_program PROPERTIES OUTPUT_NAME ringfrag-program)
-target_link_libraries(ringfrag_program PRIVATE ringfrag_compare ringfrag_dem ringfrag_common ringfrag_warnings CLI11::CLI11)
+target_link_libraries(ringfrag_program PRIVATE ringfrag_app_parameters ringfrag_compare ringfrag_dem ringfrag_common ringfrag_warnings CLI11::CLI11)
 if(RINGFRAG_MPI OR RINGFRAG_FEM)
   target_link_libraries(ringfrag_program PRIVATE MPI::MPI_CXX)
   target_compile_definitions(ringfrag_program PRIVATE RINGFRAG_HAVE_MPI)

@@ -14,8 +14,11 @@
 
 #include "app.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/parameters.hpp"
+#include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/compare/attribution.hpp"
 #include "ringfrag/compare/comparison.hpp"
+#include "ringfrag/compare/comparison_output.hpp"
 #include "ringfrag/compare/figures.hpp"
 #include "ringfrag/compare/sweep.hpp"
 
@@ -36,8 +39,8 @@ void run_point_comparison(const Config& config, const std::vector<compare::Arm>&
   std::vector<compare::ArmRun> runs;
   for (const compare::Arm& arm : arms) {
     std::cout << fmt::format("ringfrag compare: {} ({}) at dR/R = {}, rate {} ...\n", arm.name,
-                             arm.method, config.real("ring.thickness"),
-                             config.real("load.strain_rate"))
+                             arm.method, MeshParameters::from_config(config).thickness,
+                             RunParameters::from_config(config).strain_rate)
               << std::flush;
     const Config run_config =
         compare::arm_run_config(config, arm, methods(), Communicator::self, print_calibration_line);

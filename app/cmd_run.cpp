@@ -13,6 +13,7 @@
 
 #include "app.hpp"
 #include "ringfrag/common/checkpoint.hpp"
+#include "ringfrag/common/parameters.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_files.hpp"
 
@@ -59,7 +60,7 @@ RunCheckpoints run_checkpoints(const Method& method, const Config& config, const
   RunCheckpoints c;
   c.path = dir + "/" + kCheckpointFile;
   c.identity = checkpoint_identity(method.name, config, world_size());
-  c.interval_s = config.real("run.checkpoint_interval");
+  c.interval_s = RunParameters::from_config(config).checkpoint_interval;
   c.stop_at_step = checkpoint_test_step();
   if (!restart) {
     if (world_rank() == 0 && std::filesystem::exists(c.path))
@@ -108,12 +109,13 @@ void run_method_command(const Method& method, const RunOptions& options, bool re
   control.checkpoints = run_checkpoints(method, config, options.output_dir, restart);
   control.progress = isatty(fileno(stderr)) != 0;
   // Not a terminal (a batch job's log): plain lines now and then instead of a redrawn one.
-  control.log_interval_s = config.real("run.log_interval");
+  control.log_interval_s = RunParameters::from_config(config).log_interval;
   // Ctrl-C / SIGTERM (common/interruption.hpp, polled through control.stop_requested): finish
   // the current step, write a checkpoint, leave no results, exit with status 130.
   const RunResult result = method.run(config, control);
   if (!root) return;
-  const double output_seconds = write_run_files(options.output_dir, config, result);
+  const double output_seconds =
+      write_run_files(options.output_dir, config, result, methods().output_files());
   // The results supersede the checkpoint: a finished run has nothing to continue.
   std::error_code ignored;
   std::filesystem::remove(control.checkpoints.path, ignored);

@@ -10,6 +10,8 @@
 #include <iostream>
 
 #include "app.hpp"
+#include "ringfrag/common/parameter_binding.hpp"
+#include "ringfrag/common/parameters.hpp"
 #include "ringfrag/compare/analysis.hpp"
 #include "ringfrag/compare/figures.hpp"
 #include "ringfrag/compare/sweep.hpp"
@@ -77,11 +79,12 @@ void add_sweep_commands(CLI::App& app) {
     // A calibrated method's material is fixed before the campaign (each process calibrates
     // alone, so that the values do not depend on the rank count) and recorded in sweep.toml.
     Config config = options->load();
-    config = calibrated_config(methods().find(config.string("sweep.method")), config,
-                               Communicator::self, options->overrides);
+    config =
+        calibrated_config(methods().find(read_parameters<compare::SweepParameters>(config).method),
+                          config, Communicator::self, options->overrides);
     compare::SweepOptions sweep_options;
     sweep_options.progress = isatty(fileno(stderr)) != 0;
-    sweep_options.log_interval_s = config.real("run.log_interval");
+    sweep_options.log_interval_s = RunParameters::from_config(config).log_interval;
     sweep_options.retry_failed = *retry_failed;
     if (compare::launched_under_mpi()) {
       if (compare::run_sweep_mpi(config, options->output_dir, methods(), sweep_options) != 0)

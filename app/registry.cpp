@@ -5,12 +5,12 @@
 #include <mpi.h>
 #endif
 
-#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/app/program_parameters.hpp"
 
 namespace ringfrag::app {
 
 const ParameterRegistry& registry() {
-  static const ParameterRegistry all = compare::campaign_parameter_registry(methods());
+  static const ParameterRegistry all = program_parameters(methods());
   return all;
 }
 

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 add_library(ringfrag_compare
+  src/sweep_plan.cpp
   src/sweep.cpp
   src/journal.cpp
   src/store.cpp
@@ -7,12 +8,17 @@ add_library(ringfrag_compare
   src/refinement.cpp
   src/analysis.cpp
   src/analysis_output.cpp
+  src/run_statistics.cpp
   src/figures.cpp
   src/calibration.cpp
   src/comparison.cpp
   src/comparison_output.cpp
   src/attribution.cpp
   src/arm_table.cpp
+  src/arms.cpp
+  src/comparison_parameters.cpp
+  src/verdicts.cpp
+  src/pictures.cpp
 )
 target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The campaign layer knows methods only through common/method.hpp: no solver is linked here.

@@ -105,9 +105,13 @@ ringfrag_add_test(test_power_law_window unit/test_power_law_window.cpp
 # campaigns (mpi/): the sweep through the executable, also under mpirun -np 2
 ringfrag_add_test(test_sweep mpi/test_sweep.cpp LIBS ringfrag_common)
 add_dependencies(test_sweep ringfrag)
-ringfrag_add_test(test_method_registry unit/test_method_registry.cpp LIBS ringfrag_compare ringfrag_dem)
+ringfrag_add_test(test_method_registry unit/test_method_registry.cpp LIBS ringfrag_app_parameters ringfrag_dem)
+# a third method (free flight) added through the registry in the test runs a campaign
+ringfrag_add_test(test_toy_method unit/test_toy_method.cpp LIBS ringfrag_app_parameters ringfrag_dem)
+# a statistic of the runs registered in the test becomes a column of tables/points.csv
+ringfrag_add_test(test_run_statistics unit/test_run_statistics.cpp LIBS ringfrag_app_parameters ringfrag_dem)
 # a campaign with failing runs (a toy method), also through `ringfrag analyze` and `sweep`
-ringfrag_add_test(test_sweep_failures unit/test_sweep_failures.cpp LIBS ringfrag_compare ringfrag_dem)
+ringfrag_add_test(test_sweep_failures unit/test_sweep_failures.cpp LIBS ringfrag_app_parameters ringfrag_dem)
 add_dependencies(test_sweep_failures ringfrag)
 # a campaign owns its runs: identity in the journals, journal lines checked, the directory lock
 ringfrag_add_test(test_campaign_identity unit/test_campaign_identity.cpp LIBS ringfrag_common)
@@ -118,24 +122,24 @@ add_dependencies(test_directory_lock ringfrag)
 # the configuration and journal readers on random and mutated inputs (fixed seed)
 if(RINGFRAG_FEM)
   ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp
-    LIBS ringfrag_compare ringfrag_dem ringfrag_fem)
+    LIBS ringfrag_app_parameters ringfrag_dem ringfrag_fem)
   target_compile_definitions(test_fuzz_readers PRIVATE RINGFRAG_HAVE_FEM)
 else()
-  ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp LIBS ringfrag_compare ringfrag_dem)
+  ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp LIBS ringfrag_app_parameters ringfrag_dem)
 endif()
 add_dependencies(test_fuzz_readers ringfrag)
 # the comparison harness: arms, verdicts, synthetic campaigns, and `ringfrag compare` end to end
 # sweep.keep_states: the kept final states of a DEM campaign in-process, of an FEM one through the executable
-ringfrag_add_test(test_kept_states unit/test_kept_states.cpp LIBS ringfrag_compare ringfrag_dem)
+ringfrag_add_test(test_kept_states unit/test_kept_states.cpp LIBS ringfrag_app_parameters ringfrag_dem)
 add_dependencies(test_kept_states ringfrag)
 if(RINGFRAG_FEM)
   target_compile_definitions(test_kept_states PRIVATE RINGFRAG_HAVE_FEM)
 endif()
 # sweep.refine: the bisection of the characteristic rates and their bootstrap errors, synthetic
-ringfrag_add_test(test_refinement unit/test_refinement.cpp LIBS ringfrag_compare)
+ringfrag_add_test(test_refinement unit/test_refinement.cpp LIBS ringfrag_app_parameters)
 # the analysis tables (points.csv, histograms.csv) of hand-made runs
-ringfrag_add_test(test_campaign_tables unit/test_campaign_tables.cpp LIBS ringfrag_compare ringfrag_dem)
-ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_compare ringfrag_dem)
+ringfrag_add_test(test_campaign_tables unit/test_campaign_tables.cpp LIBS ringfrag_app_parameters ringfrag_dem)
+ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_app_parameters ringfrag_dem)
 add_dependencies(test_comparison ringfrag)
 if(RINGFRAG_FEM)
   target_compile_definitions(test_comparison PRIVATE RINGFRAG_HAVE_FEM)
@@ -143,7 +147,7 @@ endif()
 if(RINGFRAG_MPI)
   # the same campaign over two MPI ranks (run_sweep_mpi), started by test_sweep_failures
   add_executable(sweep_failures_mpi_worker mpi/sweep_failures_mpi_worker.cpp)
-  target_link_libraries(sweep_failures_mpi_worker PRIVATE ringfrag_compare ringfrag_dem
+  target_link_libraries(sweep_failures_mpi_worker PRIVATE ringfrag_app_parameters ringfrag_dem
     ringfrag_warnings MPI::MPI_CXX)
   add_dependencies(test_sweep_failures sweep_failures_mpi_worker)
   target_compile_definitions(test_sweep_failures PRIVATE
@@ -162,7 +166,7 @@ if(RINGFRAG_FEM)
   ringfrag_add_test(test_material_probe_mpi mpi/test_material_probe_mpi.cpp)
   # the FEM calibrated to the DEM (compare/calibration.hpp)
   ringfrag_add_test(test_calibration physics/test_calibration.cpp
-    LIBS ringfrag_compare ringfrag_dem ringfrag_fem MPI_MAIN)
+    LIBS ringfrag_app_parameters ringfrag_dem ringfrag_fem MPI_MAIN)
   # DEM against the calibrated FEM through `ringfrag compare`
   ringfrag_add_test(test_compare_methods physics/test_compare_methods.cpp LIBS ringfrag_common)
   add_dependencies(test_compare_methods ringfrag)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ringfrag/common/method.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace ringfrag {
@@ -45,6 +46,14 @@ std::vector<std::string> MethodRegistry::names() const {
   std::vector<std::string> names;
   for (const Method& m : methods_) names.push_back(m.name);
   return names;
+}
+
+std::vector<std::string> MethodRegistry::output_files() const {
+  std::vector<std::string> files;
+  for (const Method& m : methods_)
+    for (const std::string& f : m.output_files)
+      if (std::find(files.begin(), files.end(), f) == files.end()) files.push_back(f);
+  return files;
 }
 
 }  // namespace ringfrag

@@ -18,12 +18,20 @@ DirectoryLock begin_run_files(const std::string& dir) {
   return claim_output_dir(dir, OutputKind::run);
 }
 
-double write_run_files(const std::string& run_dir, const Config& config, const RunResult& result) {
+const std::vector<std::string>& shared_run_files() {
+  static const std::vector<std::string> files = {"config.toml", "run.h5", "fragments.xdmf",
+                                                 "fragments.png", "summary.json"};
+  return files;
+}
+
+double write_run_files(const std::string& run_dir, const Config& config, const RunResult& result,
+                       const std::vector<std::string>& method_files) {
   const auto start = std::chrono::steady_clock::now();
   // Written into a stage and published together: a failure leaves the directory as it was, and
-  // a completed run replaces every file of the previous one.
-  OutputStage stage(run_dir, {"config.toml", "run.h5", "run.xdmf", "links.xdmf", "interfaces.xdmf",
-                              "fragments.xdmf", "fragments.png", "summary.json"});
+  // a completed run replaces every file of the previous one (of whichever method).
+  std::vector<std::string> owned = shared_run_files();
+  owned.insert(owned.end(), method_files.begin(), method_files.end());
+  OutputStage stage(run_dir, owned);
   const std::string& dir = stage.path();
   const Provenance provenance = current_provenance();
   write_text_file(dir + "/config.toml", provenance_toml_header(provenance) + config.to_toml(true));
@@ -67,8 +75,8 @@ double write_run_files(const std::string& run_dir, const Config& config, const R
       dir + "/fragments.png", mesh, result.fragments,
       fmt::format(
           "{}  R = {} l0, dR/R = {}, rate {} (normalised): {} fragments, {} spanning, {} powder",
-          method, mesh.outer_radius, config.real("ring.thickness"), s.strain_rate_normalized,
-          f.total, f.spanning, f.powder),
+          method, mesh.outer_radius, MeshParameters::from_config(config).thickness,
+          s.strain_rate_normalized, f.total, f.spanning, f.powder),
       fragment_colours_from_config(config));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

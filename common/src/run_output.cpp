@@ -33,11 +33,14 @@ std::string format_duration(double s) {
 }
 
 RunLoading::RunLoading(const Config& config, double outer_radius, double wave_speed)
-    : rate_normalized(config.real("load.strain_rate")),
+    : RunLoading(RunParameters::from_config(config), outer_radius, wave_speed) {}
+
+RunLoading::RunLoading(const RunParameters& parameters, double outer_radius, double wave_speed)
+    : rate_normalized(parameters.strain_rate),
       strain_rate(rate_normalized * wave_speed / outer_radius),
       time_unit(outer_radius / wave_speed),
       radius(outer_radius),
-      homogeneous(config.string("load.profile") == "homogeneous") {}
+      homogeneous(parameters.profile == LoadProfile::homogeneous) {}
 
 void RunLoading::describe(RunSummary& s, std::uint64_t n_steps, double t_end,
                           const std::string& end_reason) const {
@@ -51,13 +54,16 @@ void RunLoading::describe(RunSummary& s, std::uint64_t n_steps, double t_end,
 }
 
 RunSchedule::RunSchedule(const Config& config, double time_unit)
+    : RunSchedule(RunParameters::from_config(config), time_unit) {}
+
+RunSchedule::RunSchedule(const RunParameters& parameters, double time_unit)
     : time_unit_(time_unit),
-      t_max_(config.real("run.t_max") * time_unit),
-      t_min_(config.real("run.t_min") * time_unit),
-      quiet_(config.real("run.quiet_time") * time_unit),
-      sample_interval_(config.real("run.output_interval") * time_unit),
+      t_max_(parameters.t_max * time_unit),
+      t_min_(parameters.t_min * time_unit),
+      quiet_(parameters.quiet_time * time_unit),
+      sample_interval_(parameters.output_interval * time_unit),
       next_sample_(sample_interval_),
-      n_snapshots_(static_cast<std::size_t>(config.integer("run.snapshots"))),
+      n_snapshots_(static_cast<std::size_t>(parameters.snapshots)),
       written_(n_snapshots_ > 0 ? 1 : 0) {}
 
 bool RunSchedule::sample_due(double t) {
@@ -202,8 +208,9 @@ void write_fragment_table(Hdf5File& h5, const FragmentAnalysis& fragments) {
 }
 
 FragmentColours fragment_colours_from_config(const Config& config) {
-  return config.string("run.fragment_colours") == "fragment" ? FragmentColours::fragment
-                                                             : FragmentColours::type;
+  return RunParameters::from_config(config).fragment_colours == "fragment"
+             ? FragmentColours::fragment
+             : FragmentColours::type;
 }
 
 namespace {
@@ -266,6 +273,77 @@ void draw_fragments_png(const std::string& path, const RingMesh& mesh,
     }
   picture.legend.push_back({"powder (single cells)", kPowderColour});
   draw_cells_png(path, mesh, fill, picture);
+}
+
+LoopOutcome run_time_loop(RunStepper& solver, RunSchedule& schedule, const RunControl& control) {
+  const RunCheckpoints& checkpoints = control.checkpoints;
+  double seconds_before = 0;  // loop time of the run before its restart
+  const auto archive_all = [&](StateArchive archive) {
+    schedule.archive(archive.group("schedule"));
+    archive.group("loop").field("seconds", seconds_before);
+    solver.archive(archive);
+  };
+  if (checkpoints.restart) {
+    archive_all(StateArchive::restoring(*checkpoints.restart));
+  } else {
+    solver.sample();
+    solver.snapshot(0);
+  }
+  const bool shown = control.show_progress_here;
+  ProgressLine progress(!shown                       ? ProgressLine::Mode::off
+                        : control.progress           ? ProgressLine::Mode::terminal
+                        : control.log_interval_s > 0 ? ProgressLine::Mode::log
+                                                     : ProgressLine::Mode::off,
+                        control.log_interval_s, solver.time());
+  const auto start = std::chrono::steady_clock::now();
+  const auto loop_seconds = [&] {
+    return seconds_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  auto last_checkpoint = start;
+  const auto write_checkpoint_now = [&] {
+    CheckpointWriting writing;  // the interruption thread waits for it (within reason)
+    RunState state;
+    const double before = seconds_before;
+    seconds_before = loop_seconds();
+    archive_all(StateArchive::saving(state));
+    seconds_before = before;
+    if (solver.collect_state(state))
+      write_checkpoint(checkpoints.path, checkpoints.identity, state);
+    last_checkpoint = std::chrono::steady_clock::now();
+  };
+  LoopOutcome outcome;
+  while (true) {
+    solver.step();
+    const double t = solver.time();
+    if (schedule.sample_due(t)) solver.sample();
+    if (schedule.snapshot_due(t, solver.last_break_time()))
+      solver.snapshot(schedule.next_snapshot(t));
+    outcome.end_reason = schedule.end_reason(t, solver.last_break_time());
+    if (!outcome.end_reason.empty()) break;
+    // A step boundary: what a checkpoint holds, where a restart continues.
+    const std::uint64_t step = solver.n_steps();
+    const bool forced = checkpoints.stop_at_step != 0 && step == checkpoints.stop_at_step;
+    if (solver.stop_agreed(control.stop_requested && *control.stop_requested) || forced) {
+      progress.finish();
+      if (checkpoints.path.empty())
+        throw RunInterrupted(interrupted_message(step, t / schedule.time_unit()));
+      write_checkpoint_now();
+      throw RunInterrupted(interrupted_message(step, t / schedule.time_unit(), checkpoints.path));
+    }
+    if (!checkpoints.path.empty() && checkpoints.interval_s > 0 && (step & 63) == 0 &&
+        solver.checkpoint_agreed(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint)
+                .count() >= checkpoints.interval_s))
+      write_checkpoint_now();
+    if (progress.due(step))
+      progress.show(step, t, schedule, solver.last_break_time(), solver.progress_detail());
+  }
+  progress.finish();
+  outcome.loop_seconds = loop_seconds();
+  if (solver.last_sample_time() < solver.time()) solver.sample();
+  if (schedule.final_snapshot_due()) solver.snapshot(schedule.next_snapshot(solver.time()));
+  return outcome;
 }
 
 }  // namespace ringfrag

@@ -18,6 +18,7 @@
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/parameter_binding.hpp"
 #include "ringfrag/compare/refinement.hpp"
 
 namespace ringfrag::compare {
@@ -58,6 +59,10 @@ double log_rate_error(const std::vector<double>& rates,
 
 // --- collect ----------------------------------------------------------------------------------
 
+void declare_analysis_parameters(ParameterRegistry& registry) {
+  declare_parameters<AnalysisParameters>(registry);
+}
+
 CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegistry& parameters) {
   const std::string sweep_file = dir + "/sweep.toml";
   if (!std::filesystem::exists(sweep_file)) {
@@ -74,13 +79,7 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
   CampaignStatistics campaign;
   campaign.plan = SweepPlan::from_config(config);
   campaign.plan.campaign_id = recorded_id;
-  campaign.tau_min_mass = config.real("analysis.tau_min_mass");
-  campaign.tau_min_tail = static_cast<std::size_t>(config.integer("analysis.tau_min_tail"));
-  campaign.tau_xmin_candidates =
-      static_cast<std::size_t>(config.integer("analysis.tau_xmin_candidates"));
-  campaign.tau_bootstrap = static_cast<std::size_t>(config.integer("analysis.tau_bootstrap"));
-  campaign.rate_bootstrap_samples =
-      static_cast<std::size_t>(config.integer("analysis.rate_bootstrap_samples"));
+  campaign.analysis = read_parameters<AnalysisParameters>(config);
   SweepPlan& plan = campaign.plan;
 
   // The finished and failed runs: the journals are the record; a store written by an older
@@ -110,6 +109,7 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
   campaign.runs_finished = runs.finished.size();
   campaign.runs_failed = runs.failed.size();
 
+  campaign.run_statistics = run_statistics();
   const std::size_t nt = plan.thicknesses.size();
   campaign.points.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) {
@@ -119,6 +119,7 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
       std::vector<FragmentSummary> summaries;
       std::vector<RealizationMasses> masses;
       std::vector<double> end_time, quiet, last_break, late_fraction;
+      std::vector<std::vector<double>> registered(campaign.run_statistics.size());
       EnsembleOptions options;
       p.runs.assign(plan.realizations, std::nullopt);
       for (std::size_t z = 0; z < plan.realizations; ++z) {
@@ -141,7 +142,12 @@ CampaignStatistics collect_campaign(const std::string& dir, const ParameterRegis
           last_break.push_back(run.breaks->last_break_time);
           late_fraction.push_back(run.breaks->late_break_fraction);
         }
+        for (std::size_t k = 0; k < registered.size(); ++k)
+          if (const auto v = campaign.run_statistics[k].of_run(it->second))
+            registered[k].push_back(*v);
       }
+      for (const std::vector<double>& values : registered)
+        p.run_statistics.push_back(mean_and_error(values));
       p.end_time = mean_and_error(end_time);
       p.quiet_fraction = mean_and_error(quiet);
       p.last_break_time = mean_and_error(last_break);
@@ -236,10 +242,10 @@ PowerLawWindowOptions tau_window_options(const CampaignStatistics& statistics) {
   // from cell to cell (Voronoi cells), and the runs keep masses, not cell counts.
   PowerLawWindowOptions o;
   o.support = PowerLawSupport::continuous;
-  o.xmin_floor = statistics.tau_min_mass;
-  o.min_tail = statistics.tau_min_tail;
-  o.max_candidates = statistics.tau_xmin_candidates;
-  o.bootstrap = statistics.tau_bootstrap;
+  o.xmin_floor = statistics.analysis.tau_min_mass;
+  o.min_tail = statistics.analysis.tau_min_tail;
+  o.max_candidates = statistics.analysis.tau_xmin_candidates;
+  o.bootstrap = statistics.analysis.tau_bootstrap;
   o.seed = 1;
   return o;
 }
@@ -292,7 +298,7 @@ CampaignFits fit_campaign(const CampaignStatistics& campaign) {
     if (rates.size() >= 2) {
       cr = characteristic_rates(rates, points);
       fit.characteristic_uncertainty = bootstrap_characteristic_rates(
-          rates, runs_by_rate, campaign.rate_bootstrap_samples, kRateBootstrapSeed + t);
+          rates, runs_by_rate, campaign.analysis.rate_bootstrap_samples, kRateBootstrapSeed + t);
     }
     fit.refinement_c =
         refine_bracket(cr.breakup, cr.breakup_bracket, plan.rate_resolution, rates_run);
@@ -354,7 +360,8 @@ CampaignFits fit_campaign(const CampaignStatistics& campaign) {
     fit.tau_planar_realizations = planar_realizations.size();
     fit.tau_planar_realization_error =
         fit.tau_planar.valid && !quoted_tau_at_bound(fit.tau_planar)
-            ? realization_bootstrap_error(planar_realizations, tau_options, campaign.tau_bootstrap)
+            ? realization_bootstrap_error(planar_realizations, tau_options,
+                                          campaign.analysis.tau_bootstrap)
             : kNaN;
 
     // The inputs of ν: S against the rate, and ε̇_s with its error.

@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -250,11 +251,11 @@ nlohmann::json summary_json(const CampaignStatistics& statistics, const Campaign
         {"max_rounds", plan.refine_max_rounds},
         {"rounds", plan.rounds},
         {"runs_added", plan.points.size() - plan.grid_runs()}}},
-      {"rate_bootstrap_samples", statistics.rate_bootstrap_samples},
-      {"tau_min_mass", statistics.tau_min_mass},
-      {"tau_min_tail", statistics.tau_min_tail},
-      {"tau_xmin_candidates", statistics.tau_xmin_candidates},
-      {"tau_bootstrap", statistics.tau_bootstrap},
+      {"rate_bootstrap_samples", statistics.analysis.rate_bootstrap_samples},
+      {"tau_min_mass", statistics.analysis.tau_min_mass},
+      {"tau_min_tail", statistics.analysis.tau_min_tail},
+      {"tau_xmin_candidates", statistics.analysis.tau_xmin_candidates},
+      {"tau_bootstrap", statistics.analysis.tau_bootstrap},
       {"per_thickness", per_thickness},
       {"nu_collapse",
        value_error(collapse.valid ? collapse.nu : kNaN, collapse.valid ? collapse.nu_error : kNaN)},
@@ -270,15 +271,14 @@ nlohmann::json summary_json(const CampaignStatistics& statistics, const Campaign
 
 template <class Row>
 struct Column {
-  const char* header;
+  std::string header;
   std::function<std::string(const Row&)> cell;
 };
 
 template <class Row>
 std::string csv_table(const std::vector<Column<Row>>& columns, const std::vector<Row>& rows) {
   std::string text;
-  for (std::size_t c = 0; c < columns.size(); ++c)
-    text += (c ? "," : "") + std::string(columns[c].header);
+  for (std::size_t c = 0; c < columns.size(); ++c) text += (c ? "," : "") + columns[c].header;
   text += '\n';
   for (const Row& row : rows) {
     for (std::size_t c = 0; c < columns.size(); ++c) text += (c ? "," : "") + columns[c].cell(row);
@@ -544,6 +544,25 @@ std::vector<HistogramRow> histogram_rows(const CampaignStatistics& statistics) {
   return rows;
 }
 
+/// point_columns() and then the mean and the standard error of every registered statistic of
+/// the runs (run_statistics.hpp); a registered column that is a built-in one is refused.
+std::vector<Column<PointRow>> point_columns(const std::vector<RunStatistic>& registered) {
+  std::vector<Column<PointRow>> columns = point_columns();
+  for (std::size_t k = 0; k < registered.size(); ++k) {
+    const std::string& name = registered[k].column;
+    for (const Column<PointRow>& c : columns)
+      if (c.header == name || c.header == name + "_se")
+        throw std::logic_error("run statistic '" + name + "': column " + c.header +
+                               " of tables/points.csv is a built-in one");
+    columns.push_back(
+        {name, [k](const PointRow& r) { return csv(r.point->run_statistics.at(k).mean); }});
+    columns.push_back({name + "_se", [k](const PointRow& r) {
+                         return csv(r.point->run_statistics.at(k).standard_error);
+                       }});
+  }
+  return columns;
+}
+
 void write_tables(const std::string& dir, const CampaignStatistics& statistics,
                   const CampaignFits& fits) {
   std::filesystem::create_directories(dir + "/tables");
@@ -551,7 +570,8 @@ void write_tables(const std::string& dir, const CampaignStatistics& statistics,
   for (std::size_t t = 0; t < statistics.points.size(); ++t)
     for (const std::size_t q : statistics.plan.rate_order(t))
       rows.push_back({&statistics.points[t][q], &fits.per_thickness[t].points[q]});
-  write_text_file(dir + "/tables/points.csv", csv_table(point_columns(), rows));
+  write_text_file(dir + "/tables/points.csv",
+                  csv_table(point_columns(statistics.run_statistics), rows));
   std::vector<ThicknessRow> thickness_rows;
   for (std::size_t t = 0; t < fits.per_thickness.size(); ++t)
     thickness_rows.push_back({&fits.per_thickness[t], failed_at_thickness(statistics, t)});

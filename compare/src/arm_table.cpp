@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The entries of an open table of named tables, grouped and checked (arm_table.hpp).
-#include "arm_table.hpp"
+#include "ringfrag/compare/arm_table.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>

@@ -12,11 +12,11 @@
 #include <limits>
 #include <tuple>
 
-#include "arm_table.hpp"
 #include "comparison_format.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/provenance.hpp"
+#include "ringfrag/compare/arm_table.hpp"
 
 namespace ringfrag::compare {
 

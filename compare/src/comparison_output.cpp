@@ -4,6 +4,8 @@
 // `compare --point`. The figures DIR/plots/* are drawn afterwards from the arms' tables by the
 // Python package (compare/figures.hpp). Nothing is computed here that a verdict depends on: every
 // number comes from Comparison, ArmResults or ArmRun.
+#include "ringfrag/compare/comparison_output.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -15,8 +17,9 @@
 
 #include "comparison_format.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/parameters.hpp"
 #include "ringfrag/common/provenance.hpp"
-#include "ringfrag/compare/comparison.hpp"
+#include "ringfrag/common/ring_mesh.hpp"
 
 namespace ringfrag::compare {
 
@@ -235,9 +238,11 @@ nlohmann::json write_point_comparison(const std::string& dir, const Config& conf
                     {"t_end_normalized", r.summary.t_end_normalized},
                     {"wall_time_s", r.summary.performance.wall_time_s}});
   }
-  nlohmann::json document = {{"thickness", config.real("ring.thickness")},
-                             {"strain_rate", config.real("load.strain_rate")},
-                             {"lattice_seed", config.integer("lattice.seed")},
+  const MeshParameters mesh = MeshParameters::from_config(config);
+  const double rate = RunParameters::from_config(config).strain_rate;
+  nlohmann::json document = {{"thickness", mesh.thickness},
+                             {"strain_rate", rate},
+                             {"lattice_seed", mesh.seed},
                              {"runs", list},
                              {"provenance", provenance_json(current_provenance())}};
   write_json_file(dir + "/point.json", document);
@@ -245,8 +250,7 @@ nlohmann::json write_point_comparison(const std::string& dir, const Config& conf
   std::string md = "# One point, every arm\n\n";
   md += fmt::format(
       "ΔR/R = {}, normalised rate {}, lattice seed {} (each arm's overrides applied last).\n\n",
-      config.real("ring.thickness"), config.real("load.strain_rate"),
-      config.integer("lattice.seed"));
+      mesh.thickness, rate, mesh.seed);
   std::vector<std::string> names;
   for (const ArmRun& r : runs) names.push_back(r.arm);
   md += fmt::format("| | {} |\n|---|", fmt::join(names, " | "));

@@ -17,7 +17,7 @@
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
-#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/compare/sweep_plan.hpp"
 
 namespace ringfrag::compare {
 

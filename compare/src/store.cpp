@@ -12,7 +12,7 @@
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/provenance.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
-#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/compare/sweep_plan.hpp"
 
 namespace ringfrag::compare {
 

@@ -58,24 +58,13 @@ struct DemSnapshot {
 };
 
 /// The DEM's part of the run files: snapshots of the polygons, the final rotations.
-class DemOutput : public MethodOutput {
+class DemOutput : public MethodOutput, public SnapshotSeries<DemSnapshot> {
  public:
-  std::vector<DemSnapshot> snapshots;
   std::vector<double> final_angle, final_angular_velocity;
   std::vector<double> link_break_time;  ///< per mesh link: when its beam broke [t], −1 intact
-  double time_unit = 1;                 ///< R/v_e [t]
 
   void write_h5(Hdf5File& h5) const override {
-    for (std::size_t k = 0; k < snapshots.size(); ++k) {
-      const DemSnapshot& s = snapshots[k];
-      const std::string g = group(k);
-      DemSnapshot::for_each_array(
-          s, [&](const char* name, const auto& values, const char* units, std::size_t columns) {
-            h5.write(g + "/" + name, values, units, columns);
-          });
-      h5.set_attribute(g, "time", s.time);
-      h5.set_attribute(g, "t_normalized", s.time / time_unit);
-    }
+    write_snapshots(h5);
     h5.write("/final/angle", final_angle, "rad");
     h5.write("/final/angular_velocity", final_angular_velocity, "1/t");
     h5.write("/final/link_break_time", link_break_time, "t");
@@ -114,13 +103,10 @@ class DemOutput : public MethodOutput {
     ringfrag::write_xdmf(dir + "/run.xdmf", "run.h5", mesh, "/mesh", grids, unit);
     write_lines_xdmf(dir + "/links.xdmf", "run.h5", links, unit);
   }
-
- private:
-  static std::string group(std::size_t k) { return fmt::format("/snapshots/{:04d}", k); }
 };
 
 /// The DEM model as the shared time loop drives it (run_output.hpp: run_time_loop).
-class DemStepper {
+class DemStepper : public RunStepper {
  public:
   DemStepper(DemModel& model, const RingMesh& mesh, RunSummary& summary, RunTimeSeries& series,
              DemOutput* output, double e_initial)
@@ -137,19 +123,16 @@ class DemStepper {
                         {"dissipated", {}, true}};
   }
 
-  void step() { model_.step(); }
-  double time() const { return model_.time(); }
-  std::uint64_t n_steps() const { return model_.n_steps(); }
-  double last_break_time() const { return model_.last_break_time(); }
-  bool stop_agreed(bool requested) const { return requested; }
-  bool checkpoint_agreed(bool due) const { return due; }
-  bool collect_state(RunState&) const { return true; }
-  double last_sample_time() const { return series_.time.back(); }
-  std::string progress_detail() const {
+  void step() override { model_.step(); }
+  double time() const override { return model_.time(); }
+  std::uint64_t n_steps() const override { return model_.n_steps(); }
+  double last_break_time() const override { return model_.last_break_time(); }
+  double last_sample_time() const override { return series_.time.back(); }
+  std::string progress_detail() const override {
     return fmt::format("broken {}/{}", model_.n_beams_broken(), model_.beams().size());
   }
 
-  void sample() {
+  void sample() override {
     const double kinetic = model_.kinetic_energy(), elastic = model_.elastic_energy();
     series_.time.push_back(model_.time());
     series_.energies[0].values.push_back(kinetic);
@@ -176,25 +159,14 @@ class DemStepper {
   }
 
   /// The model, the time series, the snapshots kept so far and the wave speed's source.
-  void archive(StateArchive archive) {
+  void archive(StateArchive archive) override {
     model_.archive(archive.group("model"));
     archive_time_series(archive.group("time_series"), series_);
     archive_wave_speed(archive.group("run"), summary_);
-    if (!output_) return;
-    std::uint64_t n = output_->snapshots.size();
-    archive.field("snapshots/count", n);
-    output_->snapshots.resize(static_cast<std::size_t>(n));
-    for (std::size_t k = 0; k < output_->snapshots.size(); ++k) {
-      DemSnapshot& s = output_->snapshots[k];
-      StateArchive group = archive.group(fmt::format("snapshots/{:04d}", k));
-      group.field("time", s.time);
-      DemSnapshot::for_each_array(s, [&](const char* name, auto& values, const char*, std::size_t) {
-        group.field(name, values);
-      });
-    }
+    if (output_) output_->archive_snapshots(archive);
   }
 
-  void snapshot(std::size_t) {
+  void snapshot(std::size_t) override {
     if (!output_) return;
     DemSnapshot s;
     s.time = model_.time();

@@ -113,7 +113,7 @@ struct FemSnapshot {
 
 /// The FEM's part of the run files (rank 0): its triangle mesh and interfaces, the snapshots,
 /// the final nodal state and damage.
-class FemOutput : public MethodOutput {
+class FemOutput : public MethodOutput, public SnapshotSeries<FemSnapshot> {
  public:
   std::vector<double> nodes;
   std::vector<std::int64_t> node_cell, triangles, triangle_cell, pair_nodes, point_link, segments;
@@ -121,8 +121,6 @@ class FemOutput : public MethodOutput {
   std::vector<double> point_weight;
   /// The final fragments per triangle (of the triangle's cell), for run.xdmf.
   CellFragmentFields triangle_fragments;
-  double time_unit = 1;  ///< R/v_e [t]
-  std::vector<FemSnapshot> snapshots;
   std::vector<double> final_displacement, final_velocity, final_damage;
 
   void write_h5(Hdf5File& h5) const override {
@@ -138,16 +136,7 @@ class FemOutput : public MethodOutput {
     h5.write("/fem/fragments/triangle_fragment", triangle_fragments.fragment, "1");
     h5.write("/fem/fragments/triangle_type", triangle_fragments.type, "1");
     h5.write("/fem/fragments/triangle_powder", triangle_fragments.powder, "1");
-    for (std::size_t k = 0; k < snapshots.size(); ++k) {
-      const FemSnapshot& s = snapshots[k];
-      const std::string g = group(k);
-      FemSnapshot::for_each_array(
-          s, [&](const char* name, const auto& values, const char* units, std::size_t columns) {
-            h5.write(g + "/" + name, values, units, columns);
-          });
-      h5.set_attribute(g, "time", s.time);
-      h5.set_attribute(g, "t_normalized", s.time / time_unit);
-    }
+    write_snapshots(h5);
     h5.write("/final/node_displacement", final_displacement, "l0", 2);
     h5.write("/final/node_velocity", final_velocity, "l0/t", 2);
     h5.write("/final/damage", final_damage, "1");
@@ -176,14 +165,11 @@ class FemOutput : public MethodOutput {
   }
 
   std::size_t n_nodes = 0, n_triangles = 0;
-
- private:
-  static std::string group(std::size_t k) { return fmt::format("/snapshots/{:04d}", k); }
 };
 
 /// The FEM model as the shared time loop drives it (run_output.hpp: run_time_loop). Collective:
 /// every rank steps, samples and snapshots alike; only rank 0 keeps the snapshots.
-class FemStepper {
+class FemStepper : public RunStepper {
  public:
   FemStepper(FemModel& model, MPI_Comm comm, bool root, RunSummary& summary, RunTimeSeries& series,
              FemOutput* output, double e_initial)
@@ -203,7 +189,7 @@ class FemStepper {
                         {"dissipated", {}, true}};
   }
 
-  void step() {
+  void step() override {
     model_.step();
     if (model_.state_finite()) return;
     if (model_.element_inverted()) {
@@ -225,50 +211,39 @@ class FemStepper {
         bad >= 0 ? std::string("non-finite state") : fmt::format("overflowing speed {:.3g}", speed),
         node, cell_of(node)));
   }
-  double time() const { return model_.time(); }
-  std::uint64_t n_steps() const { return model_.n_steps(); }
-  double last_break_time() const { return model_.last_break_time(); }
+  double time() const override { return model_.time(); }
+  std::uint64_t n_steps() const override { return model_.n_steps(); }
+  double last_break_time() const override { return model_.last_break_time(); }
   /// Combined over the ranks every 32 steps, so that every rank stops at the same step.
-  bool stop_agreed(bool requested) const {
+  bool stop_agreed(bool requested) const override {
     if ((model_.n_steps() & 31) != 0) return false;
     int stop = requested ? 1 : 0;
     MPI_Allreduce(MPI_IN_PLACE, &stop, 1, MPI_INT, MPI_MAX, comm_);
     return stop != 0;
   }
   /// Combined over the ranks like the stop (called by the loop at the same steps on every rank).
-  bool checkpoint_agreed(bool due) const {
+  bool checkpoint_agreed(bool due) const override {
     int any = due ? 1 : 0;
     MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_MAX, comm_);
     return any != 0;
   }
-  double last_sample_time() const { return series_.time.back(); }
-  std::string progress_detail() const {
+  double last_sample_time() const override { return series_.time.back(); }
+  std::string progress_detail() const override {
     return fmt::format("broken {}/{} links", model_.n_links_broken(), model_.n_links());
   }
 
   /// Each rank's model under "rankK/"; the time series (the same on every rank), the wave
   /// speed's source and rank 0's snapshots beside them.
-  void archive(StateArchive archive) {
+  void archive(StateArchive archive) override {
     model_.archive(archive.group(fmt::format("rank{}", model_.rank())));
     archive_time_series(archive.group("time_series"), series_);
     archive_wave_speed(archive.group("run"), summary_);
-    if (!output_ || !root_) return;
-    std::uint64_t n = output_->snapshots.size();
-    archive.field("snapshots/count", n);
-    output_->snapshots.resize(static_cast<std::size_t>(n));
-    for (std::size_t k = 0; k < output_->snapshots.size(); ++k) {
-      FemSnapshot& s = output_->snapshots[k];
-      StateArchive group = archive.group(fmt::format("snapshots/{:04d}", k));
-      group.field("time", s.time);
-      FemSnapshot::for_each_array(s, [&](const char* name, auto& values, const char*, std::size_t) {
-        group.field(name, values);
-      });
-    }
+    if (output_ && root_) output_->archive_snapshots(archive);
   }
 
   /// The ranks' parts gathered into rank 0's state, which writes the one checkpoint file
   /// (collective).
-  bool collect_state(RunState& state) const {
+  bool collect_state(RunState& state) const override {
     const int n_ranks = model_.n_ranks();
     if (n_ranks == 1) return true;
     const std::vector<char> bytes =
@@ -297,7 +272,7 @@ class FemStepper {
     return true;
   }
 
-  void sample() {
+  void sample() override {
     const double kin = model_.kinetic_energy(), el = model_.elastic_energy();
     const double coh = model_.cohesive_reversible_energy(), con = model_.contact_energy();
     const double dis = model_.dissipated_energy();
@@ -324,7 +299,7 @@ class FemStepper {
     }
   }
 
-  void snapshot(std::size_t) {
+  void snapshot(std::size_t) override {
     if (!output_) return;  // the same on every rank: nothing collective is skipped on one only
     std::vector<double> u, v;
     model_.gather_nodal_state(u, v);

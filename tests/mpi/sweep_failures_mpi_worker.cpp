@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/compare/sweep.hpp"
 #include "ringfrag/dem/dem_method.hpp"
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
   };
   MethodRegistry methods;
   methods.add(method);
-  const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry parameters = ringfrag::app::program_parameters(methods);
   const Config config =
       load_config(parameters, std::nullopt,
                   {"ring.R=10", "sweep.thicknesses=[0.3]", "sweep.strain_rates=[0.05,2]",

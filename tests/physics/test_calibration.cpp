@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
 #include "ringfrag/compare/calibration.hpp"
@@ -47,7 +48,7 @@ Config small_calibration(const ParameterRegistry& registry) {
 
 TEST(Calibration, TheCalibratedFemIsTheDemMaterial) {
   const MethodRegistry methods = both_methods();
-  const ParameterRegistry registry = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry registry = ringfrag::app::program_parameters(methods);
   const Config config = small_calibration(registry);
   const compare::Calibration c =
       compare::calibrate(config, methods.find("dem"), methods.find("fem"), Communicator::self,
@@ -97,7 +98,7 @@ TEST(Calibration, TheCalibratedFemIsTheDemMaterial) {
 
 TEST(Calibration, FemCalibrationDemAppliesTheCachedParameters) {
   const MethodRegistry methods = both_methods();
-  const ParameterRegistry registry = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry registry = ringfrag::app::program_parameters(methods);
   Config config = small_calibration(registry);
   config.set("fem.calibration", std::string("dem"));
   config.set("calibration.material", std::string("static"));

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/method.hpp"
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/compare/analysis.hpp"
@@ -83,7 +84,7 @@ TEST(CampaignTables, CountsFractionsMeanMassesAndHistogramsOfEveryType) {
   std::filesystem::create_directories(dir);
   MethodRegistry methods;
   methods.add(dem::dem_method());
-  const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry parameters = ringfrag::app::program_parameters(methods);
   write_text_file(dir + "/sweep.toml",
                   "[sweep]\nmethod = \"dem\"\nthicknesses = [0.3]\nstrain_rates = [0.05, 2.0]\n"
                   "realizations = 2\n");
@@ -205,7 +206,8 @@ TEST(CampaignTables, TauWindowColumnsOfAPowerLawPoint) {
   s.plan.thicknesses = {0.3};
   s.plan.rates = {1.0};
   s.plan.realizations = 1;
-  s.tau_min_mass = 2;
+  s.analysis.tau_min_mass = 2;
+  s.analysis.rate_bootstrap_samples = 0;
   s.points.assign(1, std::vector<compare::PointStatistics>(1));
   compare::PointStatistics& p = s.points[0][0];
   p.thickness = 0.3;
@@ -265,7 +267,8 @@ TEST(CampaignTables, PlanarTauHasARealizationBootstrapError) {
   s.plan.thicknesses = {0.3};
   s.plan.rates = {1.0, 2.0};
   s.plan.realizations = 10;
-  s.tau_min_mass = 2;
+  s.analysis.tau_min_mass = 2;
+  s.analysis.rate_bootstrap_samples = 0;
   s.points.assign(1, std::vector<compare::PointStatistics>(2));
   std::mt19937_64 rng(8);
   auto uniform = [&rng]() { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; };

@@ -16,10 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/method.hpp"
 #include "ringfrag/compare/attribution.hpp"
 #include "ringfrag/compare/comparison.hpp"
+#include "ringfrag/compare/comparison_output.hpp"
 #include "ringfrag/compare/sweep.hpp"
 #include "ringfrag/dem/dem_method.hpp"
 #include "support/ringfrag_cli.hpp"
@@ -58,7 +60,7 @@ struct Program {
           if (with_fem) r.add(toy_fem());
           return r;
         }()),
-        parameters(campaign_parameter_registry(methods)) {}
+        parameters(ringfrag::app::program_parameters(methods)) {}
   Config config(const std::vector<std::string>& settings) const {
     return load_config(parameters, std::nullopt, settings);
   }
@@ -341,7 +343,8 @@ ArmResults synthetic_arm(const std::string& name, const std::vector<double>& bro
   s.plan.thicknesses = {0.3};
   s.plan.rates = kRates;
   s.plan.realizations = 4;
-  s.tau_min_mass = 2;
+  s.analysis.tau_min_mass = 2;
+  s.analysis.rate_bootstrap_samples = 0;
   s.points.assign(1, std::vector<PointStatistics>(kRates.size()));
   for (std::size_t q = 0; q < kRates.size(); ++q) {
     PointStatistics& p = s.points[0][q];

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/method.hpp"
@@ -226,7 +227,7 @@ std::string describe(std::size_t number, const ConfigCase& c) {
 
 TEST(FuzzReaders, TheConfigurationReaderResolvesOrThrowsConfigError) {
   const MethodRegistry methods = all_methods();
-  const ParameterRegistry registry = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry registry = ringfrag::app::program_parameters(methods);
   Random random;
   const std::string dir = ringfrag::testing::scratch_dir("fuzz", "config");
   std::filesystem::create_directories(dir);
@@ -384,7 +385,7 @@ TEST(FuzzReaders, TheJournalReaderSkipsAndCountsWhatIsNoRecordOfThePlan) {
   // A small real campaign, once: its journal lines are the seeds of the mutations.
   MethodRegistry methods;
   methods.add(dem::dem_method());
-  const ParameterRegistry registry = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry registry = ringfrag::app::program_parameters(methods);
   const Config config = load_config(
       registry, std::nullopt,
       {"ring.R=8", "ring.thickness=0.3", "run.t_max=2", "run.t_min=0", "sweep.thicknesses=[0.3]",

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/method.hpp"
@@ -50,7 +51,7 @@ struct Dem {
           r.add(dem::dem_method());
           return r;
         }()),
-        parameters(compare::campaign_parameter_registry(methods)) {}
+        parameters(ringfrag::app::program_parameters(methods)) {}
   Config config(const std::vector<std::string>& settings) const {
     return load_config(parameters, std::nullopt, settings);
   }
@@ -195,7 +196,7 @@ TEST(KeptStates, TheFemKeepsItsStatePerCellOfTheSharedMesh) {
   ASSERT_EQ(r.status, 0) << r.output;
   MethodRegistry methods;
   methods.add(dem::dem_method());  // the plan's keys only; the FEM's are not needed to read it
-  const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry parameters = ringfrag::app::program_parameters(methods);
   const compare::SweepPlan plan = compare::SweepPlan::from_config(
       load_config(parameters, std::nullopt,
                   {"sweep.thicknesses=[0.3]", "sweep.strain_rates=[0.3]", "sweep.realizations=1"}));

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/method.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
 #include "ringfrag/compare/sweep.hpp"
@@ -41,7 +42,7 @@ TEST(MethodRegistry, AVariantRegisteredInTheTestRunsACampaign) {
   MethodRegistry methods;
   methods.add(dem::dem_method());
   methods.add(dem_without_contacts());
-  const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry parameters = ringfrag::app::program_parameters(methods);
   const Config config =
       load_config(parameters, std::nullopt,
                   {"sweep.method=dem_no_contact", "ring.R=10", "sweep.thicknesses=[0.3]",

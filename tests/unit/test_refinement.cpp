@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/characteristic_rates.hpp"
 #include "ringfrag/compare/refinement.hpp"
 #include "ringfrag/compare/sweep.hpp"
@@ -328,7 +329,7 @@ TEST(Refinement, TheResolutionIsPartOfTheCampaignIdentityTheBootstrapIsNot) {
   Method toy;
   toy.name = "toy";
   methods.add(toy);
-  const ParameterRegistry registry = campaign_parameter_registry(methods);
+  const ParameterRegistry registry = ringfrag::app::program_parameters(methods);
   const CampaignIdentity identity = campaign_identity(Config(registry), methods.find("toy"));
   const auto has = [&](const std::string& key) {
     return std::any_of(identity.begin(), identity.end(),

@@ -20,6 +20,7 @@
 #include <sstream>
 #include <string>
 
+#include "ringfrag/app/program_parameters.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/method.hpp"
@@ -110,7 +111,7 @@ struct Campaign {
           r.add(failing_dem(toy));
           return r;
         }()),
-        parameters(compare::campaign_parameter_registry(methods)),
+        parameters(ringfrag::app::program_parameters(methods)),
         config(load_config(parameters, std::nullopt, with_workers(settings, workers))),
         dir(ringfrag::testing::scratch_dir("sweep_failures", name)) {}
   ~Campaign() { std::filesystem::remove_all(dir); }
@@ -448,7 +449,7 @@ TEST(SweepFailures, JournalSuccessSupersedesFailureAndDuplicatesCollapse) {
   // The plan of these points: one thickness and rate, three realisations (run_id = realisation).
   MethodRegistry methods;
   methods.add(dem::dem_method());
-  const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry parameters = ringfrag::app::program_parameters(methods);
   const compare::SweepPlan plan = compare::SweepPlan::from_config(load_config(
       parameters, std::nullopt,
       {"sweep.thicknesses=[0.3]", "sweep.strain_rates=[0.05]", "sweep.realizations=3"}));
@@ -470,7 +471,7 @@ TEST(SweepFailures, StoreKeepsFailuresAndReadsFormatTwo) {
   std::filesystem::create_directories(dir);
   MethodRegistry methods;
   methods.add(dem::dem_method());
-  const ParameterRegistry parameters = compare::campaign_parameter_registry(methods);
+  const ParameterRegistry parameters = ringfrag::app::program_parameters(methods);
   const compare::SweepPlan plan =
       compare::SweepPlan::from_config(load_config(parameters, std::nullopt, kGrid));
   compare::CampaignRuns runs;

@@ -60,6 +60,9 @@ struct Method {
   std::function<MaterialModel(const Config&, Communicator)> material;
   /// The keys of its material (see MaterialKeys).
   MaterialKeys material_keys;
+  /// The files its MethodOutput writes into a run's directory besides the shared ones
+  /// (run_files.hpp), e.g. run.xdmf and links.xdmf.
+  std::vector<std::string> output_files;
 };
 
 /// A campaign preparation for a value that every run would otherwise measure: when `key` is 0
@@ -81,6 +84,8 @@ class MethodRegistry {
   const Method& find(const std::string& name, const std::string& key = "sweep.method") const;
   bool contains(const std::string& name) const;
   std::vector<std::string> names() const;
+  /// Every method's output_files, each name once, in registration order.
+  std::vector<std::string> output_files() const;
   const std::vector<Method>& all() const { return methods_; }
 
  private:

@@ -106,12 +106,18 @@ class ParameterReader {
   const Config& config_;
 };
 
+/// Declares every parameter `defaults` binds, with its member values as the defaults (for a P
+/// whose defaults depend on the program, e.g. the choices of a key).
+template <class P>
+void declare_parameters(ParameterRegistry& registry, P defaults) {
+  ParameterDeclarer declarer(registry);
+  defaults.bind(declarer);
+}
+
 /// Declares every parameter P binds, with P's default member values as the defaults.
 template <class P>
 void declare_parameters(ParameterRegistry& registry) {
-  P defaults;
-  ParameterDeclarer declarer(registry);
-  defaults.bind(declarer);
+  declare_parameters(registry, P{});
 }
 
 /// P with every bound field read from `config` (checks across fields stay with P's own reader).

@@ -4,6 +4,8 @@
 // table of run.h5 and fragments.png), so that DEM and FEM results read the same.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <csignal>
 #include <cstddef>
@@ -19,6 +21,7 @@
 #include "ringfrag/common/fragments.hpp"
 #include "ringfrag/common/hdf5_file.hpp"
 #include "ringfrag/common/interruption.hpp"
+#include "ringfrag/common/parameters.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_result.hpp"
 
@@ -50,6 +53,7 @@ class RunSchedule {
   /// From run.t_max, run.t_min, run.quiet_time, run.output_interval [R/v_e] and run.snapshots;
   /// `time_unit` = R/v_e in the solver's time unit.
   RunSchedule(const Config& config, double time_unit);
+  RunSchedule(const RunParameters& parameters, double time_unit);
 
   double t_max() const { return t_max_; }
   double time_unit() const { return time_unit_; }
@@ -150,6 +154,7 @@ struct LoopOutcome {
 /// element gets an outward radial velocity, of uniform speed ε̇R or homogeneous ε̇r.
 struct RunLoading {
   RunLoading(const Config& config, double outer_radius, double wave_speed);
+  RunLoading(const RunParameters& parameters, double outer_radius, double wave_speed);
   double rate_normalized = 0;  ///< ε̇R/v_e [1]
   double strain_rate = 0;      ///< ε̇ [1/t]
   double time_unit = 0;        ///< R/v_e [t]
@@ -170,96 +175,81 @@ struct RunLoading {
                 const std::string& end_reason) const;
 };
 
+/// A method's solver as the shared time loop (run_time_loop) drives it: the one interface a
+/// method implements to run with the schedule, checkpoints, progress and the stop request of
+/// every run. The last four have the answers of a solver on one process.
+class RunStepper {
+ public:
+  virtual ~RunStepper() = default;
+  virtual void step() = 0;  ///< one time step; throws InstabilityError (with the step)
+  virtual double time() const = 0;
+  virtual std::uint64_t n_steps() const = 0;
+  virtual double last_break_time() const = 0;  ///< < 0: no break yet
+  /// One row of the time series; throws InstabilityError (e.g. the energy grew).
+  virtual void sample() = 0;
+  virtual double last_sample_time() const = 0;
+  /// The state as snapshot `index` (a no-op when the run keeps no outputs).
+  virtual void snapshot(std::size_t index) = 0;
+  /// The model, the time series and the snapshots kept so far, saved or restored (a checkpoint).
+  virtual void archive(StateArchive archive) = 0;
+  /// What the progress line shows beside the time, e.g. "broken 12/1658 links".
+  virtual std::string progress_detail() const { return {}; }
+  /// The stop request as every rank sees it (may be collective).
+  virtual bool stop_agreed(bool requested) const { return requested; }
+  /// The same for a periodic checkpoint; called every 64 steps when checkpoints are on.
+  virtual bool checkpoint_agreed(bool due) const { return due; }
+  /// Gathers the ranks' parts of a checkpoint (collective); true where it is written.
+  virtual bool collect_state(RunState&) const { return true; }
+};
+
 /// The time line of every run, DEM and FEM alike: the initial state is sampled and written as
 /// snapshot 0; then step until the schedule ends the run, sampling and writing snapshots when
 /// due, then (a step boundary) polling the stop request, writing checkpoints when due and showing
 /// progress; finally the last state is sampled (if it was not just sampled) and written as the
 /// last snapshot. A stop writes a checkpoint (when control.checkpoints.path is set) and throws
 /// RunInterrupted; a run restarted from a checkpoint continues at its step boundary, and so
-/// takes the steps the uninterrupted run took, bit for bit. The solver's adaptor `S` provides
-///   void step();  double time() const;  std::uint64_t n_steps() const;
-///   double last_break_time() const;     // < 0: no break yet
-///   bool stop_agreed(bool requested);   // the request as every rank sees it (may be collective)
-///   bool checkpoint_agreed(bool due);   // the same for a periodic checkpoint; called every 64
-///                                       // steps when checkpoints are on (may be collective)
-///   void sample();                      // one row of the time series; throws InstabilityError
-///   double last_sample_time() const;
-///   void snapshot(std::size_t index);
-///   std::string progress_detail() const;  // e.g. "broken 12/1658 links"
-///   void archive(StateArchive);         // the model, time series and snapshots, both ways
-///   bool collect_state(RunState&);      // gathers the ranks' parts (collective); true where
-///                                       // the checkpoint is written
-template <class S>
-LoopOutcome run_time_loop(S& solver, RunSchedule& schedule, const RunControl& control) {
-  const RunCheckpoints& checkpoints = control.checkpoints;
-  double seconds_before = 0;  // loop time of the run before its restart
-  const auto archive_all = [&](StateArchive archive) {
-    schedule.archive(archive.group("schedule"));
-    archive.group("loop").field("seconds", seconds_before);
-    solver.archive(archive);
-  };
-  if (checkpoints.restart) {
-    archive_all(StateArchive::restoring(*checkpoints.restart));
-  } else {
-    solver.sample();
-    solver.snapshot(0);
-  }
-  const bool shown = control.show_progress_here;
-  ProgressLine progress(!shown                       ? ProgressLine::Mode::off
-                        : control.progress           ? ProgressLine::Mode::terminal
-                        : control.log_interval_s > 0 ? ProgressLine::Mode::log
-                                                     : ProgressLine::Mode::off,
-                        control.log_interval_s, solver.time());
-  const auto start = std::chrono::steady_clock::now();
-  const auto loop_seconds = [&] {
-    return seconds_before +
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  auto last_checkpoint = start;
-  const auto write_checkpoint_now = [&] {
-    CheckpointWriting writing;  // the interruption thread waits for it (within reason)
-    RunState state;
-    const double before = seconds_before;
-    seconds_before = loop_seconds();
-    archive_all(StateArchive::saving(state));
-    seconds_before = before;
-    if (solver.collect_state(state))
-      write_checkpoint(checkpoints.path, checkpoints.identity, state);
-    last_checkpoint = std::chrono::steady_clock::now();
-  };
-  LoopOutcome outcome;
-  while (true) {
-    solver.step();
-    const double t = solver.time();
-    if (schedule.sample_due(t)) solver.sample();
-    if (schedule.snapshot_due(t, solver.last_break_time()))
-      solver.snapshot(schedule.next_snapshot(t));
-    outcome.end_reason = schedule.end_reason(t, solver.last_break_time());
-    if (!outcome.end_reason.empty()) break;
-    // A step boundary: what a checkpoint holds, where a restart continues.
-    const std::uint64_t step = solver.n_steps();
-    const bool forced = checkpoints.stop_at_step != 0 && step == checkpoints.stop_at_step;
-    if (solver.stop_agreed(control.stop_requested && *control.stop_requested) || forced) {
-      progress.finish();
-      if (checkpoints.path.empty())
-        throw RunInterrupted(interrupted_message(step, t / schedule.time_unit()));
-      write_checkpoint_now();
-      throw RunInterrupted(interrupted_message(step, t / schedule.time_unit(), checkpoints.path));
+/// takes the steps the uninterrupted run took, bit for bit.
+LoopOutcome run_time_loop(RunStepper& solver, RunSchedule& schedule, const RunControl& control);
+
+/// The snapshots a run keeps for run.h5 and its checkpoints. `Snapshot` has a `double time` and
+/// lists each of its arrays once, `static void for_each_array(S& s, F&& f)` calling
+/// f(name, values, units, columns): run.h5 writes them as /snapshots/NNNN/<name> (with the
+/// snapshot's time and R/v_e-normalised time as attributes), a checkpoint keeps them.
+template <class Snapshot>
+struct SnapshotSeries {
+  std::vector<Snapshot> snapshots;
+  double time_unit = 1;  ///< R/v_e [t]
+
+  static std::string group(std::size_t k) { return fmt::format("/snapshots/{:04d}", k); }
+
+  void write_snapshots(Hdf5File& h5) const {
+    for (std::size_t k = 0; k < snapshots.size(); ++k) {
+      const Snapshot& s = snapshots[k];
+      const std::string g = group(k);
+      Snapshot::for_each_array(
+          s, [&](const char* name, const auto& values, const char* units, std::size_t columns) {
+            h5.write(g + "/" + name, values, units, columns);
+          });
+      h5.set_attribute(g, "time", s.time);
+      h5.set_attribute(g, "t_normalized", s.time / time_unit);
     }
-    if (!checkpoints.path.empty() && checkpoints.interval_s > 0 && (step & 63) == 0 &&
-        solver.checkpoint_agreed(
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint)
-                .count() >= checkpoints.interval_s))
-      write_checkpoint_now();
-    if (progress.due(step))
-      progress.show(step, t, schedule, solver.last_break_time(), solver.progress_detail());
   }
-  progress.finish();
-  outcome.loop_seconds = loop_seconds();
-  if (solver.last_sample_time() < solver.time()) solver.sample();
-  if (schedule.final_snapshot_due()) solver.snapshot(schedule.next_snapshot(solver.time()));
-  return outcome;
-}
+
+  /// Saved or restored under snapshots/count and snapshots/NNNN/.
+  void archive_snapshots(StateArchive archive) {
+    std::uint64_t n = snapshots.size();
+    archive.field("snapshots/count", n);
+    snapshots.resize(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < snapshots.size(); ++k) {
+      Snapshot& s = snapshots[k];
+      StateArchive g = archive.group(fmt::format("snapshots/{:04d}", k));
+      g.field("time", s.time);
+      Snapshot::for_each_array(s, [&](const char* name, auto& values, const char*, std::size_t) {
+        g.field(name, values);
+      });
+    }
+  }
+};
 
 /// The final fragments seen from the cells, as ParaView colours them: for every cell the id,
 /// the type (FragmentType's value: 0 spanning, 1 inner_surface, 2 outer_surface, 3 bulk) and the

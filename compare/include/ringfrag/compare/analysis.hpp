@@ -25,9 +25,43 @@
 #include "ringfrag/common/fits.hpp"
 #include "ringfrag/common/power_law_window.hpp"
 #include "ringfrag/compare/refinement.hpp"
-#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/compare/run_statistics.hpp"
+#include "ringfrag/compare/sweep_plan.hpp"
 
 namespace ringfrag::compare {
+
+/// The analysis.* keys: the τ window (power_law_window.hpp) and the bootstrap of the
+/// characteristic rates, each bound once (common/parameter_binding.hpp). They cannot change a
+/// campaign's runs: an analysis can be redone with other values.
+struct AnalysisParameters {
+  std::size_t rate_bootstrap_samples = 400;
+  double tau_min_mass = 2.0;  ///< the smallest candidate xmin [mean cell mass]
+  std::size_t tau_min_tail = 50, tau_xmin_candidates = 50, tau_bootstrap = 50;
+
+  template <class Binder>
+  void bind(Binder& b) {
+    b.integer("analysis.rate_bootstrap_samples", rate_bootstrap_samples, "",
+              "bootstrap replicates over realisations for the characteristic rates' errors",
+              Range{0.0, 1e6, false, false});
+    b.real("analysis.tau_min_mass", tau_min_mass, "cells",
+           "smallest candidate lower cutoff xmin of the tau fit of the non-spanning masses "
+           "(in mean cell masses; the window is chosen above it)",
+           Range{0.0, {}, true, false});
+    b.integer("analysis.tau_min_tail", tau_min_tail, "",
+              "fewest masses at or above a candidate xmin of the tau fit",
+              Range{3.0, 1e9, false, false});
+    b.integer("analysis.tau_xmin_candidates", tau_xmin_candidates, "",
+              "most candidate xmin of the tau fit (1 = the window starts at the first mass "
+              "at or above analysis.tau_min_mass)",
+              Range{1.0, 1e9, false, false});
+    b.integer("analysis.tau_bootstrap", tau_bootstrap, "",
+              "synthetic data sets of the p-value of the tau fit (0 = no p-value)",
+              Range{0.0, 1e9, false, false});
+  }
+};
+
+/// Declares the analysis.* keys (AnalysisParameters).
+void declare_analysis_parameters(ParameterRegistry& registry);
 
 /// Seed of the bootstrap of the characteristic rates of thickness index 0 (index t: + t).
 inline constexpr std::uint64_t kRateBootstrapSeed = 20261218;
@@ -50,6 +84,9 @@ struct PointStatistics {
   /// How the runs ended (RunSummary): the end time [R/v_e], the fraction that ended by the quiet
   /// rule, and the break timing (BreakTiming) of the runs that report it (NaN with none).
   MeanError end_time, quiet_fraction, last_break_time, late_break_fraction;
+  /// The registered statistics of the runs (run_statistics.hpp), as CampaignStatistics lists
+  /// them: each one's mean and standard error over the runs that define it.
+  std::vector<MeanError> run_statistics;
   std::vector<FailedRun> failed;  ///< in realization order
   /// Every planned realization finished: false when one failed or has not run yet.
   bool complete = false;
@@ -57,15 +94,13 @@ struct PointStatistics {
 
 /// What the collect step hands on.
 struct CampaignStatistics {
-  SweepPlan plan;  ///< from DIR/sweep.toml
-  /// The τ window (power_law_window.hpp): analysis.tau_min_mass, the smallest candidate xmin
-  /// [mean cell mass], analysis.tau_min_tail, analysis.tau_xmin_candidates and
-  /// analysis.tau_bootstrap (the defaults are those of the parameters).
-  double tau_min_mass = 2;
-  std::size_t tau_min_tail = 50, tau_xmin_candidates = 50, tau_bootstrap = 50;
-  std::size_t rate_bootstrap_samples = 0;  ///< analysis.rate_bootstrap_samples
-  std::size_t runs_finished = 0;           ///< runs found in the journals and the store
-  std::size_t runs_failed = 0;             ///< failed runs (without a finished record)
+  SweepPlan plan;               ///< from DIR/sweep.toml
+  AnalysisParameters analysis;  ///< from DIR/sweep.toml
+  /// The statistics of the runs registered when the campaign was collected (run_statistics.hpp),
+  /// in order: PointStatistics::run_statistics holds their values.
+  std::vector<RunStatistic> run_statistics;
+  std::size_t runs_finished = 0;  ///< runs found in the journals and the store
+  std::size_t runs_failed = 0;    ///< failed runs (without a finished record)
   /// [thickness index][rate index of the plan]: the grid's rates first, then those added by the
   /// refinement (SweepPlan::rate; SweepPlan::rate_order gives them by ascending rate).
   std::vector<std::vector<PointStatistics>> points;

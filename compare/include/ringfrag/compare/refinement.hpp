@@ -24,7 +24,7 @@
 #include "ringfrag/common/characteristic_rates.hpp"
 #include "ringfrag/common/ensemble_statistics.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
-#include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/compare/sweep_plan.hpp"
 
 namespace ringfrag::compare {
 

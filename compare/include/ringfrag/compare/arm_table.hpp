@@ -2,7 +2,7 @@
 // What the two open tables of a comparison, compare.arms (comparison.cpp) and compare.factors
 // (attribution.cpp), read alike: their entries grouped into named tables (`named_entries`), a
 // name that is a directory name, a TOML string, the keys an arm may not set, the reason of a
-// ConfigError to name under another key. Internal to compare/.
+// ConfigError to name under another key.
 #pragma once
 
 #include <algorithm>
@@ -14,9 +14,17 @@
 
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/errors.hpp"
-#include "ringfrag/compare/comparison.hpp"
 
-namespace ringfrag::compare::detail {
+namespace ringfrag::compare {
+
+/// One parameter override of an arm, applied last.
+struct ArmOverride {
+  std::string key;     ///< a registered parameter, e.g. "cohesive.sigma_c"
+  std::string text;    ///< its value as TOML text
+  std::string source;  ///< the key the user wrote, named by errors: compare.arms.fem.set.…
+};
+
+namespace detail {
 
 /// The reason of a ConfigError without its "key: " prefix.
 inline std::string reason_of(const ConfigError& e) {
@@ -79,4 +87,6 @@ struct NamedEntries {
 /// naming the entry's key). The values of the set keys are checked by arm_config.
 std::vector<NamedEntries> named_entries(const Config& config, const NamedTableGrammar& grammar);
 
-}  // namespace ringfrag::compare::detail
+}  // namespace detail
+
+}  // namespace ringfrag::compare
