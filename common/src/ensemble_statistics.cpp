@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "argument_checks.hpp"
@@ -95,6 +96,115 @@ LogHistogram log_histogram(const std::vector<double>& masses, double unit_mass,
 
 // --- Ensemble statistics ----------------------------------------------------------------------
 
+namespace {
+
+/// One per-realization number of the ensemble: the field of EnsembleStatistics that gets its
+/// mean and standard error, and the number of one run (none: the run does not count for it,
+/// e.g. the mean mass of a type the run has no fragment of).
+struct EnsembleColumn {
+  MeanError EnsembleStatistics::*field;
+  std::optional<double> (*of_run)(const FragmentSummary& f, double unit_mass);
+};
+
+std::optional<double> mean_mass_of(double mass, std::size_t count, double unit) {
+  if (count == 0) return std::nullopt;
+  return mass / to_double(count) / unit;
+}
+std::optional<double> number_fraction(std::size_t count, const FragmentSummary& f) {
+  if (f.total == 0) return std::nullopt;
+  return to_double(count) / to_double(f.total);
+}
+
+/// Every per-realization number, listed once.
+const std::vector<EnsembleColumn>& ensemble_columns() {
+  using E = EnsembleStatistics;
+  using F = FragmentSummary;
+  static const std::vector<EnsembleColumn> columns = {
+      {&E::total, [](const F& f, double) -> std::optional<double> { return to_double(f.total); }},
+      {&E::spanning,
+       [](const F& f, double) -> std::optional<double> { return to_double(f.spanning); }},
+      {&E::bulk, [](const F& f, double) -> std::optional<double> { return to_double(f.bulk); }},
+      {&E::inner_surface,
+       [](const F& f, double) -> std::optional<double> { return to_double(f.inner_surface); }},
+      {&E::outer_surface,
+       [](const F& f, double) -> std::optional<double> { return to_double(f.outer_surface); }},
+      {&E::powder, [](const F& f, double) -> std::optional<double> { return to_double(f.powder); }},
+      {&E::non_spanning,
+       [](const F& f, double) -> std::optional<double> { return to_double(f.total - f.spanning); }},
+      {&E::fraction_spanning,
+       [](const F& f, double) -> std::optional<double> { return f.fraction_spanning; }},
+      {&E::fraction_non_spanning,
+       [](const F& f, double) -> std::optional<double> {
+         return f.fraction_bulk + f.fraction_inner_surface + f.fraction_outer_surface;
+       }},
+      {&E::fraction_bulk,
+       [](const F& f, double) -> std::optional<double> { return f.fraction_bulk; }},
+      {&E::fraction_inner_surface,
+       [](const F& f, double) -> std::optional<double> { return f.fraction_inner_surface; }},
+      {&E::fraction_outer_surface,
+       [](const F& f, double) -> std::optional<double> { return f.fraction_outer_surface; }},
+      {&E::fraction_powder,
+       [](const F& f, double) -> std::optional<double> { return f.fraction_powder; }},
+      {&E::number_fraction_spanning,
+       [](const F& f, double) { return number_fraction(f.spanning, f); }},
+      {&E::number_fraction_bulk, [](const F& f, double) { return number_fraction(f.bulk, f); }},
+      {&E::number_fraction_inner_surface,
+       [](const F& f, double) { return number_fraction(f.inner_surface, f); }},
+      {&E::number_fraction_outer_surface,
+       [](const F& f, double) { return number_fraction(f.outer_surface, f); }},
+      {&E::number_fraction_powder, [](const F& f, double) { return number_fraction(f.powder, f); }},
+      {&E::shattering_degree,
+       [](const F& f, double) -> std::optional<double> { return f.shattering_degree; }},
+      {&E::S, [](const F& f, double) -> std::optional<double> { return f.S; }},
+      {&E::fraction_broken,
+       [](const F& f, double) -> std::optional<double> { return f.total >= 2 ? 1.0 : 0.0; }},
+      {&E::mean_mass, [](const F& f, double u) { return mean_mass_of(f.mass_total, f.total, u); }},
+      {&E::mean_mass_spanning,
+       [](const F& f, double u) { return mean_mass_of(f.mass_spanning, f.spanning, u); }},
+      {&E::mean_mass_non_spanning,
+       [](const F& f, double u) {
+         return mean_mass_of(f.mass_bulk + f.mass_inner_surface + f.mass_outer_surface,
+                             f.total - f.spanning, u);
+       }},
+      {&E::mean_mass_bulk,
+       [](const F& f, double u) { return mean_mass_of(f.mass_bulk, f.bulk, u); }},
+      {&E::mean_mass_inner_surface,
+       [](const F& f, double u) { return mean_mass_of(f.mass_inner_surface, f.inner_surface, u); }},
+      {&E::mean_mass_outer_surface,
+       [](const F& f, double u) { return mean_mass_of(f.mass_outer_surface, f.outer_surface, u); }},
+      {&E::mean_mass_powder,
+       [](const F& f, double u) { return mean_mass_of(f.mass_powder, f.powder, u); }},
+  };
+  return columns;
+}
+
+/// The spread over the realizations of each bin of `h`: every realization binned on the pooled
+/// histogram's edges (its masses, `population` of its RealizationMasses, are a contiguous run of
+/// the pooled list).
+template <class Population>
+std::vector<MeanError> density_per_realization(const LogHistogram& h,
+                                               const std::vector<double>& pooled,
+                                               const std::vector<RealizationMasses>& masses,
+                                               Population population) {
+  const std::size_t n_bins = h.widths.size();
+  std::vector<std::vector<double>> density(n_bins);
+  std::size_t offset = 0;
+  for (const RealizationMasses& m : masses) {
+    const std::size_t size = population(m).size();
+    const std::vector<double> own(pooled.begin() + static_cast<std::ptrdiff_t>(offset),
+                                  pooled.begin() + static_cast<std::ptrdiff_t>(offset + size));
+    offset += size;
+    const std::vector<std::size_t> counts = counts_in_bins(h.edges, own);
+    for (std::size_t i = 0; i < n_bins; ++i)
+      density[i].push_back(to_double(counts[i]) / h.widths[i]);
+  }
+  std::vector<MeanError> result;
+  for (const std::vector<double>& column : density) result.push_back(mean_and_error(column));
+  return result;
+}
+
+}  // namespace
+
 EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
                                        const std::vector<RealizationMasses>* masses,
                                        const EnsembleOptions& options) {
@@ -110,55 +220,17 @@ EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
 
   EnsembleStatistics e;
   e.realizations = n;
-
   // One column of per-realization numbers per statistic.
-  std::vector<double> total, spanning, bulk, inner, outer, powder, non_spanning;
-  std::vector<double> f_spanning, f_non_spanning, f_bulk, f_inner, f_outer, f_powder, s, big_s;
-  std::vector<double> broken;
-  std::vector<double> nf_spanning, nf_bulk, nf_inner, nf_outer, nf_powder;
-  std::vector<double> m_all, m_spanning, m_non_spanning, m_bulk, m_inner, m_outer, m_powder;
-  auto mean_mass = [](std::vector<double>& column, double mass, std::size_t count, double unit) {
-    if (count > 0) column.push_back(mass / to_double(count) / unit);
-  };
+  const std::vector<EnsembleColumn>& columns = ensemble_columns();
+  std::vector<std::vector<double>> values(columns.size());
   for (std::size_t r = 0; r < n; ++r) {
     const FragmentSummary& f = runs[r];
     const double unit = unit_of(r);
     if (f.spanning > f.total)
       fail("ensemble_statistics: runs[" + std::to_string(r) + "] has more spanning fragments (" +
            std::to_string(f.spanning) + ") than fragments (" + std::to_string(f.total) + ")");
-    total.push_back(to_double(f.total));
-    spanning.push_back(to_double(f.spanning));
-    bulk.push_back(to_double(f.bulk));
-    inner.push_back(to_double(f.inner_surface));
-    outer.push_back(to_double(f.outer_surface));
-    powder.push_back(to_double(f.powder));
-    non_spanning.push_back(to_double(f.total - f.spanning));
-    f_spanning.push_back(f.fraction_spanning);
-    f_non_spanning.push_back(f.fraction_bulk + f.fraction_inner_surface + f.fraction_outer_surface);
-    f_bulk.push_back(f.fraction_bulk);
-    f_inner.push_back(f.fraction_inner_surface);
-    f_outer.push_back(f.fraction_outer_surface);
-    f_powder.push_back(f.fraction_powder);
-    s.push_back(f.shattering_degree);
-    big_s.push_back(f.S);
-    broken.push_back(f.total >= 2 ? 1.0 : 0.0);
-    if (f.total > 0) {
-      const double n_total = to_double(f.total);
-      nf_spanning.push_back(to_double(f.spanning) / n_total);
-      nf_bulk.push_back(to_double(f.bulk) / n_total);
-      nf_inner.push_back(to_double(f.inner_surface) / n_total);
-      nf_outer.push_back(to_double(f.outer_surface) / n_total);
-      nf_powder.push_back(to_double(f.powder) / n_total);
-    }
-    mean_mass(m_all, f.mass_total, f.total, unit);
-    mean_mass(m_spanning, f.mass_spanning, f.spanning, unit);
-    mean_mass(m_non_spanning, f.mass_bulk + f.mass_inner_surface + f.mass_outer_surface,
-              f.total - f.spanning, unit);
-    mean_mass(m_bulk, f.mass_bulk, f.bulk, unit);
-    mean_mass(m_inner, f.mass_inner_surface, f.inner_surface, unit);
-    mean_mass(m_outer, f.mass_outer_surface, f.outer_surface, unit);
-    mean_mass(m_powder, f.mass_powder, f.powder, unit);
-
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (const std::optional<double> v = columns[k].of_run(f, unit)) values[k].push_back(*v);
     if (masses) {
       const RealizationMasses& rm = (*masses)[r];
       const std::string name = "masses[" + std::to_string(r) + "]";
@@ -172,62 +244,16 @@ EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
       for (const double m : rm.non_spanning) e.masses_non_spanning.push_back(m / unit);
     }
   }
-  e.total = mean_and_error(total);
-  e.spanning = mean_and_error(spanning);
-  e.bulk = mean_and_error(bulk);
-  e.inner_surface = mean_and_error(inner);
-  e.outer_surface = mean_and_error(outer);
-  e.powder = mean_and_error(powder);
-  e.non_spanning = mean_and_error(non_spanning);
-  e.fraction_spanning = mean_and_error(f_spanning);
-  e.fraction_non_spanning = mean_and_error(f_non_spanning);
-  e.fraction_bulk = mean_and_error(f_bulk);
-  e.fraction_inner_surface = mean_and_error(f_inner);
-  e.fraction_outer_surface = mean_and_error(f_outer);
-  e.fraction_powder = mean_and_error(f_powder);
-  e.number_fraction_spanning = mean_and_error(nf_spanning);
-  e.number_fraction_bulk = mean_and_error(nf_bulk);
-  e.number_fraction_inner_surface = mean_and_error(nf_inner);
-  e.number_fraction_outer_surface = mean_and_error(nf_outer);
-  e.number_fraction_powder = mean_and_error(nf_powder);
-  e.shattering_degree = mean_and_error(s);
-  e.S = mean_and_error(big_s);
-  e.fraction_broken = mean_and_error(broken);
-  e.mean_mass = mean_and_error(m_all);
-  e.mean_mass_spanning = mean_and_error(m_spanning);
-  e.mean_mass_non_spanning = mean_and_error(m_non_spanning);
-  e.mean_mass_bulk = mean_and_error(m_bulk);
-  e.mean_mass_inner_surface = mean_and_error(m_inner);
-  e.mean_mass_outer_surface = mean_and_error(m_outer);
-  e.mean_mass_powder = mean_and_error(m_powder);
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    e.*(columns[k].field) = mean_and_error(values[k]);
   if (masses) {
     e.histogram_spanning = log_histogram(e.masses_spanning, 1.0, options.bins_per_decade);
     e.histogram_non_spanning = log_histogram(e.masses_non_spanning, 1.0, options.bins_per_decade);
-    // The spread over the realizations of each bin: every realization binned on the pooled
-    // histogram's edges (its masses are a contiguous run of the pooled list).
-    auto per_realization = [&](const LogHistogram& h, const std::vector<double>& pooled,
-                               auto population) {
-      const std::size_t n_bins = h.widths.size();
-      std::vector<std::vector<double>> density(n_bins);
-      std::size_t offset = 0;
-      for (std::size_t r = 0; r < n; ++r) {
-        const std::size_t size = population((*masses)[r]).size();
-        const std::vector<double> own(pooled.begin() + static_cast<std::ptrdiff_t>(offset),
-                                      pooled.begin() + static_cast<std::ptrdiff_t>(offset + size));
-        offset += size;
-        const std::vector<std::size_t> counts = counts_in_bins(h.edges, own);
-        for (std::size_t i = 0; i < n_bins; ++i)
-          density[i].push_back(to_double(counts[i]) / h.widths[i]);
-      }
-      std::vector<MeanError> result;
-      for (const std::vector<double>& column : density) result.push_back(mean_and_error(column));
-      return result;
-    };
-    e.density_per_realization_spanning = per_realization(
-        e.histogram_spanning, e.masses_spanning,
+    e.density_per_realization_spanning = density_per_realization(
+        e.histogram_spanning, e.masses_spanning, *masses,
         [](const RealizationMasses& m) -> const std::vector<double>& { return m.spanning; });
-    e.density_per_realization_non_spanning = per_realization(
-        e.histogram_non_spanning, e.masses_non_spanning,
+    e.density_per_realization_non_spanning = density_per_realization(
+        e.histogram_non_spanning, e.masses_non_spanning, *masses,
         [](const RealizationMasses& m) -> const std::vector<double>& { return m.non_spanning; });
   }
   return e;

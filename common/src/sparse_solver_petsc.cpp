@@ -91,16 +91,10 @@ std::vector<std::vector<double>> orthonormal(std::vector<std::vector<double>> mo
   return out;
 }
 
-LinearSolution solve(const LinearSystem& system, Communicator communicator,
-                     const LinearSolverOptions& options) {
-  ensure_petsc();
-  MPI_Comm comm = communicator == Communicator::world ? PETSC_COMM_WORLD : PETSC_COMM_SELF;
-  int rank = 0, n_ranks = 1;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &n_ranks);
+/// The stiffness matrix from this rank's triplets (PETSc adds duplicates and sends off-rank
+/// rows), with the regularising shift on the diagonal.
+Mat assemble_matrix(const LinearSystem& system, MPI_Comm comm, int rank) {
   const auto n = static_cast<PetscInt>(system.n_dofs);
-
-  // The matrix from this rank's triplets (PETSc adds duplicates and sends off-rank rows).
   const double shift = global_max(comm, linear_system_regularisation(system.entries));
   std::vector<PetscInt> rows, columns;
   std::vector<PetscScalar> values;
@@ -118,7 +112,7 @@ LinearSolution solve(const LinearSystem& system, Communicator communicator,
     for (PetscInt d = 0; d < n; ++d)
       rows.push_back(d), columns.push_back(d), values.push_back(shift);
 
-  Mat K = nullptr, A = nullptr;
+  Mat K = nullptr;
   check(MatCreate(comm, &K), "MatCreate");
   check(MatSetSizes(K, PETSC_DECIDE, PETSC_DECIDE, n, n), "MatSetSizes");
   check(MatSetBlockSize(K, system.block_size), "MatSetBlockSize");
@@ -128,6 +122,37 @@ LinearSolution solve(const LinearSystem& system, Communicator communicator,
       "MatSetPreallocationCOO");
   check(MatSetValuesCOO(K, values.data(), ADD_VALUES), "MatSetValuesCOO");
   check(MatSetOption(K, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
+  return K;
+}
+
+/// The rigid-body modes (orthonormalised) as the near null space of A, for GAMG; `like` is a
+/// vector of A's layout.
+void set_near_null_space(Mat A, Vec like, const std::vector<std::vector<double>>& rigid_body_modes,
+                         MPI_Comm comm) {
+  const auto modes = orthonormal(rigid_body_modes);
+  std::vector<Vec> vectors(modes.size());
+  for (std::size_t m = 0; m < modes.size(); ++m) {
+    check(VecDuplicate(like, &vectors[m]), "VecDuplicate");
+    set_owned(vectors[m], modes[m]);
+  }
+  MatNullSpace space = nullptr;
+  check(MatNullSpaceCreate(comm, PETSC_FALSE, static_cast<PetscInt>(vectors.size()), vectors.data(),
+                           &space),
+        "MatNullSpaceCreate");
+  check(MatSetNearNullSpace(A, space), "MatSetNearNullSpace");
+  MatNullSpaceDestroy(&space);
+  for (auto& v : vectors) VecDestroy(&v);
+}
+
+LinearSolution solve(const LinearSystem& system, Communicator communicator,
+                     const LinearSolverOptions& options) {
+  ensure_petsc();
+  MPI_Comm comm = communicator == Communicator::world ? PETSC_COMM_WORLD : PETSC_COMM_SELF;
+  int rank = 0, n_ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &n_ranks);
+
+  Mat K = assemble_matrix(system, comm, rank), A = nullptr;
   check(MatDuplicate(K, MAT_COPY_VALUES, &A), "MatDuplicate");
 
   Vec x = nullptr, b = nullptr, r = nullptr;
@@ -152,21 +177,7 @@ LinearSolution solve(const LinearSystem& system, Communicator communicator,
   check(MatZeroRowsColumns(A, static_cast<PetscInt>(fixed.size()), fixed.data(), 1.0, x, b),
         "MatZeroRowsColumns");
 
-  if (!system.rigid_body_modes.empty()) {
-    const auto modes = orthonormal(system.rigid_body_modes);
-    std::vector<Vec> vectors(modes.size());
-    for (std::size_t m = 0; m < modes.size(); ++m) {
-      check(VecDuplicate(x, &vectors[m]), "VecDuplicate");
-      set_owned(vectors[m], modes[m]);
-    }
-    MatNullSpace space = nullptr;
-    check(MatNullSpaceCreate(comm, PETSC_FALSE, static_cast<PetscInt>(vectors.size()),
-                             vectors.data(), &space),
-          "MatNullSpaceCreate");
-    check(MatSetNearNullSpace(A, space), "MatSetNearNullSpace");
-    MatNullSpaceDestroy(&space);
-    for (auto& v : vectors) VecDestroy(&v);
-  }
+  if (!system.rigid_body_modes.empty()) set_near_null_space(A, x, system.rigid_body_modes, comm);
 
   KSP ksp = nullptr;
   PC pc = nullptr;

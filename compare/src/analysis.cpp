@@ -250,6 +250,132 @@ PowerLawWindowOptions tau_window_options(const CampaignStatistics& statistics) {
   return o;
 }
 
+namespace {
+
+/// The rates of one thickness with finished runs, in ascending order, and what the fits of the
+/// thickness take from them.
+struct RatesWithRuns {
+  std::vector<double> rates;      ///< with finished runs
+  std::vector<double> rates_run;  ///< every rate of the plan (the refinement's brackets)
+  std::vector<EnsembleStatistics> points;
+  std::vector<std::vector<const FragmentSummary*>> runs_by_rate;
+  std::vector<std::size_t> point_index;  ///< of each entry of rates, into the thickness's points
+};
+
+RatesWithRuns rates_with_runs(const std::vector<PointStatistics>& at_t,
+                              const std::vector<std::size_t>& order) {
+  RatesWithRuns r;
+  for (const std::size_t q : order) {
+    r.rates_run.push_back(at_t[q].rate);
+    if (at_t[q].stats.realizations == 0) continue;
+    r.rates.push_back(at_t[q].rate);
+    r.point_index.push_back(q);
+    r.points.push_back(at_t[q].stats);
+    std::vector<const FragmentSummary*>& runs = r.runs_by_rate.emplace_back();
+    for (const auto& run : at_t[q].runs) runs.push_back(run ? &*run : nullptr);
+  }
+  return r;
+}
+
+/// Per grid point: τ and m0 of the non-spanning masses, Weibull of the spanning ones; then the
+/// spanning mass scales against the rate.
+void fit_points(ThicknessFits& fit, const std::vector<PointStatistics>& at_t,
+                const std::vector<std::size_t>& order, const PowerLawWindowOptions& tau_options) {
+  fit.points.resize(at_t.size());
+  for (std::size_t q = 0; q < at_t.size(); ++q) {
+    const EnsembleStatistics& s = at_t[q].stats;
+    PointFits& p = fit.points[q];
+    p.tau = fit_power_law_window(s.masses_non_spanning, tau_options);
+    if (s.masses_spanning.size() >= 2) p.weibull = fit_weibull(s.masses_spanning);
+    p.spanning = spanning_mass_scales(s.masses_spanning);
+  }
+  fit.spanning_mean = rate_power_fit(at_t, fit.points, order, &SpanningMassScales::mean);
+  fit.spanning_min = rate_power_fit(at_t, fit.points, order, &SpanningMassScales::min);
+  fit.spanning_max = rate_power_fit(at_t, fit.points, order, &SpanningMassScales::max);
+  fit.spanning_sigma = rate_power_fit(at_t, fit.points, order, &SpanningMassScales::sigma);
+}
+
+/// The characteristic rates over the rates with finished runs, their bootstrap errors over the
+/// realisations (seed kRateBootstrapSeed + t) and where the refinement stands with each.
+void fit_characteristic_rates(ThicknessFits& fit, const RatesWithRuns& r, std::size_t samples,
+                              std::size_t t, double rate_resolution) {
+  CharacteristicRates& cr = fit.characteristic;
+  if (r.rates.size() >= 2) {
+    cr = characteristic_rates(r.rates, r.points);
+    fit.characteristic_uncertainty =
+        bootstrap_characteristic_rates(r.rates, r.runs_by_rate, samples, kRateBootstrapSeed + t);
+  }
+  fit.refinement_c = refine_bracket(cr.breakup, cr.breakup_bracket, rate_resolution, r.rates_run);
+  fit.refinement_sc =
+      refine_bracket(cr.crossover_start, cr.crossover_start_bracket, rate_resolution, r.rates_run);
+  fit.refinement_f =
+      refine_bracket(cr.crossover_end, cr.crossover_end_bracket, rate_resolution, r.rates_run);
+  fit.refinement_s =
+      refine_bracket(cr.shattering, cr.shattering_bracket, rate_resolution, r.rates_run);
+}
+
+/// α: ⟨m⟩ ∝ ε̇^−α over the sampled rates of the segmentation range [ε̇_c, ε̇_sc] (all rates with
+/// broken rings when ε̇_sc is not reached), needing at least three points.
+void fit_alpha(ThicknessFits& fit, const RatesWithRuns& r) {
+  const CharacteristicRates& cr = fit.characteristic;
+  std::vector<double> ax, ay, ae;
+  for (std::size_t k = 0; k < r.rates.size(); ++k) {
+    const EnsembleStatistics& point = r.points[k];
+    const bool above_c = cr.breakup ? r.rates[k] >= *cr.breakup : point.fraction_broken.mean >= 0.5;
+    const bool below_sc = !cr.crossover_start || r.rates[k] <= *cr.crossover_start;
+    if (above_c && below_sc && std::isfinite(point.mean_mass.mean) && point.mean_mass.mean > 0) {
+      ax.push_back(r.rates[k]);
+      ay.push_back(point.mean_mass.mean);
+      ae.push_back(std::max(point.mean_mass.standard_error, 1e-3 * point.mean_mass.mean));
+    }
+  }
+  fit.alpha = kNaN;
+  fit.alpha_error = kNaN;
+  fit.alpha_points = ax.size();
+  fit.alpha_prefactor = fit.alpha_rate_min = fit.alpha_rate_max = kNaN;
+  if (ax.size() >= 3) {
+    const PowerFit power = fit_power(ax, ay, &ae);
+    fit.alpha = -power.exponent;
+    fit.alpha_error = power.exponent_error;
+    fit.alpha_prefactor = power.prefactor;
+    fit.alpha_rate_min = ax.front();
+    fit.alpha_rate_max = ax.back();
+  }
+}
+
+/// τ of the planar regime: the non-spanning masses pooled over the rates where (almost) nothing
+/// spans any more, i.e. from the upper end of the ε̇_f bracket on, and its spread over
+/// resamples of the pooled realizations.
+void fit_tau_planar(ThicknessFits& fit, const RatesWithRuns& r,
+                    const std::vector<PointStatistics>& at_t,
+                    const PowerLawWindowOptions& tau_options, std::size_t resamples) {
+  std::vector<double> planar_masses;
+  std::vector<std::vector<double>> planar_realizations;  // the same masses, run by run
+  fit.tau_planar_rates = 0;
+  if (r.rates.size() >= 2)
+    for (std::size_t k = 0; k < r.rates.size(); ++k) {
+      if (!(r.rates[k] >= fit.characteristic.crossover_end_bracket.upper)) continue;
+      const std::vector<double>& m = r.points[k].masses_non_spanning;
+      planar_masses.insert(planar_masses.end(), m.begin(), m.end());
+      ++fit.tau_planar_rates;
+      std::size_t begin = 0;
+      for (const std::size_t count : at_t[r.point_index[k]].non_spanning_per_realization) {
+        if (begin + count > m.size()) break;  // statistics not from collect_campaign
+        planar_realizations.emplace_back(m.begin() + static_cast<std::ptrdiff_t>(begin),
+                                         m.begin() + static_cast<std::ptrdiff_t>(begin + count));
+        begin += count;
+      }
+    }
+  fit.tau_planar = fit_power_law_window(planar_masses, tau_options);
+  fit.tau_planar_realizations = planar_realizations.size();
+  fit.tau_planar_realization_error =
+      fit.tau_planar.valid && !quoted_tau_at_bound(fit.tau_planar)
+          ? realization_bootstrap_error(planar_realizations, tau_options, resamples)
+          : kNaN;
+}
+
+}  // namespace
+
 CampaignFits fit_campaign(const CampaignStatistics& campaign) {
   const SweepPlan& plan = campaign.plan;
   const PowerLawWindowOptions tau_options = tau_window_options(campaign);
@@ -260,125 +386,30 @@ CampaignFits fit_campaign(const CampaignStatistics& campaign) {
   for (std::size_t t = 0; t < nt; ++t) {
     ThicknessFits& fit = fits.per_thickness[t];
     fit.thickness = plan.thicknesses[t];
-
-    // Per grid point: τ and m0 of the non-spanning masses, Weibull of the spanning ones.
-    const std::size_t nr = campaign.points[t].size();
-    const std::vector<std::size_t> order = plan.rate_order(t);  // ascending rates
-    fit.points.resize(nr);
-    for (std::size_t q = 0; q < nr; ++q) {
-      const EnsembleStatistics& s = campaign.points[t][q].stats;
-      PointFits& p = fit.points[q];
-      p.tau = fit_power_law_window(s.masses_non_spanning, tau_options);
-      if (s.masses_spanning.size() >= 2) p.weibull = fit_weibull(s.masses_spanning);
-      p.spanning = spanning_mass_scales(s.masses_spanning);
-    }
     const std::vector<PointStatistics>& at_t = campaign.points[t];
-    fit.spanning_mean = rate_power_fit(at_t, fit.points, order, &SpanningMassScales::mean);
-    fit.spanning_min = rate_power_fit(at_t, fit.points, order, &SpanningMassScales::min);
-    fit.spanning_max = rate_power_fit(at_t, fit.points, order, &SpanningMassScales::max);
-    fit.spanning_sigma = rate_power_fit(at_t, fit.points, order, &SpanningMassScales::sigma);
-
-    // The characteristic rates over the rates with finished runs (grid and refinement, in
-    // ascending order), their bootstrap errors over the realisations and where the refinement
-    // stands with each.
-    std::vector<double> rates, rates_run;
-    std::vector<EnsembleStatistics> points;
-    std::vector<std::vector<const FragmentSummary*>> runs_by_rate;
-    std::vector<std::size_t> point_index;  // of each entry of rates, into campaign.points[t]
-    for (const std::size_t q : order) {
-      rates_run.push_back(at_t[q].rate);
-      if (at_t[q].stats.realizations == 0) continue;
-      rates.push_back(at_t[q].rate);
-      point_index.push_back(q);
-      points.push_back(at_t[q].stats);
-      std::vector<const FragmentSummary*>& runs = runs_by_rate.emplace_back();
-      for (const auto& run : at_t[q].runs) runs.push_back(run ? &*run : nullptr);
-    }
-    CharacteristicRates& cr = fit.characteristic;
-    if (rates.size() >= 2) {
-      cr = characteristic_rates(rates, points);
-      fit.characteristic_uncertainty = bootstrap_characteristic_rates(
-          rates, runs_by_rate, campaign.analysis.rate_bootstrap_samples, kRateBootstrapSeed + t);
-    }
-    fit.refinement_c =
-        refine_bracket(cr.breakup, cr.breakup_bracket, plan.rate_resolution, rates_run);
-    fit.refinement_sc = refine_bracket(cr.crossover_start, cr.crossover_start_bracket,
-                                       plan.rate_resolution, rates_run);
-    fit.refinement_f =
-        refine_bracket(cr.crossover_end, cr.crossover_end_bracket, plan.rate_resolution, rates_run);
-    fit.refinement_s =
-        refine_bracket(cr.shattering, cr.shattering_bracket, plan.rate_resolution, rates_run);
-
-    // α: ⟨m⟩ ∝ ε̇^−α over the sampled rates of the segmentation range [ε̇_c, ε̇_sc] (all rates
-    // with broken rings when ε̇_sc is not reached), needing at least three points.
-    std::vector<double> ax, ay, ae;
-    for (std::size_t k = 0; k < rates.size(); ++k) {
-      const bool above_c =
-          cr.breakup ? rates[k] >= *cr.breakup : points[k].fraction_broken.mean >= 0.5;
-      const bool below_sc = !cr.crossover_start || rates[k] <= *cr.crossover_start;
-      if (above_c && below_sc && std::isfinite(points[k].mean_mass.mean) &&
-          points[k].mean_mass.mean > 0) {
-        ax.push_back(rates[k]);
-        ay.push_back(points[k].mean_mass.mean);
-        ae.push_back(std::max(points[k].mean_mass.standard_error, 1e-3 * points[k].mean_mass.mean));
-      }
-    }
-    fit.alpha = kNaN;
-    fit.alpha_error = kNaN;
-    fit.alpha_points = ax.size();
-    fit.alpha_prefactor = fit.alpha_rate_min = fit.alpha_rate_max = kNaN;
-    if (ax.size() >= 3) {
-      const PowerFit power = fit_power(ax, ay, &ae);
-      fit.alpha = -power.exponent;
-      fit.alpha_error = power.exponent_error;
-      fit.alpha_prefactor = power.prefactor;
-      fit.alpha_rate_min = ax.front();
-      fit.alpha_rate_max = ax.back();
-    }
-
-    // τ of the planar regime: the non-spanning masses pooled over the rates where (almost)
-    // nothing spans any more, i.e. from the upper end of the ε̇_f bracket on.
-    std::vector<double> planar_masses;
-    std::vector<std::vector<double>> planar_realizations;  // the same masses, run by run
-    fit.tau_planar_rates = 0;
-    if (rates.size() >= 2)
-      for (std::size_t k = 0; k < rates.size(); ++k) {
-        if (!(rates[k] >= cr.crossover_end_bracket.upper)) continue;
-        const std::vector<double>& m = points[k].masses_non_spanning;
-        planar_masses.insert(planar_masses.end(), m.begin(), m.end());
-        ++fit.tau_planar_rates;
-        std::size_t begin = 0;
-        for (const std::size_t count :
-             campaign.points[t][point_index[k]].non_spanning_per_realization) {
-          if (begin + count > m.size()) break;  // statistics not from collect_campaign
-          planar_realizations.emplace_back(m.begin() + static_cast<std::ptrdiff_t>(begin),
-                                           m.begin() + static_cast<std::ptrdiff_t>(begin + count));
-          begin += count;
-        }
-      }
-    fit.tau_planar = fit_power_law_window(planar_masses, tau_options);
-    fit.tau_planar_realizations = planar_realizations.size();
-    fit.tau_planar_realization_error =
-        fit.tau_planar.valid && !quoted_tau_at_bound(fit.tau_planar)
-            ? realization_bootstrap_error(planar_realizations, tau_options,
-                                          campaign.analysis.tau_bootstrap)
-            : kNaN;
+    const std::vector<std::size_t> order = plan.rate_order(t);  // ascending rates
+    fit_points(fit, at_t, order, tau_options);
+    const RatesWithRuns r = rates_with_runs(at_t, order);
+    fit_characteristic_rates(fit, r, campaign.analysis.rate_bootstrap_samples, t,
+                             plan.rate_resolution);
+    fit_alpha(fit, r);
+    fit_tau_planar(fit, r, at_t, tau_options, campaign.analysis.tau_bootstrap);
 
     // The inputs of ν: S against the rate, and ε̇_s with its error.
-    if (rates.size() >= 2) {
+    if (r.rates.size() >= 2) {
       CollapseCurve curve;
       curve.thickness = plan.thicknesses[t];
-      curve.rates = rates;
-      for (const auto& p : points) {
+      curve.rates = r.rates;
+      for (const auto& p : r.points) {
         curve.values.push_back(p.S.mean);
         curve.errors.push_back(p.S.standard_error);
       }
       fits.collapse_curves.push_back(curve);
     }
-    if (cr.shattering) {
+    if (const auto& shattering = fit.characteristic.shattering) {
       shatter_thickness.push_back(plan.thicknesses[t]);
-      shatter_rate.push_back(*cr.shattering);
-      shatter_error.push_back(*cr.shattering * log_rate_error(rates, points, *cr.shattering));
+      shatter_rate.push_back(*shattering);
+      shatter_error.push_back(*shattering * log_rate_error(r.rates, r.points, *shattering));
     }
   }
 

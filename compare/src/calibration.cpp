@@ -10,57 +10,21 @@
 
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/output_dir.hpp"
+#include "ringfrag/common/parameter_binding.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 
 namespace ringfrag::compare {
 
-void declare_calibration_parameters(ParameterRegistry& r) {
-  const MaterialProbe d;
-  r.declare_real("calibration.width", d.width, "l0",
-                 "width W of the strips whose static moduli are the calibration's (length 2W)",
-                 Range{4.0, 1000.0, false, false});
-  r.declare_real_list("calibration.convergence_widths", d.convergence_widths, "l0",
-                      "smaller strip widths measured too, for the convergence table",
-                      Range{4.0, 1000.0, false, false});
-  r.declare_integer("calibration.samples", d.samples, "",
-                    "lattices (seeds) per strip width of the static tests", Range{1.0, 1000.0});
-  r.declare_real("calibration.pull_width", d.pull_width, "l0",
-                 "width of the strips pulled to failure (length 2W)",
-                 Range{4.0, 200.0, false, false});
-  r.declare_integer("calibration.pull_samples", d.pull_samples, "",
-                    "lattices (seeds) pulled to failure", Range{1.0, 1000.0});
-  r.declare_real("calibration.pull_rate", d.pull_rate, "1",
-                 "pull speed of the strength test: the ends part at this fraction of v_e "
-                 "(quasi-static: << 1)",
-                 Range{0.0, 0.1, true, false});
-  r.declare_real_list("calibration.dynamic_rates", d.dynamic_rates, "1",
-                      "pull speeds of the dynamic material, each as the fraction of v_e at which "
-                      "the ends part (eps_rate L / v_e; a ring of radius R at the normalised rate "
-                      "r is pulled at r L/R, L = 2 pull_width)",
-                      Range{0.0, 2.0, true, false});
-  r.declare_string("calibration.material", "dynamic",
-                   "which calibrated material fem.calibration applies: static (the quasi-static "
-                   "pull) or dynamic (the pulls at calibration.dynamic_rates)",
-                   {"static", "dynamic"});
-  r.declare_real("calibration.tolerance", 1e-3, "1",
-                 "agreement of E (relative) and nu (absolute) that ends the elastic iteration",
-                 Range{1e-6, 0.1, false, false});
-  r.declare_real("calibration.strength_tolerance", 0.02, "1",
-                 "relative agreement of strength and fracture energy that ends their iteration "
-                 "(the pulls resolve them to about 1 %)",
-                 Range{1e-4, 0.5, false, false});
+void declare_calibration_parameters(ParameterRegistry& registry) {
+  declare_parameters<CalibrationParameters>(registry);
 }
 
-MaterialProbe material_probe_from_config(const Config& c) {
-  MaterialProbe p;
-  p.width = c.real("calibration.width");
-  p.convergence_widths = c.real_list("calibration.convergence_widths");
-  p.samples = static_cast<int>(c.integer("calibration.samples"));
-  p.pull_width = c.real("calibration.pull_width");
-  p.pull_samples = static_cast<int>(c.integer("calibration.pull_samples"));
-  p.pull_rate = c.real("calibration.pull_rate");
-  p.dynamic_rates = c.real_list("calibration.dynamic_rates");
-  return p;
+CalibrationParameters CalibrationParameters::from_config(const Config& config) {
+  return read_parameters<CalibrationParameters>(config);
+}
+
+MaterialProbe material_probe_from_config(const Config& config) {
+  return CalibrationParameters::from_config(config).probe;
 }
 
 namespace {
@@ -140,17 +104,31 @@ std::string calibration_cache_key(const Config& config, const Method& reference,
     if (config.registry().find(key)) out += fmt::format(" {}={}", key, config.value_text(key));
   // The strips of the probes follow the sliver rule; the drop rule's key is the one used before
   // the rule existed, so that calibrations cached then stay valid.
-  if (config.registry().find("mesh.sliver_rule") && config.string("mesh.sliver_rule") != "drop")
+  if (config.registry().find("mesh.sliver_rule") &&
+      MeshParameters::from_config(config).sliver_rule != SliverRule::drop)
     out += fmt::format(" mesh.sliver_rule={}", config.value_text("mesh.sliver_rule"));
   return out;
 }
 
-Calibration calibrate(const Config& config, const Method& reference, const Method& target,
-                      Communicator communicator, const CalibrationLog& log) {
-  const auto start = std::chrono::steady_clock::now();
-  const auto say = [&](const std::string& line) {
+namespace {
+
+/// What every step of one calibration shares.
+struct CalibrationContext {
+  const Method& reference;
+  const Method& target;
+  const MaterialKeys& keys;
+  const MaterialProbe& probe;
+  const MeshParameters& lattice;
+  Communicator communicator;
+  const CalibrationLog& log;
+  void say(const std::string& line) const {
     if (log) log(line);
-  };
+  }
+};
+
+/// Refuses a pair of methods that cannot be calibrated (ConfigError naming the target's
+/// calibration key).
+void check_calibratable(const Method& reference, const Method& target) {
   const MaterialKeys& keys = target.material_keys;
   if (!reference.material)
     throw ConfigError(keys.calibration.empty() ? "calibration" : keys.calibration,
@@ -160,92 +138,83 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
     throw ConfigError(
         keys.calibration.empty() ? "calibration" : keys.calibration,
         fmt::format("method {} has no material parameters a calibration can set", target.name));
-  const MaterialProbe probe = material_probe_from_config(config);
-  const MeshParameters lattice = MeshParameters::from_config(config);
-  const double tolerance = config.real("calibration.tolerance");
+}
 
-  Calibration out;
-  out.reference = reference.name;
-  out.target = target.name;
-  out.cache_key = calibration_cache_key(config, reference, target);
-  out.tolerance = tolerance;
-
-  // The reference material.
-  MaterialReport& ref = out.reference_material;
-  ref.method = reference.name;
-  {
-    const MaterialModel model = reference.material(config, communicator);
-    say(fmt::format("{}: static tests on {} strips of widths {} and {} l0", reference.name,
+/// The reference material: its static moduli, wave speed, strength and fracture energy.
+MaterialReport measure_reference(const CalibrationContext& x, const Config& config) {
+  const MaterialProbe& probe = x.probe;
+  MaterialReport ref;
+  ref.method = x.reference.name;
+  const MaterialModel model = x.reference.material(config, x.communicator);
+  x.say(fmt::format("{}: static tests on {} strips of widths {} and {} l0", x.reference.name,
                     probe.samples, fmt::join(probe.convergence_widths, ", "), probe.width));
-    ref.elastic = measure_elastic(probe, lattice, model.elastic, communicator, true);
-    ref.wave_speed = wave_speed_of(reference, config);
-    say(fmt::format("{}: E = {:.5g} ± {:.2g}, nu = {:.4f} ± {:.4f}, v_e = {:.5g}", reference.name,
+  ref.elastic = measure_elastic(probe, x.lattice, model.elastic, x.communicator, true);
+  ref.wave_speed = wave_speed_of(x.reference, config);
+  x.say(fmt::format("{}: E = {:.5g} ± {:.2g}, nu = {:.4f} ± {:.4f}, v_e = {:.5g}", x.reference.name,
                     ref.elastic.young.mean, ref.elastic.young.error, ref.elastic.poisson.mean,
                     ref.elastic.poisson.error, ref.wave_speed));
-    say(fmt::format("{}: pulling {} strips of width {} l0 to failure", reference.name,
+  x.say(fmt::format("{}: pulling {} strips of width {} l0 to failure", x.reference.name,
                     probe.pull_samples, probe.pull_width));
-    ref.strength = measure_strength(probe, lattice, model.pull, ref.wave_speed, reference.name);
-    say(fmt::format("{}: strength {:.5g} ± {:.2g}, fracture energy {:.5g} ± {:.2g}", reference.name,
-                    ref.strength.strength.mean, ref.strength.strength.error,
+  ref.strength = measure_strength(probe, x.lattice, model.pull, ref.wave_speed, x.reference.name);
+  x.say(fmt::format("{}: strength {:.5g} ± {:.2g}, fracture energy {:.5g} ± {:.2g}",
+                    x.reference.name, ref.strength.strength.mean, ref.strength.strength.error,
                     ref.strength.fracture_energy.mean, ref.strength.fracture_energy.error));
-  }
-  // The pulls of both methods run at the same ε̇, the reference's.
-  const double pull_wave_speed = ref.wave_speed;
+  return ref;
+}
 
-  // The target as configured.
-  Config c = config;
-  out.target_before.method = target.name;
-  out.target_before.elastic = measure_elastic(
-      probe, lattice, target.material(c, communicator).elastic, communicator, false);
-  out.target_before.wave_speed = wave_speed_of(target, c);
-  say(fmt::format("{} as configured: E = {:.5g}, nu = {:.4f}, v_e = {:.5g}", target.name,
-                  out.target_before.elastic.young.mean, out.target_before.elastic.poisson.mean,
-                  out.target_before.wave_speed));
-
-  // Elastic: E and ν of the target's bulk until its sample matches.
-  ElasticMeasurement elastic = out.target_before.elastic;
+/// Elastic: E and ν of the target's bulk in `c` until its sample matches the reference's (from
+/// `elastic`, the target as configured); returns the last sample.
+ElasticMeasurement calibrate_elastic(const CalibrationContext& x, Config& c,
+                                     const MaterialReport& ref, ElasticMeasurement elastic,
+                                     double tolerance, int& iterations) {
+  const MaterialKeys& keys = x.keys;
   for (int it = 1;; ++it) {
     const double e_error = relative(elastic.young.mean, ref.elastic.young.mean);
     const double nu_error = elastic.poisson.mean - ref.elastic.poisson.mean;
-    out.elastic_iterations = it - 1;
-    if (std::abs(e_error) < tolerance && std::abs(nu_error) < tolerance) break;
+    iterations = it - 1;
+    if (std::abs(e_error) < tolerance && std::abs(nu_error) < tolerance) return elastic;
     if (it > 12)
       throw std::runtime_error(fmt::format(
           "calibration: the elastic iteration did not converge (E off by {:.2g}, nu by {:.2g})",
           e_error, nu_error));
     set_real(c, keys.young_modulus, c.real(keys.young_modulus) / (1.0 + e_error));
     set_real(c, keys.poisson_ratio, std::clamp(c.real(keys.poisson_ratio) - nu_error, -0.9, 0.49));
-    elastic = measure_elastic(probe, lattice, target.material(c, communicator).elastic,
-                              communicator, false);
-    say(fmt::format("{} elastic iteration {}: {} = {:.6g}, {} = {:.5f} -> E = {:.5g}, nu = {:.4f}",
-                    target.name, it, keys.young_modulus, c.real(keys.young_modulus),
-                    keys.poisson_ratio, c.real(keys.poisson_ratio), elastic.young.mean,
-                    elastic.poisson.mean));
+    elastic = measure_elastic(x.probe, x.lattice, x.target.material(c, x.communicator).elastic,
+                              x.communicator, false);
+    x.say(fmt::format(
+        "{} elastic iteration {}: {} = {:.6g}, {} = {:.5f} -> E = {:.5g}, nu = {:.4f}",
+        x.target.name, it, keys.young_modulus, c.real(keys.young_modulus), keys.poisson_ratio,
+        c.real(keys.poisson_ratio), elastic.young.mean, elastic.poisson.mean));
   }
+}
 
-  // Strength and fracture energy of the pulled strips. Both are proportional to the
-  // parameters at fixed elasticity (the cohesive law scales with σc at fixed shape), but
-  // measured with a resolution of ~1 % (the peak of a windowed force, discrete breaks): each
-  // step sets the parameter to reference / (Σ measured / Σ parameter) over all steps so far —
-  // the least-squares gain through the origin — which averages that scatter out instead of
-  // chasing it.
-  const double strength_tolerance = config.real("calibration.strength_tolerance");
-  StrengthMeasurement strength;
+/// Strength and fracture energy of the pulled strips. Both are proportional to the parameters at
+/// fixed elasticity (the cohesive law scales with σc at fixed shape), but measured with a
+/// resolution of ~1 % (the peak of a windowed force, discrete breaks): each step sets the
+/// parameter to reference / (Σ measured / Σ parameter) over all steps so far — the
+/// least-squares gain through the origin — which averages that scatter out instead of chasing
+/// it. Returns the last measurement.
+StrengthMeasurement calibrate_strength(const CalibrationContext& x, Config& c,
+                                       const MaterialReport& ref, double pull_wave_speed,
+                                       double strength_tolerance, int& iterations) {
+  const MaterialKeys& keys = x.keys;
   LeastSquaresGain strength_gain, energy_gain;
   for (int it = 1;; ++it) {
-    strength = measure_strength(probe, lattice, target.material(c, communicator).pull,
-                                pull_wave_speed, target.name);
+    const StrengthMeasurement strength =
+        measure_strength(x.probe, x.lattice, x.target.material(c, x.communicator).pull,
+                         pull_wave_speed, x.target.name);
     const double s_error = relative(strength.strength.mean, ref.strength.strength.mean);
     const double g_error =
         relative(strength.fracture_energy.mean, ref.strength.fracture_energy.mean);
-    say(
+    x.say(
         fmt::format("{} strength iteration {}: {} = {:.6g}, {} = {:.6g} -> strength {:.5g} "
                     "({:+.2f} %), fracture energy {:.5g} ({:+.2f} %)",
-                    target.name, it, keys.strength, c.real(keys.strength), keys.fracture_energy,
+                    x.target.name, it, keys.strength, c.real(keys.strength), keys.fracture_energy,
                     c.real(keys.fracture_energy), strength.strength.mean, 100 * s_error,
                     strength.fracture_energy.mean, 100 * g_error));
-    out.strength_iterations = it - 1;
-    if (std::abs(s_error) < strength_tolerance && std::abs(g_error) < strength_tolerance) break;
+    iterations = it - 1;
+    if (std::abs(s_error) < strength_tolerance && std::abs(g_error) < strength_tolerance)
+      return strength;
     if (it > 8)
       throw std::runtime_error(fmt::format(
           "calibration: the strength iteration did not converge to calibration.strength_tolerance "
@@ -258,70 +227,112 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
              energy_gain.next(c.real(keys.fracture_energy), strength.fracture_energy.mean,
                               ref.strength.fracture_energy.mean));
   }
+}
 
-  // The dynamic material: both methods pulled at every rate of calibration.dynamic_rates, the
-  // target from its static calibration; then its strength and fracture energy set by the same
-  // least-squares gain, now on the mean over the rates of ln(target / reference), so that no
-  // one rate decides.
-  if (!probe.dynamic_rates.empty()) {
-    DynamicCalibration& d = out.dynamic;
-    d.pull_rates = probe.dynamic_rates;
-    const auto pulls = [&](const Method& method, const Config& config_of) {
-      std::vector<StrengthMeasurement> curve;
-      const MaterialModel model = method.material(config_of, communicator);
-      const MakePullSample& pull = model.dynamic_pull ? model.dynamic_pull : model.pull;
-      for (double rate : d.pull_rates) {
-        MaterialProbe at = probe;
-        at.pull_rate = rate;
-        curve.push_back(measure_strength(at, lattice, pull, pull_wave_speed, method.name));
-      }
-      return curve;
-    };
-    // mean over the rates of ln(target / reference), of the strength or the fracture energy
-    const auto mean_log_ratio = [&](const std::vector<StrengthMeasurement>& curve, bool energy) {
-      double sum = 0;
-      for (std::size_t k = 0; k < curve.size(); ++k) {
-        const Measured& a = energy ? curve[k].fracture_energy : curve[k].strength;
-        const Measured& b = energy ? d.reference[k].fracture_energy : d.reference[k].strength;
-        sum += std::log(a.mean / b.mean);
-      }
-      return sum / static_cast<double>(curve.size());
-    };
-    say(fmt::format("{}: pulling {} strips at eps_rate L/v_e = {}", reference.name,
-                    probe.pull_samples, fmt::join(d.pull_rates, ", ")));
-    d.reference = pulls(reference, config);
-    d.target_static = pulls(target, c);
-    Config dyn = c;
-    std::vector<StrengthMeasurement> curve = d.target_static;
-    LeastSquaresGain dynamic_strength_gain, dynamic_energy_gain;
-    for (int it = 1;; ++it) {
-      const double s_error = mean_log_ratio(curve, false);
-      const double g_error = mean_log_ratio(curve, true);
-      say(
-          fmt::format("{} dynamic iteration {}: {} = {:.6g}, {} = {:.6g} -> mean ln(strength "
-                      "ratio) {:+.4f}, mean ln(fracture energy ratio) {:+.4f}",
-                      target.name, it, keys.strength, dyn.real(keys.strength), keys.fracture_energy,
-                      dyn.real(keys.fracture_energy), s_error, g_error));
-      d.iterations = it - 1;
-      if (std::abs(s_error) < strength_tolerance && std::abs(g_error) < strength_tolerance) break;
-      if (it > 8)
-        throw std::runtime_error(fmt::format(
-            "calibration: the dynamic iteration did not converge to "
-            "calibration.strength_tolerance = {:g} (mean ln ratio of the strength {:.2g}, of "
-            "the fracture energy {:.2g})",
-            strength_tolerance, s_error, g_error));
-      // As in the static iteration, with the response in units of the reference's:
-      // exp(mean ln ratio), the reference 1.
-      set_real(dyn, keys.strength,
-               dynamic_strength_gain.next(dyn.real(keys.strength), std::exp(s_error), 1.0));
-      set_real(dyn, keys.fracture_energy,
-               dynamic_energy_gain.next(dyn.real(keys.fracture_energy), std::exp(g_error), 1.0));
-      curve = pulls(target, dyn);
+/// The dynamic material: both methods pulled at every rate of calibration.dynamic_rates, the
+/// target from its static calibration `c`; then its strength and fracture energy set by the same
+/// least-squares gain, now on the mean over the rates of ln(target / reference), so that no one
+/// rate decides.
+DynamicCalibration calibrate_dynamic(const CalibrationContext& x, const Config& config,
+                                     const Config& c, double pull_wave_speed,
+                                     double strength_tolerance) {
+  const MaterialKeys& keys = x.keys;
+  DynamicCalibration d;
+  d.pull_rates = x.probe.dynamic_rates;
+  const auto pulls = [&](const Method& method, const Config& config_of) {
+    std::vector<StrengthMeasurement> curve;
+    const MaterialModel model = method.material(config_of, x.communicator);
+    const MakePullSample& pull = model.dynamic_pull ? model.dynamic_pull : model.pull;
+    for (double rate : d.pull_rates) {
+      MaterialProbe at = x.probe;
+      at.pull_rate = rate;
+      curve.push_back(measure_strength(at, x.lattice, pull, pull_wave_speed, method.name));
     }
-    d.target_dynamic = curve;
-    for (const std::string& key : keys.calibrated())
-      d.parameters.push_back({key, dyn.real(key), c.real(key)});
+    return curve;
+  };
+  // mean over the rates of ln(target / reference), of the strength or the fracture energy
+  const auto mean_log_ratio = [&](const std::vector<StrengthMeasurement>& curve, bool energy) {
+    double sum = 0;
+    for (std::size_t k = 0; k < curve.size(); ++k) {
+      const Measured& a = energy ? curve[k].fracture_energy : curve[k].strength;
+      const Measured& b = energy ? d.reference[k].fracture_energy : d.reference[k].strength;
+      sum += std::log(a.mean / b.mean);
+    }
+    return sum / static_cast<double>(curve.size());
+  };
+  x.say(fmt::format("{}: pulling {} strips at eps_rate L/v_e = {}", x.reference.name,
+                    x.probe.pull_samples, fmt::join(d.pull_rates, ", ")));
+  d.reference = pulls(x.reference, config);
+  d.target_static = pulls(x.target, c);
+  Config dyn = c;
+  std::vector<StrengthMeasurement> curve = d.target_static;
+  LeastSquaresGain dynamic_strength_gain, dynamic_energy_gain;
+  for (int it = 1;; ++it) {
+    const double s_error = mean_log_ratio(curve, false);
+    const double g_error = mean_log_ratio(curve, true);
+    x.say(
+        fmt::format("{} dynamic iteration {}: {} = {:.6g}, {} = {:.6g} -> mean ln(strength "
+                    "ratio) {:+.4f}, mean ln(fracture energy ratio) {:+.4f}",
+                    x.target.name, it, keys.strength, dyn.real(keys.strength), keys.fracture_energy,
+                    dyn.real(keys.fracture_energy), s_error, g_error));
+    d.iterations = it - 1;
+    if (std::abs(s_error) < strength_tolerance && std::abs(g_error) < strength_tolerance) break;
+    if (it > 8)
+      throw std::runtime_error(fmt::format(
+          "calibration: the dynamic iteration did not converge to "
+          "calibration.strength_tolerance = {:g} (mean ln ratio of the strength {:.2g}, of "
+          "the fracture energy {:.2g})",
+          strength_tolerance, s_error, g_error));
+    // As in the static iteration, with the response in units of the reference's:
+    // exp(mean ln ratio), the reference 1.
+    set_real(dyn, keys.strength,
+             dynamic_strength_gain.next(dyn.real(keys.strength), std::exp(s_error), 1.0));
+    set_real(dyn, keys.fracture_energy,
+             dynamic_energy_gain.next(dyn.real(keys.fracture_energy), std::exp(g_error), 1.0));
+    curve = pulls(x.target, dyn);
   }
+  d.target_dynamic = curve;
+  for (const std::string& key : keys.calibrated())
+    d.parameters.push_back({key, dyn.real(key), c.real(key)});
+  return d;
+}
+
+}  // namespace
+
+Calibration calibrate(const Config& config, const Method& reference, const Method& target,
+                      Communicator communicator, const CalibrationLog& log) {
+  const auto start = std::chrono::steady_clock::now();
+  check_calibratable(reference, target);
+  const MaterialKeys& keys = target.material_keys;
+  const CalibrationParameters parameters = CalibrationParameters::from_config(config);
+  const MeshParameters lattice = MeshParameters::from_config(config);
+  const CalibrationContext x{reference, target, keys, parameters.probe, lattice, communicator, log};
+
+  Calibration out;
+  out.reference = reference.name;
+  out.target = target.name;
+  out.cache_key = calibration_cache_key(config, reference, target);
+  out.tolerance = parameters.tolerance;
+  out.reference_material = measure_reference(x, config);
+  const MaterialReport& ref = out.reference_material;
+  // The pulls of both methods run at the same ε̇, the reference's.
+  const double pull_wave_speed = ref.wave_speed;
+
+  // The target as configured.
+  Config c = config;
+  out.target_before.method = target.name;
+  out.target_before.elastic = measure_elastic(
+      x.probe, lattice, target.material(c, communicator).elastic, communicator, false);
+  out.target_before.wave_speed = wave_speed_of(target, c);
+  x.say(fmt::format("{} as configured: E = {:.5g}, nu = {:.4f}, v_e = {:.5g}", target.name,
+                    out.target_before.elastic.young.mean, out.target_before.elastic.poisson.mean,
+                    out.target_before.wave_speed));
+  const ElasticMeasurement elastic = calibrate_elastic(
+      x, c, ref, out.target_before.elastic, parameters.tolerance, out.elastic_iterations);
+  const StrengthMeasurement strength = calibrate_strength(
+      x, c, ref, pull_wave_speed, parameters.strength_tolerance, out.strength_iterations);
+  if (!x.probe.dynamic_rates.empty())
+    out.dynamic = calibrate_dynamic(x, config, c, pull_wave_speed, parameters.strength_tolerance);
 
   // The calibrated target: its elastic sample (the last iteration), strength, own wave speed.
   Config measured_target = c;
@@ -330,9 +341,9 @@ Calibration calibrate(const Config& config, const Method& reference, const Metho
   out.target_after.elastic = elastic;
   out.target_after.strength = strength;
   out.target_after.wave_speed = wave_speed_of(target, measured_target);
-  say(fmt::format("{} calibrated: v_e = {:.5g} ({:+.2f} % against {})", target.name,
-                  out.target_after.wave_speed,
-                  100 * relative(out.target_after.wave_speed, ref.wave_speed), reference.name));
+  x.say(fmt::format("{} calibrated: v_e = {:.5g} ({:+.2f} % against {})", target.name,
+                    out.target_after.wave_speed,
+                    100 * relative(out.target_after.wave_speed, ref.wave_speed), reference.name));
   for (const std::string& key : keys.calibrated())
     out.parameters.push_back({key, c.real(key), config.real(key)});
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -521,7 +532,8 @@ Config apply_calibration(const Config& config, const MethodRegistry& methods, co
     if (from_cache) *from_cache = false;
   }
   // The static material is "parameters"; the dynamic one "dynamic"/"parameters".
-  const bool dynamic = config.string("calibration.material") == "dynamic";
+  const bool dynamic =
+      CalibrationParameters::from_config(config).material == CalibratedMaterial::dynamic;
   if (dynamic && (!document.contains("dynamic") || document.at("dynamic").is_null()))
     throw ConfigError(
         "calibration.material",

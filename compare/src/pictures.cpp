@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/parameter_binding.hpp"
+#include "ringfrag/common/parameters.hpp"
 #include "ringfrag/common/run_files.hpp"
 #include "ringfrag/compare/comparison_parameters.hpp"
 #include "ringfrag/compare/sweep_plan.hpp"
@@ -70,7 +72,7 @@ std::vector<PicturePoint> picture_points(const Config& config) {
 
 Config picture_run_config(const Config& arm_configuration, const MethodRegistry& methods,
                           const PicturePoint& point) {
-  const Method& method = methods.find(arm_configuration.string("sweep.method"));
+  const Method& method = methods.find(read_parameters<SweepParameters>(arm_configuration).method);
   const Config prepared =
       method.prepare_campaign ? method.prepare_campaign(arm_configuration) : arm_configuration;
   const SweepPlan plan = SweepPlan::from_config(prepared);
@@ -80,7 +82,7 @@ Config picture_run_config(const Config& arm_configuration, const MethodRegistry&
   p.realization = point.realization;
   p.seed = plan.base_seed + point.realization;
   Config run = plan.run_config(prepared, p);
-  run.set("run.snapshots", arm_configuration.integer("run.snapshots"));
+  run.set("run.snapshots", RunParameters::from_config(arm_configuration).snapshots);
   return run;
 }
 

@@ -9,20 +9,24 @@
 
 namespace ringfrag::fem {
 
-CohesiveLaw::CohesiveLaw(const CohesiveParameters& p) : p_(p) {
-  if (!(p.sigma_c > 0)) throw ConfigError("cohesive.sigma_c", "must be positive");
-  if (!(p.G_c > 0)) throw ConfigError("cohesive.G_c", "must be positive");
-  if (!(p.stiffness > 0)) throw ConfigError("cohesive.stiffness", "must be positive");
-  if (!(p.beta > 0)) throw ConfigError("cohesive.beta", "must be positive");
-  if (!(p.contact_stiffness >= 0))
+void CohesiveParameters::check() const {
+  if (!(sigma_c > 0)) throw ConfigError("cohesive.sigma_c", "must be positive");
+  if (!(G_c > 0)) throw ConfigError("cohesive.G_c", "must be positive");
+  if (!(stiffness > 0)) throw ConfigError("cohesive.stiffness", "must be positive");
+  if (!(beta > 0)) throw ConfigError("cohesive.beta", "must be positive");
+  if (!(contact_stiffness >= 0))
     throw ConfigError("cohesive.contact_stiffness", "must not be negative");
-  delta_0_ = p.sigma_c / p.stiffness;
-  delta_c_ = 2.0 * p.G_c / p.sigma_c;
-  if (!(delta_c_ > delta_0_))
+  if (!(2.0 * G_c / sigma_c > sigma_c / stiffness))
     throw ConfigError("cohesive.G_c",
                       fmt::format("= {} is too small: the softening needs 2 G_c / sigma_c > "
                                   "sigma_c / stiffness, i.e. G_c > {:.4g}",
-                                  p.G_c, 0.5 * p.sigma_c * p.sigma_c / p.stiffness));
+                                  G_c, 0.5 * sigma_c * sigma_c / stiffness));
+}
+
+CohesiveLaw::CohesiveLaw(const CohesiveParameters& p) : p_(p) {
+  p.check();
+  delta_0_ = p.sigma_c / p.stiffness;
+  delta_c_ = 2.0 * p.G_c / p.sigma_c;
   beta2_ = p.beta * p.beta;
   softening_ = p.sigma_c / (delta_c_ - delta_0_);
 }
@@ -38,7 +42,7 @@ std::string CohesiveLaw::cache_key() const {
 }
 
 WeldedLaw::WeldedLaw(const CohesiveParameters& p) : p_(p) {
-  const CohesiveLaw validate(p);  // throws ConfigError naming the cohesive.* key
+  p.check();  // ConfigError naming the cohesive.* key
   tangential_ = p.stiffness * p.beta * p.beta;
   beta2_ = p.beta * p.beta;
 }

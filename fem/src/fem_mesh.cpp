@@ -94,6 +94,26 @@ struct CellGeometry {
 /// first inserted — keeps its position). Only edges are collapsed, never two corners that are
 /// merely close, so thin cells survive; an edge is collapsed only if every cell at its two
 /// points stays valid. Gives each cell's loop of shared lines and the line of each link.
+/// Which line each link is: the one line both of its cells use (`line_cells`: the cells of each
+/// line); −1 for a link whose edge collapsed.
+std::vector<int> line_of_each_link(const RingMesh& mesh,
+                                   const std::vector<std::vector<int>>& line_cells) {
+  std::map<std::pair<int, int>, int> link_of_cells;
+  for (std::size_t l = 0; l < mesh.n_links(); ++l)
+    link_of_cells[{mesh.links[l].cell_a, mesh.links[l].cell_b}] = static_cast<int>(l);
+  std::vector<int> line_of_link(mesh.n_links(), -1);
+  for (std::size_t i = 0; i < line_cells.size(); ++i) {
+    const auto& cells = line_cells[i];
+    if (cells.size() > 2)
+      throw std::runtime_error("fem mesh: an edge is shared by more than two cells");
+    if (cells.size() != 2) continue;
+    auto it = link_of_cells.find({std::min(cells[0], cells[1]), std::max(cells[0], cells[1])});
+    if (it != link_of_cells.end())
+      line_of_link[static_cast<std::size_t>(it->second)] = static_cast<int>(i);
+  }
+  return line_of_link;
+}
+
 CellGeometry collapse_short_edges(const RingMesh& mesh, double min_edge) {
   const std::size_t n_cells = mesh.n_cells();
   PointTable table(1e-9 * std::max(1.0, mesh.outer_radius));
@@ -189,20 +209,7 @@ CellGeometry collapse_short_edges(const RingMesh& mesh, double min_edge) {
     }
   }
 
-  // Which line each link is: the one line both of its cells use.
-  std::map<std::pair<int, int>, int> link_of_cells;
-  for (std::size_t l = 0; l < mesh.n_links(); ++l)
-    link_of_cells[{mesh.links[l].cell_a, mesh.links[l].cell_b}] = static_cast<int>(l);
-  g.line_of_link.assign(mesh.n_links(), -1);
-  for (std::size_t i = 0; i < g.lines.size(); ++i) {
-    const auto& cells = line_cells[i];
-    if (cells.size() > 2)
-      throw std::runtime_error("fem mesh: an edge is shared by more than two cells");
-    if (cells.size() != 2) continue;
-    auto it = link_of_cells.find({std::min(cells[0], cells[1]), std::max(cells[0], cells[1])});
-    if (it != link_of_cells.end())
-      g.line_of_link[static_cast<std::size_t>(it->second)] = static_cast<int>(i);
-  }
+  g.line_of_link = line_of_each_link(mesh, line_cells);
 
   g.points = table.points();
   // The shared corner of each link whose edge collapsed (its edge ends are cell corners, so

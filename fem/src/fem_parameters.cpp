@@ -4,6 +4,7 @@
 #include "ringfrag/fem/fem_parameters.hpp"
 
 #include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/parameters.hpp"
 
 namespace ringfrag::fem {
 
@@ -13,27 +14,21 @@ void declare_fem_model_parameters(ParameterRegistry& registry) {
 
 FemParameters fem_parameters_from_config(const Config& config) {
   const FemParameters p = read_parameters<FemParameters>(config);
-  const CohesiveLaw check(p.cohesive);  // throws ConfigError naming the key for an impossible law
+  p.cohesive.check();  // ConfigError naming the key for an impossible law
   // The cell kick is a direction of the uniform kick; the homogeneous expansion gives every
   // node v = rate·X, the DEM's cell-centre field at the nodes (docs/fem.md, "Loading").
   if (p.kick_per_cell && config.registry().find("load.profile") &&
-      config.string("load.profile") != "uniform")
+      RunParameters::from_config(config).profile != LoadProfile::uniform)
     throw ConfigError("fem.kick",
-                      "cell is a direction of the uniform kick (load.profile = uniform); the " +
-                          config.string("load.profile") +
-                          " expansion gives every node v = rate X, the cell-centre field of the "
-                          "DEM at the nodes: set fem.kick = node or load.profile = uniform");
+                      "cell is a direction of the uniform kick (load.profile = uniform); the "
+                      "homogeneous expansion gives every node v = rate X, the cell-centre field "
+                      "of the DEM at the nodes: set fem.kick = node or load.profile = uniform");
   return p;
 }
 
 void declare_fem_parameters(ParameterRegistry& r) {
   declare_fem_model_parameters(r);
-  r.declare_real("fem.wave_speed", 0.0, "l0/t",
-                 "elastic wave speed v_e; 0 = measured on a strip (cached)", material_scale(true));
-  r.declare_string("fem.calibration", "none",
-                   "take the material of this method, measured (ringfrag calibrate; cached): "
-                   "sets fem.young_modulus, fem.poisson_ratio, cohesive.sigma_c and cohesive.G_c",
-                   {"none", "dem"});
+  declare_parameters<FemRunParameters>(r);
 }
 
 }  // namespace ringfrag::fem

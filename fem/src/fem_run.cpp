@@ -391,7 +391,7 @@ RunResult run_fem(const Config& config, const RunControl& control) {
   RunSummary& summary = result.summary;
   result.mesh = std::make_shared<const RingMesh>(build_ring_mesh(mesh_parameters));
   const RingMesh& mesh = *result.mesh;
-  summary.wave_speed = config.real("fem.wave_speed");
+  summary.wave_speed = read_parameters<FemRunParameters>(config).wave_speed;
   if (summary.wave_speed == 0.0) {
     int cached = 0;
     run_on_root(comm, [&] {

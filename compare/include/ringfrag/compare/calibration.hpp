@@ -39,8 +39,58 @@
 
 namespace ringfrag::compare {
 
-/// calibration.*: the probe's sizes and samples, the pull rate, the tolerance.
+/// Which calibrated material fem.calibration applies (calibration.material).
+enum class CalibratedMaterial { static_pull, dynamic };
+
+/// The calibration.* keys: the probe's sizes and samples, the pull rates, which material is
+/// applied, the tolerances; each bound once (common/parameter_binding.hpp).
+struct CalibrationParameters {
+  MaterialProbe probe;  ///< its sizes, samples and rates; the rest keeps MaterialProbe's values
+  CalibratedMaterial material = CalibratedMaterial::dynamic;
+  double tolerance = 1e-3, strength_tolerance = 0.02;
+
+  template <class Binder>
+  void bind(Binder& b) {
+    b.real("calibration.width", probe.width, "l0",
+           "width W of the strips whose static moduli are the calibration's (length 2W)",
+           Range{4.0, 1000.0, false, false});
+    b.real_list("calibration.convergence_widths", probe.convergence_widths, "l0",
+                "smaller strip widths measured too, for the convergence table",
+                Range{4.0, 1000.0, false, false});
+    b.integer("calibration.samples", probe.samples, "",
+              "lattices (seeds) per strip width of the static tests", Range{1.0, 1000.0});
+    b.real("calibration.pull_width", probe.pull_width, "l0",
+           "width of the strips pulled to failure (length 2W)", Range{4.0, 200.0, false, false});
+    b.integer("calibration.pull_samples", probe.pull_samples, "",
+              "lattices (seeds) pulled to failure", Range{1.0, 1000.0});
+    b.real("calibration.pull_rate", probe.pull_rate, "1",
+           "pull speed of the strength test: the ends part at this fraction of v_e "
+           "(quasi-static: << 1)",
+           Range{0.0, 0.1, true, false});
+    b.real_list("calibration.dynamic_rates", probe.dynamic_rates, "1",
+                "pull speeds of the dynamic material, each as the fraction of v_e at which "
+                "the ends part (eps_rate L / v_e; a ring of radius R at the normalised rate "
+                "r is pulled at r L/R, L = 2 pull_width)",
+                Range{0.0, 2.0, true, false});
+    b.choice(
+        "calibration.material", material,
+        "which calibrated material fem.calibration applies: static (the quasi-static "
+        "pull) or dynamic (the pulls at calibration.dynamic_rates)",
+        {{CalibratedMaterial::static_pull, "static"}, {CalibratedMaterial::dynamic, "dynamic"}});
+    b.real("calibration.tolerance", tolerance, "1",
+           "agreement of E (relative) and nu (absolute) that ends the elastic iteration",
+           Range{1e-6, 0.1, false, false});
+    b.real("calibration.strength_tolerance", strength_tolerance, "1",
+           "relative agreement of strength and fracture energy that ends their iteration "
+           "(the pulls resolve them to about 1 %)",
+           Range{1e-4, 0.5, false, false});
+  }
+  static CalibrationParameters from_config(const Config& config);
+};
+
+/// Declares the calibration.* keys (CalibrationParameters).
 void declare_calibration_parameters(ParameterRegistry& registry);
+/// The probe of CalibrationParameters::from_config(config).
 MaterialProbe material_probe_from_config(const Config& config);
 
 /// One method's material as measured.

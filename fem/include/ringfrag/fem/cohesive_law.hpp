@@ -63,6 +63,12 @@ struct CohesiveParameters {
            "not yet separated resists compression with cohesive.stiffness)",
            material_scale(true));
   }
+
+  /// The one check of a law's parameters (ConfigError naming the key): each positive (the
+  /// contact stiffness not negative) — what the ranges above check when the keys are read, here
+  /// also for parameters set in code — and the softening possible: 2 G_c / σc > σc / K. The
+  /// configuration's reader (fem_parameters_from_config) and the law's constructor call it.
+  void check() const;
 };
 
 /// The largest stiffness per unit length [E/l0] an interface point can present, in the normal

@@ -61,6 +61,22 @@ struct FemParameters {
 /// Declares the keys FemParameters binds, with its member defaults.
 void declare_fem_model_parameters(ParameterRegistry& registry);
 
+/// The FEM's keys beside its model's: its wave speed and the material it takes.
+struct FemRunParameters {
+  double wave_speed = 0.0;  ///< v_e [l0/t]; 0: measured on a strip (cached)
+  std::string calibration = "none";
+
+  template <class Binder>
+  void bind(Binder& b) {
+    b.real("fem.wave_speed", wave_speed, "l0/t",
+           "elastic wave speed v_e; 0 = measured on a strip (cached)", material_scale(true));
+    b.string("fem.calibration", calibration,
+             "take the material of this method, measured (ringfrag calibrate; cached): sets "
+             "fem.young_modulus, fem.poisson_ratio, cohesive.sigma_c and cohesive.G_c",
+             {"none", "dem"});
+  }
+};
+
 /// fem.* and cohesive.*: the model's keys (declare_fem_model_parameters) and fem.wave_speed and
 /// fem.calibration (the shared material.density, load.* and run.* keys come from
 /// declare_run_parameters). The model parameters are read by fem_parameters_from_config.
