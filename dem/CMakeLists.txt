@@ -8,6 +8,7 @@ add_library(ringfrag_dem
   src/contact_geometry.cpp
   src/contact_law.cpp
   src/cell_list.cpp
+  src/contact_set.cpp
   src/dem_model.cpp
   src/dem_parameters.cpp
   src/wave_speed.cpp

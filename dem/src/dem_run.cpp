@@ -154,7 +154,7 @@ class DemStepper {
     series_.time.push_back(model_.time());
     series_.energies[0].values.push_back(kinetic);
     series_.energies[1].values.push_back(elastic);
-    series_.energies[2].values.push_back(model_.contact_energy());
+    series_.energies[2].values.push_back(model_.contacts().energy());
     series_.energies[3].values.push_back(model_.dissipated_energy());
     series_.links_broken.push_back(static_cast<std::int64_t>(model_.n_beams_broken()));
     // No external work is done after t = 0, so the mechanical energy cannot grow: a large

@@ -271,7 +271,7 @@ TEST(DemPhysics, MomentumIsConservedWhileTheRingBreaksWithContacts) {
   const double l0 = model.angular_momentum();
   model.advance(6000);
   EXPECT_GT(model.n_beams_broken(), 50u);  // it did break
-  EXPECT_GT(model.n_contact_rebuilds(), 1u);
+  EXPECT_GT(model.contacts().n_rebuilds(), 1u);
   const Vec2 p1 = model.linear_momentum();
   std::cout << "momentum error " << std::hypot(p1.x - p0.x, p1.y - p0.y) / scale_p << ", angular "
             << std::abs(model.angular_momentum() - l0) / scale_l << " (relative)\n";
@@ -355,7 +355,7 @@ TEST(DemPhysics, EveryOverlappingPairIsInContactWhileTheRingBreaks) {
           ++overlapping;
       }
     }
-    ASSERT_EQ(model.n_active_contacts(), overlapping) << "step " << step + 1;
+    ASSERT_EQ(model.contacts().n_active(), overlapping) << "step " << step + 1;
     most = std::max(most, overlapping);
     if (overlapping > 0) ++steps_with_contacts;
   }
@@ -389,15 +389,15 @@ TEST(DemPhysics, RelativeRebuildKeepsEveryContactWithFewerRebuilds) {
     Outcome out;
     while (model.time() < 3 * R / v_e) {
       model.step();
-      out.most_contacts = std::max(out.most_contacts, model.n_active_contacts());
+      out.most_contacts = std::max(out.most_contacts, model.contacts().n_active());
     }
     for (std::size_t b = 0; b < model.n_bodies(); ++b)
       for (double v :
            {model.x(b), model.y(b), model.phi(b), model.vx(b), model.vy(b), model.omega(b)})
         out.state.push_back(v);
     out.broken = model.n_beams_broken();
-    out.contacts = model.n_active_contacts();
-    out.rebuilds = model.n_contact_rebuilds();
+    out.contacts = model.contacts().n_active();
+    out.rebuilds = model.contacts().n_rebuilds();
     return out;
   };
   const Outcome absolute = run(ContactRebuild::absolute);
@@ -576,7 +576,7 @@ TEST(DemBondedOverlap, BondedSquaresAreStifferInCompressionByTheContactSpring) {
       t.push_back(model.time());
       s.push_back(model.x(1) - model.x(0) - 1.0);
       balance = std::max(balance, std::abs(model.kinetic_energy() + model.elastic_energy() +
-                                           model.contact_energy() - e0) /
+                                           model.contacts().energy() - e0) /
                                       e0);
     }
     const double first_up = upward_zero(t, s, 0.0);  // end of the first compressed half
@@ -734,8 +734,8 @@ TEST(DemDamping, EnergyBalanceClosesInABreakingRing) {
   double worst = 0;
   for (int k = 0; k < 40; ++k) {
     model.advance(200);
-    const double total = model.kinetic_energy() + model.elastic_energy() + model.contact_energy() +
-                         model.dissipated_energy();
+    const double total = model.kinetic_energy() + model.elastic_energy() +
+                         model.contacts().energy() + model.dissipated_energy();
     worst = std::max(worst, std::abs(total - e0) / e0);
   }
   std::cout << "damped breaking ring: " << model.n_beams_broken() << " beams broken, damping took "

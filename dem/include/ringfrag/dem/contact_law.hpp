@@ -31,7 +31,7 @@
 // torque (p − x) × F of the force on it about its own centroid x. Because both forces act at
 // the same point, the pair's linear and angular momentum are conserved to round-off.
 //
-// Contact "energy": the SPEC's force is not the gradient of a potential in general (its
+// Contact "energy": the law's force is not the gradient of a potential in general (its
 // direction is set by the crossings, not by an energy), so no exact contact energy exists.
 // `energy` reports the estimate U = F_e² / (2·k_n) = E_c·A_ov² / (2·l_c·w), the energy of the
 // spring k_n compressed to F_e. It is exact (U = ∫F_e dδ) for a flat face pressed into a

@@ -19,8 +19,8 @@
 #include "ringfrag/common/run_output.hpp"
 #include "ringfrag/common/section_timer.hpp"
 #include "ringfrag/dem/beam_law.hpp"
-#include "ringfrag/dem/cell_list.hpp"
 #include "ringfrag/dem/contact_law.hpp"
+#include "ringfrag/dem/contact_set.hpp"
 #include "ringfrag/dem/gear_integrator.hpp"
 #include "ringfrag/dem/verlet_integrator.hpp"
 
@@ -33,12 +33,6 @@ enum class TimeIntegrator {
 };
 
 /// Physical and numerical parameters of the model (no loading, no output). The defaults live
-/// When the contact candidate list is rebuilt (docs/dem.md, "Contact search"): once a body may
-/// have moved by half the skin since the last rebuild, measured absolutely or relative to the
-/// common motion of all bodies (the translation and expansion that fit it best, which bring no
-/// pair closer).
-enum class ContactRebuild { relative, absolute };
-
 /// only in the member initialisers; bind() lists every configuration key (see dem_parameters.hpp).
 struct ModelParameters {
   double density = 1.0;  ///< ρ [mass / l0²]
@@ -50,7 +44,7 @@ struct ModelParameters {
   ContactParameters contact;
   double contact_skin = 0.3;  ///< Verlet skin of the contact candidate list [l0]
   /// relative by default: the same contacts as absolute (bit-identical runs) with far fewer
-  /// rebuilds of an expanding ring (docs/dem.md, "Contact search").
+  /// rebuilds of an expanding ring (docs/dem.md, "Candidates").
   ContactRebuild contact_rebuild = ContactRebuild::relative;
   /// verlet by default: the same fragment statistics as gear6 at 5–9× less wall time
   /// (docs/dem.md, "Which is the default").
@@ -95,8 +89,9 @@ using InstabilityError = ringfrag::InstabilityError;
 
 class DemModel {
  public:
-  /// The sections of section_times(), in the order of the timing table.
-  enum Section : std::size_t { integration, beam_forces, breaking, contact_search, contact_forces };
+  /// The model's sections of section_times(), in the order of the timing table; the contacts'
+  /// (ContactSet::Section) follow them.
+  enum Section : std::size_t { integration, beam_forces, breaking };
 
   DemModel(const RingMesh& mesh, const ModelParameters& parameters);
 
@@ -119,11 +114,11 @@ class DemModel {
   void advance(std::size_t n);
 
   /// The state that the next steps depend on — the integrator's, the beams' (intact or broken),
-  /// the contact candidate list as last built with its reference state and residual overlaps,
-  /// time, step count and energy accounts — saved or restored at a step boundary (a
-  /// checkpoint). A model restored into one built from the same mesh and parameters takes the
-  /// same steps, bit for bit, as the one saved (the list order fixes every sum's order). Not
-  /// kept: prescribed motions (tests) and the section timers.
+  /// the contacts' (ContactSet::archive: the candidate list as last built with its reference
+  /// state and residual overlaps), time, step count and energy accounts — saved or restored at
+  /// a step boundary (a checkpoint). A model restored into one built from the same mesh and
+  /// parameters takes the same steps, bit for bit, as the one saved (the list order fixes every
+  /// sum's order). Not kept: prescribed motions (tests) and the section timers.
   void archive(StateArchive archive);
 
   // --- observation (no state change) ---
@@ -145,15 +140,13 @@ class DemModel {
   const std::vector<double>& inertia() const { return inertia_; }
   const BeamSet& beams() const { return beams_; }
   std::size_t n_beams_broken() const { return beams_.size() - beams_.n_intact; }
-  std::size_t n_active_contacts() const { return n_active_contacts_; }
-  std::uint64_t n_contact_rebuilds() const { return n_rebuilds_; }
+  /// The contacts: their count, energy and rebuilds (read only).
+  const ContactSet& contacts() const { return contacts_; }
 
   double kinetic_energy() const;
   /// Σ U of the intact beams at the current (corrected) state (the beam set is left as the
   /// latest force evaluation filled it).
   double elastic_energy() const;
-  /// Estimated elastic energy of the contacts of the latest force evaluation (see contact_law).
-  double contact_energy() const { return contact_energy_; }
   /// Energy removed by broken beams, beam damping and contact damping/friction so far.
   double dissipated_energy() const {
     return dissipated_breaking_ + dissipated_damping_ + dissipated_contact_;
@@ -171,44 +164,18 @@ class DemModel {
   const std::vector<double>& break_time() const { return break_time_; }
   /// The world coordinates of body b's polygon.
   void world_polygon(std::size_t b, std::vector<Vec2>& out) const;
-  /// Wall time of the steps so far by Section [s].
-  const ringfrag::SectionTimes& section_times() const { return times_; }
+  /// Wall time of the steps so far by Section, then the contacts' sections [s].
+  ringfrag::SectionTimes section_times() const;
   /// 1 for each intact beam, indexed like the mesh links.
   std::vector<std::uint8_t> link_intact() const { return beams_.intact; }
 
  private:
   void compute_forces();
-  void compute_contact_forces();
-  void rebuild_contact_list();
-  /// The mean and spread of the reference positions (after a rebuild or a restore).
-  void update_reference_centre();
-  /// The common translation and expansion of all bodies since the last rebuild
-  /// (contact.rebuild = relative; zero for absolute).
-  struct CommonMotion {
-    double tx = 0, ty = 0, expansion = 0;
-  };
-  CommonMotion common_motion() const;
   void check_finite() const;
   /// Throws InstabilityError naming the first body with a non-finite position.
   void check_finite_positions() const;
-  void record_residual_overlaps();
-  /// Pair p is apart by `gap` along the unit `axis` (from i toward j) with the centroid
-  /// separation `relative` now: kept, with the bodies' angles, in separation_[p].
-  void keep_separation(std::uint32_t p, Vec2 axis, Vec2 relative, double gap);
-  /// live_pairs_ and pair_of_beam_ from the candidate list and the beams' state.
-  void collect_live_pairs();
-  /// Adds the pairs of the beams that broke this step to live_pairs_.
-  void add_live_pairs_of_broken_beams();
-  /// The velocities the forces see, as values · scale: Gear's predicted r1 with 1/dt, Verlet's v*
-  /// with 1 (see verlet_integrator.hpp).
-  struct ForceVelocity {
-    const double* values;
-    double scale;
-  };
+  /// The velocities the forces see (see ForceVelocity).
   ForceVelocity force_velocity() const;
-  /// The contact law's view of a body.
-  ContactBody contact_body(std::size_t body, const Vec2* polygon, std::size_t n_vertices,
-                           Vec2 centroid, ForceVelocity velocity) const;
   // The one access to the integrator's state (dofs x[0..n), y[n..2n), φ[2n..3n)).
   const double* positions() const {
     return std::visit([](const auto& integrator) { return integrator.position(); }, integrator_);
@@ -222,20 +189,10 @@ class DemModel {
   double estimate_beam_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
   /// The largest eigenvalue c_max of M^{-1/2} C M^{-1/2}, C the beams' damping matrix [1/t].
   double estimate_beam_damping_max(const std::vector<double>& x0, const std::vector<double>& y0);
-  double estimate_contact_omega_max(const std::vector<double>& x0, const std::vector<double>& y0);
-  /// Body b's polygon in world coordinates at the current state.
-  void transform_polygon(std::size_t b, Vec2* out) const;
 
-  const RingMesh& mesh_;
   ModelParameters parameters_;
   std::size_t n_ = 0;
-  std::vector<double> mass_, inv_mass_, inertia_, inv_inertia_, area_;
-  // Body polygons relative to the centroid at φ = 0, CSR like the mesh.
-  std::vector<double> local_x_, local_y_;
-  std::vector<double> bounding_radius_;
-  // Polygons in world coordinates: every body's at the last contact rebuild, and this step's for
-  // the bodies of pairs whose geometry is needed (body_stamp_).
-  std::vector<Vec2> world_;
+  std::vector<double> mass_, inv_mass_, inertia_, inv_inertia_;
 
   BeamSet beams_;
   // dofs: x[0..n), y[n..2n), φ[2n..3n); one dispatch per phase of the step, none per dof.
@@ -245,58 +202,7 @@ class DemModel {
   double omega_max_beams_ = 0.0;
   double omega_max_contact_ = 0.0;
   std::vector<double> force_x_, force_y_, torque_, acceleration_;
-
-  // Contacts: Verlet list of candidate pairs with the beam that joins them (−1: none).
-  CellList cell_list_;
-  std::vector<CandidatePair> candidates_;
-  std::vector<int> candidate_beam_;
-  std::vector<double> candidate_gap_;  // separation along the centroid line at the rebuild [l0]
-  std::vector<double> displacement_;   // bound of each body's vertex motion since the rebuild [l0]
-  std::vector<double> residual_overlap_;  // per beam: overlap at its break, not pushed back [l0²]
-  std::vector<double> reference_x_, reference_y_, reference_phi_;  // state at the last rebuild
-  // Their mean (the centre of the common expansion) and Σ|reference − mean|² (contact.rebuild).
-  double reference_centre_x_ = 0, reference_centre_y_ = 0, reference_spread_ = 0;
-  std::vector<double> search_radius_;
-  // The beams of body b to bodies of higher index: beams_at_[beams_at_offset_[b] ..
-  // beams_at_offset_[b + 1]).
-  struct BeamTo {
-    std::uint32_t other;  // the other body
-    int beam;
-  };
-  std::vector<std::uint32_t> beams_at_offset_;
-  std::vector<BeamTo> beams_at_;
-  /// The beam joining bodies i and j, or −1.
-  int beam_between(std::size_t i, std::size_t j) const;
-  // A gap between the polygons of a pair, measured at an earlier step along `axis` (unit, from
-  // i toward j) when the centroid separation was `relative` and the angles phi_i, phi_j. Until
-  // the pair's approach along the axis plus each body's rotation times its bounding radius
-  // exceeds the gap, the polygons cannot touch. A cache that only spares geometry of pairs
-  // that are apart: the results do not depend on it, and it is not checkpointed.
-  struct PairSeparation {
-    Vec2 axis;
-    Vec2 relative;
-    double phi_i = 0.0, phi_j = 0.0;
-    double gap = 0.0;  // [l0]; ≤ 0: none known
-  };
-  // A gap this much larger than the bound of the approach proves the pair apart: far above the
-  // round-off of coordinates of a few hundred l0, far below any contact's depth [l0].
-  static constexpr double kSeparationMargin = 1e-9;
-  std::vector<PairSeparation> separation_;  // per candidate pair
-  // The candidate pairs that can touch, in pair order: those without an intact beam, and with
-  // contact.bonded_overlap the bonded ones as well.
-  std::vector<std::uint32_t> live_pairs_;
-  std::vector<std::int32_t> pair_of_beam_;         // per beam: its candidate pair, or −1
-  std::vector<std::uint8_t> pair_needs_geometry_;  // per live pair, this step
-  std::vector<std::uint32_t> geometry_pairs_;      // the pairs that do, in pair order
-  std::vector<std::uint32_t> body_stamp_;          // == geometry_stamp_: polygon in world_ now
-  std::uint32_t geometry_stamp_ = 0;
-  std::vector<ContactForce> pair_force_;   // per entry of geometry_pairs_
-  std::vector<std::uint8_t> pair_active_;  // per entry of geometry_pairs_
-  std::size_t n_active_contacts_ = 0;
-  std::uint64_t n_rebuilds_ = 0;
-  bool rebuild_needed_ = true;
-  double contact_energy_ = 0.0;
-  double contact_dissipation_rate_ = 0.0;
+  ContactSet contacts_;
 
   // Prescribed x velocity.
   std::vector<int> driven_;
@@ -315,8 +221,7 @@ class DemModel {
   double last_break_time_ = -1.0;
   std::vector<double> break_time_;  // per beam [t], −1 while intact
   std::vector<int> newly_broken_;
-  ringfrag::SectionTimes times_{std::vector<std::string>{"integration", "beam forces", "breaking",
-                                                         "contact search", "contact forces"}};
+  ringfrag::SectionTimes times_{std::vector<std::string>{"integration", "beam forces", "breaking"}};
 };
 
 }  // namespace ringfrag::dem
