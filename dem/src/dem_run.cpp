@@ -146,7 +146,7 @@ class DemStepper {
   bool collect_state(RunState&) const { return true; }
   double last_sample_time() const { return series_.time.back(); }
   std::string progress_detail() const {
-    return fmt::format("broken {}/{}", model_.n_beams_broken(), model_.beams().size());
+    return fmt::format("broken {}/{}", model_.n_links_broken(), model_.beams().size());
   }
 
   void sample() {
@@ -156,7 +156,7 @@ class DemStepper {
     series_.energies[1].values.push_back(elastic);
     series_.energies[2].values.push_back(model_.contacts().energy());
     series_.energies[3].values.push_back(model_.dissipated_energy());
-    series_.links_broken.push_back(static_cast<std::int64_t>(model_.n_beams_broken()));
+    series_.links_broken.push_back(static_cast<std::int64_t>(model_.n_links_broken()));
     // No external work is done after t = 0, so the mechanical energy cannot grow: a large
     // excess means the integration went unstable.
     const double total = kinetic + elastic;
@@ -275,7 +275,7 @@ RunResult run_dem(const Config& config, const RunControl& control) {
     output->link_break_time = model.break_time();
   }
 
-  summary.set_network("dem", mesh.n_cells(), model.beams().size(), model.n_beams_broken());
+  summary.set_network("dem", mesh.n_cells(), model.beams().size(), model.n_links_broken());
   loading.describe(summary, model.n_steps(), model.time(), outcome.end_reason);
   summary.dt = model.time_step();
   summary.omega_max = model.omega_max();

@@ -140,7 +140,7 @@ TEST(DemPhysics, UnbreakableRingConservesEnergyOverTenBreathingPeriods) {
   }
   std::cout << "relative energy drift over ten periods: " << worst << "\n";
   EXPECT_LT(worst, 1e-4);
-  EXPECT_EQ(model.n_beams_broken(), 0u);
+  EXPECT_EQ(model.n_links_broken(), 0u);
 }
 
 /// Axial strain of every beam of the model at its current state, the radius of its midpoint and
@@ -242,7 +242,7 @@ TEST(DemPhysics, UnbreakableRingConservesEnergyWithVerlet) {
             << worst_early << ", last two " << worst_late << "), " << model.n_steps() << " steps\n";
   EXPECT_LT(worst, 1e-4);
   EXPECT_LT(worst_late, 1.5 * worst_early);
-  EXPECT_EQ(model.n_beams_broken(), 0u);
+  EXPECT_EQ(model.n_links_broken(), 0u);
 }
 
 TEST(DemPhysics, MomentumIsConservedWhileTheRingBreaksWithContacts) {
@@ -270,7 +270,7 @@ TEST(DemPhysics, MomentumIsConservedWhileTheRingBreaksWithContacts) {
   const Vec2 p0 = model.linear_momentum();
   const double l0 = model.angular_momentum();
   model.advance(6000);
-  EXPECT_GT(model.n_beams_broken(), 50u);  // it did break
+  EXPECT_GT(model.n_links_broken(), 50u);  // it did break
   EXPECT_GT(model.contacts().n_rebuilds(), 1u);
   const Vec2 p1 = model.linear_momentum();
   std::cout << "momentum error " << std::hypot(p1.x - p0.x, p1.y - p0.y) / scale_p << ", angular "
@@ -359,9 +359,9 @@ TEST(DemPhysics, EveryOverlappingPairIsInContactWhileTheRingBreaks) {
     most = std::max(most, overlapping);
     if (overlapping > 0) ++steps_with_contacts;
   }
-  std::cout << model.n_beams_broken() << " beams broken, up to " << most << " contacts, "
+  std::cout << model.n_links_broken() << " beams broken, up to " << most << " contacts, "
             << steps_with_contacts << " steps with contacts\n";
-  EXPECT_GT(model.n_beams_broken(), 30u);  // it did break
+  EXPECT_GT(model.n_links_broken(), 30u);  // it did break
   EXPECT_GT(steps_with_contacts, 100u);    // and its pieces touched
 }
 
@@ -395,7 +395,7 @@ TEST(DemPhysics, RelativeRebuildKeepsEveryContactWithFewerRebuilds) {
       for (double v :
            {model.x(b), model.y(b), model.phi(b), model.vx(b), model.vy(b), model.omega(b)})
         out.state.push_back(v);
-    out.broken = model.n_beams_broken();
+    out.broken = model.n_links_broken();
     out.contacts = model.contacts().n_active();
     out.rebuilds = model.contacts().n_rebuilds();
     return out;
@@ -592,7 +592,7 @@ TEST(DemBondedOverlap, BondedSquaresAreStifferInCompressionByTheContactSpring) {
     EXPECT_NEAR(second_up - first_up, compressed + half_stretched,
                 5e-3 * (compressed + half_stretched));
     EXPECT_LT(balance, 3e-3);
-    EXPECT_EQ(model.n_beams_broken(), 0u);
+    EXPECT_EQ(model.n_links_broken(), 0u);
   }
 }
 
@@ -738,10 +738,10 @@ TEST(DemDamping, EnergyBalanceClosesInABreakingRing) {
                          model.contacts().energy() + model.dissipated_energy();
     worst = std::max(worst, std::abs(total - e0) / e0);
   }
-  std::cout << "damped breaking ring: " << model.n_beams_broken() << " beams broken, damping took "
+  std::cout << "damped breaking ring: " << model.n_links_broken() << " beams broken, damping took "
             << model.dissipated_by_damping() / e0 << " of E0, worst balance error " << worst
             << "\n";
-  EXPECT_GT(model.n_beams_broken(), 50u);
+  EXPECT_GT(model.n_links_broken(), 50u);
   EXPECT_GT(model.dissipated_by_damping(), 0.0);
   EXPECT_LT(worst, 2e-3);
   EXPECT_LT(model.damping_step_factor(), 1.0);
@@ -764,7 +764,7 @@ TEST_P(DemThreads, ResultsAreBitIdenticalForOneAndTwoThreads) {
     std::vector<double> state;
     for (std::size_t b = 0; b < model.n_bodies(); ++b)
       state.insert(state.end(), {model.x(b), model.y(b), model.phi(b), model.vx(b)});
-    return std::make_pair(state, model.n_beams_broken());
+    return std::make_pair(state, model.n_links_broken());
   };
   const auto one = run(1);
   const auto two = run(2);

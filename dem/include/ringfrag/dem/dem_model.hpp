@@ -139,7 +139,8 @@ class DemModel {
   const std::vector<double>& mass() const { return mass_; }
   const std::vector<double>& inertia() const { return inertia_; }
   const BeamSet& beams() const { return beams_; }
-  std::size_t n_beams_broken() const { return beams_.size() - beams_.n_intact; }
+  /// The beams broken so far (links: the one name of DEM beams and FEM cohesive links).
+  std::size_t n_links_broken() const { return beams_.size() - beams_.n_intact; }
   /// The contacts: their count, energy and rebuilds (read only).
   const ContactSet& contacts() const { return contacts_; }
 
