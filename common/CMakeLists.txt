@@ -6,11 +6,11 @@ add_library(ringfrag_common SHARED
   src/ring_mesh.cpp
   src/polygon.cpp
   src/fragments.cpp
-  src/ensemble_statistics.cpp
-  src/fits.cpp
-  src/power_law_window.cpp
-  src/characteristic_rates.cpp
-  src/two_sample_tests.cpp
+  src/statistics/ensemble_statistics.cpp
+  src/statistics/fits.cpp
+  src/statistics/power_law_window.cpp
+  src/statistics/characteristic_rates.cpp
+  src/statistics/two_sample_tests.cpp
   src/hdf5_file.cpp
   src/mesh_io.cpp
   src/picture.cpp

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/dem/beam_kernel.hpp"
 #include "ringfrag/dem/breaking_rule_registry.hpp"
@@ -31,9 +32,14 @@ constexpr std::ptrdiff_t parallel_threshold_bodies = 1024;
 [[noreturn]] void throw_parameter(const char* name, double value, const char* requirement) {
   std::ostringstream message;
   message.precision(17);
-  message << "beam parameter " << name << " = " << value << " is invalid: it must be "
-          << requirement;
-  throw std::invalid_argument(message.str());
+  message << "= " << value << " is invalid: it must be " << requirement;
+  throw ConfigError(std::string("beam.") + name, message.str());
+}
+
+/// beam.damping: the one check, for the parameters and for set_beam_damping alike (the range
+/// that BeamParameters::bind declares).
+void check_damping_ratio(double ratio) {
+  if (!(ratio >= 0.0 && ratio <= 2.0)) throw_parameter("damping", ratio, "in [0, 2]");
 }
 
 /// Draws the per-beam strain thresholds (see ThresholdDistribution).
@@ -79,9 +85,7 @@ void BeamParameters::validate() const {
   if (!(theta_th > 0.0) || !std::isfinite(theta_th)) {
     throw_parameter("theta_th", theta_th, "finite and > 0 [rad]");
   }
-  if (!(damping >= 0.0) || !std::isfinite(damping)) {
-    throw_parameter("damping", damping, "finite and >= 0");
-  }
+  check_damping_ratio(damping);
   find_breaking_rule(breaking_rule);  // throws naming beam.breaking_rule when unknown
   switch (threshold_distribution) {
     case ThresholdDistribution::weibull:
@@ -97,7 +101,7 @@ void BeamParameters::validate() const {
       }
       break;
     default:
-      throw std::invalid_argument("beam parameter threshold_distribution is not a known law");
+      throw ConfigError("beam.threshold_distribution", "is not a known law");
   }
 }
 
@@ -237,7 +241,7 @@ void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const
 }
 
 void set_beam_damping(BeamSet& beams, double ratio, const double* mass) {
-  if (!(ratio >= 0.0) || !std::isfinite(ratio)) throw_parameter("damping", ratio, ">= 0");
+  check_damping_ratio(ratio);
   beams.damping_time.assign(beams.size(), 0.0);
   beams.dissipation_rate.assign(beams.size(), 0.0);
   beams.damped = ratio > 0.0;

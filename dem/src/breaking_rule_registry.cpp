@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "ringfrag/common/errors.hpp"
+
 namespace ringfrag::dem {
 
 // The built-in rules, each defined in its own file under src/breaking_rules/.
@@ -41,9 +43,9 @@ void register_breaking_rule(BreakingRuleEntry entry) {
 const BreakingRuleEntry& find_breaking_rule(const std::string& name) {
   for (const BreakingRuleEntry& rule : registry())
     if (rule.name == name) return rule;
-  throw std::invalid_argument(
-      fmt::format("beam.breaking_rule = '{}' is not a registered rule (one of {})", name,
-                  fmt::join(breaking_rule_names(), ", ")));
+  throw ConfigError("beam.breaking_rule",
+                    fmt::format("'{}' is not a registered rule (one of {})", name,
+                                fmt::join(breaking_rule_names(), ", ")));
 }
 
 std::vector<std::string> breaking_rule_names() {

@@ -10,14 +10,15 @@
 #include <variant>
 
 #include "power_iteration.hpp"
+#include "ringfrag/common/errors.hpp"
 
 namespace ringfrag::dem {
 
 DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
     : parameters_(parameters), n_(mesh.n_cells()) {
-  if (!(parameters.density > 0)) throw std::invalid_argument("material.density must be > 0");
+  if (!(parameters.density > 0)) throw ConfigError("material.density", "must be > 0");
   if (!(parameters.dt_safety > 0 && parameters.dt_safety <= 1))
-    throw std::invalid_argument("run.dt_safety must be in (0, 1]");
+    throw ConfigError("run.dt_safety", "must be in (0, 1]");
   mass_.resize(n_);
   inv_mass_.resize(n_);
   inertia_.resize(n_);

@@ -23,15 +23,7 @@ namespace ringfrag::dem {
 
 void declare_dem_parameters(ParameterRegistry& r) {
   declare_dem_model_parameters(r);
-  // One thread unless asked: OpenMP threads that spin while waiting make a run on a busy
-  // machine slower than one thread (docs/dem.md, "Determinism and threads").
-  r.declare_integer("run.threads", 1, "",
-                    "OpenMP threads (0 = all cores; default 1, safe on a shared machine); results "
-                    "do not depend on it",
-                    Range{0.0, 1024.0, false, false});
-  r.declare_real("dem.wave_speed", 0.0, "l0/t",
-                 "elastic wave speed v_e; 0 = measured on the lattice (cached)",
-                 material_scale(true));
+  declare_parameters<DemRunParameters>(r);
 }
 
 namespace {
@@ -199,7 +191,8 @@ RunResult run_dem(const Config& config, const RunControl& control) {
   const auto wall_start = Clock::now();
   const MeshParameters mesh_parameters = MeshParameters::from_config(config);
   const ModelParameters model_parameters = model_parameters_from_config(config);
-  const auto threads = config.integer("run.threads");
+  const DemRunParameters run_parameters = read_parameters<DemRunParameters>(config);
+  const auto threads = run_parameters.threads;
   if (threads > 0) omp_set_num_threads(static_cast<int>(threads));
   const int n_threads = omp_get_max_threads();
 
@@ -208,7 +201,7 @@ RunResult run_dem(const Config& config, const RunControl& control) {
   result.mesh = std::make_shared<const RingMesh>(build_ring_mesh(mesh_parameters));
   const RingMesh& mesh = *result.mesh;
   RunSummary& summary = result.summary;
-  summary.wave_speed = config.real("dem.wave_speed");
+  summary.wave_speed = run_parameters.wave_speed;
   if (summary.wave_speed == 0.0) {
     bool cached = false;
     summary.wave_speed = cached_wave_speed(model_parameters, mesh_parameters, &cached);

@@ -49,7 +49,7 @@ import tomllib
 
 from ringfrag.files import write_atomically
 
-#: The interval the τ fit searches (common/src/fits.cpp, kTauLow and kTauHigh): a τ this close
+#: The interval the τ fit searches (common/src/statistics/fits.cpp, kTauLow and kTauHigh): a τ this close
 #: to an end is the bound, not a fit, and is left out of the extrapolation.
 TAU_SEARCH = (1e-3, 4.0 - 1e-3)
 

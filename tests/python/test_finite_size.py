@@ -153,7 +153,7 @@ class FiniteSizeTest(unittest.TestCase):
                                1.0, places=12)
 
     def test_a_tau_at_the_bound_of_its_fit_is_no_value(self):
-        # tau = 3.999 is the upper end of the fit's search interval (common/src/fits.cpp)
+        # tau = 3.999 is the upper end of the fit's search interval (common/src/statistics/fits.cpp)
         a = _write_campaign(self.root, "a", 30.0, [0.15], tau_inf=3.999, tau_a=0.0)
         b = _write_campaign(self.root, "b", 60.0, [0.15], tau_inf=2.0, tau_a=0.0)
         tau = _series(finite_size.study([a, b]), "tau_planar", 0.15)

@@ -19,6 +19,7 @@
 #include <omp.h>
 #endif
 
+#include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/dem/beam_kernel.hpp"
@@ -776,9 +777,9 @@ TEST(BeamBreaking, AnUnknownRuleIsRefusedNamingTheKey) {
   try {
     p.validate();
     FAIL() << "an unknown rule was accepted";
-  } catch (const std::invalid_argument& e) {
+  } catch (const ringfrag::ConfigError& e) {
     const std::string message = e.what();
-    EXPECT_NE(message.find("beam.breaking_rule"), std::string::npos) << message;
+    EXPECT_EQ(e.key(), "beam.breaking_rule") << message;
     EXPECT_NE(message.find("strain_rotaton"), std::string::npos) << message;
     EXPECT_NE(message.find("strain_rotation"), std::string::npos) << message;  // the choices
   }
@@ -807,28 +808,37 @@ TEST(BeamLaw, EnergyAtAStateMatchesTheKernelAndLeavesTheSetAlone) {
 }
 
 TEST(BeamParametersTest, RejectsOutOfRangeValuesNamingTheParameter) {
-  auto message_of = [](const BeamParameters& p) {
+  // The key of the refused value (ConfigError), empty when the parameters are valid.
+  auto key_of = [](const BeamParameters& p) {
     try {
       p.validate();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
+    } catch (const ringfrag::ConfigError& e) {
+      return e.key();
     }
     return std::string();
   };
   BeamParameters p;
-  EXPECT_EQ(message_of(p), "");
+  EXPECT_EQ(key_of(p), "");
   p.eps_th = -1;
-  EXPECT_NE(message_of(p).find("eps_th"), std::string::npos);
+  EXPECT_EQ(key_of(p), "beam.eps_th");
   p = {};
   p.theta_th = 0;
-  EXPECT_NE(message_of(p).find("theta_th"), std::string::npos);
+  EXPECT_EQ(key_of(p), "beam.theta_th");
   p = {};
   p.young_modulus = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(message_of(p).find("young_modulus"), std::string::npos);
+  EXPECT_EQ(key_of(p), "beam.young_modulus");
   p = {};
   p.threshold_distribution = ringfrag::dem::ThresholdDistribution::uniform;
   p.threshold_spread = 1.0;
-  EXPECT_NE(message_of(p).find("threshold_spread"), std::string::npos);
+  EXPECT_EQ(key_of(p), "beam.threshold_spread");
+  // beam.damping: the range bind() declares, [0, 2], and the same check in set_beam_damping.
+  p = {};
+  p.damping = 2.5;
+  EXPECT_EQ(key_of(p), "beam.damping");
+  p.damping = -0.1;
+  EXPECT_EQ(key_of(p), "beam.damping");
+  p.damping = 2.0;
+  EXPECT_EQ(key_of(p), "");
   const int i = 0, j = 0;
   const double w = 1, x[1] = {0}, y[1] = {0}, phi[1] = {0};
   EXPECT_THROW(ringfrag::dem::build_beam_set(1, 1, &i, &j, &w, x, y, phi, {}),
@@ -1108,7 +1118,7 @@ TEST(BeamDamping, RelaxationTimeGivesTheAxialDampingRatio) {
   EXPECT_NEAR(beams.damping_time[0], 0.4 / omega_b, 1e-15);
   ringfrag::dem::set_beam_damping(beams, 0.0, mass);
   EXPECT_FALSE(beams.damped);
-  EXPECT_THROW(ringfrag::dem::set_beam_damping(beams, -0.1, mass), std::invalid_argument);
+  EXPECT_THROW(ringfrag::dem::set_beam_damping(beams, -0.1, mass), ringfrag::ConfigError);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -959,8 +959,8 @@ TEST(CellList, ReusesItsOutputBuffer) {
 // --- Voronoi cells as the DEM sees them ---------------------------------------------------------
 
 // Voronoi cells of a disordered square lattice (each generator uniform in its unit square, as
-// the SPEC's default lattice), cells at least 2 l0 inside the lattice's edge only, with the
-// pairs of cells that share an edge (the Delaunay edges). Neighbours' shared vertices are the
+// the default lattice of docs/mesh.md), cells at least 2 l0 inside the lattice's edge only, with
+// the pairs of cells that share an edge (the Delaunay edges). Neighbours' shared vertices are the
 // same doubles, as in the project's mesh.
 struct VoronoiCells {
   std::vector<std::vector<Vec2>> cells;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Unit tests of the τ window (common/power_law_window.hpp): the Hurwitz zeta function against
-// closed forms, the recovery of xmin and τ from synthetic samples that follow a power law above
-// xmin and something else below, the verdicts on log-normal, truncated and pure samples, and
+// Unit tests of the τ window (common/statistics/power_law_window.hpp): the Hurwitz zeta function
+// against closed forms, the recovery of xmin and τ from synthetic samples that follow a power law
+// above xmin and something else below, the verdicts on log-normal, truncated and pure samples, and
 // agreement with libplfit (Debian's libplfit-dev, the C implementation of Clauset, Shalizi and
 // Newman's method) on the same samples. Draws use std::mt19937_64 with our own conversion to
 // doubles and fixed seeds, so the numbers are the same with every standard library.
@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "ringfrag/common/power_law_window.hpp"
+#include "ringfrag/common/statistics/power_law_window.hpp"
 
 extern "C" {
 #include <plfit.h>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The refinement of the characteristic rates (sweep.refine, compare/refinement.hpp) and their
-// bootstrap errors (common/characteristic_rates.hpp) on synthetic responses with known
+// bootstrap errors (common/statistics/characteristic_rates.hpp) on synthetic responses with known
 // boundaries: the bisection reaches the resolution in the number of rounds that bisection in
 // ln ε̇ needs, a boundary outside the grid is left alone, a campaign plan grows by whole rounds
 // of every realisation; the bootstrap interval holds the estimate and narrows with more
@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "ringfrag/app/program_parameters.hpp"
-#include "ringfrag/common/characteristic_rates.hpp"
+#include "ringfrag/common/statistics/characteristic_rates.hpp"
 #include "ringfrag/compare/refinement.hpp"
 #include "ringfrag/compare/sweep.hpp"
 

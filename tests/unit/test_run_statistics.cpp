@@ -12,8 +12,8 @@
 #include <sstream>
 
 #include "ringfrag/app/program_parameters.hpp"
-#include "ringfrag/common/ensemble_statistics.hpp"
 #include "ringfrag/common/method.hpp"
+#include "ringfrag/common/statistics/ensemble_statistics.hpp"
 #include "ringfrag/compare/analysis.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
 #include "ringfrag/compare/run_statistics.hpp"

@@ -19,10 +19,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "ringfrag/common/characteristic_rates.hpp"
-#include "ringfrag/common/ensemble_statistics.hpp"
-#include "ringfrag/common/fits.hpp"
-#include "ringfrag/common/two_sample_tests.hpp"
+#include "ringfrag/common/statistics/characteristic_rates.hpp"
+#include "ringfrag/common/statistics/ensemble_statistics.hpp"
+#include "ringfrag/common/statistics/fits.hpp"
+#include "ringfrag/common/statistics/two_sample_tests.hpp"
 
 namespace {
 

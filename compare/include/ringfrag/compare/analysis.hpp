@@ -19,11 +19,11 @@
 #include <string>
 #include <vector>
 
-#include "ringfrag/common/characteristic_rates.hpp"
 #include "ringfrag/common/config.hpp"
-#include "ringfrag/common/ensemble_statistics.hpp"
-#include "ringfrag/common/fits.hpp"
-#include "ringfrag/common/power_law_window.hpp"
+#include "ringfrag/common/statistics/characteristic_rates.hpp"
+#include "ringfrag/common/statistics/ensemble_statistics.hpp"
+#include "ringfrag/common/statistics/fits.hpp"
+#include "ringfrag/common/statistics/power_law_window.hpp"
 #include "ringfrag/compare/refinement.hpp"
 #include "ringfrag/compare/run_statistics.hpp"
 #include "ringfrag/compare/sweep_plan.hpp"

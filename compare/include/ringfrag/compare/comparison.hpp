@@ -23,11 +23,11 @@
 #include <string>
 #include <vector>
 
-#include "ringfrag/common/characteristic_rates.hpp"
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/directory_lock.hpp"
 #include "ringfrag/common/method.hpp"
-#include "ringfrag/common/two_sample_tests.hpp"
+#include "ringfrag/common/statistics/characteristic_rates.hpp"
+#include "ringfrag/common/statistics/two_sample_tests.hpp"
 #include "ringfrag/compare/analysis.hpp"
 #include "ringfrag/compare/arms.hpp"
 #include "ringfrag/compare/comparison_parameters.hpp"

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Resolved phase boundaries (sweep.refine): after the grid, a campaign bisects in ln ε̇ around
-// each characteristic rate of each thickness (common/characteristic_rates.hpp) until the two
-// sampled rates that bracket it are closer than the factor sweep.rate_resolution. Each round adds
-// the geometric midpoint √(lower·upper) of every bracket still wider than that, at every
+// each characteristic rate of each thickness (common/statistics/characteristic_rates.hpp) until the
+// two sampled rates that bracket it are closer than the factor sweep.rate_resolution. Each round
+// adds the geometric midpoint √(lower·upper) of every bracket still wider than that, at every
 // realisation of the grid (the same seeds: the same lattices), after every run of the rounds
 // before has ended. The added rates are a function of the finished runs alone, so the plan of a
 // resumed campaign is rebuilt from its journals (extend_refinement), identically on every rank.
@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "ringfrag/common/characteristic_rates.hpp"
-#include "ringfrag/common/ensemble_statistics.hpp"
+#include "ringfrag/common/statistics/characteristic_rates.hpp"
+#include "ringfrag/common/statistics/ensemble_statistics.hpp"
 #include "ringfrag/compare/campaign_store.hpp"
 #include "ringfrag/compare/sweep_plan.hpp"
 

@@ -6,7 +6,7 @@
 #include <limits>
 #include <optional>
 
-#include "ringfrag/common/characteristic_rates.hpp"
+#include "ringfrag/common/statistics/characteristic_rates.hpp"
 
 namespace ringfrag::compare {
 

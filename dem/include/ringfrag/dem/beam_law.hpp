@@ -148,7 +148,9 @@ struct BeamParameters {
            Range{0.0, 2.0, false, false});
   }
 
-  /// Throws std::invalid_argument naming the parameter when a value is out of range.
+  /// The one check of the beam parameters: ConfigError naming the key (beam.*) when a value is
+  /// out of the range bind() declares or the rule is not registered — what the registry checks
+  /// when the keys are read, here also for parameters set in code.
   void validate() const;
 };
 

@@ -2,7 +2,7 @@
 // Ensemble statistics of fragment data: means with standard errors, logarithmic histograms,
 // the statistics of one grid point. The rules each function applies are documented in
 // ensemble_statistics.hpp; the comments below say why the computation is arranged the way it is.
-#include "ringfrag/common/ensemble_statistics.hpp"
+#include "ringfrag/common/statistics/ensemble_statistics.hpp"
 
 #include <algorithm>
 #include <cmath>

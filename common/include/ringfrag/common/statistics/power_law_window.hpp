@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "ringfrag/common/fits.hpp"
+#include "ringfrag/common/statistics/fits.hpp"
 
 namespace ringfrag {
 

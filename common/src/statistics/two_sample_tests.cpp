@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The two-sample Kolmogorov–Smirnov test and the Kolmogorov distribution
 // (two_sample_tests.hpp).
-#include "ringfrag/common/two_sample_tests.hpp"
+#include "ringfrag/common/statistics/two_sample_tests.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -14,8 +14,8 @@
 #include <optional>
 #include <vector>
 
-#include "ringfrag/common/ensemble_statistics.hpp"
 #include "ringfrag/common/fragments.hpp"
+#include "ringfrag/common/statistics/ensemble_statistics.hpp"
 
 namespace ringfrag {
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The characteristic strain rates of one thickness, by first crossings interpolated in ln ε̇.
 // The rules are documented in characteristic_rates.hpp.
-#include "ringfrag/common/characteristic_rates.hpp"
+#include "ringfrag/common/statistics/characteristic_rates.hpp"
 
 #include <algorithm>
 #include <cmath>

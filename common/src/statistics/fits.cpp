@@ -4,7 +4,7 @@
 // is Boost.Math's; what is here is the statistics around it. The rules each function applies
 // are documented in fits.hpp; the comments below say why the computation is arranged the way
 // it is.
-#include "ringfrag/common/fits.hpp"
+#include "ringfrag/common/statistics/fits.hpp"
 
 #include <algorithm>
 #include <boost/math/quadrature/gauss_kronrod.hpp>
@@ -18,7 +18,7 @@
 
 #include "argument_checks.hpp"
 #include "portable_random.hpp"
-#include "ringfrag/common/ensemble_statistics.hpp"  // mean_and_error
+#include "ringfrag/common/statistics/ensemble_statistics.hpp"  // mean_and_error
 
 namespace ringfrag {
 

@@ -2,7 +2,7 @@
 // The window of the τ fit, its goodness of fit and the model comparison (power_law_window.hpp
 // documents the rules). The truncated power law is fits.cpp's; what is here is the pure power
 // law above each candidate xmin, the KS scan, the bootstrap and the log-normal.
-#include "ringfrag/common/power_law_window.hpp"
+#include "ringfrag/common/statistics/power_law_window.hpp"
 
 #include <algorithm>
 #include <boost/math/tools/minima.hpp>
