@@ -10,6 +10,16 @@
 
 namespace ringfrag::dem {
 
+namespace {
+
+/// The rule with the thresholds and the tension-only option of the set.
+StrainRotationBreakingRule strain_rotation_rule(const BeamSet& beams) {
+  return StrainRotationBreakingRule(beams.inv_eps_th.data(), beams.inv_theta_th,
+                                    beams.tension_only);
+}
+
+}  // namespace
+
 RINGFRAG_DEFINE_BEAM_FORCES(strain_rotation_forces, StrainRotationBreakingRule,
                             strain_rotation_rule)
 

@@ -6,9 +6,11 @@
 #include <vector>
 
 #include "ringfrag/common/polygon.hpp"
-#include "ringfrag/common/ring_mesh.hpp"
 
 namespace ringfrag {
+
+/// The generator lattice (lattice.type): a disordered square lattice, or a Poisson process.
+enum class LatticeType { vectorizable, poisson };
 
 /// Points covering the square [−h, h)², h = half_width [l0], visited grid cell by grid cell
 /// (row-major, so neighbouring indices are neighbours in space).

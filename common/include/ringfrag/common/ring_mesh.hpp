@@ -10,11 +10,10 @@
 #include <vector>
 
 #include "ringfrag/common/config.hpp"
+#include "ringfrag/common/lattice.hpp"
 #include "ringfrag/common/polygon.hpp"
 
 namespace ringfrag {
-
-enum class LatticeType { vectorizable, poisson };
 
 /// What becomes of a cell clipped to an area below mesh.min_area (docs/mesh.md).
 enum class SliverRule {

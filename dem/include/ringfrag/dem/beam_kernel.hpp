@@ -22,7 +22,7 @@
 #include <omp.h>
 #endif
 
-#include "ringfrag/dem/beam_law.hpp"
+#include "ringfrag/dem/beam_set.hpp"
 #include "ringfrag/dem/breaking_rule.hpp"
 
 #if defined(__GNUC__) || defined(__clang__)

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "ringfrag/dem/beam_law.hpp"
+#include "ringfrag/dem/beam_set.hpp"
 
 namespace ringfrag::dem {
 
@@ -31,8 +31,11 @@ struct BreakingRuleEntry {
 /// (a rule registered later is runnable, but `ringfrag config` does not list it).
 void register_breaking_rule(BreakingRuleEntry entry);
 
-/// The rule called `name`; throws std::invalid_argument naming beam.breaking_rule and the
-/// registered names when there is none.
+/// The rule called `name`; throws ConfigError("beam.breaking_rule", …) naming the registered
+/// names when there is none.
 const BreakingRuleEntry& find_breaking_rule(const std::string& name);
+
+/// The names of the registered breaking rules, in registration order (the built-in ones first).
+std::vector<std::string> breaking_rule_names();
 
 }  // namespace ringfrag::dem
