@@ -64,6 +64,8 @@ if(TARGET MPI::MPI_C)
   # The C interface only: mpi.h would otherwise pull Open MPI's deprecated C++ bindings into
   # every object that includes it.
   target_compile_definitions(ringfrag_common PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  # The collectives of a method spread over ranks (mpi_collectives.hpp).
+  target_sources(ringfrag_common PRIVATE src/mpi_collectives.cpp)
 endif()
 # The static solver: PETSc (CG + GAMG over MPI) when found, else Eigen's direct solver.
 # The static solve's PETSc part is a plugin (common/plugin.hpp), opened on the first solve.

@@ -18,7 +18,6 @@ target_link_libraries(ringfrag_fem_method PUBLIC ringfrag_common PRIVATE ringfra
 set_target_properties(ringfrag_fem_method PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(ringfrag_fem SHARED
-  src/mpi_helpers.cpp
   src/time_step.cpp
   src/fem_mesh.cpp
   src/fem_model.cpp

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "ringfrag/common/checkpoint.hpp"
+#include "ringfrag/common/mpi_collectives.hpp"
 #include "ringfrag/common/polygon.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/section_timer.hpp"
@@ -35,7 +36,6 @@
 #include "ringfrag/fem/cohesive_law.hpp"
 #include "ringfrag/fem/fem_mesh.hpp"
 #include "ringfrag/fem/fem_parameters.hpp"
-#include "ringfrag/fem/mpi_helpers.hpp"
 
 namespace ringfrag::fem {
 

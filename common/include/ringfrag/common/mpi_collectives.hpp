@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The few MPI patterns the FEM uses, named once: run set-up work on rank 0 and end every rank
-// with its error, broadcast a vector or a string, and the scalar reductions of the observers
-// and the time step. Everything here is collective over `comm`.
+// The few MPI patterns a method spread over ranks uses (the FEM today), named once: run set-up work
+// on rank 0 and end every rank with its error, broadcast a vector or a string, and the scalar
+// reductions of the observers and the time step. Everything here is collective over `comm`.
 #pragma once
+
+// Needs MPI: built into ringfrag_common when MPI is found (common/CMakeLists.txt).
 
 #include <mpi.h>
 
@@ -10,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace ringfrag::fem {
+namespace ringfrag {
 
 /// Runs `work` on rank 0 of `comm`; an exception there is re-thrown on every rank (the same
 /// ConfigError, RunInterrupted or InstabilityError, else a runtime_error with its message), so
@@ -36,4 +38,4 @@ void broadcast_vector(std::vector<T>& v, MPI_Comm comm) {
 /// Rank 0's `text` on every rank of `comm`. Collective.
 void broadcast_string(std::string& text, MPI_Comm comm);
 
-}  // namespace ringfrag::fem
+}  // namespace ringfrag

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The FEM's MPI helpers (mpi_helpers.hpp), apart from the model so that fem_model.cpp holds
-// physics and bookkeeping, not communication patterns.
-#include "ringfrag/fem/mpi_helpers.hpp"
+// The MPI patterns of mpi_collectives.hpp, apart from the models so that a model holds physics
+// and bookkeeping, not communication patterns.
+#include "ringfrag/common/mpi_collectives.hpp"
 
 #include <exception>
 #include <stdexcept>
 
 #include "ringfrag/common/errors.hpp"
 
-namespace ringfrag::fem {
+namespace ringfrag {
 
 void broadcast_string(std::string& text, MPI_Comm comm) {
   std::vector<char> chars(text.begin(), text.end());
@@ -68,4 +68,4 @@ double max_over_ranks(double value, MPI_Comm comm) {
   return value;
 }
 
-}  // namespace ringfrag::fem
+}  // namespace ringfrag
