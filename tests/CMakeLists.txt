@@ -2,11 +2,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# ringfrag_add_test(<name> <source> [LIBS ...]): one GoogleTest executable, every TEST in it
-# registered with CTest.
+# ringfrag_add_test(<name> <source> [MPI_MAIN] [CLI] [LIBS ...]): one GoogleTest executable,
+# every TEST in it registered with CTest.
 # With MPI_MAIN the test gets a main that initialises MPI (tests/support/mpi_gtest_main.cpp).
+# With CLI the test runs the `ringfrag` executable (RINGFRAG_BINARY,
+# tests/support/ringfrag_cli.hpp): the executable is built before the test, and
+# RINGFRAG_HAVE_FEM tells the test whether that executable has the FEM.
 function(ringfrag_add_test name source)
-  cmake_parse_arguments(ARG "MPI_MAIN" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "MPI_MAIN;CLI" "" "LIBS" ${ARGN})
   if(ARG_MPI_MAIN)
     add_executable(${name} ${source} support/mpi_gtest_main.cpp)
     target_link_libraries(${name} PRIVATE ${ARG_LIBS} ringfrag_warnings GTest::gtest MPI::MPI_CXX)
@@ -19,6 +22,12 @@ function(ringfrag_add_test name source)
   target_compile_definitions(${name} PRIVATE
     RINGFRAG_BINARY="$<TARGET_FILE:ringfrag>"
     RINGFRAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(ARG_CLI)
+    add_dependencies(${name} ringfrag)
+    if(RINGFRAG_FEM)
+      target_compile_definitions(${name} PRIVATE RINGFRAG_HAVE_FEM)
+    endif()
+  endif()
   # ctest runs two tests at once on this 2-core machine: one OpenMP thread each (tests that
   # need two set it themselves), and a wave-speed cache inside the build tree.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
@@ -31,32 +40,16 @@ ringfrag_add_test(test_polygon unit/test_polygon.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_ring_mesh unit/test_ring_mesh.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_fragments unit/test_fragments.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_run_result unit/test_run_result.cpp LIBS ringfrag_common)
-ringfrag_add_test(test_cli unit/test_cli.cpp LIBS ringfrag_common)
-add_dependencies(test_cli ringfrag)
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_cli PRIVATE RINGFRAG_HAVE_FEM)
-endif()
+ringfrag_add_test(test_cli cli/test_cli.cpp CLI LIBS ringfrag_common)
 # --version, provenance in every result, units on every dataset
-ringfrag_add_test(test_provenance unit/test_provenance.cpp LIBS ringfrag_common)
-add_dependencies(test_provenance ringfrag)
+ringfrag_add_test(test_provenance cli/test_provenance.cpp CLI LIBS ringfrag_common)
 target_compile_definitions(test_provenance PRIVATE RINGFRAG_PROJECT_VERSION="${PROJECT_VERSION}"
   RINGFRAG_BUILD_TYPE_NAME="${CMAKE_BUILD_TYPE}")
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_provenance PRIVATE RINGFRAG_HAVE_FEM)
-endif()
 # SIGINT / SIGTERM at start-up, in set-up that cannot poll, in a campaign
-ringfrag_add_test(test_interruption unit/test_interruption.cpp LIBS ringfrag_common)
-add_dependencies(test_interruption ringfrag)
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_interruption PRIVATE RINGFRAG_HAVE_FEM)
-endif()
+ringfrag_add_test(test_interruption cli/test_interruption.cpp CLI LIBS ringfrag_common)
 
 # what ParaView reads: snapshot times, the last step's fragment arrays, the links' states
-ringfrag_add_test(test_run_xdmf unit/test_run_xdmf.cpp LIBS ringfrag_common)
-add_dependencies(test_run_xdmf ringfrag)
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_run_xdmf PRIVATE RINGFRAG_HAVE_FEM)
-endif()
+ringfrag_add_test(test_run_xdmf cli/test_run_xdmf.cpp CLI LIBS ringfrag_common)
 # ParaView (pvpython under xvfb-run) opens a DEM and a FEM run.xdmf and colours the last step by
 # fragment type; skipped (exit 77) where Debian's paraview is not installed, as in CI (it is not
 # in scripts/debian-packages.txt: too heavy for the CI image).
@@ -69,18 +62,10 @@ add_test(NAME paraview_run_xdmf
 set_tests_properties(paraview_run_xdmf PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;RINGFRAG_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
 # checkpoints and --restart (bit-identical continuation), plain log progress
-ringfrag_add_test(test_restart unit/test_restart.cpp LIBS ringfrag_common)
-add_dependencies(test_restart ringfrag)
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_restart PRIVATE RINGFRAG_HAVE_FEM)
-endif()
+ringfrag_add_test(test_restart cli/test_restart.cpp CLI LIBS ringfrag_common)
 
 # failed writes at every output file (RINGFRAG_FAIL_WRITE), directory ownership
-ringfrag_add_test(test_output_faults unit/test_output_faults.cpp LIBS ringfrag_common)
-add_dependencies(test_output_faults ringfrag)
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_output_faults PRIVATE RINGFRAG_HAVE_FEM)
-endif()
+ringfrag_add_test(test_output_faults cli/test_output_faults.cpp CLI LIBS ringfrag_common)
 
 # dem/
 ringfrag_add_test(test_beam_law unit/test_beam_law.cpp LIBS ringfrag_dem)
@@ -91,55 +76,36 @@ ringfrag_add_test(test_dem_physics physics/test_dem_physics.cpp LIBS ringfrag_de
 ringfrag_add_test(test_dem_phenomenology physics/test_dem_phenomenology.cpp LIBS ringfrag_dem)
 
 # regression/
-ringfrag_add_test(test_regression regression/test_regression.cpp LIBS ringfrag_common)
-add_dependencies(test_regression ringfrag)
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_regression PRIVATE RINGFRAG_HAVE_FEM)
-endif()
+ringfrag_add_test(test_regression regression/test_regression.cpp CLI LIBS ringfrag_common)
 ringfrag_add_test(test_statistics unit/test_statistics.cpp LIBS ringfrag_common)
 # the τ window against synthetic samples and against libplfit (libplfit-dev) on the same samples
 pkg_check_modules(PLFIT REQUIRED IMPORTED_TARGET libplfit)
 ringfrag_add_test(test_power_law_window unit/test_power_law_window.cpp
   LIBS ringfrag_common PkgConfig::PLFIT)
 
-# campaigns (mpi/): the sweep through the executable, also under mpirun -np 2
-ringfrag_add_test(test_sweep mpi/test_sweep.cpp LIBS ringfrag_common)
-add_dependencies(test_sweep ringfrag)
+# campaigns: the sweep through the executable, also under mpirun -np 2
+ringfrag_add_test(test_sweep cli/test_sweep.cpp CLI LIBS ringfrag_common)
 ringfrag_add_test(test_method_registry unit/test_method_registry.cpp LIBS ringfrag_compare ringfrag_dem)
 # a campaign with failing runs (a toy method), also through `ringfrag analyze` and `sweep`
-ringfrag_add_test(test_sweep_failures unit/test_sweep_failures.cpp LIBS ringfrag_compare ringfrag_dem)
-add_dependencies(test_sweep_failures ringfrag)
+ringfrag_add_test(test_sweep_failures unit/test_sweep_failures.cpp CLI LIBS ringfrag_compare ringfrag_dem)
 # a campaign owns its runs: identity in the journals, journal lines checked, the directory lock
-ringfrag_add_test(test_campaign_identity unit/test_campaign_identity.cpp LIBS ringfrag_common)
-add_dependencies(test_campaign_identity ringfrag)
+ringfrag_add_test(test_campaign_identity cli/test_campaign_identity.cpp CLI LIBS ringfrag_common)
 # one writer per output directory: the lock of every command that writes one
-ringfrag_add_test(test_directory_lock unit/test_directory_lock.cpp LIBS ringfrag_common)
-add_dependencies(test_directory_lock ringfrag)
+ringfrag_add_test(test_directory_lock cli/test_directory_lock.cpp CLI LIBS ringfrag_common)
 # the configuration and journal readers on random and mutated inputs (fixed seed)
+set(RINGFRAG_FUZZ_READERS_LIBS ringfrag_compare ringfrag_dem)
 if(RINGFRAG_FEM)
-  ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp
-    LIBS ringfrag_compare ringfrag_dem ringfrag_fem)
-  target_compile_definitions(test_fuzz_readers PRIVATE RINGFRAG_HAVE_FEM)
-else()
-  ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp LIBS ringfrag_compare ringfrag_dem)
+  list(APPEND RINGFRAG_FUZZ_READERS_LIBS ringfrag_fem)
 endif()
-add_dependencies(test_fuzz_readers ringfrag)
+ringfrag_add_test(test_fuzz_readers unit/test_fuzz_readers.cpp CLI LIBS ${RINGFRAG_FUZZ_READERS_LIBS})
 # the comparison harness: arms, verdicts, synthetic campaigns, and `ringfrag compare` end to end
 # sweep.keep_states: the kept final states of a DEM campaign in-process, of an FEM one through the executable
-ringfrag_add_test(test_kept_states unit/test_kept_states.cpp LIBS ringfrag_compare ringfrag_dem)
-add_dependencies(test_kept_states ringfrag)
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_kept_states PRIVATE RINGFRAG_HAVE_FEM)
-endif()
+ringfrag_add_test(test_kept_states unit/test_kept_states.cpp CLI LIBS ringfrag_compare ringfrag_dem)
 # sweep.refine: the bisection of the characteristic rates and their bootstrap errors, synthetic
 ringfrag_add_test(test_refinement unit/test_refinement.cpp LIBS ringfrag_compare)
 # the analysis tables (points.csv, histograms.csv) of hand-made runs
 ringfrag_add_test(test_campaign_tables unit/test_campaign_tables.cpp LIBS ringfrag_compare ringfrag_dem)
-ringfrag_add_test(test_comparison unit/test_comparison.cpp LIBS ringfrag_compare ringfrag_dem)
-add_dependencies(test_comparison ringfrag)
-if(RINGFRAG_FEM)
-  target_compile_definitions(test_comparison PRIVATE RINGFRAG_HAVE_FEM)
-endif()
+ringfrag_add_test(test_comparison unit/test_comparison.cpp CLI LIBS ringfrag_compare ringfrag_dem)
 if(RINGFRAG_MPI)
   # the same campaign over two MPI ranks (run_sweep_mpi), started by test_sweep_failures
   add_executable(sweep_failures_mpi_worker mpi/sweep_failures_mpi_worker.cpp)
@@ -164,8 +130,7 @@ if(RINGFRAG_FEM)
   ringfrag_add_test(test_calibration physics/test_calibration.cpp
     LIBS ringfrag_compare ringfrag_dem ringfrag_fem MPI_MAIN)
   # DEM against the calibrated FEM through `ringfrag compare`
-  ringfrag_add_test(test_compare_methods physics/test_compare_methods.cpp LIBS ringfrag_common)
-  add_dependencies(test_compare_methods ringfrag)
+  ringfrag_add_test(test_compare_methods physics/test_compare_methods.cpp CLI LIBS ringfrag_common)
   add_dependencies(test_material_probe_mpi material_probe_mpi_worker)
   target_compile_definitions(test_material_probe_mpi PRIVATE
     RINGFRAG_MATERIAL_PROBE_MPI_WORKER="$<TARGET_FILE:material_probe_mpi_worker>")
@@ -180,8 +145,7 @@ if(RINGFRAG_FEM)
   ringfrag_add_test(test_fem_phenomenology physics/test_fem_phenomenology.cpp LIBS ringfrag_fem MPI_MAIN)
   ringfrag_add_test(test_fem_robustness physics/test_fem_robustness.cpp LIBS ringfrag_fem MPI_MAIN)
   # `ringfrag fem` through the executable, on 1 and 2 MPI ranks
-  ringfrag_add_test(test_fem_mpi mpi/test_fem_mpi.cpp LIBS ringfrag_common)
-  add_dependencies(test_fem_mpi ringfrag)
+  ringfrag_add_test(test_fem_mpi cli/test_fem_mpi.cpp CLI LIBS ringfrag_common)
 endif()
 
 # python/ringfrag: the reader against a run and a campaign made by the executable, the figures

@@ -4,7 +4,7 @@
 // boundaries: the bisection reaches the resolution in the number of rounds that bisection in
 // ln ε̇ needs, a boundary outside the grid is left alone, a campaign plan grows by whole rounds
 // of every realisation; the bootstrap interval holds the estimate and narrows with more
-// realisations. The refined sweep end to end (resumed, over MPI ranks) is in tests/mpi/test_sweep.
+// realisations. The refined sweep end to end (resumed, over MPI ranks) is in tests/cli/test_sweep.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -4,7 +4,7 @@
 // The solver, its time series and snapshots, the schedule and the loop each list their part in
 // one function taking a StateArchive, used both to save and to restore, so that the two lists
 // cannot drift apart; a continuation from a checkpoint is then bit-identical to the run that was
-// not interrupted (tests/unit/test_restart.cpp).
+// not interrupted (tests/cli/test_restart.cpp).
 #pragma once
 
 #include <cstddef>
