@@ -13,6 +13,7 @@ or figure name, 3 matplotlib or numpy is not installed (the line printed says so
 """
 
 import argparse
+import importlib
 import os
 import signal
 import sys
@@ -101,7 +102,7 @@ def main(argv=None):
     # the writers' cleanup (files.write_atomically removes its temporary), with status 130.
     signal.signal(signal.SIGTERM, _stop)
     try:
-        import matplotlib  # noqa: F401, PLC0415
+        importlib.import_module("matplotlib")
     except ImportError:
         print("ringfrag: figures not drawn: python3-matplotlib is not installed "
               f"(the tables are written; install it and run `ringfrag plot {args.dir}`)",

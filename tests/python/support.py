@@ -3,6 +3,7 @@
 the ringfrag executable ($RINGFRAG_BINARY, set by ctest), in a temporary directory."""
 
 import atexit
+import importlib
 import os
 import shutil
 import subprocess
@@ -106,7 +107,7 @@ def comparison():
 def matplotlib_missing():
     """The reason to skip the figure tests, or None when matplotlib can be imported."""
     try:
-        import matplotlib  # noqa: F401, PLC0415
+        importlib.import_module("matplotlib")
     except ImportError:
         return "python3-matplotlib is not installed: the figures are not tested"
     return None

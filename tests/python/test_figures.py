@@ -126,8 +126,8 @@ class CampaignFigures(unittest.TestCase):
     def test_tau_totals_and_collapse_plot_the_table(self):
         cases = ((figures.draw_tau_vs_rate, 0, "tau"), (figures.draw_totals_vs_rate, 0, "n_total"),
                  (figures.draw_totals_vs_rate, 1, "mean_mass"), (figures.draw_collapse, 0, "S"))
-        for draw, panel, column in cases:
-            ax = draw(self.campaign).axes[panel]
+        for draw_figure, panel, column in cases:
+            ax = draw_figure(self.campaign).axes[panel]
             for t in support.THICKNESSES:
                 line = next(l for l in ax.lines if l.get_gid() == f"$\\Delta R/R$ = {t:g}")
                 x, y = self.points_at(t, column)

@@ -2,6 +2,7 @@
 """ringfrag.finite_size: the 1/R fits recover what synthetic campaigns were made with, the
 uncertainties enter as documented, and bad input is refused naming the directory."""
 
+import importlib
 import json
 import math
 import os
@@ -191,7 +192,7 @@ class FiniteSizeTest(unittest.TestCase):
         dirs = [_write_campaign(self.root, f"r{r}", float(r), [0.05]) for r in (30, 60, 120)]
         out = os.path.join(self.root, "study")
         try:
-            import matplotlib  # noqa: F401
+            importlib.import_module("matplotlib")
             have_plot = True
         except ImportError:
             have_plot = False
