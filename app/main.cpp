@@ -8,7 +8,7 @@
 #include "ringfrag/common/interruption.hpp"
 #include "ringfrag/common/provenance.hpp"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   // Before anything else, so that a signal during the start-up is honoured and every thread
   // (MPI's, OpenMP's, the campaign's) inherits the blocked SIGINT / SIGTERM.
   ringfrag::install_interruption_handling();
@@ -72,4 +72,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  // What the handlers above do not reach (building the command line, a handler that throws):
+  // status 1 as for any other failure, not std::terminate.
+  std::cerr << "ringfrag: failed: " << e.what() << "\n";
+  return 1;
+} catch (...) {
+  std::cerr << "ringfrag: failed: an exception of unknown type\n";
+  return 1;
 }

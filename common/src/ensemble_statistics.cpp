@@ -220,6 +220,7 @@ EnsembleStatistics ensemble_statistics(const std::vector<FragmentSummary>& runs,
           density[i].push_back(to_double(counts[i]) / h.widths[i]);
       }
       std::vector<MeanError> result;
+      result.reserve(density.size());
       for (const std::vector<double>& column : density) result.push_back(mean_and_error(column));
       return result;
     };

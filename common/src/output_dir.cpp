@@ -353,7 +353,7 @@ nlohmann::json cached_document(const std::string& file, const std::string& key,
                    path.string().c_str());
     }
   }
-  const nlohmann::json v = measure();
+  nlohmann::json v = measure();
   if (from_cache) *from_cache = false;
   store_cached_document(file, key, v);
   return v;

@@ -110,7 +110,13 @@ void archive_wave_speed(StateArchive archive, RunSummary& summary) {
   archive.field("wave_speed", wave_speed);
   archive.field("wave_speed_source", source);
   if (!archive.is_restoring()) return;
-  if (std::memcmp(&wave_speed, &summary.wave_speed, sizeof wave_speed) != 0)
+  // The same bits, not only an equal value: a continuation is bit for bit from the same speed.
+  const auto bits = [](double v) {
+    std::uint64_t b = 0;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  if (bits(wave_speed) != bits(summary.wave_speed))
     throw std::runtime_error(fmt::format(
         "the wave speed is {:.17g} now and {:.17g} in the checkpoint: the run cannot continue "
         "bit for bit (set dem.wave_speed or fem.wave_speed to the checkpoint's)",

@@ -32,6 +32,7 @@ std::string factor_key(const std::string& factor, const std::string& below) {
 
 std::string arm_names(const std::vector<Arm>& arms) {
   std::vector<std::string> names;
+  names.reserve(arms.size());
   for (const Arm& a : arms) names.push_back(a.name);
   return fmt::format("{}", fmt::join(names, ", "));
 }

@@ -39,6 +39,7 @@ constexpr double kMinSegmentsForWeibull = 2.0;
 
 std::vector<std::string> default_arm_names(const std::vector<Arm>& arms) {
   std::vector<std::string> names;
+  names.reserve(arms.size());
   for (const Arm& a : arms) names.push_back(a.name);
   return names;
 }

@@ -166,6 +166,7 @@ std::string markdown(const std::string& dir, const Comparison& comparison,
         "## Final states side by side\n\nFragments coloured, at their original positions "
         "(each arm's `fragments.png`; its run files are next to it).\n\n";
     std::vector<std::string> header;
+    header.reserve(arms.size());
     for (const ArmResults& a : arms) header.push_back(a.arm.name);
     md += fmt::format("| point | {} |\n|---|", fmt::join(header, " | "));
     for (std::size_t k = 0; k < arms.size(); ++k) md += "---|";
@@ -248,6 +249,7 @@ nlohmann::json write_point_comparison(const std::string& dir, const Config& conf
       config.real("ring.thickness"), config.real("load.strain_rate"),
       config.integer("lattice.seed"));
   std::vector<std::string> names;
+  names.reserve(runs.size());
   for (const ArmRun& r : runs) names.push_back(r.arm);
   md += fmt::format("| | {} |\n|---|", fmt::join(names, " | "));
   for (std::size_t k = 0; k < runs.size(); ++k) md += "---|";

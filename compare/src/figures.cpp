@@ -52,6 +52,7 @@ FiguresOutcome draw_figures(const std::string& dir, const std::vector<std::strin
   std::vector<std::string> args = {scripts.interpreter, "-m", "ringfrag.draw", dir};
   args.insert(args.end(), figures.begin(), figures.end());
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
 
@@ -63,6 +64,7 @@ FiguresOutcome draw_figures(const std::string& dir, const std::vector<std::strin
   for (char** e = environ; *e; ++e)
     if (std::strncmp(*e, "PYTHONPATH=", 11) != 0) env_strings.emplace_back(*e);
   std::vector<char*> envp;
+  envp.reserve(env_strings.size() + 1);
   for (std::string& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);
 

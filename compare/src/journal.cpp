@@ -81,8 +81,10 @@ void CampaignRuns::add(FailedRun failure) {
 }
 
 void CampaignRuns::merge(CampaignRuns other) {
-  for (auto& [id, r] : other.finished) add(std::move(r));
-  for (auto& [id, f] : other.failed) add(std::move(f));
+  // entry.second rather than a structured binding: clang-tidy 14 does not see a move out of
+  // one and takes `other` for a copy that a const reference would do.
+  for (auto& entry : other.finished) add(std::move(entry.second));
+  for (auto& entry : other.failed) add(std::move(entry.second));
 }
 
 namespace {
@@ -417,7 +419,7 @@ std::string recorded_campaign_id(const std::string& path) {
     begin = end + 1;
     if (line.rfind(kCampaignLine, 0) != 0) continue;
     const std::size_t id_begin = std::string(kCampaignLine).size();
-    const std::string id = line.substr(id_begin, 16);
+    std::string id = line.substr(id_begin, 16);
     const std::size_t check_at = line.find(", checksum ");
     const std::string check =
         check_at == std::string::npos ? std::string() : line.substr(check_at + 11, 8);

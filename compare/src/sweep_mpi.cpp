@@ -102,7 +102,7 @@ int run_sweep_mpi(const Config& config, const std::string& dir, const MethodRegi
   options.rank = rank;
   options.n_ranks = size;
   options.barrier = [] { MPI_Barrier(MPI_COMM_WORLD); };
-  options.agree = [rank, size](std::exception_ptr failure) {
+  options.agree = [rank, size](const std::exception_ptr& failure) {
     agree_over_ranks(failure, rank, size);
   };
   bool set_up = true;  // until the set-up is agreed, an error is every rank's: no abort

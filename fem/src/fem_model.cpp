@@ -385,7 +385,7 @@ namespace {
 /// mid-line (mean of the two faces), the normal from side a into side b, and the opening
 /// Δ = x_b − x_a split into (δn, δt).
 struct Opening {
-  double nx, ny, tx, ty, dn, dt;
+  double nx = 0.0, ny = 0.0, tx = 0.0, ty = 0.0, dn = 0.0, dt = 0.0;
   double span =
       0.0;  ///< |s|, length of the mid-line segment that gives the frame [l0]; 0 = no frame
 };

@@ -86,7 +86,7 @@ class ParameterReader {
     field = config_.boolean(key);
   }
   void string(const std::string& key, std::string& field, const std::string&,
-              std::vector<std::string> = {}) {
+              const std::vector<std::string>& = {}) {
     field = config_.string(key);
   }
   void real_list(const std::string& key, std::vector<double>& field, const std::string&,
