@@ -19,6 +19,7 @@ constexpr const char* kCalibrationKey = "fem.calibration";
 
 std::vector<std::string> default_arm_names(const std::vector<Arm>& arms) {
   std::vector<std::string> names;
+  names.reserve(arms.size());
   for (const Arm& a : arms) names.push_back(a.name);
   return names;
 }

@@ -199,6 +199,7 @@ std::vector<MeanError> density_per_realization(const LogHistogram& h,
       density[i].push_back(to_double(counts[i]) / h.widths[i]);
   }
   std::vector<MeanError> result;
+  result.reserve(density.size());
   for (const std::vector<double>& column : density) result.push_back(mean_and_error(column));
   return result;
 }
