@@ -284,7 +284,7 @@ void draw_fragments_png(const std::string& path, const RingMesh& mesh,
 LoopOutcome run_time_loop(RunStepper& solver, RunSchedule& schedule, const RunControl& control) {
   const RunCheckpoints& checkpoints = control.checkpoints;
   double seconds_before = 0;  // loop time of the run before its restart
-  const auto archive_all = [&](StateArchive archive) {
+  const auto archive_all = [&](const StateArchive& archive) {
     schedule.archive(archive.group("schedule"));
     archive.group("loop").field("seconds", seconds_before);
     solver.archive(archive);

@@ -200,7 +200,7 @@ StrengthMeasurement calibrate_strength(const CalibrationContext& x, Config& c,
   const MaterialKeys& keys = x.keys;
   LeastSquaresGain strength_gain, energy_gain;
   for (int it = 1;; ++it) {
-    const StrengthMeasurement strength =
+    StrengthMeasurement strength =
         measure_strength(x.probe, x.lattice, x.target.material(c, x.communicator).pull,
                          pull_wave_speed, x.target.name);
     const double s_error = relative(strength.strength.mean, ref.strength.strength.mean);

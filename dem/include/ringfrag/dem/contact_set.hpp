@@ -135,8 +135,8 @@ class ContactSet {
   /// Candidate pair p at positions q: its bodies, their beam (−1: none), their centroids and
   /// d = c_j − c_i.
   struct PairAt {
-    std::uint32_t i, j;
-    int beam;
+    std::uint32_t i = 0, j = 0;
+    int beam = -1;
     Vec2 ci, cj, d;
   };
   PairAt pair_at(const double* q, std::uint32_t p) const;
