@@ -23,6 +23,7 @@ add_library(ringfrag_common SHARED
   src/checkpoint.cpp
   src/run_result.cpp
   src/run_files.cpp
+  src/errors.cpp
   src/method.cpp
   src/wave_probe.cpp
   src/sparse_solver.cpp

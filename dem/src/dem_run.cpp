@@ -135,7 +135,7 @@ class DemStepper : public RunStepper {
     // No external work is done after t = 0, so the mechanical energy cannot grow: a large
     // excess means the integration went unstable.
     const double total = kinetic + elastic;
-    if (!(total <= 1.5 * e_initial_ + 1e-300)) {
+    if (energy_blew_up(total, e_initial_)) {
       std::size_t fastest = 0;
       double vmax = 0;
       for (std::size_t b = 0; b < mesh_.n_cells(); ++b) {

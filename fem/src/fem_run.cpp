@@ -286,7 +286,7 @@ class FemStepper : public RunStepper {
     const long bad = model_.first_non_finite_node();
     const double total = kin + el + coh + dis;
     // No external work after t = 0: the total energy cannot grow; a large excess is a blow-up.
-    if (bad >= 0 || !(total <= 1.5 * e_initial_ + 1e-300)) {
+    if (bad >= 0 || energy_blew_up(total, e_initial_)) {
       const auto [speed, node] = model_.fastest_node();
       throw InstabilityError(fmt::format(
           "instability at step {} (t = {:.6g}): {}; fastest node {} (cell {}) at speed {:.4g}; "

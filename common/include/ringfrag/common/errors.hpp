@@ -48,18 +48,6 @@ class InstabilityError : public std::runtime_error {
 /// The exit status a command ends with for `failure` (not null): ConfigError 2, RunInterrupted
 /// 130, FailedOnAnotherRank its status, anything else 1. The one mapping that the ranks of an
 /// MPI launch share an error by.
-inline int exit_status(const std::exception_ptr& failure) {
-  try {
-    std::rethrow_exception(failure);
-  } catch (const ConfigError&) {
-    return 2;
-  } catch (const RunInterrupted&) {
-    return 130;
-  } catch (const FailedOnAnotherRank& e) {
-    return e.status();
-  } catch (...) {
-    return 1;
-  }
-}
+int exit_status(const std::exception_ptr& failure);
 
 }  // namespace ringfrag

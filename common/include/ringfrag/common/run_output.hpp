@@ -175,6 +175,14 @@ struct RunLoading {
                 const std::string& end_reason) const;
 };
 
+/// The energy check of every run's samples (RunStepper::sample): no external work is done after
+/// t = 0, so the energy in the balance cannot grow; more than kEnergyGrowthLimit times the
+/// initial energy (or NaN) is an instability.
+inline constexpr double kEnergyGrowthLimit = 1.5;
+inline bool energy_blew_up(double total, double initial) {
+  return !(total <= kEnergyGrowthLimit * initial + 1e-300);
+}
+
 /// A method's solver as the shared time loop (run_time_loop) drives it: the one interface a
 /// method implements to run with the schedule, checkpoints, progress and the stop request of
 /// every run. The last four have the answers of a solver on one process.
