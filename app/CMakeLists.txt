@@ -7,7 +7,7 @@ add_library(ringfrag_app_parameters STATIC program_parameters.cpp)
 target_include_directories(ringfrag_app_parameters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ringfrag_app_parameters PUBLIC ringfrag_compare PRIVATE ringfrag_warnings)
 
-add_executable(ringfrag_program main.cpp registry.cpp methods.cpp cmd_mesh.cpp cmd_config.cpp
+add_executable(ringfrag_program main.cpp failure.cpp registry.cpp methods.cpp cmd_mesh.cpp cmd_config.cpp
   cmd_run.cpp cmd_sweep.cpp cmd_calibrate.cpp cmd_compare.cpp)
 set_target_properties(ringfrag_program PROPERTIES OUTPUT_NAME ringfrag-program)
 target_link_libraries(ringfrag_program PRIVATE ringfrag_app_parameters ringfrag_compare ringfrag_dem ringfrag_common ringfrag_warnings CLI11::CLI11)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <functional>
 #include <optional>
 #include <string>
@@ -64,16 +65,9 @@ Config calibrated_config(const Method& method, const Config& config, Communicato
                          const std::vector<std::string>& overrides);
 void add_compare_command(CLI::App& app);
 
-/// Thrown by a command that ends with a status of its own (`compare --check`: 3 when a verdict
-/// is "disagree"); main returns it. Whatever there was to say has been printed.
-class ExitStatus : public std::exception {
- public:
-  explicit ExitStatus(int status) : status_(status) {}
-  int status() const { return status_; }
-  const char* what() const noexcept override { return "exit status"; }
-
- private:
-  int status_;
-};
+/// How main ends for a failure that reached it: prints its one line on stderr (nothing where it
+/// has been said: an ExitStatus, another rank's failure; an error every rank agrees on on rank 0
+/// only) and returns its exit status (exit_status, common/errors.hpp).
+int report_failure(const std::exception_ptr& failure);
 
 }  // namespace ringfrag::app

@@ -16,11 +16,13 @@
 #include "ringfrag/common/output_dir.hpp"
 #include "ringfrag/common/parameters.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/compare/arms.hpp"
 #include "ringfrag/compare/attribution.hpp"
 #include "ringfrag/compare/comparison.hpp"
 #include "ringfrag/compare/comparison_output.hpp"
 #include "ringfrag/compare/figures.hpp"
 #include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/compare/sweep_plan.hpp"
 
 namespace ringfrag::app {
 
@@ -73,7 +75,10 @@ void run_comparison(const CompareOptions& options) {
     return;
   }
   compare::picture_points(config);  // a bad compare.pictures stops here, before any campaign
-  DirectoryLock lock;               // held by rank 0 until the comparison's products are written
+  // A ring that cannot be meshed, in any arm at any thickness, before any arm calibrates.
+  for (const compare::Arm& arm : every_arm)
+    compare::check_sweep_geometry(compare::arm_config(config, arm));
+  DirectoryLock lock;  // held by rank 0 until the comparison's products are written
   on_rank0_agreed([&] { lock = compare::begin_comparison(dir, config); });
 
   // Every arm's campaign, one after the other (each spread over the workers or MPI ranks).

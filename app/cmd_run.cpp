@@ -13,6 +13,7 @@
 
 #include "app.hpp"
 #include "ringfrag/common/checkpoint.hpp"
+#include "ringfrag/common/interruption.hpp"
 #include "ringfrag/common/parameters.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
 #include "ringfrag/common/run_files.hpp"
@@ -98,12 +99,13 @@ RunCheckpoints run_checkpoints(const Method& method, const Config& config, const
 void run_method_command(const Method& method, const RunOptions& options, bool restart) {
   const Config loaded = options.load();
   const bool root = world_rank() == 0;
+  // A ring that cannot be meshed is refused before a calibration (minutes) is spent on it, and
+  // before DIR is made.
+  check_mesh_geometry(MeshParameters::from_config(loaded));
   // DIR is this process's from before the calibration until its files are published: a second
   // command into the same --out is refused at once (the other ranks write nothing).
   DirectoryLock lock;
   on_rank0_agreed([&] { lock = begin_run_files(options.output_dir); });
-  // A ring that cannot be meshed is refused before a calibration (minutes) is spent on it.
-  check_mesh_geometry(MeshParameters::from_config(loaded));
   const Config config = calibrated_config(method, loaded, Communicator::world, options.overrides);
   RunControl control;
   control.checkpoints = run_checkpoints(method, config, options.output_dir, restart);
@@ -114,14 +116,26 @@ void run_method_command(const Method& method, const RunOptions& options, bool re
   // the current step, write a checkpoint, leave no results, exit with status 130.
   const RunResult result = method.run(config, control);
   if (!root) return;
-  const double output_seconds =
-      write_run_files(options.output_dir, config, result, methods().output_files());
-  // The results supersede the checkpoint: a finished run has nothing to continue.
-  std::error_code ignored;
-  std::filesystem::remove(control.checkpoints.path, ignored);
+  double output_seconds = 0;
+  {
+    // The run has finished: a stop that comes now would lose it, so its results are written
+    // within the longer grace period of a checkpoint, and the stop is reported as too late.
+    const FinishingWrite writing;
+    output_seconds = write_run_files(options.output_dir, config, result, methods().output_files());
+    // The results supersede the checkpoint: a finished run has nothing to continue.
+    std::error_code ignored;
+    std::filesystem::remove(control.checkpoints.path, ignored);
+  }
   print_timing_table(result, output_seconds);
   print_headline(result.summary, result.summary.performance.wall_time_s + output_seconds,
                  options.output_dir);
+  if (interruption_requested()) {
+    std::cerr << "ringfrag: " << interruption_signal_name()
+              << " came after the run had finished, while its results were written; they are "
+                 "complete in "
+              << options.output_dir << " (exit status 0)\n";
+    interruption_reported();
+  }
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "ringfrag/compare/analysis.hpp"
 #include "ringfrag/compare/figures.hpp"
 #include "ringfrag/compare/sweep.hpp"
+#include "ringfrag/compare/sweep_plan.hpp"
 
 namespace ringfrag::app {
 
@@ -79,6 +80,7 @@ void add_sweep_commands(CLI::App& app) {
     // A calibrated method's material is fixed before the campaign (each process calibrates
     // alone, so that the values do not depend on the rank count) and recorded in sweep.toml.
     Config config = options->load();
+    compare::check_sweep_geometry(config);  // before minutes of calibration are spent on it
     config =
         calibrated_config(methods().find(read_parameters<compare::SweepParameters>(config).method),
                           config, Communicator::self, options->overrides);

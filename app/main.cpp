@@ -50,26 +50,8 @@ int main(int argc, char** argv) try {
   } catch (const CLI::ParseError& e) {
     std::cerr << "ringfrag: error: " << e.what() << " (ringfrag --help)\n";
     return 2;
-  } catch (const ringfrag::app::ExitStatus& e) {
-    return e.status();
-  } catch (const ringfrag::FailedOnAnotherRank& e) {
-    return e.status();  // rank 0 has said why
-  } catch (const ringfrag::RunInterrupted& e) {
-    // Agreed by every rank (the stop is combined, the input is the same): said once.
-    if (ringfrag::world_rank() == 0) std::cerr << "\nringfrag: " << e.what() << "\n";
-    ringfrag::interruption_reported();
-    return 130;
-  } catch (const ringfrag::ConfigError& e) {
-    if (ringfrag::world_rank() == 0) std::cerr << "ringfrag: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::bad_alloc&) {
-    std::cerr << "ringfrag: failed: out of memory" << ringfrag::app::rank_suffix()
-              << " (the mesh or the run does not fit this machine's memory or memory limit; "
-                 "use a smaller ring.R or mesh, or more ranks)\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "ringfrag: failed" << ringfrag::app::rank_suffix() << ": " << e.what() << "\n";
-    return 1;
+  } catch (...) {
+    return ringfrag::app::report_failure(std::current_exception());
   }
   return 0;
 } catch (const std::exception& e) {

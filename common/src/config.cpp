@@ -34,6 +34,17 @@ std::string format_real(double v) {
   return s;
 }
 
+/// A bound as a reader takes it in at a glance: 1e12, 1e-9, 1000, 0.5 (not 1000000000000.0).
+std::string format_bound(double v) {
+  std::string s = fmt::format("{:.6g}", v);
+  const auto e = s.find('e');
+  if (e == std::string::npos) return s;
+  std::string exponent = s.substr(e + 1);
+  const bool negative = exponent.front() == '-';
+  exponent.erase(0, exponent.find_first_not_of("+-0"));
+  return s.substr(0, e) + "e" + (negative ? "-" : "") + exponent;
+}
+
 std::string format_value(const ParameterValue& value) {
   struct Visitor {
     std::string operator()(bool b) const { return b ? "true" : "false"; }
@@ -72,12 +83,24 @@ const char* type_name(ParameterType type) {
   return "?";
 }
 
-bool parse_real(const std::string& text, double& out) {
-  if (text.empty()) return false;
+/// Why `text` is no number a parameter can take ("" when it is one, then in `out`): not a
+/// number at all, or one beyond what a double holds (1e400, and 5e-324, below the smallest
+/// normal double, are numbers, but not ones the model can compute with).
+std::string real_error(const std::string& text, double& out) {
   char* end = nullptr;
   errno = 0;
   out = std::strtod(text.c_str(), &end);
-  return errno == 0 && end == text.c_str() + text.size() && std::isfinite(out);
+  if (text.empty() || end != text.c_str() + text.size()) return "expected a number";
+  if (errno == ERANGE && std::abs(out) > 1.0)
+    return "is a number beyond the range of a double (about 1.8e308)";
+  if (errno == ERANGE)  // an underflow: to 0, or to a subnormal double
+    return "is a number below the smallest normal double (about 2.2e-308)";
+  if (!std::isfinite(out)) return "expected a finite number";
+  return "";
+}
+
+bool parse_real(const std::string& text, double& out) {
+  return real_error(text, out).empty();
 }
 
 bool parse_integer(const std::string& text, std::int64_t& out) {
@@ -152,7 +175,7 @@ std::string closest_key(const ParameterRegistry& registry, const std::string& ke
 std::string Range::describe() const {
   if (!min && !max) return "";
   const auto bound = [this](double v) {
-    return integer ? std::to_string(static_cast<long long>(v)) : format_real(v);
+    return integer ? std::to_string(static_cast<long long>(v)) : format_bound(v);
   };
   std::string s = min ? (min_open ? "(" : "[") + bound(*min) : std::string("(-inf");
   s += ", ";
@@ -331,8 +354,10 @@ void Config::set_from_string(const std::string& key, const std::string& raw) {
     }
     case ParameterType::real: {
       double v = 0;
-      if (parse_real(text, v)) return set(key, v);
-      throw ConfigError(key, "expected a number, got " + quoted(text));
+      const std::string error = real_error(text, v);
+      if (error.empty()) return set(key, v);
+      throw ConfigError(key, error.rfind("expected", 0) == 0 ? error + ", got " + quoted(text)
+                                                             : quoted(text) + " " + error);
     }
     case ParameterType::string: {
       std::string s = text;

@@ -12,6 +12,8 @@ int exit_status(const std::exception_ptr& failure) {
     return 130;
   } catch (const FailedOnAnotherRank& e) {
     return e.status();
+  } catch (const ExitStatus& e) {
+    return e.status();
   } catch (...) {
     return 1;
   }

@@ -22,7 +22,7 @@ namespace {
 volatile std::sig_atomic_t stop_flag = 0;
 std::atomic<int> stop_signal{0};
 std::atomic<bool> reported{false};
-std::atomic<int> checkpoints_being_written{0};
+std::atomic<int> finishing_writes{0};
 
 std::mutex temporaries_mutex;
 std::vector<std::string>& temporaries() {
@@ -52,9 +52,13 @@ void signal_children(int signal) {
   }
   if (!reported.load()) {
     char line[160];
-    const int n = std::snprintf(line, sizeof line,
-                                "\nringfrag: interrupted (signal %d); no results written\n",
-                                stop_signal.load());
+    const int signal = stop_signal.load();
+    const int n =
+        signal == SIGINT || signal == SIGTERM
+            ? std::snprintf(line, sizeof line, "\nringfrag: interrupted (%s); no results written\n",
+                            signal == SIGINT ? "SIGINT" : "SIGTERM")
+            : std::snprintf(line, sizeof line,
+                            "\nringfrag: interrupted (signal %d); no results written\n", signal);
     if (n > 0) {
       const ssize_t written = ::write(STDERR_FILENO, line, static_cast<std::size_t>(n));
       (void)written;
@@ -87,7 +91,7 @@ void install_interruption_handling(std::chrono::milliseconds grace) {
       Clock::time_point deadline = signalled + grace;
       while (true) {
         const Clock::time_point now = Clock::now();
-        if (checkpoints_being_written.load() > 0) deadline = std::min(latest, now + grace);
+        if (finishing_writes.load() > 0) deadline = std::min(latest, now + grace);
         if (now >= deadline) break;
         std::this_thread::sleep_for(
             std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(20)));
@@ -110,6 +114,19 @@ int interruption_signal() {
   return stop_signal.load();
 }
 
+std::string interruption_signal_name() {
+  switch (const int signal = stop_signal.load()) {
+    case 0:
+      return "no signal";
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    default:
+      return "signal " + std::to_string(signal);
+  }
+}
+
 void throw_interrupted(const char* during) {
   throw RunInterrupted(std::string("interrupted during ") + during + "; no results written");
 }
@@ -118,12 +135,12 @@ void interruption_reported() {
   reported = true;
 }
 
-CheckpointWriting::CheckpointWriting() {
-  ++checkpoints_being_written;
+FinishingWrite::FinishingWrite() {
+  ++finishing_writes;
 }
 
-CheckpointWriting::~CheckpointWriting() {
-  --checkpoints_being_written;
+FinishingWrite::~FinishingWrite() {
+  --finishing_writes;
 }
 
 void register_child_process(int pid) {

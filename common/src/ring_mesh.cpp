@@ -131,11 +131,14 @@ void remove_zero_edges(TaggedPolygon& poly, double tolerance) {
   poly = std::move(clean);
 }
 
-/// Peak memory of building a mesh per generator of the lattice square (Delaunay triangulation,
-/// Voronoi cells, the mesh): 580 bytes measured with /usr/bin/time on `ringfrag mesh` of discs
-/// of R = 50 and 150 (docs/performance.md); a little less here, so that only a mesh that surely
-/// cannot fit is refused.
-constexpr double kMeshBytesPerLatticePoint = 500.0;
+/// Peak memory of building a mesh: per generator of the lattice square (the Delaunay
+/// triangulation covers it whatever the thickness) and per cell of the ring (the Voronoi cells,
+/// the mesh). Measured with /usr/bin/time on `ringfrag mesh` of thin rings (ΔR/R = 0.05) and discs
+/// at R = 300 and 600: 160 bytes per point and 1 250–1 360 per cell over the 16 MB of the
+/// program (docs/performance.md); a little less here, so that only a mesh that surely cannot fit
+/// is refused.
+constexpr double kMeshBytesPerLatticePoint = 150.0;
+constexpr double kMeshBytesPerCell = 1200.0;
 
 struct Tessellation {
   Delaunay dt;
@@ -466,11 +469,15 @@ void check_mesh_geometry(const MeshParameters& p) {
   if (!(p.outer_radius >= 2.0))
     throw ConfigError("ring.R",
                       fmt::format("R = {} l0 is too small (at least 2 l0)", p.outer_radius));
-  // The lattice covers the square around the ring (build_tessellation), whatever its thickness.
+  // The lattice covers the square around the ring (build_tessellation), whatever its thickness;
+  // the cells, one per l0² of the ring's area (both lattices have density 1).
   const double side = 2.0 * (std::ceil(p.outer_radius) + 8.0);
+  const double r_in = p.thickness >= 1.0 ? 0.0 : p.inner_radius();
+  const double cells = M_PI * (p.outer_radius * p.outer_radius - r_in * r_in);
   check_fits_in_memory(
-      side * side * kMeshBytesPerLatticePoint,
-      fmt::format("a mesh of R = {} l0 ({:.2g} lattice points)", p.outer_radius, side * side),
+      side * side * kMeshBytesPerLatticePoint + cells * kMeshBytesPerCell,
+      fmt::format("a mesh of R = {} l0, thickness {} ({:.2g} lattice points, {:.2g} cells)",
+                  p.outer_radius, p.thickness, side * side, cells),
       "ring.R");
   const double dr = p.outer_radius * p.thickness;
   if (dr < 1.0)

@@ -308,7 +308,7 @@ LoopOutcome run_time_loop(RunStepper& solver, RunSchedule& schedule, const RunCo
   };
   auto last_checkpoint = start;
   const auto write_checkpoint_now = [&] {
-    CheckpointWriting writing;  // the interruption thread waits for it (within reason)
+    FinishingWrite writing;  // the interruption thread waits for it (within reason)
     RunState state;
     const double before = seconds_before;
     seconds_before = loop_seconds();

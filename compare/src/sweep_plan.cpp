@@ -9,6 +9,7 @@
 
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/parameter_binding.hpp"
+#include "ringfrag/common/ring_mesh.hpp"
 
 namespace ringfrag::compare {
 
@@ -34,6 +35,20 @@ void check_ascending(const std::vector<double>& v, const char* key) {
 }
 
 }  // namespace
+
+void check_sweep_geometry(const Config& campaign) {
+  MeshParameters mesh = MeshParameters::from_config(campaign);
+  for (const double thickness : read_parameters<SweepParameters>(campaign).thicknesses) {
+    mesh.thickness = thickness;
+    try {
+      check_mesh_geometry(mesh);
+    } catch (const ConfigError& e) {
+      throw ConfigError("sweep.thicknesses",
+                        fmt::format("at {} (ring.R = {}): {}", thickness, mesh.outer_radius,
+                                    std::string(e.what()).substr(e.key().size() + 2)));
+    }
+  }
+}
 
 SweepPlan SweepPlan::from_config(const Config& config) {
   return from_parameters(read_parameters<SweepParameters>(config));

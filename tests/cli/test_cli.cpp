@@ -113,6 +113,17 @@ TEST(Cli, DemBadInputNamesTheKey) {
   expect_bad_input("run --set run.dt_safety=2" + out, "run.dt_safety");
   // Inside the range the registry once documented, refused by the model with status 1.
   expect_bad_input("dem --set beam.threshold_spread=10" + out, "beam.threshold_spread");
+  // Rates so small that the initial energy is round-off: the run used to end with status 1,
+  // an "instability" at step 0 and the advice to reduce run.dt_safety.
+  expect_bad_input("dem --set load.strain_rate=1e-300" + out, "load.strain_rate");
+  // A number beyond a double (below its smallest normal value) is said to be one, not "expected
+  // a number".
+  const Result tiny = run("dem --set load.strain_rate=5e-324" + out);
+  EXPECT_EQ(tiny.status, 2) << tiny.output;
+  EXPECT_NE(tiny.output.find("load.strain_rate: \"5e-324\" is a number below the smallest normal "
+                             "double"),
+            std::string::npos)
+      << tiny.output;
   // Scales of the material far beyond a double's reach used to fail inside a solver.
   expect_bad_input("dem --set material.density=1e300" + out, "material.density");
   expect_bad_input("dem --set contact.stiffness=1e300" + out, "contact.stiffness");
@@ -139,6 +150,25 @@ TEST(Cli, ARingThatCannotBeMeshedIsRefusedBeforeTheCalibration) {
   EXPECT_FALSE(std::filesystem::exists(cache + "/calibration.json")) << "it calibrated first";
   std::filesystem::remove_all(cache);
 }
+
+// The same for a campaign: a thickness of sweep.thicknesses that cannot be meshed is refused,
+// naming it, before the FEM arm's material is calibrated (which used to come first).
+TEST(Cli, ASweepThicknessThatCannotBeMeshedIsRefusedBeforeTheCalibration) {
+  const std::string cache = temp_dir("sweep_refused_before_calibration_cache");
+  const std::string out = temp_dir("sweep_refused_before");
+  std::filesystem::remove_all(cache);
+  std::filesystem::remove_all(out);
+  const Result r = ringfrag::testing::run_captured(
+      "RINGFRAG_CACHE_DIR=" + cache + " " + std::string(RINGFRAG_BINARY) +
+      " sweep --set sweep.method=fem --set fem.calibration=dem --set "
+      "sweep.thicknesses=[0.01,0.1] --out " +
+      out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("sweep.thicknesses: at 0.01"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(cache + "/calibration.json")) << "it calibrated first";
+  EXPECT_FALSE(std::filesystem::exists(out)) << "a refused campaign made its directory";
+  std::filesystem::remove_all(cache);
+}
 #endif
 
 // A ring that cannot fit in memory is refused before it starts, naming ring.R (it used to end in
@@ -154,8 +184,25 @@ TEST(Cli, MeshBeyondTheMemoryLimitIsRefusedNamingTheKey) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("ring.R"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("ulimit -v"), std::string::npos) << r.output;
-  // And on this machine without a limit: 46 GiB is more than its memory.
+  // And on this machine without a limit: 102 GiB is more than its memory.
   expect_bad_input("mesh --set ring.R=5000 --set ring.thickness=1" + out, "ring.R");
+}
+
+// The cells count as well as the lattice square: a thick ring of R = 1000 under a 2 GB address
+// space used to pass the check (its square alone fits), mesh for 9 s and end with status 1 and
+// "out of memory"; now it is refused before any work, naming ring.R, and makes no directory.
+// The thin ring of the same R fits (1.2 GB at its peak, measured) and is not refused.
+TEST(Cli, AThickRingBeyondTheMemoryLimitIsRefusedBeforeAnyWork) {
+  const std::string dir = temp_dir("too_thick");
+  std::filesystem::remove_all(dir);
+  const Result r = ringfrag::testing::run_captured(
+      "ulimit -v 2000000; " + std::string(RINGFRAG_BINARY) +
+      " dem --set ring.R=1000 --set ring.thickness=0.3 --out " + dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("ring.R: a mesh of R = 1000 l0, thickness 0.3"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("ulimit -v"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir)) << "a refused run made its directory";
 }
 
 TEST(Cli, DemWritesTheDocumentedOutputs) {

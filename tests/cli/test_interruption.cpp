@@ -192,6 +192,42 @@ TEST(Interruption, PlotStopsItsFigureScriptWithIt) {
   std::filesystem::remove_all(dir);
 }
 
+// A stop that comes once the run has finished, while its results are being written (here a
+// disc of R = 120 with 40 snapshots: about 1.5 s of output, more than the 1 s grace period),
+// would lose the run: it used to end with 130 and "no results written" when the writing took
+// longer than the grace period, and with 0 and no word when it did not. The results are now
+// written within the longer grace period of a checkpoint, complete, and the stop is said to
+// have come too late (status 0: the run is there).
+TEST(Interruption, AStopWhileAFinishedRunIsWrittenKeepsItsResults) {
+  const std::string dir = ringfrag::testing::scratch_dir("interruption", "finished");
+  std::filesystem::remove_all(dir);
+  const std::string log = ringfrag::testing::scratch_dir("interruption", "finished_log");
+  const pid_t run =
+      start_logged({"dem", "--set", "ring.R=120", "--set", "ring.thickness=1", "--set",
+                    "run.t_max=0.05", "--set", "run.t_min=0", "--set", "run.snapshots=40", "--set",
+                    "run.output_interval=0.00125", "--out", dir},
+                   log);
+  // The stage of the results (common/output_dir.hpp) exists only while they are written.
+  const std::string stage = dir + "/.stage.tmp";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!std::filesystem::exists(stage) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_TRUE(std::filesystem::exists(stage)) << "no results were being written";
+  kill(run, SIGTERM);
+  int raw = 0;
+  waitpid(run, &raw, 0);
+  std::ifstream in(log);
+  const std::string output((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(WIFEXITED(raw)) << output;
+  EXPECT_EQ(WEXITSTATUS(raw), 0) << output;
+  EXPECT_NE(output.find("SIGTERM came after the run had finished"), std::string::npos) << output;
+  for (const char* f : {"run.h5", "run.xdmf", "summary.json", "config.toml", "fragments.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f << "\n" << output;
+  EXPECT_FALSE(std::filesystem::exists(stage));
+  std::filesystem::remove(log);
+  std::filesystem::remove_all(dir);
+}
+
 #ifdef RINGFRAG_HAVE_FEM
 // The FEM's set-up — gmsh and the wave-speed probe on a fine mesh — used to ignore SIGTERM for
 // 30–90 s. A fresh cache directory makes sure the probe runs.

@@ -147,8 +147,39 @@ TEST(Config, ErrorMessageIsOneLineWithTheReason) {
     const std::string what = e.what();
     EXPECT_EQ(what.find('\n'), std::string::npos);
     EXPECT_NE(what.find("ring.thickness"), std::string::npos);
-    EXPECT_NE(what.find("(0.0, 1.0]"), std::string::npos);
+    EXPECT_NE(what.find("(0, 1]"), std::string::npos) << what;
   }
+}
+
+// The documented ranges read at a glance: material scales used to print as
+// [0.0, 1000000000000.0].
+TEST(Config, RangesPrintTheirBoundsShort) {
+  EXPECT_EQ(material_scale().describe(), "[1e-12, 1e12]");
+  EXPECT_EQ(material_scale(true).describe(), "[0, 1e12]");
+  EXPECT_EQ(normalised_rate_range().describe(), "[1e-9, 1000]");
+  EXPECT_EQ((Range{0.0, 1.0, true, false}.describe()), "(0, 1]");
+  EXPECT_EQ((Range{0.25, {}, false, true}.describe()), "[0.25, inf)");
+  EXPECT_EQ((Range{{}, 2.5e-7, false, false}.describe()), "(-inf, 2.5e-7]");
+}
+
+// A number a double cannot hold is named as such (it used to be "expected a number" for
+// 5e-324, and 1e400 the same), and what is no number still is.
+TEST(Config, ANumberBeyondADoubleIsSaidToBeOne) {
+  const auto r = make_registry();
+  const auto message = [&](const std::string& value) {
+    try {
+      (void)load_config(r, std::nullopt, {"ring.R=" + value});
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.key(), "ring.R");
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("5e-324").find("below the smallest normal double"), std::string::npos);
+  EXPECT_NE(message("1e400").find("beyond the range of a double"), std::string::npos);
+  EXPECT_NE(message("-1e400").find("beyond the range of a double"), std::string::npos);
+  EXPECT_NE(message("inf").find("expected a finite number"), std::string::npos);
+  EXPECT_NE(message("abc").find("expected a number, got \"abc\""), std::string::npos);
 }
 
 // --- open tables (keys the user names, e.g. compare.arms) ----------------------------------------

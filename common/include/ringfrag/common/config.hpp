@@ -40,6 +40,14 @@ inline Range material_scale(bool zero = false) {
   return Range{zero ? 0.0 : 1e-12, 1e12, false, false};
 }
 
+/// The range of a normalised loading rate ε̇R/v_e: at most 1000, and at least 1e-9. Below that
+/// the initial kinetic energy (∝ rate²) falls to the round-off of the elastic energy, where no
+/// energy check can tell a growing energy from noise, and the ring would need some 10⁶ R/v_e
+/// to break; the committed campaigns run rates from 0.001 to 23.
+inline Range normalised_rate_range() {
+  return Range{1e-9, 1000.0, false, false};
+}
+
 class Config;
 
 struct ParameterSpec {

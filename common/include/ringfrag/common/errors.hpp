@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The errors a run or a command ends with, one vocabulary for every layer: the CLI maps each to
-// its exit status (ConfigError 2, RunInterrupted 130, anything else 1).
+// The errors a run or a command ends with, one vocabulary for every layer: exit_status maps each
+// to the command's exit status (ConfigError 2, RunInterrupted 130, ExitStatus its own, anything
+// else 1), for main and for the ranks of an MPI launch alike.
 #pragma once
 
 #include <exception>
@@ -45,9 +46,21 @@ class InstabilityError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A command that ends with a status of its own, whatever there was to say printed already
+/// (`compare --check`: 3 when a verdict is "disagree"; the figures of a sweep that failed).
+class ExitStatus : public std::exception {
+ public:
+  explicit ExitStatus(int status) : status_(status) {}
+  int status() const { return status_; }
+  const char* what() const noexcept override { return "exit status"; }
+
+ private:
+  int status_;
+};
+
 /// The exit status a command ends with for `failure` (not null): ConfigError 2, RunInterrupted
-/// 130, FailedOnAnotherRank its status, anything else 1. The one mapping that the ranks of an
-/// MPI launch share an error by.
+/// 130, FailedOnAnotherRank and ExitStatus their status, anything else 1. The one mapping, for
+/// main's exit and for the ranks of an MPI launch to share an error by.
 int exit_status(const std::exception_ptr& failure);
 
 }  // namespace ringfrag

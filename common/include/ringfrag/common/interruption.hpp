@@ -24,6 +24,8 @@ const volatile std::sig_atomic_t* interruption_flag();
 bool interruption_requested();
 /// The signal that raised the flag (0 if none).
 int interruption_signal();
+/// Its name as a user knows it: "SIGINT" (Ctrl-C), "SIGTERM", else "signal N" (0: "no signal").
+std::string interruption_signal_name();
 
 /// Throws RunInterrupted("interrupted during <during>; no results written") when a stop was
 /// requested: the polling point of set-up work (probes, calibration) outside the time loop.
@@ -37,21 +39,23 @@ inline void check_interruption(const char* during) {
 /// grace period end during the rest of the shutdown, ends the process without a second message.
 void interruption_reported();
 
-/// How long after the signal the waiting thread lets a checkpoint being written finish (see
-/// CheckpointWriting) before it ends the process anyway. A batch system's warning signal
-/// (Slurm's --signal=TERM@120) leaves more than that before the kill.
+/// How long after the signal the waiting thread lets a FinishingWrite finish before it ends the
+/// process anyway. A batch system's warning signal (Slurm's --signal=TERM@120) leaves more than
+/// that before the kill.
 inline constexpr std::chrono::seconds kCheckpointGraceLimit{60};
 
-/// While one exists, the grace period of a raised stop is extended: the time loop writes a
-/// checkpoint (common/run_output.hpp). The process then ends by itself no earlier than the grace
-/// period after the writing finished (time for the run to say so), and at the latest
-/// kCheckpointGraceLimit after the signal.
-class CheckpointWriting {
+/// While one exists, the grace period of a raised stop is extended: what is being written would
+/// be lost by the stop — the time loop's checkpoint (common/run_output.hpp), or the results of a
+/// run that has finished (a command publishes them, then says that the stop came too late to
+/// act). The process then ends by itself no earlier than the grace period after the writing
+/// finished (time for the command to say so), and at the latest kCheckpointGraceLimit after the
+/// signal.
+class FinishingWrite {
  public:
-  CheckpointWriting();
-  ~CheckpointWriting();
-  CheckpointWriting(const CheckpointWriting&) = delete;
-  CheckpointWriting& operator=(const CheckpointWriting&) = delete;
+  FinishingWrite();
+  ~FinishingWrite();
+  FinishingWrite(const FinishingWrite&) = delete;
+  FinishingWrite& operator=(const FinishingWrite&) = delete;
 };
 
 /// Child processes of the command (the figure script): a stop is forwarded to each at once (the

@@ -40,7 +40,7 @@ struct RunParameters {
            material_scale());
     b.real("load.strain_rate", strain_rate, "1",
            "normalised loading rate eps_dot * R / v_e (the raw rate is reported)",
-           Range{0.0, 1000.0, true, false});
+           normalised_rate_range());
     b.choice("load.profile", profile,
              "initial radial velocity: homogeneous expansion v = eps_dot r, or uniform speed v0 "
              "= eps_dot R",

@@ -42,8 +42,7 @@ struct SweepParameters {
     b.real_list("sweep.thicknesses", thicknesses, "1", "relative thicknesses dR/R of the grid",
                 Range{0.0, 1.0, true, false});
     b.real_list("sweep.strain_rates", strain_rates, "1",
-                "normalised strain rates eps_dot R / v_e of the grid",
-                Range{0.0, 1000.0, true, false});
+                "normalised strain rates eps_dot R / v_e of the grid", normalised_rate_range());
     b.integer("sweep.realizations", realizations, "", "random lattices per grid point",
               Range{1.0, 1e6, false, false});
     b.integer("sweep.seed", seed, "", "seed of realisation 0 (realisation k uses seed + k)",
@@ -58,7 +57,7 @@ struct SweepParameters {
     b.real_list("sweep.keep_states", keep_states, "1",
                 "normalised rates (of sweep.strain_rates) at which realisation 0 of every "
                 "thickness keeps its final state in DIR/states",
-                Range{0.0, 1000.0, true, false});
+                normalised_rate_range());
     b.boolean("sweep.refine", refine,
               "after the grid, bisect in ln rate around each characteristic rate of each "
               "thickness until its bracket is narrower than sweep.rate_resolution");
@@ -135,5 +134,11 @@ struct SweepPlan {
   /// grid point: common random numbers), one thread, no snapshots.
   Config run_config(const Config& campaign, const SweepPoint& point) const;
 };
+
+/// Refuses a campaign with a ring that cannot be meshed at one of its thicknesses (too thin a
+/// ring or hole, a mesh that cannot fit in memory; check_mesh_geometry) with a ConfigError
+/// naming sweep.thicknesses and the thickness: what a sweep or a comparison checks before a
+/// calibration or a probe is spent on it.
+void check_sweep_geometry(const Config& campaign);
 
 }  // namespace ringfrag::compare
