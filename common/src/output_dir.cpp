@@ -364,9 +364,11 @@ double cached_value(const std::string& key, const std::function<double()>& measu
   bool cached = false;
   const nlohmann::json v = cached_document(
       "wave_speed.json", key, [&] { return nlohmann::json(measure()); }, &cached);
-  // A measured value here is a positive number (a wave speed): an entry that is not one —
-  // hand-edited, truncated, negative, infinite — is measured again, said once, and replaced.
-  if (v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0) {
+  // A measured value here is a wave speed, a scale of the material in [1e-12, 1e12] (the range
+  // of the wave-speed keys): an entry that is not one — truncated, negative, infinite, 1e308 —
+  // is measured again, said once, and replaced.
+  const Range range = material_scale();
+  if (v.is_number() && range.contains(v.get<double>())) {
     if (from_cache) *from_cache = cached;
     return v.get<double>();
   }
@@ -374,9 +376,9 @@ double cached_value(const std::string& key, const std::function<double()>& measu
   // Measured just now and not positive: returned as it is, for the caller's check to name.
   if (!cached) return v.is_number() ? v.get<double>() : measure();
   std::fprintf(stderr,
-               "ringfrag: the cached value in wave_speed.json is not a positive number (%s): "
+               "ringfrag: the cached value in wave_speed.json is not a wave speed in %s (%s): "
                "measuring again\n",
-               v.dump().substr(0, 40).c_str());
+               range.describe().c_str(), v.dump().substr(0, 40).c_str());
   const double measured = measure();
   store_cached_document("wave_speed.json", key, nlohmann::json(measured));
   return measured;

@@ -157,9 +157,9 @@ TEST(CampaignIdentity, AnotherCachedWaveSpeedIsAnotherCampaign) {
 }
 
 // Before: a cached wave speed of −1 was used as it stood (status 0, a negative strain rate, "ended
-// at t = −0.00 R/v_e after 1 step"). Now the entry is measured again, said on one line, and
-// replaced.
-TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
+// at t = −0.00 R/v_e after 1 step"), and one of 1e308 too. Now the entry is measured again, said
+// on one line, and replaced.
+TEST(CampaignIdentity, ACachedWaveSpeedOutOfItsRangeIsMeasuredAgain) {
   const std::string dir = fresh_dir("bad_wave_speed"), cache = fresh_dir("bad_wave_speed_cache");
   std::filesystem::create_directories(cache);
   const std::string command = dem_with_cache(cache, dir);
@@ -168,14 +168,20 @@ TEST(CampaignIdentity, ANonPositiveCachedWaveSpeedIsMeasuredAgain) {
   const std::string cache_file = cache + "/wave_speed.json";
   nlohmann::json good;
   std::ifstream(cache_file) >> good;
-  store_changed_wave_speeds(cache, [](double) { return -1.0; });
-  const auto again = run_dem();
-  EXPECT_EQ(again.status, 0) << again.output;
-  EXPECT_TRUE(contains(again.output, "is not a positive number (-1.0): measuring again"))
-      << again.output;
-  nlohmann::json replaced;
-  std::ifstream(cache_file) >> replaced;
-  EXPECT_EQ(replaced, good);  // the measurement is deterministic
+  // −1, and 1e308 (a positive number, but no wave speed: the run used to end with status 1 and
+  // an instability blamed on run.dt_safety).
+  for (const auto& [bad, text] :
+       std::vector<std::pair<double, std::string>>{{-1.0, "(-1.0)"}, {1e308, "(1e+308)"}}) {
+    store_changed_wave_speeds(cache, [bad = bad](double) { return bad; });
+    const auto again = run_dem();
+    EXPECT_EQ(again.status, 0) << again.output;
+    EXPECT_TRUE(contains(again.output,
+                         "is not a wave speed in [1e-12, 1e12] " + text + ": measuring again"))
+        << again.output;
+    nlohmann::json replaced;
+    std::ifstream(cache_file) >> replaced;
+    EXPECT_EQ(replaced, good);  // the measurement is deterministic
+  }
   std::filesystem::remove_all(dir);
   std::filesystem::remove_all(cache);
 }
