@@ -97,6 +97,13 @@ RunCheckpoints run_checkpoints(const Method& method, const Config& config, const
 }
 
 void run_method_command(const Method& method, const RunOptions& options, bool restart) {
+  if (world_size() > 1 && !method.spreads_over_ranks)
+    throw ConfigError(
+        method.name,
+        fmt::format("one {} run does not spread over MPI ranks (this launch has {}): every rank "
+                    "would do the whole run; run it on one process (threads: run.threads), or "
+                    "spread many runs over the ranks with `mpirun … ringfrag sweep`",
+                    method.name, world_size()));
   const Config loaded = options.load();
   const bool root = world_rank() == 0;
   // A ring that cannot be meshed is refused before a calibration (minutes) is spent on it, and

@@ -61,6 +61,14 @@ add_test(NAME paraview_run_xdmf
     ${CMAKE_CURRENT_BINARY_DIR}/paraview_run_xdmf ${RINGFRAG_PARAVIEW_METHODS})
 set_tests_properties(paraview_run_xdmf PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;RINGFRAG_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+# The fault battery (faults/fault_battery.sh): real faults — a disk that fills up under every
+# command that writes, signals to the ranks of an MPI launch; skipped (exit 77) where it can
+# neither mount a tmpfs nor start mpirun.
+add_test(NAME fault_battery
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/fault_battery.sh $<TARGET_FILE:ringfrag>
+    ${RINGFRAG_PYTHON_EXECUTABLE})
+set_tests_properties(fault_battery PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+  ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 # checkpoints and --restart (bit-identical continuation), plain log progress
 ringfrag_add_test(test_restart cli/test_restart.cpp CLI LIBS ringfrag_common)
 

@@ -478,8 +478,15 @@ void Journal::append_checked(nlohmann::json line) {
 
 void Journal::append_line(const std::string& line) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (write_all(fd_, line.data(), line.size()) != 0)
-    throw std::runtime_error("cannot write the sweep journal " + path_);
+  const off_t before = ::lseek(fd_, 0, SEEK_END);
+  if (const int error = write_all(fd_, line.data(), line.size())) {
+    // No part of the line stays (a full disk takes what fits): the journal ends with a whole line.
+    if (before >= 0 && ::ftruncate(fd_, before) != 0) {
+      // The partial line stays; reading the journal drops it (the constructor, read_journals).
+    }
+    throw std::runtime_error(
+        fmt::format("cannot write the sweep journal {}: {}", path_, std::strerror(error)));
+  }
   ::fsync(fd_);
 }
 

@@ -21,6 +21,7 @@ Method fem_method() {
   // opened on the first run, measurement or wave speed (fem_solver.hpp).
   Method m;
   m.name = "fem";
+  m.spreads_over_ranks = true;
   m.description =
       "one FEM explosion, also under mpirun (run.h5, run.xdmf, fragments.png, summary.json)";
   m.declare_parameters = declare_fem_parameters;

@@ -47,6 +47,11 @@ struct Method {
   /// InstabilityError or any other std::exception as a failed run and goes on; a ConfigError or
   /// RunInterrupted stops it.
   std::function<RunResult(const Config&, const RunControl&)> run;
+  /// One run is shared out over the ranks of an MPI launch (an MPI method: `run` is collective
+  /// over control.communicator). A method without it runs one run on one process: its command
+  /// under `mpirun -np N` (N > 1) is refused, as every rank would do the whole run and write the
+  /// same checkpoint; a campaign spreads its runs over the ranks instead.
+  bool spreads_over_ranks = false;
   /// Keys of the method that cannot change a result (e.g. run.threads): a campaign may be
   /// resumed with other values of these.
   std::vector<std::string> keys_without_effect;
