@@ -65,6 +65,10 @@ Config calibrated_config(const Method& method, const Config& config, Communicato
                          const std::vector<std::string>& overrides);
 void add_compare_command(CLI::App& app);
 
+/// After a parse error: " (did you mean --out?)" for an option of the chosen sub-command that a
+/// left-over argument is a typo of (--outt), else empty.
+std::string option_hint(const CLI::App& app);
+
 /// How main ends for a failure that reached it: prints its one line on stderr (nothing where it
 /// has been said: an ExitStatus, another rank's failure; an error every rank agrees on on rank 0
 /// only) and returns its exit status (exit_status, common/errors.hpp).

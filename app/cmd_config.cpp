@@ -12,9 +12,15 @@ void add_config_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("config", "print the configuration as documented TOML");
   auto options = std::make_shared<RunOptions>();
   auto defaults = std::make_shared<bool>(false);
-  cmd->add_option("file", options->input_file, "TOML input file to resolve");
-  cmd->add_option("--set", options->overrides, "override one parameter: --set key=value");
-  cmd->add_flag("--defaults", *defaults, "print every parameter with its default and doc");
+  auto* file = cmd->add_option("file", options->input_file, "TOML input file to resolve");
+  auto* set =
+      cmd->add_option("--set", options->overrides, "override one parameter: --set key=value");
+  // The defaults are what no file or --set changed: asking for both is refused (it used to print
+  // the defaults and drop the --set without a word).
+  cmd->add_flag("--defaults", *defaults,
+                "print every parameter with its default and doc (no FILE, no --set)")
+      ->excludes(file)
+      ->excludes(set);
   cmd->callback([options, defaults] {
     const Config config = *defaults ? Config(registry()) : options->load();
     std::cout << provenance_toml_header(current_provenance())

@@ -6,6 +6,7 @@
 #include "app.hpp"
 #include "ringfrag/common/errors.hpp"
 #include "ringfrag/common/interruption.hpp"
+#include "ringfrag/common/suggestion.hpp"
 
 namespace ringfrag::app {
 
@@ -37,6 +38,22 @@ std::string failure_line(const std::exception_ptr& failure) {
 }
 
 }  // namespace
+
+std::string option_hint(const CLI::App& app) {
+  const CLI::App* command = &app;
+  for (const CLI::App* sub : app.get_subcommands())
+    if (sub->parsed()) command = sub;
+  std::vector<std::string> names;
+  for (const CLI::Option* option : command->get_options())
+    for (const std::string& name : option->get_lnames()) names.push_back("--" + name);
+  for (const std::string& extra : command->remaining()) {
+    if (extra.rfind("--", 0) != 0) continue;
+    const std::string word = extra.substr(0, extra.find('='));
+    const std::string hint = closest_name(word, names);
+    if (!hint.empty()) return " (did you mean " + hint + "?)";
+  }
+  return "";
+}
 
 int report_failure(const std::exception_ptr& failure) {
   const std::string line = failure_line(failure);

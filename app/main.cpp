@@ -7,6 +7,7 @@
 #include "app.hpp"
 #include "ringfrag/common/interruption.hpp"
 #include "ringfrag/common/provenance.hpp"
+#include "ringfrag/common/suggestion.hpp"
 
 int main(int argc, char** argv) try {
   // Before anything else, so that a signal during the start-up is honoured and every thread
@@ -17,6 +18,20 @@ int main(int argc, char** argv) try {
       "ringfrag: explosive fragmentation of brittle rings (DEM and FEM on one Voronoi mesh)"};
   app.set_version_flag("--version", ringfrag::version_text());
   app.require_subcommand(1);
+  app.footer(
+      "Examples:\n"
+      "  ringfrag run --out out/default                      the default DEM explosion\n"
+      "  ringfrag dem --set ring.R=60 --set load.strain_rate=0.05 --out out/r60\n"
+      "  ringfrag config --defaults                          every parameter, unit, range\n"
+      "  ringfrag sweep examples/reference_campaign.toml --out out/reference\n"
+      "  ringfrag dem --set ring.R=60 --set load.strain_rate=0.05 --out out/r60 --restart\n"
+      "                                                      the same, continued after a stop\n"
+      "  ringfrag SUB-COMMAND --help                         the options of one sub-command\n"
+      "\n"
+      "Exit status: 0 success; 2 bad input (one line naming the parameter); 1 any other\n"
+      "failure (one line naming the file, step or key); 130 interrupted (SIGINT, SIGTERM);\n"
+      "3 `compare --check` found a disagreement.\n"
+      "Documentation: docs/user-guide.md (installed: share/doc/ringfrag).");
   ringfrag::app::add_mesh_command(app);
   ringfrag::app::add_config_command(app);
   ringfrag::app::add_method_commands(app);
@@ -29,13 +44,17 @@ int main(int argc, char** argv) try {
     if (argc > 1 && argv[1][0] != '-') {
       const auto known = app.get_subcommands([](const CLI::App*) { return true; });
       std::string names;
+      std::vector<std::string> list;
       bool found = false;
       for (const CLI::App* c : known) {
         found = found || c->get_name() == argv[1];
         names += (names.empty() ? "" : ", ") + c->get_name();
+        list.push_back(c->get_name());
       }
       if (!found) {
-        std::cerr << "ringfrag: error: unknown sub-command '" << argv[1] << "' (one of " << names
+        const std::string hint = ringfrag::closest_name(argv[1], list);
+        std::cerr << "ringfrag: error: unknown sub-command '" << argv[1] << "' ("
+                  << (hint.empty() ? "" : "did you mean " + hint + "? ") << "one of " << names
                   << "; ringfrag --help)\n";
         return 2;
       }
@@ -48,7 +67,8 @@ int main(int argc, char** argv) try {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "ringfrag: error: " << e.what() << " (ringfrag --help)\n";
+    std::cerr << "ringfrag: error: " << e.what() << ringfrag::app::option_hint(app)
+              << " (ringfrag --help)\n";
     return 2;
   } catch (...) {
     return ringfrag::app::report_failure(std::current_exception());

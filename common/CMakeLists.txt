@@ -24,6 +24,7 @@ add_library(ringfrag_common SHARED
   src/run_result.cpp
   src/run_files.cpp
   src/errors.cpp
+  src/suggestion.cpp
   src/method.cpp
   src/wave_probe.cpp
   src/sparse_solver.cpp

@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string_view>
 
+#include "ringfrag/common/suggestion.hpp"
+
 namespace ringfrag {
 
 namespace {
@@ -159,15 +161,33 @@ std::string toml_dotted_key(const std::string& key) {
 }
 
 std::string closest_key(const ParameterRegistry& registry, const std::string& key) {
-  // Suggest a declared key with the same last component or the same table, for typos.
+  // A declared key with the same last component (a key in the wrong table: beam.density), else
+  // the key a typo away (ring.raduis).
   const auto dot = key.rfind('.');
   const std::string leaf = dot == std::string::npos ? key : key.substr(dot + 1);
+  // Then a key whose last component is a typo away (beam.densty: material.density), then the
+  // keys of the table named (ring.radius: ring.R or ring.thickness).
+  const std::string table = dot == std::string::npos ? std::string() : key.substr(0, dot + 1);
+  std::vector<std::string> names, leaves, in_table;
   for (const auto& spec : registry.specs()) {
     const auto sdot = spec.name.rfind('.');
     const std::string sleaf = sdot == std::string::npos ? spec.name : spec.name.substr(sdot + 1);
     if (sleaf == leaf) return spec.name;
+    names.push_back(spec.name);
+    leaves.push_back(sleaf);
+    if (!table.empty() && spec.name.rfind(table, 0) == 0) in_table.push_back(spec.name);
   }
-  return {};
+  if (std::string hint = closest_name(key, names); !hint.empty()) return hint;
+  // (Only a last component that one key has: wave_sped is dem's or fem's.)
+  if (const std::string hint = closest_name(leaf, leaves);
+      !hint.empty() && std::count(leaves.begin(), leaves.end(), hint) == 1)
+    for (std::size_t i = 0; i < leaves.size(); ++i)
+      if (leaves[i] == hint) return names[i];
+  if (in_table.empty() || in_table.size() > 6) return {};
+  std::string list;
+  for (std::size_t i = 0; i < in_table.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == in_table.size() ? " or " : ", ") + in_table[i];
+  return list;
 }
 
 }  // namespace

@@ -16,10 +16,11 @@
 #SBATCH --signal=B:TERM@120
 #SBATCH --requeue
 #SBATCH --output=ringfrag-r120-thick-%j.log
+#SBATCH --open-mode=append         # a requeued job keeps its id: its parts append to one log
 set -euo pipefail
 out="${RINGFRAG_OUT:-$PWD/out/reference_r120_thick}"
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
-srun build/ringfrag sweep examples/reference_campaign_r120_thick.toml --set sweep.workers=1 \
+srun -c 1 build/ringfrag sweep examples/reference_campaign_r120_thick.toml --set sweep.workers=1 \
   --out "$out" &
 pid=$!
 # Two minutes before the end: stop the ranks (the runs in flight are run again next time) and

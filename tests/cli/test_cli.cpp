@@ -53,6 +53,11 @@ TEST(Cli, BadInputExitsWithStatusTwoNamingTheKey) {
   expect_bad_input("mesh " + directory + out, "is a directory");
   std::filesystem::remove_all(directory);
   expect_bad_input("frobnicate --out x", "unknown sub-command 'frobnicate'");
+  // A typo of a sub-command or an option is answered with what it may mean.
+  expect_bad_input("dme --out x", "unknown sub-command 'dme' (did you mean dem?");
+  expect_bad_input("dem --outt x", "--outt (did you mean --out?)");
+  // The defaults with a --set: refused (the --set used to be dropped without a word).
+  expect_bad_input("config --defaults --set ring.R=5", "--defaults");
   expect_bad_input("mesh --set ring.thickness=0.001" + out,
                    "ring.thickness");  // impossible geometry
   const std::string file = temp_dir("bad.toml");

@@ -9,6 +9,7 @@
 #include "ringfrag/common/config.hpp"
 #include "ringfrag/common/parameters.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/common/suggestion.hpp"
 
 using namespace ringfrag;
 
@@ -233,4 +234,33 @@ TEST(Config, NoParameterInsideAnOpenTable) {
   s.declare_open_table("test.arms", "arms");
   EXPECT_THROW(s.declare_real("test.arms.x", 1.0, "1", "inside the table"), std::logic_error);
   EXPECT_THROW(s.declare_open_table("test.arms", "again"), std::logic_error);
+}
+
+// A mistyped key gets the key it is a typo of, or the keys of its table (there was no
+// suggestion for ring.raduis).
+TEST(Config, AnUnknownKeyIsAnsweredWithTheKeysItMayMean) {
+  const auto r = make_registry();
+  const auto hint = [&](const std::string& key) {
+    try {
+      (void)load_config(r, std::nullopt, {key + "=3"});
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      const auto at = what.find("did you mean ");
+      return at == std::string::npos ? std::string() : what.substr(at + 13);
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(hint("lattice.sed"), "lattice.seed?)");              // a typo of the whole key
+  EXPECT_EQ(hint("ring.raduis"), "ring.R or ring.thickness?)");  // the keys of its table
+  EXPECT_EQ(hint("mesh.min_aera"), "mesh.min_area?)");
+  EXPECT_EQ(hint("zz"), "");  // nothing near: no guess
+}
+
+TEST(Suggestion, TheClosestNameIsATypoAwayAndUnique) {
+  EXPECT_EQ(edit_distance("dme", "dem"), 1U);  // a swap of two neighbours is one edit
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3U);
+  EXPECT_EQ(closest_name("dme", {"mesh", "dem", "fem"}), "dem");
+  EXPECT_EQ(closest_name("--outt", {"--out", "--set", "--restart"}), "--out");
+  EXPECT_EQ(closest_name("frobnicate", {"mesh", "dem", "fem"}), "");
+  EXPECT_EQ(closest_name("xem", {"dem", "fem"}), "");  // two equally close: no guess
 }
