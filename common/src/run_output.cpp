@@ -82,7 +82,7 @@ bool RunSchedule::snapshot_due(double t, double last_break_time) const {
   // last snapshot to the final state share log(T / t_last) equally.
   const double intervals = static_cast<double>(n_snapshots_ - written_);
   const double due = last_snapshot_time_ *
-                     std::pow(end_bound(last_break_time) / last_snapshot_time_, 1.0 / intervals);
+                     std::pow(earliest_end(last_break_time) / last_snapshot_time_, 1.0 / intervals);
   return t >= due;
 }
 
@@ -92,7 +92,7 @@ std::string RunSchedule::end_reason(double t, double last_break_time) const {
   return {};
 }
 
-double RunSchedule::end_bound(double last_break_time) const {
+double RunSchedule::earliest_end(double last_break_time) const {
   return std::min(t_max_, std::max(t_min_, std::max(last_break_time, 0.0) + quiet_));
 }
 
@@ -148,30 +148,35 @@ bool ProgressLine::due(std::uint64_t step) {
 void ProgressLine::show(std::uint64_t step, double t, const RunSchedule& schedule,
                         double last_break_time, const std::string& detail) {
   const double elapsed = std::chrono::duration<double>(last_ - start_).count();
-  // The run ends by t_max at the latest, or after the quiet time: bound the ETA by both. The
-  // bound moves later with every break, so the ETA is an upper bound only at the present pace
-  // and breaks.
-  const double end = schedule.end_bound(last_break_time);
-  const double eta = t > t_start_ ? elapsed / (t - t_start_) * std::max(0.0, end - t) : 0.0;
+  // The run ends between two bounds that hold whatever comes: the earliest end given the breaks
+  // so far (a later break only moves it later) and t_max. The wall times to them are estimates
+  // at the present pace (which slows while pieces are in contact): said as such, never as
+  // bounds.
+  const double earliest = schedule.earliest_end(last_break_time), latest = schedule.t_max();
+  const double pace = t > t_start_ ? elapsed / (t - t_start_) : 0.0;  // wall s per unit of t
+  const std::string soonest = format_duration(pace * std::max(0.0, earliest - t));
+  const std::string longest = format_duration(pace * std::max(0.0, latest - t));
   const double unit = schedule.time_unit();
   if (mode_ == Mode::terminal) {
-    std::fprintf(stderr, "\r  t = %.2f R/v_e (max %.0f)  step %llu  %s  ETA <= %s   ", t / unit,
-                 schedule.t_max() / unit, static_cast<unsigned long long>(step), detail.c_str(),
-                 format_duration(eta).c_str());
+    std::fprintf(stderr,
+                 "\r  t = %.2f R/v_e  step %llu  %s  ends at t = %.2f to %.0f, in %s to %s at "
+                 "this pace   ",
+                 t / unit, static_cast<unsigned long long>(step), detail.c_str(), earliest / unit,
+                 latest / unit, soonest.c_str(), longest.c_str());
   } else {
     std::fprintf(stderr,
-                 "progress: t = %.3f R/v_e, step %llu, %s, %s elapsed; ends by t = %.3f R/v_e at "
-                 "the latest (t_max %.3g, or the quiet time after the last break), in <= %s at "
-                 "this pace\n",
+                 "progress: t = %.3f R/v_e, step %llu, %s, %s elapsed; the run ends between t = "
+                 "%.3f R/v_e (if no link breaks any more: the quiet time after the last break, "
+                 "not before t_min) and t = %.3g R/v_e (t_max): in about %s to %s at this pace\n",
                  t / unit, static_cast<unsigned long long>(step), detail.c_str(),
-                 format_duration(elapsed).c_str(), end / unit, schedule.t_max() / unit,
-                 format_duration(eta).c_str());
+                 format_duration(elapsed).c_str(), earliest / unit, latest / unit, soonest.c_str(),
+                 longest.c_str());
   }
   std::fflush(stderr);
 }
 
 void ProgressLine::finish() {
-  if (mode_ == Mode::terminal) std::fprintf(stderr, "\r%100s\r", "");
+  if (mode_ == Mode::terminal) std::fprintf(stderr, "\r%160s\r", "");
 }
 
 CellFragmentFields cell_fragment_fields(const FragmentAnalysis& fragments) {

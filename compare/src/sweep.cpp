@@ -181,6 +181,8 @@ class SweepSession {
   void run_passes();
   /// The outcome; on rank 0 also store.h5 and timing.json.
   SweepOutcome finish();
+  /// What a stop leaves: the runs kept in the journals (read on rank 0) and how to go on.
+  std::string interrupted_message() const;
 
  private:
   void plan_pass(bool first_pass);
@@ -460,6 +462,19 @@ void SweepSession::run_passes() {
   }
 }
 
+std::string SweepSession::interrupted_message() const {
+  std::string kept;
+  if (options_.rank == 0) {
+    const CampaignRuns runs = read_journals(dir_, plan_).runs;
+    kept = fmt::format("{} of {} runs of the campaign are kept in the journals of {} ({} failed)",
+                       runs.done(), plan_.points.size(), dir_, runs.failed.size());
+  } else {
+    kept = fmt::format("the finished runs of the campaign are kept in the journals of {}", dir_);
+  }
+  return "interrupted: " + kept +
+         "; the same command continues it (the runs that were in flight are done again)";
+}
+
 SweepOutcome SweepSession::finish() {
   SweepOutcome outcome;
   outcome.runs_planned = plan_.points.size();
@@ -489,7 +504,12 @@ SweepOutcome run_sweep(const Config& campaign_config, const std::string& dir,
                        const MethodRegistry& methods, SweepOptions options) {
   SweepSession session(campaign_config, dir, methods, std::move(options));
   session.set_up();
-  session.run_passes();
+  try {
+    session.run_passes();
+  } catch (const RunInterrupted&) {
+    // A run's "no results written" is not the campaign's: its finished runs are kept.
+    throw RunInterrupted(session.interrupted_message());
+  }
   return session.finish();
 }
 

@@ -119,8 +119,8 @@ TEST(Interruption, MeshingThatCannotPollEndsWithinTheGracePeriod) {
   std::filesystem::remove_all(dir);
 }
 
-// A campaign given SIGTERM stops its runs at their next step, says so and exits with 130 (it used
-// to end with 143 and no word).
+// A campaign given SIGTERM stops its runs at their next step, says what it keeps and exits with
+// 130 (it used to end with 143 and no word, then with the run's "no results written").
 TEST(Interruption, SweepStopsWith130) {
   const std::string dir = ringfrag::testing::scratch_dir("interruption", "sweep");
   const std::vector<std::string> common{"--set", "ring.R=8",
@@ -136,6 +136,13 @@ TEST(Interruption, SweepStopsWith130) {
   args.push_back(dir);
   const SignalledRun r = run_and_signal(args, std::chrono::milliseconds(2500), SIGTERM);
   expect_interrupted(r, 4.0);
+  // What it keeps and how to go on, not the run's "no results written" (it said that while the
+  // finished runs were kept).
+  EXPECT_NE(r.output.find("interrupted: 0 of 1 runs of the campaign are kept in the journals of"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("the same command continues it"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("no results written"), std::string::npos) << r.output;
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
   std::filesystem::remove_all(dir);

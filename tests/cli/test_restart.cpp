@@ -392,7 +392,8 @@ TEST(Restart, SigtermOrCrashThenRestartIsBitIdentical) {
 }
 
 // stderr is a pipe here, no terminal: plain lines (no carriage return) with the time, the step,
-// the broken links and the ETA that says what it bounds. The interval is far below the wall time
+// the broken links, and the two ends of the run that are bounds, with the wall time to each at
+// the present pace (an estimate, not called a bound). The interval is far below the wall time
 // of 64 steps, so a line comes at the first check however fast the machine is (the whole loop of
 // this small ring can take less than 10 ms).
 TEST(Restart, ProgressIsLoggedAsPlainLinesWithoutATerminal) {
@@ -406,7 +407,29 @@ TEST(Restart, ProgressIsLoggedAsPlainLinesWithoutATerminal) {
   const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
   EXPECT_NE(line.find("R/v_e, step "), std::string::npos) << line;
   EXPECT_NE(line.find("broken "), std::string::npos) << line;
-  EXPECT_NE(line.find("at the latest"), std::string::npos) << line;
+  EXPECT_NE(line.find("at this pace"), std::string::npos) << line;
+  // What every line calls bounds holds for this breaking run: it ends between the earliest end
+  // given the breaks so far and t_max (the line used to call the earliest end "at the latest",
+  // and its wall time "<=", which a later break made false).
+  nlohmann::json summary;
+  std::ifstream(dir + "/summary.json") >> summary;
+  const double t_end = summary.at("t_end_normalized").get<double>();
+  ASSERT_GT(summary.at("n_links_broken").get<int>(), 0) << "the case must break";
+  std::size_t n_lines = 0;
+  for (std::size_t p = r.output.find("progress: t = "); p != std::string::npos;
+       p = r.output.find("progress: t = ", p + 1)) {
+    const std::string l = r.output.substr(p, r.output.find('\n', p) - p);
+    const auto between = l.find("ends between t = "), and_t = l.find(" and t = ");
+    ASSERT_NE(between, std::string::npos) << l;
+    ASSERT_NE(and_t, std::string::npos) << l;
+    const double earliest = std::stod(l.substr(between + 17));
+    const double latest = std::stod(l.substr(and_t + 9));
+    // The line prints 3 decimals (earliest) and 3 significant digits (t_max = 4 exactly).
+    EXPECT_LE(earliest, t_end + 5e-4) << l << "\nended at " << t_end;
+    EXPECT_GE(latest, t_end) << l << "\nended at " << t_end;
+    ++n_lines;
+  }
+  EXPECT_GT(n_lines, 1U) << r.output;
   const auto quiet =
       run_ringfrag_captured("dem" + kDemCase + " --set run.log_interval=0 --out " + dir);
   ASSERT_EQ(quiet.status, 0) << quiet.output;

@@ -44,7 +44,7 @@ std::string format_duration(double seconds);
 /// the initial state (written by the caller before the loop, always) and the last the final
 /// state. The N − 2 between them start at the first break, t_1 = t_b, and follow geometrically
 /// towards the end of the run as far as it is known: t_k = t_{k−1} (T / t_{k−1})^{1/(N−k)},
-/// T = end_bound(last break) re-read every step, so that the remaining snapshots always share
+/// T = earliest_end(last break) re-read every step, so that the remaining snapshots always share
 /// the time left and crowd where the cracks form (the breaks come in a burst just after t_b).
 /// None is taken at the step that ends the run (that one is the final state). Everything
 /// depends only on the break times, so the snapshots are as deterministic as the run.
@@ -71,8 +71,10 @@ class RunSchedule {
   }
   /// "t_max" or "quiet" when the run ends at `t`, else empty. `last_break_time` < 0: no break yet.
   std::string end_reason(double t, double last_break_time) const;
-  /// The latest time the run can end, given the breaks so far (for the ETA).
-  double end_bound(double last_break_time) const;
+  /// The earliest time the run can end given the breaks so far: the quiet time after the last
+  /// break (not before t_min), or t_max if that comes first. A later break moves it later, so the
+  /// run never ends before it; t_max() is the latest end.
+  double earliest_end(double last_break_time) const;
   /// Where the schedule stands (next sample, snapshots written), for a checkpoint.
   void archive(StateArchive archive);
 
