@@ -90,6 +90,40 @@ def _group_arrays(group):
     return {name: item[()] for name, item in group.items() if not hasattr(item, "keys")}
 
 
+def _text(value):
+    """An HDF5 attribute as Python gives text: str, not bytes (fixed-length strings come as bytes)."""
+    return value.decode() if isinstance(value, bytes) else value
+
+
+def _attributes(obj):
+    """The attributes of an HDF5 object, text as str."""
+    return {name: _text(value) for name, value in obj.attrs.items()}
+
+
+def _units(f):
+    """{dataset path: its unit} of every dataset of an open file that states one."""
+    units = {}
+
+    def visit(name, obj):
+        if not hasattr(obj, "keys") and "units" in obj.attrs:
+            units[name] = str(_text(obj.attrs["units"]))
+
+    f.visititems(visit)
+    return units
+
+
+def _sizes(obj, names):
+    """"name: shape" of the array fields of a record, for a short repr."""
+    parts = []
+    for name in names:
+        value = getattr(obj, name)
+        if isinstance(value, np.ndarray):
+            parts.append(f"{name}{list(value.shape)}")
+        elif isinstance(value, dict):
+            parts.append(f"{name}{{{len(value)}}}")
+    return ", ".join(parts)
+
+
 def _type_names(codes):
     codes = np.asarray(codes, dtype=int)
     bad = (codes < 0) | (codes >= len(FRAGMENT_TYPES))
@@ -109,37 +143,60 @@ def _polygons(vertices, offsets):
 class Fragments:
     """The fragment table of a run (or of a kept state): one entry per fragment."""
 
-    mass: np.ndarray  #: [m0] (solver mass unit)
-    n_cells: np.ndarray
+    mass: np.ndarray  #: [rho*l0^2] (the cells' areas times the density)
+    n_cells: np.ndarray  #: cells of each fragment [1]
     type: np.ndarray  #: codes, 0 spanning, 1 inner surface, 2 outer surface, 3 bulk
     type_name: np.ndarray  #: the same as names (FRAGMENT_TYPES)
-    powder: np.ndarray  #: bool
+    powder: np.ndarray  #: bool: a single cell
     center_of_mass: np.ndarray  #: (n, 2) [l0]
     velocity: np.ndarray  #: (n, 2) [l0/t]
 
     def __len__(self):
         return len(self.mass)
 
+    def __repr__(self):
+        counts = ", ".join(
+            f"{int((self.type_name == t).sum())} {t}" for t in FRAGMENT_TYPES if (self.type_name == t).any()
+        )
+        return f"<Fragments: {len(self)} ({counts}; {int(self.powder.sum())} powder)>"
+
 
 @dataclasses.dataclass
 class Run:
-    """What ``read_run`` gives: the files of one run directory."""
+    """What ``read_run`` gives: the files of one run directory.
+
+    Units are those of run.h5 (docs/output.md): lengths in l0, times in t (``summary`` has the
+    time unit R/v_e as ``t_end / t_end_normalized``), masses in rho*l0^2. ``units`` maps each
+    dataset of run.h5 that states one to its unit, e.g. ``units["final/velocity"] == "l0/t"``.
+    """
 
     dir: str
     summary: dict  #: summary.json
-    method: str
+    method: str  #: "dem" or "fem"
     fragments: Fragments
-    cell_fragment: np.ndarray  #: fragment id of every cell
+    cell_fragment: np.ndarray  #: fragment id of every cell [1]
     cell_vertices: np.ndarray  #: (n_vertices, 2) original cell polygons, concatenated [l0]
     cell_vertex_offset: np.ndarray  #: (n_cells + 1): cell c is rows offset[c]..offset[c+1]-1
-    cell_area: np.ndarray
-    mesh_attributes: dict  #: the attributes of /mesh (radii, thickness, seed, ...)
-    time_series: dict  #: {name: array} of /time_series (time, kinetic, ..., broken_links)
-    final: dict  #: {name: array} of /final
+    cell_area: np.ndarray  #: [l0^2]
+    mesh_attributes: dict  #: the attributes of /mesh (radii [l0], thickness, seed, ...), text as str
+    time_series: dict  #: {name: array} of /time_series (time [t], kinetic, ..., broken_links)
+    final: dict  #: {name: array} of /final (position [l0], velocity [l0/t], ...)
+    units: dict = dataclasses.field(default_factory=dict)  #: {dataset path in run.h5: unit}
 
     @property
     def n_cells(self):
         return len(self.cell_fragment)
+
+    def __repr__(self):
+        s = self.summary
+        end = ""
+        if "t_end_normalized" in s:
+            end = f", ended by {s.get('end_reason', '?')} at t = {s['t_end_normalized']:.2f} R/v_e"
+        return (
+            f"<Run {self.dir!r}: {self.method}, {self.n_cells} cells, {len(self.fragments)} fragments"
+            f"{end}; fields: dir, summary, method, fragments, cell_*, mesh_attributes, time_series"
+            f"{{{len(self.time_series)}}}, final{{{len(self.final)}}}, units>"
+        )
 
     def cell_polygons(self):
         """The original polygon of every cell, a list of (k, 2) arrays."""
@@ -190,8 +247,9 @@ def read_run(path):
             vertices = mesh["cells/vertices"][()]
             offsets = mesh["cells/vertex_offset"][()].astype(int)
             area = mesh["cells/area"][()]
-            mesh_attributes = dict(mesh.attrs)
+            mesh_attributes = _attributes(mesh)
         time_series = _group_arrays(f["time_series"]) if "time_series" in f else {}
+        units = _units(f)
         final = _group_arrays(f["final"]) if "final" in f else {}
     if mesh_file is None:
         mesh_path = os.path.join(path, "mesh.h5")
@@ -201,7 +259,7 @@ def read_run(path):
             vertices = m["mesh/cells/vertices"][()]
             offsets = m["mesh/cells/vertex_offset"][()].astype(int)
             area = m["mesh/cells/area"][()]
-            mesh_attributes = dict(m["mesh"].attrs)
+            mesh_attributes = _attributes(m["mesh"])
     return Run(
         dir=path,
         summary=summary,
@@ -214,6 +272,7 @@ def read_run(path):
         mesh_attributes=mesh_attributes,
         time_series=time_series,
         final=final,
+        units=units,
     )
 
 
@@ -239,6 +298,13 @@ class KeptState:
 
     def cell_polygons(self):
         return _polygons(self.cell_vertices, self.cell_offsets)
+
+    def __repr__(self):
+        return (
+            f"<KeptState {self.path!r}: dR/R = {self.thickness:g}, rate {self.strain_rate:g}, "
+            f"realisation {self.realization}, {len(self.cell_fragment)} cells, "
+            f"{len(self.fragment_type)} fragments>"
+        )
 
     def cell_category(self):
         """Per cell: the type name of its fragment, or 'powder' for a powder grain."""
@@ -351,6 +417,54 @@ class Campaign:
     def point_rows(self, thickness):
         """Boolean mask of the rows of ``points`` at that thickness."""
         return np.isclose(self.points["thickness"], thickness, rtol=1e-9, atol=0.0)
+
+    def select(self, thickness=None, rate=None):
+        """The runs and points at a thickness ΔR/R and/or a normalised rate ε̇R/v_e (None: any).
+
+        Returns a :class:`Selection`: ``indices`` into ``runs`` (for ``run_fragments``), those
+        ``runs`` rows, and the ``points`` rows ({column: array}). A value matches to a relative
+        1e-9 (the tables print 17 digits); one that matches nothing gives empty arrays.
+        """
+
+        def matches(values, wanted):
+            if wanted is None:
+                return np.ones(len(values), dtype=bool)
+            return np.isclose(np.asarray(values, dtype=float), wanted, rtol=1e-9, atol=0.0)
+
+        point_mask = matches(self.points["thickness"], thickness) & matches(
+            self.points["strain_rate"], rate
+        )
+        points = {name: column[point_mask] for name, column in self.points.items()}
+        if self.runs is None:
+            return Selection(np.array([], dtype=int), None, points)
+        run_mask = matches(self.runs["thickness"], thickness) & matches(
+            self.runs["strain_rate_normalized"], rate
+        )
+        indices = np.flatnonzero(run_mask)
+        return Selection(indices, self.runs[indices], points)
+
+    def __repr__(self):
+        n_runs = "no store" if self.runs is None else f"{len(self.runs)} runs"
+        return (
+            f"<Campaign {self.dir!r}: {self.plan.method or '?'}, "
+            f"{len(self.plan.thicknesses)} thicknesses x {len(self.plan.strain_rates)} rates x "
+            f"{self.plan.realizations} realisations, {n_runs}, "
+            f"{len(self.points.get('thickness', []))} points, {len(self.state_files)} kept states; "
+            f"fields: {_sizes(self, ('points', 'characteristic_rates', 'runs', 'fragments'))}>"
+        )
+
+
+@dataclasses.dataclass
+class Selection:
+    """What ``Campaign.select`` gives."""
+
+    indices: np.ndarray  #: into ``Campaign.runs`` (and so ``run_fragments(k)``)
+    runs: np.ndarray  #: those rows of ``Campaign.runs`` (None without a store)
+    points: dict  #: the rows of ``Campaign.points`` at the selection, {column: array}
+
+    def __repr__(self):
+        n_points = len(next(iter(self.points.values()), []))
+        return f"<Selection: {len(self.indices)} runs, {n_points} points>"
 
 
 def _is_campaign(path):

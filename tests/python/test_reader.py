@@ -62,6 +62,17 @@ class ReadRun(unittest.TestCase):
         self.assertTrue(np.all(np.diff(series["time"]) > 0))
         self.assertEqual(int(series["broken_links"][-1]), self.result.summary["n_links_broken"])
 
+    def test_a_short_repr_text_as_str_and_units(self):
+        # The repr used to print every array; text attributes came as bytes; no units.
+        text = repr(self.result)
+        self.assertLess(len(text), 400, text)
+        self.assertIn(f"{self.result.n_cells} cells", text)
+        self.assertLess(len(repr(self.result.fragments)), 200)
+        self.assertIsInstance(self.result.mesh_attributes["lattice"], str)
+        self.assertEqual(self.result.units["final/velocity"], "l0/t")
+        self.assertEqual(self.result.units["fragments/mass"], "rho*l0^2")
+        self.assertTrue(all(isinstance(u, str) for u in self.result.units.values()))
+
     def test_a_campaign_is_not_a_run(self):
         with self.assertRaisesRegex(ValueError, "holds a campaign"):
             read_run(support.campaign()[0])
@@ -110,6 +121,22 @@ class ReadCampaign(unittest.TestCase):
             at = (c.runs.thickness == points["thickness"][row]) & (
                 c.runs.strain_rate_normalized == points["strain_rate"][row])
             self.assertAlmostEqual(points["n_total"][row], c.runs.n_fragments[at].mean(), places=8)
+
+    def test_select_by_thickness_and_rate(self):
+        c = self.campaign
+        self.assertLess(len(repr(c)), 400, repr(c))
+        t, r = support.THICKNESSES[0], support.RATES[-1]
+        both = c.select(thickness=t, rate=r)
+        self.assertEqual(len(both.indices), support.REALIZATIONS)
+        self.assertTrue(np.all(both.runs.thickness == t))
+        self.assertTrue(np.all(both.runs.strain_rate_normalized == r))
+        self.assertEqual(len(both.points["thickness"]), 1)
+        for k in both.indices:  # the indices are those of run_fragments
+            self.assertEqual(len(c.run_fragments(k)["mass"]), c.runs.n_fragments[k])
+        by_thickness = c.select(thickness=t)
+        self.assertEqual(len(by_thickness.indices), len(support.RATES) * support.REALIZATIONS)
+        self.assertEqual(len(c.select().indices), len(c.runs))
+        self.assertEqual(len(c.select(rate=12345.0).indices), 0)
 
     def test_a_run_is_not_a_campaign(self):
         with self.assertRaisesRegex(ValueError, "holds a run"):
