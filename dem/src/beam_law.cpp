@@ -4,6 +4,7 @@
 // beam_kernel.hpp for the kernel.
 #include "ringfrag/dem/beam_law.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -431,6 +432,43 @@ double beam_omega_max(const BeamSet& beams, const double* mass, const double* in
     lambda_max = std::max({lambda_max, row_x[k], row_y[k], row_phi[k]});
   }
   return std::sqrt(lambda_max);
+}
+
+std::vector<double> beam_body_frequency(const BeamSet& beams, const double* mass,
+                                        const double* inertia) {
+  // The body's block of K, in its own frame of each beam: e from it to the other body,
+  // n = (−e_y, e_x); translation k_a e eᵀ + k_t n nᵀ, translation–rotation (6EI/L0²) n, rotation
+  // 4EI/L0 (the Euler–Bernoulli element's diagonal blocks, the same at both ends in this frame).
+  std::vector<Eigen::Matrix3d> block(beams.n_bodies, Eigen::Matrix3d::Zero());
+  for (std::size_t b = 0; b < beams.size(); ++b) {
+    if (beams.intact[b] == 0) continue;
+    const double inv_l = beams.inv_rest_length[b];
+    const double k = beams.bending_stiffness[b];  // EI/L0
+    const double k_axial = beams.axial_stiffness[b] * inv_l;
+    const double k_transverse = 12.0 * k * inv_l * inv_l;
+    const double k_coupling = 6.0 * k * inv_l;
+    for (int end = 0; end < 2; ++end) {
+      const auto p = static_cast<std::size_t>(end == 0 ? beams.body_i[b] : beams.body_j[b]);
+      const double sign = end == 0 ? 1.0 : -1.0;
+      const Eigen::Vector2d e(sign * beams.dir0_x[b], sign * beams.dir0_y[b]);
+      const Eigen::Vector2d n(-e.y(), e.x());
+      Eigen::Matrix3d& a = block[p];
+      a.topLeftCorner<2, 2>() += k_axial * e * e.transpose() + k_transverse * n * n.transpose();
+      a.block<2, 1>(0, 2) += k_coupling * n;
+      a.block<1, 2>(2, 0) += k_coupling * n.transpose();
+      a(2, 2) += 4.0 * k;
+    }
+  }
+  std::vector<double> omega(beams.n_bodies, 0.0);
+  for (std::size_t p = 0; p < beams.n_bodies; ++p) {
+    const Eigen::Vector3d d(1.0 / std::sqrt(mass[p]), 1.0 / std::sqrt(mass[p]),
+                            1.0 / std::sqrt(inertia[p]));
+    const Eigen::Matrix3d scaled = d.asDiagonal() * block[p] * d.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    solver.computeDirect(scaled, Eigen::EigenvaluesOnly);
+    omega[p] = std::sqrt(std::max(0.0, solver.eigenvalues().maxCoeff()));
+  }
+  return omega;
 }
 
 }  // namespace ringfrag::dem

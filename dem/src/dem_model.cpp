@@ -32,17 +32,23 @@ DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
     x0[b] = mesh.centroid[b].x;
     y0[b] = mesh.centroid[b].y;
   }
+  physical_mass_ = mass_;
+  physical_inertia_ = inertia_;
   beams_ = build_beam_set(mesh, parameters.beam);
-  set_beam_damping(beams_, parameters.beam.damping, mass_.data());
-  break_time_.assign(beams_.size(), -1.0);
-  contacts_ = ContactSet(mesh, beams_, mass_, parameters.contact, parameters.contact_skin,
-                         parameters.contact_rebuild, parameters.bonded_overlap);
   // Time step from the stiffest mode (see docs/dem.md): the highest natural frequency of the
   // linearised beam network, and of the contact springs that the most likely contacts form
   // (every bonded neighbour pressed back across its shared edge of width w at once, with the
   // contact law's stiffness bound for that width, contact_stiffness_bound, along the centroid
-  // line), each estimated by power iteration and capped by the rigorous Gershgorin bound.
-  omega_max_beams_ = estimate_beam_omega_max(x0, y0);
+  // line), each estimated by power iteration and capped by the rigorous Gershgorin bound. With
+  // run.mass_scaling the few cells that set it get mass first (the damping, the contacts and
+  // the step then see the scaled masses: one consistent dynamics).
+  if (parameters.mass_scaling > 1.0)
+    omega_max_beams_ = scale_masses(x0, y0, estimate_beam_omega_max(x0, y0));
+  set_beam_damping(beams_, parameters.beam.damping, mass_.data());
+  break_time_.assign(beams_.size(), -1.0);
+  contacts_ = ContactSet(mesh, beams_, mass_, parameters.contact, parameters.contact_skin,
+                         parameters.contact_rebuild, parameters.bonded_overlap);
+  if (!(parameters.mass_scaling > 1.0)) omega_max_beams_ = estimate_beam_omega_max(x0, y0);
   omega_max_ = omega_max_beams_;
   if (parameters.contact_enabled) {
     omega_max_contact_ = contacts_.estimate_omega_max(beams_, inv_mass_);
@@ -78,6 +84,41 @@ DemModel::DemModel(const RingMesh& mesh, const ModelParameters& parameters)
   force_y_.assign(n_, 0.0);
   torque_.assign(n_, 0.0);
   acceleration_.assign(3 * n_, 0.0);
+}
+
+double DemModel::scale_masses(const std::vector<double>& x0, const std::vector<double>& y0,
+                              double omega_physical) {
+  if (!(parameters_.mass_scaling >= 1.0 && parameters_.mass_scaling <= 10.0))
+    throw ConfigError("run.mass_scaling", "must be in [1, 10]");
+  // Selective mass scaling, as explicit codes do it for the elements that set their step: a
+  // cell whose own frequency (neighbours held) lies above the target gets the mass that brings
+  // it to the target. Two such cells side by side share a mode a little above their own
+  // frequencies, so the network's ω_max is measured again and the cells' target lowered by what
+  // is left, a few times (each a power iteration; docs/dem.md, "Mass scaling").
+  const double target = omega_physical / parameters_.mass_scaling;
+  const std::vector<double> own =
+      beam_body_frequency(beams_, physical_mass_.data(), physical_inertia_.data());
+  double cell_target = target, omega = omega_physical;
+  for (int pass = 0; pass < 4; ++pass) {
+    n_mass_scaled_ = 0;
+    double added = 0, total = 0;
+    for (std::size_t b = 0; b < n_; ++b) {
+      const double ratio = own[b] / cell_target;
+      const double factor = ratio > 1.0 ? ratio * ratio : 1.0;
+      n_mass_scaled_ += factor > 1.0 ? 1 : 0;
+      mass_[b] = physical_mass_[b] * factor;
+      inertia_[b] = physical_inertia_[b] * factor;
+      inv_mass_[b] = 1.0 / mass_[b];
+      inv_inertia_[b] = 1.0 / inertia_[b];
+      added += mass_[b] - physical_mass_[b];
+      total += physical_mass_[b];
+    }
+    added_mass_fraction_ = added / total;
+    omega = estimate_beam_omega_max(x0, y0);
+    if (omega <= 1.02 * target) break;
+    cell_target *= target / omega;
+  }
+  return omega;
 }
 
 double DemModel::estimate_beam_omega_max(const std::vector<double>& x0,

@@ -251,7 +251,9 @@ RunResult run_dem(const Config& config, const RunControl& control) {
   summary.fragments = result.fragments.summary;
   summary.details = {{"omega_max_beams", model.omega_max_beams(), false},
                      {"omega_max_contact", model.omega_max_contact(), false},
-                     {"damping_step_factor", model.damping_step_factor(), false}};
+                     {"damping_step_factor", model.damping_step_factor(), false},
+                     {"added_mass_fraction", model.added_mass_fraction(), false},
+                     {"mass_scaled_cells", static_cast<double>(model.n_mass_scaled_cells()), true}};
   const double steps = static_cast<double>(model.n_steps());
   summary.performance.threads = n_threads;
   summary.performance.throughput = {

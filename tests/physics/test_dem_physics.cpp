@@ -13,6 +13,7 @@
 
 #include "ringfrag/common/material_probe.hpp"
 #include "ringfrag/common/ring_mesh.hpp"
+#include "ringfrag/dem/beam_law.hpp"
 #include "ringfrag/dem/dem_material.hpp"
 #include "ringfrag/dem/dem_model.hpp"
 #include "ringfrag/dem/wave_speed.hpp"
@@ -541,6 +542,76 @@ double upward_zero(const std::vector<double>& t, const std::vector<double>& s, d
     if (t[k - 1] >= t_from && s[k - 1] < 0.0 && s[k] >= 0.0)
       return t[k - 1] + (t[k] - t[k - 1]) * (-s[k - 1]) / (s[k] - s[k - 1]);
   return -1.0;
+}
+
+// --- selective mass scaling (run.mass_scaling, docs/dem.md "Mass scaling") ----------------------
+
+// A body's own frequency with its neighbours held, against the Euler–Bernoulli element: for
+// body 0 of two bonded unit squares (e = x), the block is k_a on x and, on (y, φ), the 2×2
+// [[12EI/L³, 6EI/L²], [6EI/L², 4EI/L]] over the mass and the moment of inertia. Exact to
+// round-off (a 3×3 eigen-solve).
+TEST(DemMassScaling, ABodysOwnFrequencyIsItsBlockOfTheElementStiffness) {
+  const RingMesh mesh = two_bonded_squares();
+  DemModel model(mesh, unbreakable());
+  const BeamSet& beams = model.beams();
+  const double m = model.mass()[0], j = model.inertia()[0];
+  const double l = beams.rest_length[0], k = beams.bending_stiffness[0];  // k = EI/L
+  const double axial = beams.axial_stiffness[0] / l / m;
+  const double a = 12.0 * k / (l * l) / m, c = 6.0 * k / l / std::sqrt(m * j), d = 4.0 * k / j;
+  const double bending = 0.5 * (a + d) + std::sqrt(0.25 * (a - d) * (a - d) + c * c);
+  const std::vector<double> own =
+      beam_body_frequency(beams, model.mass().data(), model.inertia().data());
+  const double expected = std::sqrt(std::max(axial, bending));
+  EXPECT_NEAR(own[0], expected, 1e-12 * expected);
+  EXPECT_NEAR(own[1], expected, 1e-12 * expected);  // the mirror image
+  // The pair's own mode lies above each body's held frequency (both move): the global ω_max
+  // estimate is the larger.
+  EXPECT_GT(model.omega_max_beams(), own[0]);
+}
+
+// The step grows by the factor asked for, from mass added to few cells, and what the run
+// reports as masses (the fragments') stays physical. R = 30, ΔR/R = 0.1, contacts off so that
+// the beams alone set the step: measured 25 of 687 cells and 0.85 % added mass at 1.5; the
+// bounds below are twice that. The loop stops within 2 % of the target (DemModel::scale_masses).
+TEST(DemMassScaling, TheStepGrowsByTheFactorFromAFewCellsAndMassesStayPhysical) {
+  const RingMesh mesh = build_ring_mesh(ring(30, 0.1));
+  ModelParameters plain = unbreakable(TimeIntegrator::verlet);
+  ModelParameters scaled = plain;
+  scaled.mass_scaling = 1.5;
+  DemModel a(mesh, plain), b(mesh, scaled);
+  EXPECT_EQ(a.added_mass_fraction(), 0.0);
+  EXPECT_EQ(a.n_mass_scaled_cells(), 0u);
+  EXPECT_GT(b.time_step() / a.time_step(), 1.5 / 1.02);
+  EXPECT_LE(b.time_step() / a.time_step(), 1.5 * 1.001);
+  EXPECT_GT(b.added_mass_fraction(), 0.0);
+  EXPECT_LT(b.added_mass_fraction(), 0.02);
+  EXPECT_LT(b.n_mass_scaled_cells(), mesh.n_cells() / 10);
+  for (std::size_t c = 0; c < mesh.n_cells(); ++c) {
+    EXPECT_EQ(b.mass()[c], plain.density * mesh.area[c]);  // physical, bit for bit
+    EXPECT_EQ(b.inertia()[c], plain.density * mesh.polar_moment[c]);
+  }
+}
+
+// The scaled model is a mechanical system of its own: kicked radially, undamped, unbreakable, it
+// conserves its energy as the unscaled one does (Verlet's energy error stays bounded, 1.1e-5
+// measured over three breathing periods; a force that is not the gradient of the energy, or a
+// mass the integrator and the energy disagree on, would drift past 1e-4).
+TEST(DemMassScaling, AScaledRingConservesItsEnergy) {
+  const RingMesh mesh = build_ring_mesh(ring(15, 0.2));
+  ModelParameters p = unbreakable(TimeIntegrator::verlet);
+  p.mass_scaling = 2.0;
+  DemModel model(mesh, p);
+  ASSERT_GT(model.n_mass_scaled_cells(), 0u);
+  model.set_radial_velocity_uniform(1e-3);
+  const double e0 = mechanical_energy(model);
+  const double period = 2 * M_PI * (15 - 1.5) / 0.925;
+  double worst = 0;
+  while (model.time() < 3 * period) {
+    model.advance(100);
+    worst = std::max(worst, std::abs(mechanical_energy(model) - e0) / e0);
+  }
+  std::cout << "relative energy error over three periods, mass scaling 2: " << worst << "\n";
+  EXPECT_LT(worst, 1e-4);
 }
 
 TEST(DemBondedOverlap, BondedSquaresAreStifferInCompressionByTheContactSpring) {

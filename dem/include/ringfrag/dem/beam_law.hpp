@@ -215,4 +215,13 @@ double total_beam_energy(const BeamSet& beams, const double* x, const double* y,
 /// factor of the time step covers. Contact stiffness is the contact law's business.
 double beam_omega_max(const BeamSet& beams, const double* mass, const double* inertia);
 
+/// Per body, its own highest angular frequency with its neighbours held [1/t]: the largest
+/// eigenvalue's root of the body's 3×3 block of M^{-1/2} K M^{-1/2} (its intact beams' axial
+/// EA/L0 and transverse 12EI/L0³ springs, the coupling 6EI/L0² and the end stiffness 4EI/L0),
+/// what explicit codes call an element's own stable step. A light cell on a short, wide beam
+/// carries the network's stiffest mode (docs/performance.md, "The stiffest cells"), and this
+/// finds it without a global eigen-solve: what selective mass scaling (run.mass_scaling) acts on.
+std::vector<double> beam_body_frequency(const BeamSet& beams, const double* mass,
+                                        const double* inertia);
+
 }  // namespace ringfrag::dem

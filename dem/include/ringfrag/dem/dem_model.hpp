@@ -54,6 +54,10 @@ struct ModelParameters {
   double dt_safety = gear6_recommended_safety;
   static_assert(gear6_recommended_safety == verlet_recommended_safety,
                 "one run.dt_safety default serves both integrators");
+  /// Selective mass scaling (docs/dem.md, "Mass scaling"): the step is to grow by this factor;
+  /// the cells whose own frequency (beam_body_frequency) lies above ω_max / factor get mass and
+  /// moment of inertia × (ω_cell · factor / ω_max)². 1: none.
+  double mass_scaling = 1.0;
 
   /// material.density (declared with the mesh's material.* keys, only read here), beam.*,
   /// contact.*, run.integrator, run.dt_safety, in the order `ringfrag config --defaults` prints
@@ -81,6 +85,10 @@ struct ModelParameters {
            "time step as a fraction of the integrator's stability limit at the stiffest mode "
            "(omega dt = 0.31 for gear6, 2 for verlet)",
            Range{0.0, 1.0, true, false});
+    b.real("run.mass_scaling", mass_scaling, "1",
+           "selective mass scaling: the factor the step is to grow by, from added mass on the "
+           "few cells whose own frequency sets it (the added mass is reported); 1 = none",
+           Range{1.0, 10.0, false, false});
   }
 };
 
@@ -136,8 +144,14 @@ class DemModel {
   double vx(std::size_t b) const { return velocity(b); }
   double vy(std::size_t b) const { return velocity(n_ + b); }
   double omega(std::size_t b) const { return velocity(2 * n_ + b); }
-  const std::vector<double>& mass() const { return mass_; }
-  const std::vector<double>& inertia() const { return inertia_; }
+  /// The cells' physical masses (ρ·area) and moments of inertia: what fragments weigh. The
+  /// dynamics (and its energies and momenta) uses these with run.mass_scaling's added mass.
+  const std::vector<double>& mass() const { return physical_mass_; }
+  const std::vector<double>& inertia() const { return physical_inertia_; }
+  /// The mass run.mass_scaling added, over the physical mass of all cells [1]; 0 without.
+  double added_mass_fraction() const { return added_mass_fraction_; }
+  /// The cells that carry added mass.
+  std::size_t n_mass_scaled_cells() const { return n_mass_scaled_; }
   const BeamSet& beams() const { return beams_; }
   /// The beams broken so far (links: the one name of DEM beams and FEM cohesive links).
   std::size_t n_links_broken() const { return beams_.size() - beams_.n_intact; }
@@ -191,9 +205,17 @@ class DemModel {
   /// The largest eigenvalue c_max of M^{-1/2} C M^{-1/2}, C the beams' damping matrix [1/t].
   double estimate_beam_damping_max(const std::vector<double>& x0, const std::vector<double>& y0);
 
+  /// Scales mass_ and inertia_ (run.mass_scaling) so that the beams' ω_max falls by the factor,
+  /// and returns that ω_max; `omega_physical` is the unscaled network's.
+  double scale_masses(const std::vector<double>& x0, const std::vector<double>& y0,
+                      double omega_physical);
+
   ModelParameters parameters_;
   std::size_t n_ = 0;
-  std::vector<double> mass_, inv_mass_, inertia_, inv_inertia_;
+  std::vector<double> mass_, inv_mass_, inertia_, inv_inertia_;  ///< those of the dynamics
+  std::vector<double> physical_mass_, physical_inertia_;
+  double added_mass_fraction_ = 0;
+  std::size_t n_mass_scaled_ = 0;
 
   BeamSet beams_;
   // dofs: x[0..n), y[n..2n), φ[2n..3n); one dispatch per phase of the step, none per dof.
