@@ -47,6 +47,21 @@ double mechanical_energy(DemModel& model) {
   return model.kinetic_energy() + model.elastic_energy();
 }
 
+/// The ring (outer radius `R`, ΔR/R = 0.2: mid-line 0.9 R) kicked radially at 1e-3 l0/t and run
+/// for `periods` breathing periods 2π·0.9R/v_e (v_e ≈ 0.925, which only sets the run length),
+/// `chunk` steps at a time: the largest relative error of its mechanical energy between chunks.
+double worst_energy_error(DemModel& model, double R, double periods, std::size_t chunk) {
+  model.set_radial_velocity_uniform(1e-3);
+  const double e0 = mechanical_energy(model);
+  const double period = 2 * M_PI * (R - 0.1 * R) / 0.925;
+  double worst = 0;
+  while (model.time() < periods * period) {
+    model.advance(chunk);
+    worst = std::max(worst, std::abs(mechanical_energy(model) - e0) / e0);
+  }
+  return worst;
+}
+
 /// Mean radial displacement of the bodies from their initial radii [l0].
 double mean_radius(const DemModel& model) {
   double sum = 0;
@@ -130,15 +145,7 @@ TEST(DemPhysics, UnbreakableRingConservesEnergyOverTenBreathingPeriods) {
   // gradient of the energy.
   const RingMesh mesh = build_ring_mesh(ring(15, 0.2));
   DemModel model(mesh, unbreakable());
-  model.set_radial_velocity_uniform(1e-3);
-  const double e0 = mechanical_energy(model);
-  const double v_e = 0.925;  // approximate; only sets the run length
-  const double period = 2 * M_PI * (15 - 1.5) / v_e;
-  double worst = 0;
-  while (model.time() < 10 * period) {
-    model.advance(200);
-    worst = std::max(worst, std::abs(mechanical_energy(model) - e0) / e0);
-  }
+  const double worst = worst_energy_error(model, 15, 10, 200);
   std::cout << "relative energy drift over ten periods: " << worst << "\n";
   EXPECT_LT(worst, 1e-4);
   EXPECT_EQ(model.n_links_broken(), 0u);
@@ -602,14 +609,7 @@ TEST(DemMassScaling, AScaledRingConservesItsEnergy) {
   p.mass_scaling = 2.0;
   DemModel model(mesh, p);
   ASSERT_GT(model.n_mass_scaled_cells(), 0u);
-  model.set_radial_velocity_uniform(1e-3);
-  const double e0 = mechanical_energy(model);
-  const double period = 2 * M_PI * (15 - 1.5) / 0.925;
-  double worst = 0;
-  while (model.time() < 3 * period) {
-    model.advance(100);
-    worst = std::max(worst, std::abs(mechanical_energy(model) - e0) / e0);
-  }
+  const double worst = worst_energy_error(model, 15, 3, 100);
   std::cout << "relative energy error over three periods, mass scaling 2: " << worst << "\n";
   EXPECT_LT(worst, 1e-4);
 }
