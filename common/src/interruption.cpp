@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ringfrag/common/errors.hpp"
+#include "ringfrag/common/mpi_process.hpp"
 
 namespace ringfrag {
 
@@ -50,7 +51,8 @@ void signal_children(int signal) {
       std::filesystem::remove_all(path, ignored);  // a file, or a stage directory
     }
   }
-  if (!reported.load()) {
+  // Under an MPI launch every rank ends here alike: rank 0 says it for the launch.
+  if (!reported.load() && mpi_launch_rank() == 0) {
     char line[160];
     const int signal = stop_signal.load();
     const int n =

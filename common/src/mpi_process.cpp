@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "ringfrag/common/mpi_process.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -11,6 +12,13 @@
 #endif
 
 namespace ringfrag {
+
+int mpi_launch_rank() {
+  for (const char* variable : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}) {
+    if (const char* v = std::getenv(variable)) return std::max(0, std::atoi(v));
+  }
+  return 0;
+}
 
 #ifdef RINGFRAG_HAVE_MPI
 

@@ -164,10 +164,14 @@ fi
 
 # A signal to every rank of an MPI launch (a FEM run, the method that spreads one run over the
 # ranks): one line for the launch, status 130 from mpirun.
+# With a ring of R = 250 the signal lands in the meshing, which cannot poll: the grace period ends
+# every rank, and only rank 0 says so (each rank used to print the line).
 mpi_signal() {
-  local signal="$1" case="mpi_signal_to_ranks_$1" log="$work/mpi.log" status=0
-  mpirun --oversubscribe --allow-run-as-root -np 2 "$ringfrag" fem --set ring.R=30 \
-    --set run.t_max=50 --out "$work/mpi_$signal" >"$log" 2>&1 &
+  local signal="$1" case="mpi_signal_to_ranks_$1${2:+_$2}" log="$work/mpi.log" status=0
+  local radius=30
+  [[ ${2:-} == meshing ]] && radius=250
+  mpirun --oversubscribe --allow-run-as-root -np 2 "$ringfrag" fem --set ring.R=$radius \
+    --set ring.thickness=0.3 --set run.t_max=50 --out "$work/mpi_$signal${2:-}" >"$log" 2>&1 &
   local launcher=$!
   # The ranks: mpirun's children (each a `ringfrag` that became the program), once both run.
   local ranks="" k
@@ -182,7 +186,7 @@ mpi_signal() {
     fail "$case" "the two ranks were not found"
     return
   fi
-  sleep 1.5 # into the set-up or the run: either way one line and 130
+  sleep 2.5 # into the set-up (the meshing) or the run: either way one line and 130
   kill "-$signal" $ranks 2>/dev/null
   wait "$launcher" || status=$?
   local lines
@@ -218,6 +222,7 @@ if command -v mpirun >/dev/null 2>&1; then
   if [[ -n ${commands[fem]:-} ]]; then
     mpi_signal TERM
     mpi_signal INT
+    mpi_signal TERM meshing
   fi
 else
   echo "skip mpi_*: no mpirun"

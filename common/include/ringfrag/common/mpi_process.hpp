@@ -12,6 +12,9 @@ namespace ringfrag {
 /// The world size an MPI launcher announced in the environment (Open MPI's
 /// OMPI_COMM_WORLD_SIZE, PMI_SIZE, PMIX_SIZE); 0 when none did (or the build has no MPI).
 int mpi_launch_size();
+/// This process's rank as the launcher announced it (OMPI_COMM_WORLD_RANK, PMI_RANK, PMIX_RANK);
+/// 0 when none did. Needs no MPI call, so a thread may ask it while MPI is busy or stuck.
+int mpi_launch_rank();
 
 /// Starts MPI (MPI_THREAD_MULTIPLE) unless it is started already (by this function or by a
 /// program's own main); thread-safe. Call it on the main thread where a command may need MPI,
