@@ -53,14 +53,11 @@ void signal_children(int signal) {
   }
   // Under an MPI launch every rank ends here alike: rank 0 says it for the launch.
   if (!reported.load() && mpi_launch_rank() == 0) {
+    // A thread of its own, not a signal handler: the name may be built as a string.
     char line[160];
-    const int signal = stop_signal.load();
     const int n =
-        signal == SIGINT || signal == SIGTERM
-            ? std::snprintf(line, sizeof line, "\nringfrag: interrupted (%s); no results written\n",
-                            signal == SIGINT ? "SIGINT" : "SIGTERM")
-            : std::snprintf(line, sizeof line,
-                            "\nringfrag: interrupted (signal %d); no results written\n", signal);
+        std::snprintf(line, sizeof line, "\nringfrag: interrupted (%s); no results written\n",
+                      interruption_signal_name().c_str());
     if (n > 0) {
       const ssize_t written = ::write(STDERR_FILENO, line, static_cast<std::size_t>(n));
       (void)written;

@@ -11,8 +11,6 @@
 
 namespace ringfrag::compare {
 
-using detail::reason_of;
-
 namespace {
 
 constexpr const char* kCalibrationKey = "fem.calibration";
@@ -60,7 +58,7 @@ Config arm_config(const Config& base, const Arm& arm) {
     try {
       config.set_from_string(o.key, o.text);
     } catch (const ConfigError& e) {
-      throw ConfigError(o.source, reason_of(e));
+      throw ConfigError(o.source, e.reason());
     }
   }
   return config;

@@ -44,10 +44,8 @@ SharedError share(const std::exception_ptr& failure) {
   try {
     std::rethrow_exception(failure);
   } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    const std::string prefix = e.key() + ": ";
     shared.key = e.key();
-    shared.text = what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
+    shared.text = e.reason();
   } catch (const std::exception& e) {
     shared.text = e.what();
   } catch (...) {

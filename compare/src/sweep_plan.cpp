@@ -43,9 +43,8 @@ void check_sweep_geometry(const Config& campaign) {
     try {
       check_mesh_geometry(mesh);
     } catch (const ConfigError& e) {
-      throw ConfigError("sweep.thicknesses",
-                        fmt::format("at {} (ring.R = {}): {}", thickness, mesh.outer_radius,
-                                    std::string(e.what()).substr(e.key().size() + 2)));
+      throw ConfigError("sweep.thicknesses", fmt::format("at {} (ring.R = {}): {}", thickness,
+                                                         mesh.outer_radius, e.reason()));
     }
   }
 }

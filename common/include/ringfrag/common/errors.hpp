@@ -15,11 +15,12 @@ namespace ringfrag {
 class ConfigError : public std::runtime_error {
  public:
   ConfigError(const std::string& key, const std::string& reason)
-      : std::runtime_error(key + ": " + reason), key_(key) {}
+      : std::runtime_error(key + ": " + reason), key_(key), reason_(reason) {}
   const std::string& key() const { return key_; }
+  const std::string& reason() const { return reason_; }  ///< what() without "key: "
 
  private:
-  std::string key_;
+  std::string key_, reason_;
 };
 
 /// The run was stopped on request (Ctrl-C, SIGTERM): nothing was written under the final names.

@@ -26,13 +26,6 @@ struct ArmOverride {
 
 namespace detail {
 
-/// The reason of a ConfigError without its "key: " prefix.
-inline std::string reason_of(const ConfigError& e) {
-  const std::string what = e.what();
-  const std::string prefix = e.key() + ": ";
-  return what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
-}
-
 /// The string a TOML text holds ("\"fem\"" → fem); none when it is no string.
 inline std::optional<std::string> toml_string(const std::string& text) {
   if (text.size() < 2 || text.front() != '"' || text.back() != '"') return std::nullopt;
