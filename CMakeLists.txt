@@ -7,6 +7,7 @@ option(RINGFRAG_WERROR "Treat compiler warnings in ringfrag's own code as errors
 option(RINGFRAG_TESTS "Build the test suite" ON)
 option(RINGFRAG_BENCH "Build the benchmarks" ON)
 option(RINGFRAG_MPI "Spread sweeps over MPI ranks (needs libopenmpi-dev)" ON)
+option(RINGFRAG_PYTHON_MODULE "Build ringfrag._native, the in-process Python module (needs pybind11-dev, python3-dev)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -54,6 +55,15 @@ else()
 endif()
 set(RINGFRAG_PYTHON_EXECUTABLE ${RINGFRAG_PYTHON_DEFAULT} CACHE STRING
   "Python 3 interpreter that draws the figures (env RINGFRAG_PYTHON3 overrides it at run time)")
+if(RINGFRAG_PYTHON_MODULE)
+  # The module is for the interpreter that draws the figures (Debian's, with numpy).
+  set(Python_EXECUTABLE ${RINGFRAG_PYTHON_EXECUTABLE})
+  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 REQUIRED CONFIG)
+  file(RELATIVE_PATH RINGFRAG_LIBDIR_FROM_PYTHON
+    ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_DATADIR}/python/ringfrag
+    ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_LIBDIR})
+endif()
 if(RINGFRAG_MPI OR RINGFRAG_FEM)
   find_package(MPI REQUIRED COMPONENTS C CXX)
   # The static solves of the material probe (common/sparse_solver.hpp); without PETSc they fall
@@ -81,6 +91,10 @@ add_subdirectory(app)
 
 install(DIRECTORY python/ringfrag DESTINATION ${RINGFRAG_INSTALL_DATADIR}/python
   PATTERN __pycache__ EXCLUDE)
+# `import ringfrag` with Debian's python3 after the package is installed (prefix /usr): a .pth in
+# its dist-packages names the package's folder (an install elsewhere sets PYTHONPATH instead).
+install(CODE "file(WRITE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/python3/dist-packages/ringfrag.pth\"
+  \"\${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_DATADIR}/python\\n\")")
 install(DIRECTORY examples DESTINATION ${RINGFRAG_INSTALL_DATADIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -10,12 +10,8 @@
 #include <iostream>
 
 #include "app.hpp"
-#include "ringfrag/common/parameter_binding.hpp"
+#include "jobs.hpp"
 #include "ringfrag/common/parameters.hpp"
-#include "ringfrag/compare/analysis.hpp"
-#include "ringfrag/compare/figures.hpp"
-#include "ringfrag/compare/sweep.hpp"
-#include "ringfrag/compare/sweep_plan.hpp"
 
 namespace ringfrag::app {
 
@@ -37,11 +33,11 @@ std::string failed_run_line(double thickness, double rate, const nlohmann::json&
 /// The analysis of DIR and its report; `warn`: first one line per journal with invalid lines
 /// (the sweep has said so before it ran them again).
 void analyze_and_print(const std::string& dir, bool warn) {
-  const compare::CampaignStatistics statistics = compare::collect_campaign(dir, registry());
+  const AnalysisOutcome analysis = analyze_job(dir, false);
   if (warn)
-    for (const std::string& warning : statistics.journal_warnings) std::cerr << warning << "\n";
-  const nlohmann::json s =
-      compare::write_campaign(dir, statistics, compare::fit_campaign(statistics));
+    for (const std::string& warning : analysis.statistics.journal_warnings)
+      std::cerr << warning << "\n";
+  const nlohmann::json& s = analysis.summary;
   // The tables are written: a figure script that cannot run or fails costs the figures only.
   const compare::FiguresOutcome figures = compare::draw_figures(dir);
   if (!figures.message.empty()) std::cerr << figures.message << "\n";
@@ -74,26 +70,13 @@ void add_sweep_commands(CLI::App& app) {
                   "run again the runs that failed in an earlier session (they count as done "
                   "otherwise)");
   sweep->callback([options, retry_failed] {
-    // Before the campaign's threads: its FEM runs and the probes' solves need MPI
-    // (common/mpi_process.hpp).
-    ensure_mpi();
-    // A calibrated method's material is fixed before the campaign (each process calibrates
-    // alone, so that the values do not depend on the rank count) and recorded in sweep.toml.
-    Config config = options->load();
-    compare::check_sweep_geometry(config);  // before minutes of calibration are spent on it
-    config =
-        calibrated_config(methods().find(read_parameters<compare::SweepParameters>(config).method),
-                          config, Communicator::self, options->overrides);
-    compare::SweepOptions sweep_options;
-    sweep_options.progress = isatty(fileno(stderr)) != 0;
-    sweep_options.log_interval_s = RunParameters::from_config(config).log_interval;
-    sweep_options.retry_failed = *retry_failed;
-    if (compare::launched_under_mpi()) {
-      if (compare::run_sweep_mpi(config, options->output_dir, methods(), sweep_options) != 0)
-        return;
-    } else {
-      compare::run_sweep(config, options->output_dir, methods(), sweep_options);
-    }
+    SweepJob job;
+    job.overrides = options->overrides;
+    const Config loaded = options->load();
+    job.options.progress = isatty(fileno(stderr)) != 0;
+    job.options.log_interval_s = RunParameters::from_config(loaded).log_interval;
+    job.options.retry_failed = *retry_failed;
+    if (!sweep_job(loaded, options->output_dir, job)) return;  // not rank 0
     analyze_and_print(options->output_dir, false);
   });
 

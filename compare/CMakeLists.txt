@@ -25,6 +25,9 @@ target_include_directories(ringfrag_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 # OpenMP: the sweep sets one OpenMP thread per run (omp_set_num_threads).
 target_link_libraries(ringfrag_compare PUBLIC ringfrag_common PRIVATE ringfrag_warnings
   OpenMP::OpenMP_CXX)
+# Position-independent: the Python module (app/) links it too.
+set_target_properties(ringfrag_compare PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(ringfrag_compare PRIVATE -fno-semantic-interposition)
 # The figure scripts (compare/figures.hpp): the source tree's python/ package and the interpreter.
 file(RELATIVE_PATH RINGFRAG_PYTHON_FROM_LIBDIR ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_LIBDIR}
   ${CMAKE_INSTALL_PREFIX}/${RINGFRAG_INSTALL_DATADIR}/python)

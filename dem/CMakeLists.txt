@@ -26,6 +26,10 @@ set_source_files_properties(src/beam_law.cpp src/gear_integrator.cpp src/verlet_
   src/breaking_rules/strain_rotation.cpp
   PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
+# Position-independent, so that the Python module (app/) links it too; without semantic
+# interposition the compiler inlines and calls within the library as it does for the program.
+set_target_properties(ringfrag_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(ringfrag_dem PRIVATE -fno-semantic-interposition)
 # The material probe's static solve opens the PETSc plugin (common/plugin.hpp).
 if(TARGET ringfrag_petsc)
   add_dependencies(ringfrag_dem ringfrag_petsc)

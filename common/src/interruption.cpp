@@ -22,6 +22,7 @@ namespace {
 
 volatile std::sig_atomic_t stop_flag = 0;
 std::atomic<int> stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the stop signal is set in signal handlers");
 std::atomic<bool> reported{false};
 std::atomic<int> finishing_writes{0};
 
@@ -124,6 +125,17 @@ std::string interruption_signal_name() {
     default:
       return "signal " + std::to_string(signal);
   }
+}
+
+void request_interruption(int signal) noexcept {
+  stop_signal = signal;  // lock-free (static_assert above): safe in a signal handler
+  stop_flag = 1;
+}
+
+void clear_interruption() noexcept {
+  stop_flag = 0;
+  stop_signal = 0;
+  reported = false;
 }
 
 void throw_interrupted(const char* during) {

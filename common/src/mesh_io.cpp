@@ -64,26 +64,32 @@ void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh) 
   file.write(g + "cells/id", cell_id, "1");
 
   const std::string obj = g.substr(0, g.size() - 1);
+  for (const MeshAttribute& attribute : mesh_attributes(mesh))
+    std::visit([&](const auto& value) { file.set_attribute(obj, attribute.first, value); },
+               attribute.second);
+}
+
+std::vector<MeshAttribute> mesh_attributes(const RingMesh& mesh) {
   const MeshParameters& p = mesh.parameters;
-  file.set_attribute(obj, "outer_radius", mesh.outer_radius);
-  file.set_attribute(obj, "inner_radius", mesh.inner_radius);
-  file.set_attribute(obj, "thickness", p.thickness);
-  file.set_attribute(obj, "lattice",
-                     std::string(p.lattice == LatticeType::poisson ? "poisson" : "vectorizable"));
-  file.set_attribute(obj, "disorder", p.disorder);
-  file.set_attribute(obj, "seed", static_cast<std::int64_t>(p.seed));
-  file.set_attribute(obj, "min_area", p.min_area);
-  file.set_attribute(obj, "area_ring", mesh.area_ring);
-  file.set_attribute(obj, "area_clipped", mesh.area_clipped);
-  file.set_attribute(obj, "area_kept", mesh.area_kept);
-  file.set_attribute(obj, "area_dropped", mesh.area_dropped);
-  file.set_attribute(obj, "n_dropped", static_cast<std::int64_t>(mesh.n_dropped));
-  file.set_attribute(obj, "sliver_rule",
-                     std::string(p.sliver_rule == SliverRule::merge ? "merge" : "drop"));
-  file.set_attribute(obj, "area_merged", mesh.area_merged);
-  file.set_attribute(obj, "n_merged", static_cast<std::int64_t>(mesh.n_merged));
-  file.set_attribute(obj, "n_cells", static_cast<std::int64_t>(mesh.n_cells()));
-  file.set_attribute(obj, "n_links", static_cast<std::int64_t>(mesh.n_links()));
+  return {
+      {"outer_radius", mesh.outer_radius},
+      {"inner_radius", mesh.inner_radius},
+      {"thickness", p.thickness},
+      {"lattice", std::string(p.lattice == LatticeType::poisson ? "poisson" : "vectorizable")},
+      {"disorder", p.disorder},
+      {"seed", static_cast<std::int64_t>(p.seed)},
+      {"min_area", p.min_area},
+      {"area_ring", mesh.area_ring},
+      {"area_clipped", mesh.area_clipped},
+      {"area_kept", mesh.area_kept},
+      {"area_dropped", mesh.area_dropped},
+      {"n_dropped", static_cast<std::int64_t>(mesh.n_dropped)},
+      {"sliver_rule", std::string(p.sliver_rule == SliverRule::merge ? "merge" : "drop")},
+      {"area_merged", mesh.area_merged},
+      {"n_merged", static_cast<std::int64_t>(mesh.n_merged)},
+      {"n_cells", static_cast<std::int64_t>(mesh.n_cells())},
+      {"n_links", static_cast<std::int64_t>(mesh.n_links())},
+  };
 }
 
 std::string xdmf_attribute(const std::string& h5_name, const XdmfAttribute& a, std::size_t n,

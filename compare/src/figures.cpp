@@ -56,13 +56,18 @@ FiguresOutcome draw_figures(const std::string& dir, const std::vector<std::strin
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
 
-  // The environment, with the package first on PYTHONPATH.
+  // The environment, with the package first on PYTHONPATH, and no byte code written into it
+  // (an installed package's folder belongs to the package manager: a __pycache__ left there
+  // would outlive the package's removal).
   std::vector<std::string> env_strings;
   const char* python_path = std::getenv("PYTHONPATH");
   env_strings.push_back("PYTHONPATH=" + scripts.package_dir +
                         (python_path && *python_path ? std::string(":") + python_path : ""));
+  env_strings.emplace_back("PYTHONDONTWRITEBYTECODE=1");
   for (char** e = environ; *e; ++e)
-    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0) env_strings.emplace_back(*e);
+    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0 &&
+        std::strncmp(*e, "PYTHONDONTWRITEBYTECODE=", 24) != 0)
+      env_strings.emplace_back(*e);
   std::vector<char*> envp;
   envp.reserve(env_strings.size() + 1);
   for (std::string& e : env_strings) envp.push_back(e.data());

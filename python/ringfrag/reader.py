@@ -32,6 +32,25 @@ def _h5py():
     return h5py
 
 
+def _pandas():
+    try:
+        import pandas
+    except ImportError as error:  # pragma: no cover - a dependency of the package
+        raise ImportError(f"the DataFrames need pandas (Debian: apt-get install python3-pandas): {error}")
+    return pandas
+
+
+# One name per quantity in the DataFrames: the tables' column `strain_rate` is the normalised
+# rate ε̇R/v_e, which the runs' records and the summaries call strain_rate_normalized.
+_FRAME_NAMES = {"strain_rate": "strain_rate_normalized"}
+
+
+def _frame(columns):
+    """A DataFrame of {column: array}, the rate column named as everywhere else."""
+    pandas = _pandas()
+    return pandas.DataFrame({_FRAME_NAMES.get(name, name): value for name, value in columns.items()})
+
+
 def _require_dir(path):
     if not os.path.isdir(path):
         raise FileNotFoundError(f"{path}: no such directory")
@@ -154,6 +173,22 @@ class Fragments:
     def __len__(self):
         return len(self.mass)
 
+    def frame(self):
+        """The table as a pandas DataFrame: mass, n_cells, type, type_name, powder, x, y, vx, vy."""
+        return _frame(
+            {
+                "mass": self.mass,
+                "n_cells": self.n_cells,
+                "type": self.type,
+                "type_name": self.type_name,
+                "powder": self.powder,
+                "x": self.center_of_mass[:, 0],
+                "y": self.center_of_mass[:, 1],
+                "vx": self.velocity[:, 0],
+                "vy": self.velocity[:, 1],
+            }
+        )
+
     def __repr__(self):
         counts = ", ".join(
             f"{int((self.type_name == t).sum())} {t}" for t in FRAGMENT_TYPES if (self.type_name == t).any()
@@ -182,10 +217,28 @@ class Run:
     time_series: dict  #: {name: array} of /time_series (time [t], kinetic, ..., broken_links)
     final: dict  #: {name: array} of /final (position [l0], velocity [l0/t], ...)
     units: dict = dataclasses.field(default_factory=dict)  #: {dataset path in run.h5: unit}
+    config_toml: str = None  #: the configuration as run (TOML; read_run: config.toml if present)
 
     @property
     def n_cells(self):
         return len(self.cell_fragment)
+
+    def frame(self, name):
+        """A pandas DataFrame of the run: "fragments" (one row per fragment), "time_series"
+        (one row per sample: time [t], the energies [E*l0^2], broken_links) or "cells" (one row
+        per cell: fragment, area [l0^2], final position x, y [l0] and velocity vx, vy [l0/t])."""
+        if name == "fragments":
+            return self.fragments.frame()
+        if name == "time_series":
+            return _frame(self.time_series)
+        if name == "cells":
+            columns = {"fragment": self.cell_fragment, "area": self.cell_area}
+            if "position" in self.final:
+                position = np.asarray(self.final["position"]).reshape(-1, 2)
+                velocity = np.asarray(self.final["velocity"]).reshape(-1, 2)
+                columns.update(x=position[:, 0], y=position[:, 1], vx=velocity[:, 0], vy=velocity[:, 1])
+            return _frame(columns)
+        raise ValueError(f"frame {name!r}: one of 'fragments', 'time_series', 'cells'")
 
     def __repr__(self):
         s = self.summary
@@ -273,7 +326,15 @@ def read_run(path):
         time_series=time_series,
         final=final,
         units=units,
+        config_toml=_read_text(os.path.join(path, "config.toml")),
     )
+
+
+def _read_text(path):
+    if not os.path.isfile(path):
+        return None
+    with open(path, encoding="utf-8") as f:
+        return f.read()
 
 
 # --- a kept final state of a campaign run -------------------------------------------------------
@@ -409,6 +470,48 @@ class Campaign:
             "type_name": _type_names(codes),
             "powder": self.fragments["powder"][lo:hi].astype(bool),
         }
+
+    def frame(self, name):
+        """A pandas DataFrame of one table of the campaign.
+
+        "points" (tables/points.csv: a row per thickness and rate), "characteristic_rates",
+        "histograms" (tables/*.csv), "runs" (the store's runs, with the summaries' end reason),
+        "fragments" (every fragment of every run: mass, type, type_name, powder and ``run``, the
+        row of ``runs`` it belongs to), "failed_runs". The normalised rate ε̇R/v_e is the column
+        strain_rate_normalized in every one (the CSV files call it strain_rate).
+        """
+        if name in ("points", "characteristic_rates", "histograms"):
+            table = getattr(self, name)
+            if table is None:
+                raise ValueError(f"{self.dir}: no tables/{name}.csv")
+            return _frame(table)
+        if name in ("runs", "fragments", "failed_runs") and self.runs is None:
+            raise ValueError(f"{self.dir}: no store.h5, so no {name}")
+        if name == "runs":
+            columns = {n: self.runs[n] for n in self.runs.dtype.names}
+            if self.run_summaries and len(self.run_summaries) == len(self.runs):
+                columns["end_reason"] = [s.get("end_reason", "") for s in self.run_summaries]
+            return _frame(columns)
+        if name == "fragments":
+            codes = self.fragments["type"].astype(int)
+            counts = np.diff(self.fragment_offset)
+            return _frame(
+                {
+                    "run": np.repeat(np.arange(len(counts)), counts),
+                    "mass": self.fragments["mass"].astype(float),
+                    "type": codes,
+                    "type_name": _type_names(codes),
+                    "powder": self.fragments["powder"].astype(bool),
+                }
+            )
+        if name == "failed_runs":
+            if self.failed_runs is None:
+                return _frame({})
+            return _frame({n: self.failed_runs[n] for n in self.failed_runs.dtype.names})
+        raise ValueError(
+            f"frame {name!r}: one of 'points', 'characteristic_rates', 'histograms', 'runs', "
+            "'fragments', 'failed_runs'"
+        )
 
     def kept_states(self):
         """Every kept final state (DIR/states/*.h5) as a :class:`KeptState`."""

@@ -4,7 +4,8 @@
 # fresh prefix, then from there --version, a DEM run, a FEM run (with the FEM), a small campaign
 # whose figures are drawn by the installed Python package (a sitecustomize.py beside it leaves a
 # mark when the figure script starts from there), and nothing installed with a RUNPATH into the
-# build tree. The Python package installs on its own with pip (offline, Debian's setuptools).
+# build tree; the in-process module (ringfrag._native) runs a DEM run from the installed package.
+# The Python package installs on its own with pip (offline, Debian's setuptools).
 #   test_install.sh BUILD_DIR SOURCE_DIR WITH_FEM(0|1) PYTHON
 set -euo pipefail
 build=$1 source=$2 with_fem=$3 python=$4
@@ -45,6 +46,19 @@ unset RINGFRAG_PYTHON
   fail "sweep"
 [[ -f $mark ]] || fail "the figures were not drawn by the installed package"
 ls "$prefix"/out/sweep/plots/*.png >/dev/null 2>&1 || fail "no figures in the sweep's plots/"
+# The in-process module from the installed package, outside the source and build trees: a DEM
+# run in Python that finds its libraries through the module's RUNPATH.
+if compgen -G "$build/python/ringfrag/_native*.so" >/dev/null; then
+  (cd "$prefix" && PYTHONPATH=$package "$python" -c '
+import ringfrag, ringfrag._native as n
+assert "/share/ringfrag/python/" in n.__file__, n.__file__
+r = ringfrag.run({"ring": {"R": 10}, "run": {"t_max": 1.0}}, progress=False)
+assert r.summary["n_cells"] > 0 and r.dir is None
+') || fail "the installed in-process module (ringfrag.run)"
+  if readelf -d "$package"/ringfrag/_native*.so | grep -E 'R(UN)?PATH' | grep -q "$build"; then
+    fail "the installed _native has a RUNPATH into the build tree"
+  fi
+fi
 [[ -d $prefix/share/ringfrag/examples && -f $prefix/share/doc/ringfrag/README.md ]] ||
   fail "examples or docs not installed"
 

@@ -35,6 +35,15 @@ inline void check_interruption(const char* during) {
   if (interruption_requested()) throw_interrupted(during);
 }
 
+/// For a program that embeds ringfrag and keeps its own signal handling (the Python module,
+/// which installs no waiting thread): raises the stop flag for `signal` as the waiting thread
+/// does, without forwarding it to child processes. Async-signal-safe: a signal handler may call
+/// it.
+void request_interruption(int signal) noexcept;
+/// Lowers the stop flag again once the embedding program has answered the stop, so that its next
+/// job runs (a command line process never needs it: it ends).
+void clear_interruption() noexcept;
+
 /// Said by the command when it has printed why it stops, so that the waiting thread, should the
 /// grace period end during the rest of the shutdown, ends the process without a second message.
 void interruption_reported();

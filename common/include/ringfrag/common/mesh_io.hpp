@@ -3,7 +3,10 @@
 // cell data stored in HDF5.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "ringfrag/common/hdf5_file.hpp"
@@ -13,6 +16,11 @@ namespace ringfrag {
 
 /// Writes the mesh under `group` (e.g. "/mesh"): cells/…, links/…, xdmf/… and attributes.
 void write_mesh(Hdf5File& file, const std::string& group, const RingMesh& mesh);
+
+/// The attributes of the mesh group write_mesh writes (radii [l0], thickness, lattice, seed,
+/// areas [l0²], counts), in that order: the one list, for the file and for the Python module.
+using MeshAttribute = std::pair<std::string, std::variant<double, std::int64_t, std::string>>;
+std::vector<MeshAttribute> mesh_attributes(const RingMesh& mesh);
 
 /// A cell- or node-centred array in an HDF5 file, shown by ParaView.
 struct XdmfAttribute {
