@@ -21,6 +21,9 @@ namespace ringfrag::app {
 
 /// The mesh of `config` and its summary (summary.json's fields); with `output_dir` not empty its
 /// files too (config.toml, mesh.h5, mesh.xdmf, mesh.png, summary.json; published together).
+// The implicit moves are noexcept; clang-tidy reads a throw into nlohmann::json's noexcept move
+// (its invariant check).
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct MeshJobOutcome {
   RingMesh mesh;
   nlohmann::json summary;
@@ -59,6 +62,7 @@ bool sweep_job(const Config& loaded, const std::string& dir, const SweepJob& job
 
 /// The analysis of a campaign directory: its statistics and fits, the tables and summary.json
 /// written, then the figures drawn when `figures` is set.
+// NOLINTNEXTLINE(bugprone-exception-escape): as MeshJobOutcome's
 struct AnalysisOutcome {
   compare::CampaignStatistics statistics;
   nlohmann::json summary;  ///< the campaign's summary.json as written

@@ -236,6 +236,8 @@ PYBIND11_MODULE(_native, m) {
   static py::exception<ConfigError> config_error(m, "ConfigError", PyExc_ValueError);
   static py::exception<InstabilityError> instability_error(m, "InstabilityError",
                                                            PyExc_RuntimeError);
+  // By value: pybind11's translator type is void(std::exception_ptr).
+  // NOLINTNEXTLINE(performance-unnecessary-value-param)
   py::register_exception_translator([](std::exception_ptr failure) {
     try {
       if (failure) std::rethrow_exception(failure);
