@@ -177,3 +177,11 @@ add_test(NAME python_ringfrag
   COMMAND ${RINGFRAG_PYTHON_EXECUTABLE} -m unittest discover -v -s ${CMAKE_CURRENT_SOURCE_DIR}/python -t ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(python_ringfrag PROPERTIES TIMEOUT 900 LABELS python
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python;RINGFRAG_BINARY=$<TARGET_FILE:ringfrag>;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;RINGFRAG_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+# What a referee sees: every figure of the committed campaigns and comparisons (docs/) and of a
+# small campaign, measured with matplotlib's geometry (no legend over a data point, no two series
+# alike, no empty panel, no τ at its fit's bound drawn as a value).
+add_test(NAME python_figure_geometry
+  COMMAND ${RINGFRAG_PYTHON_EXECUTABLE} -m unittest -v check_figure_geometry
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(python_figure_geometry PROPERTIES TIMEOUT 600 LABELS python
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python;RINGFRAG_BINARY=$<TARGET_FILE:ringfrag>;RINGFRAG_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;RINGFRAG_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")

@@ -92,8 +92,12 @@ class CampaignFigures(unittest.TestCase):
 
     def test_every_figure_is_a_valid_png_and_pdf(self):
         drawn, skipped = draw.draw_all(self.dir, formats=("png", "pdf"), out=io.StringIO())
-        self.assertEqual(skipped, {})
-        self.assertEqual(set(drawn), set(figures.CAMPAIGN_FIGURES))
+        # The 2-run points of this campaign may hold fewer spanning pieces than the collapse
+        # takes (figures.MIN_SPANNING): that figure is then skipped, saying why.
+        self.assertLessEqual(set(skipped), {"spanning_collapse"})
+        for why in skipped.values():
+            self.assertIn("spanning pieces", why)
+        self.assertEqual(set(drawn) | set(skipped), set(figures.CAMPAIGN_FIGURES))
         for name, paths in drawn.items():
             png, pdf = paths
             with open(png, "rb") as f:
@@ -123,8 +127,26 @@ class CampaignFigures(unittest.TestCase):
                 expected = [rates[name]] if math.isfinite(rates[name]) else []
                 self.assertEqual(drawn, expected, name)
 
-    def test_tau_totals_and_collapse_plot_the_table(self):
-        cases = ((figures.draw_tau_vs_rate, 0, "tau"), (figures.draw_totals_vs_rate, 0, "n_total"),
+    def test_tau_plots_the_table_and_flags_the_fits_at_their_bound(self):
+        ax = figures.draw_tau_vs_rate(self.campaign).axes[0]
+        for t in support.THICKNESSES:
+            label = f"$\\Delta R/R$ = {t:g}"
+            p = figures._thickness_points(self.campaign, t)
+            bound = np.array([figures.point_tau_at_bound(self.campaign, t, r, v)
+                              for r, v in zip(p["strain_rate"], p["tau"])], dtype=bool)
+            values = np.isfinite(p["tau"]) & ~bound
+            line = next(l for l in ax.lines if l.get_gid() == label)
+            drawn = np.isfinite(line.get_ydata())
+            np.testing.assert_array_equal(line.get_xdata()[drawn], p["strain_rate"][values])
+            np.testing.assert_array_equal(line.get_ydata()[drawn], p["tau"][values])
+            marks = [l for l in ax.lines if str(l.get_gid()).startswith(f"{label} at ")]
+            flagged = sorted(x for l in marks for x in l.get_xdata())
+            self.assertEqual(flagged, sorted(p["strain_rate"][bound]))
+            for l in marks:
+                self.assertEqual(l.get_linestyle(), "None")
+
+    def test_totals_and_collapse_plot_the_table(self):
+        cases = ((figures.draw_totals_vs_rate, 0, "n_total"),
                  (figures.draw_totals_vs_rate, 1, "mean_mass"), (figures.draw_collapse, 0, "S"))
         for draw_figure, panel, column in cases:
             ax = draw_figure(self.campaign).axes[panel]
@@ -169,12 +191,31 @@ class CampaignFigures(unittest.TestCase):
 
     def test_final_states_colour_every_cell_by_its_fragment(self):
         fig = figures.draw_final_states(self.campaign)
-        collections = [c for ax in fig.axes for c in ax.collections]
+        from matplotlib.collections import LineCollection, PolyCollection  # noqa: PLC0415
+
+        collections = [c for ax in fig.axes for c in ax.collections
+                       if isinstance(c, PolyCollection)]
+        cracks = [c for ax in fig.axes for c in ax.collections if isinstance(c, LineCollection)]
         self.assertEqual(len(collections), len(self.campaign.state_files))
-        for state, collection in zip(self.campaign.kept_states(), collections):
+        self.assertEqual(len(cracks), len(self.campaign.state_files))
+        for state, collection, crack in zip(self.campaign.kept_states(), collections, cracks):
             category = state.cell_category()
             np.testing.assert_array_equal(collection.categories, category)
             self.assertEqual(len(collection.get_paths()), len(state.cell_fragment))
+            # The cracks: every edge between two fragments and the outline, no edge inside one.
+            expected = figures.fragment_boundaries(state.cell_polygons(), state.cell_fragment)
+            self.assertEqual(len(crack.get_segments()), len(expected))
+            self.assertGreater(len(expected), 0)
+
+    def test_fragment_boundaries_are_the_edges_between_fragments(self):
+        # Two unit squares side by side: one fragment, the outline only (6 edges); two
+        # fragments, the shared edge too (7).
+        squares = [np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float),
+                   np.array([[1, 0], [2, 0], [2, 1], [1, 1]], float)]
+        self.assertEqual(len(figures.fragment_boundaries(squares, np.array([0, 0]))), 6)
+        edges = figures.fragment_boundaries(squares, np.array([0, 1]))
+        self.assertEqual(len(edges), 7)
+        self.assertTrue(any(np.allclose(sorted(map(tuple, e)), [(1, 0), (1, 1)]) for e in edges))
 
     def test_plot_command_draws_chosen_figures_and_refuses_unknown_ones(self):
         plots = os.path.join(self.dir, "plots")
@@ -260,12 +301,17 @@ class ComparisonFigures(unittest.TestCase):
         self.assertEqual(set(drawn), set(self.module.COMPARISON_FIGURES))
         comparison = self.module.read_comparison(target)
         ax = self.module.draw_tau_vs_rate(comparison).axes[0]
+        t = comparison.plan.thicknesses[0]
         for arm in comparison.arms:
-            p = comparison.campaigns[arm].points
-            keep = np.isfinite(p["tau"])
+            campaign = comparison.campaigns[arm]
+            p = figures._thickness_points(campaign, t)
+            bound = np.array([figures.point_tau_at_bound(campaign, t, r, v)
+                              for r, v in zip(p["strain_rate"], p["tau"])], dtype=bool)
+            keep = np.isfinite(p["tau"]) & ~bound
             line = next(l for l in ax.lines if l.get_gid() == arm)
-            np.testing.assert_array_equal(line.get_xdata(), p["strain_rate"][keep])
-            np.testing.assert_array_equal(line.get_ydata(), p["tau"][keep])
+            drawn = np.isfinite(line.get_ydata())
+            np.testing.assert_array_equal(line.get_xdata()[drawn], p["strain_rate"][keep])
+            np.testing.assert_array_equal(line.get_ydata()[drawn], p["tau"][keep])
         ax = self.module.draw_phase_diagram(comparison).axes[0]
         for arm in comparison.arms:
             table = comparison.campaigns[arm].characteristic_rates
