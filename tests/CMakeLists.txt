@@ -40,6 +40,7 @@ ringfrag_add_test(test_polygon unit/test_polygon.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_ring_mesh unit/test_ring_mesh.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_fragments unit/test_fragments.cpp LIBS ringfrag_common)
 ringfrag_add_test(test_run_result unit/test_run_result.cpp LIBS ringfrag_common)
+ringfrag_add_test(test_picture unit/test_picture.cpp LIBS ringfrag_common PkgConfig::CAIRO)
 ringfrag_add_test(test_cli cli/test_cli.cpp CLI LIBS ringfrag_common)
 # --version, provenance in every result, units on every dataset
 ringfrag_add_test(test_provenance cli/test_provenance.cpp CLI LIBS ringfrag_common)

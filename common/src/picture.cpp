@@ -4,6 +4,7 @@
 #include <cairo.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -76,6 +77,24 @@ void draw_cells_png(const std::string& path, const RingMesh& mesh, const std::ve
       cairo_set_line_width(cr, 0.5);
       cairo_stroke(cr);
     }
+  }
+
+  if (!options.region.empty()) {
+    if (options.region.size() != mesh.n_cells())
+      throw std::invalid_argument("draw_cells_png: region size");
+    // A crack is the shared edge of a link whose two cells lie in different regions: thicker
+    // than a cell's outline, so that pieces of one colour read as pieces.
+    cairo_set_source_rgb(cr, 0.05, 0.05, 0.05);
+    cairo_set_line_width(cr, std::max(1.5, 0.15 * scale));
+    cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+    for (const Link& link : mesh.links) {
+      if (options.region[static_cast<std::size_t>(link.cell_a)] ==
+          options.region[static_cast<std::size_t>(link.cell_b)])
+        continue;
+      cairo_move_to(cr, cx + scale * link.edge_begin.x, cy - scale * link.edge_begin.y);
+      cairo_line_to(cr, cx + scale * link.edge_end.x, cy - scale * link.edge_end.y);
+    }
+    cairo_stroke(cr);
   }
 
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);

@@ -275,6 +275,7 @@ void draw_fragments_png(const std::string& path, const RingMesh& mesh,
   }
   PictureOptions picture;
   picture.title = title;
+  picture.region = fragments.fragment_of_cell;  // the cracks between the pieces
   if (colours == FragmentColours::type)
     for (const FragmentType t : {FragmentType::spanning, FragmentType::bulk,
                                  FragmentType::inner_surface, FragmentType::outer_surface}) {

@@ -46,6 +46,9 @@ unset RINGFRAG_PYTHON
   fail "sweep"
 [[ -f $mark ]] || fail "the figures were not drawn by the installed package"
 ls "$prefix"/out/sweep/plots/*.png >/dev/null 2>&1 || fail "no figures in the sweep's plots/"
+# Debian's python3 finds the installed package through the .pth in the prefix's dist-packages.
+[[ $(cat "$prefix/lib/python3/dist-packages/ringfrag.pth") == "$package" ]] ||
+  fail "lib/python3/dist-packages/ringfrag.pth does not name $package"
 # The in-process module from the installed package, outside the source and build trees: a DEM
 # run in Python that finds its libraries through the module's RUNPATH.
 if compgen -G "$build/python/ringfrag/_native*.so" >/dev/null; then

@@ -31,6 +31,9 @@ struct PictureOptions {
   bool draw_edges = true;  ///< outline every cell (skipped automatically when cells are tiny)
   std::string title;
   std::vector<LegendEntry> legend;
+  /// Optional, one per cell: cells of one region (a fragment) share a number, and the edges
+  /// between two regions (the cracks) are drawn dark and thick over the cells, at any scale.
+  std::vector<int> region;
 };
 
 /// Draws each cell of `mesh` filled with `fill[c]` and writes the PNG atomically.

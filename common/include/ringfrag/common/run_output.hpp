@@ -280,7 +280,8 @@ FragmentColours fragment_colours_from_config(const Config& config);
 
 /// The final state as people look at it: every cell at its original position, coloured by its
 /// fragment's type (one hue per type, the fragments of a type told apart by their shade; powder
-/// dark grey; a legend) or by fragment (one colour each, powder dark grey).
+/// dark grey; a legend) or by fragment (one colour each, powder dark grey); the cracks between
+/// fragments as thick dark lines.
 void draw_fragments_png(const std::string& path, const RingMesh& mesh,
                         const FragmentAnalysis& fragments, const std::string& title,
                         FragmentColours colours = FragmentColours::type);
