@@ -15,7 +15,7 @@ import os
 
 import numpy as np
 
-from ringfrag.finite_size import MIN_SPANNING, tau_at_bound
+from ringfrag.fit_rules import MIN_SPANNING, tau_at_bound
 
 STYLE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "ringfrag.mplstyle")
 SINGLE_COLUMN = 3.4  #: in, a journal's column

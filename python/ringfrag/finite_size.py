@@ -48,16 +48,7 @@ import sys
 import tomllib
 
 from ringfrag.files import write_atomically
-
-#: The interval the τ fit searches (common/src/statistics/fits.cpp, kTauLow and kTauHigh): a τ this close
-#: to an end is the bound, not a fit, and is left out of the extrapolation.
-TAU_SEARCH = (1e-3, 4.0 - 1e-3)
-
-
-def tau_at_bound(tau):
-    """Whether a fitted τ is an end of the search interval (as near_tau_bound in fits.cpp)."""
-    return not TAU_SEARCH[0] + 1e-6 < tau < TAU_SEARCH[1] - 1e-6
-
+from ringfrag.fit_rules import MIN_SPANNING, tau_at_bound
 
 def fit_at_bound(fit):
     """Whether a τ fit of summary.json ran to its bound: its own `tau_at_bound` (written since
@@ -66,8 +57,6 @@ def fit_at_bound(fit):
         return bool(fit["tau_at_bound"])
     return is_finite_number(fit.get("value")) and tau_at_bound(fit["value"])
 
-#: Fewest spanning masses behind a per-point Weibull shape that enters μ of a thickness.
-MIN_SPANNING = 30
 
 #: The per-thickness quantities: name, symbol, whether extrapolated in ln (rates) or linearly.
 THICKNESS_QUANTITIES = (
