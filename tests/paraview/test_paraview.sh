@@ -1,7 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: GPL-3.0-or-later
 # ParaView opens a DEM and a FEM run.xdmf made here and colours the last step by fragment type
-# without any filter (check_run_xdmf.py), rendering a PNG under xvfb-run; then the shipped script
+# without any filter (check_run_xdmf.py), rendering a PNG on an Xvfb of its own; then the shipped script
 # python/ringfrag/paraview_view.py sets each run up (fragment types as named categories in the
 # colours of fragments.png, time in R/v_e), writes a picture and a state, and
 # check_paraview_view.py checks what it made, for both time modes and for the state reloaded.
@@ -9,34 +9,53 @@
 # usage: test_paraview.sh RINGFRAG_BINARY WORK_DIR [fem]
 #
 # Debian's paraview is too heavy for the CI image, so it is not in scripts/debian-packages.txt:
-# without pvpython or xvfb-run the test exits 77, which ctest reports as skipped.
+# without pvpython or Xvfb the test exits 77, which ctest reports as skipped.
 set -eu
 binary=$1
 work=$2
 methods="dem ${3:-}"
-if ! command -v pvpython >/dev/null 2>&1 || ! command -v xvfb-run >/dev/null 2>&1; then
-  echo "pvpython or xvfb-run not found (Debian paraview, xvfb): skipped"
+if ! command -v pvpython >/dev/null 2>&1 || ! command -v Xvfb >/dev/null 2>&1; then
+  echo "pvpython or Xvfb not found (Debian paraview, xvfb): skipped"
   exit 77
 fi
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work"
 mkdir -p "$work"
 script=$here/../../python/ringfrag/paraview_view.py
-# pvpython_run LOG SCRIPT ARGS...: pvpython SCRIPT ARGS under an X server of our own, from a
-# display number of this process (-a goes on to the next free one); ParaView aborts when its
-# connection to a freshly started Xvfb fails ("bad X server connection"), which other servers
-# starting at the same time cause: then it is tried again. Prints the log (less the stack
-# traces' addresses) and fails the test where pvpython failed.
+# One X server for the whole test, started here: from a display number of this process on,
+# the first one free; Xvfb writes its number to the -displayfd file only once it accepts
+# connections. (xvfb-run, one server per call, failed on a busy machine: "bad X server
+# connection" three times in a row, and left its servers running.)
+display=$((100 + $$ % 800))
+xvfb=
+for attempt in 1 2 3 4 5 6 7 8; do
+  : >"$work/display"
+  Xvfb ":$display" -displayfd 3 -screen 0 1024x1024x24 -nolisten tcp 3>"$work/display" \
+    2>"$work/xvfb.log" &
+  xvfb=$!
+  waited=0
+  while [ ! -s "$work/display" ] && kill -0 $xvfb 2>/dev/null && [ $waited -lt 300 ]; do
+    sleep 0.1
+    waited=$((waited + 1))
+  done
+  [ -s "$work/display" ] && break
+  kill $xvfb 2>/dev/null || :
+  xvfb=
+  display=$((display + 1))  # taken (its lock or socket exists): the next one
+done
+if [ -z "$xvfb" ]; then
+  echo "Xvfb did not start:"; cat "$work/xvfb.log"; exit 1
+fi
+trap 'kill $xvfb 2>/dev/null || :' EXIT
+DISPLAY=:$(cat "$work/display")
+export DISPLAY
+# pvpython_run LOG SCRIPT ARGS...: pvpython SCRIPT ARGS on that server. Prints the log (less the
+# stack traces' addresses) and fails the test where pvpython failed.
 pvpython_run() {
   log=$1
   shift
-  for attempt in 1 2 3; do
-    status=0
-    xvfb-run -a -n $((100 + $$ % 800)) -s "-screen 0 1024x1024x24" pvpython "$@" >"$log" 2>&1 \
-      || status=$?
-    grep -q "bad X server connection" "$log" || break
-    echo "pvpython could not reach its X server (attempt $attempt)"
-  done
+  status=0
+  pvpython "$@" >"$log" 2>&1 || status=$?
   grep -v "^ *[0-9]* *0x" "$log"
   [ "$status" -eq 0 ] || exit 1
 }
