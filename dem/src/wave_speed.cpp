@@ -21,8 +21,8 @@ ModelParameters probe_material(const ModelParameters& material) {
   m.beam.eps_th = 1e30;  // unbreakable
   m.beam.theta_th = 1e30;
   m.beam.threshold_spread = 0.0;
-  m.beam.damping = 0.0;  // v_e is the elastic wave speed (and the cached value stays valid)
-  m.mass_scaling = 1.0;  // ... of the physical material, whatever the runs' mass scaling
+  m.beam.damping = 0.0;        // v_e is the elastic wave speed (and the cached value stays valid)
+  m.mass_scaling = 1.0;        // ... of the physical material, whatever the runs' mass scaling
   m.dt_safety = probe_safety;  // ... and step
   return m;
 }
