@@ -119,7 +119,8 @@ ringfrag::testing::CliResult run_stopped_at(std::uint64_t step, const std::strin
 }
 
 /// A small ring at a moderate rate: cracks still form after the checkpoints below (at about a
-/// third of the run), while contacts act between the first fragments. The uniform kick: the
+/// third of the run: it takes 490 Verlet steps at the default step), while contacts act between
+/// the first fragments. The uniform kick: the
 /// default homogeneous expansion shatters this ring at once (every beam broken by 0.04 R/v_e),
 /// leaving nothing to break after a checkpoint.
 const std::string kDemCase =
@@ -214,7 +215,7 @@ TEST(Restart, DemVerletRestartIsBitIdentical) {
 // naming it; how often checkpoints and log lines are written may change.
 TEST(Restart, CheckpointOfAnotherConfigurationIsRefused) {
   const std::string dir = scratch_dir("restart", "other");
-  const auto stopped = run_stopped_at(500, "dem" + kDemCase + " --out " + dir);
+  const auto stopped = run_stopped_at(160, "dem" + kDemCase + " --out " + dir);
   ASSERT_EQ(stopped.status, 130) << stopped.output;
   const auto other = run_ringfrag_captured("dem" + kDemCase + " --set load.strain_rate=0.2 --out " +
                                            dir + " --restart");
@@ -236,7 +237,7 @@ TEST(Restart, CheckpointOfAnotherConfigurationIsRefused) {
 // both with status 2 naming the file, and nothing run.
 TEST(Restart, ADamagedCheckpointIsRefusedNamingTheFile) {
   const std::string dir = scratch_dir("restart", "damaged");
-  ASSERT_EQ(run_stopped_at(500, "dem" + kDemCase + " --out " + dir).status, 130);
+  ASSERT_EQ(run_stopped_at(160, "dem" + kDemCase + " --out " + dir).status, 130);
   const std::string path = dir + "/checkpoint.h5";
   std::string bytes;
   {
