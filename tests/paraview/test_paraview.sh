@@ -24,13 +24,14 @@ mkdir -p "$work"
 script=$here/../../python/ringfrag/paraview_view.py
 # One X server for the whole test, started here: from a display number of this process on,
 # the first one free; Xvfb writes its number to the -displayfd file only once it accepts
-# connections. (xvfb-run, one server per call, failed on a busy machine: "bad X server
+# connections, and with -noreset it does not reset when a pvpython disconnects (a connection
+# that comes during a reset is refused: "bad X server connection"). (xvfb-run, one server per call, failed on a busy machine: "bad X server
 # connection" three times in a row, and left its servers running.)
 display=$((100 + $$ % 800))
 xvfb=
 for attempt in 1 2 3 4 5 6 7 8; do
   : >"$work/display"
-  Xvfb ":$display" -displayfd 3 -screen 0 1024x1024x24 -nolisten tcp 3>"$work/display" \
+  Xvfb ":$display" -displayfd 3 -screen 0 1024x1024x24 -nolisten tcp -noreset 3>"$work/display" \
     2>"$work/xvfb.log" &
   xvfb=$!
   waited=0
