@@ -161,7 +161,7 @@ py::dict run(const std::string& method_name, const std::optional<std::string>& f
              const std::vector<std::string>& overrides, const std::string& out, bool restart,
              bool progress, bool catch_sigint) {
   const Method& method = methods().find(method_name, "method");
-  RunJobOutcome outcome{Config(registry()), RunResult{}, 0.0};
+  std::optional<RunJobOutcome> outcome;
   {
     py::gil_scoped_release unlocked;
     const StopOnSigint stop(catch_sigint);
@@ -172,7 +172,7 @@ py::dict run(const std::string& method_name, const std::optional<std::string>& f
     job.progress = progress;
     outcome = run_job(method, load(file, overrides), job);
   }
-  return run_arrays(outcome);
+  return run_arrays(*outcome);
 }
 
 py::dict mesh(const std::optional<std::string>& file, const std::vector<std::string>& overrides,
@@ -188,7 +188,7 @@ py::dict mesh(const std::optional<std::string>& file, const std::vector<std::str
 }
 
 py::dict sweep(const std::optional<std::string>& file, const std::vector<std::string>& overrides,
-               const std::string& out, bool retry_failed, bool progress, bool analyze, bool figures,
+               const std::string& out, bool retry_failed, bool progress, bool figures,
                bool catch_sigint) {
   std::optional<AnalysisOutcome> analysis;
   {
@@ -198,15 +198,12 @@ py::dict sweep(const std::optional<std::string>& file, const std::vector<std::st
     job.overrides = overrides;
     job.options.progress = progress;
     job.options.retry_failed = retry_failed;
-    sweep_job(load(file, overrides), out, job);
-    if (analyze) analysis = analyze_job(out, figures);
+    // Under an MPI launch only rank 0 analyses, as the command does.
+    if (sweep_job(load(file, overrides), out, job)) analysis = analyze_job(out, figures);
   }
   py::dict d;
-  if (analysis) {
-    d["summary"] = analysis->summary.dump();
-    d["figures_drawn"] = analysis->figures.drawn;
-    d["figures_message"] = analysis->figures.message;
-  }
+  d["figures_drawn"] = analysis && analysis->figures.drawn;
+  d["figures_message"] = analysis ? analysis->figures.message : std::string();
   return d;
 }
 
@@ -217,7 +214,6 @@ py::dict analyze(const std::string& dir, bool figures) {
     analysis = analyze_job(dir, figures);
   }
   py::dict d;
-  d["summary"] = analysis->summary.dump();
   d["journal_warnings"] = analysis->statistics.journal_warnings;
   d["figures_drawn"] = analysis->figures.drawn;
   d["figures_message"] = analysis->figures.message;
@@ -265,7 +261,6 @@ PYBIND11_MODULE(_native, m) {
   m.def("run", &run, py::arg("method"), py::arg("file"), py::arg("overrides"), py::arg("out"),
         py::arg("restart"), py::arg("progress"), py::arg("catch_sigint"));
   m.def("sweep", &sweep, py::arg("file"), py::arg("overrides"), py::arg("out"),
-        py::arg("retry_failed"), py::arg("progress"), py::arg("analyze"), py::arg("figures"),
-        py::arg("catch_sigint"));
+        py::arg("retry_failed"), py::arg("progress"), py::arg("figures"), py::arg("catch_sigint"));
   m.def("analyze", &analyze, py::arg("dir"), py::arg("figures"));
 }

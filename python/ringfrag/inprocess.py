@@ -20,7 +20,7 @@ import threading
 
 import numpy as np
 
-from ringfrag.reader import Fragments, Run, _type_names, _units, _h5py, read_campaign
+from ringfrag.reader import Fragments, Run, _units, _h5py, read_campaign
 
 try:
     from ringfrag import _native
@@ -152,22 +152,15 @@ def mesh(config=None, *, set=(), out=None):
 def _run_from_arrays(arrays, out):
     summary = json.loads(arrays["summary"])
     f = arrays["fragments"]
-    codes = np.asarray(f["type"], dtype=int)
-    fragments = Fragments(
-        mass=f["mass"],
-        n_cells=f["n_cells"],
-        type=codes,
-        type_name=_type_names(codes),
-        powder=f["powder"],
-        center_of_mass=f["center_of_mass"],
-        velocity=f["velocity"],
+    fragments = Fragments.from_columns(
+        *(f[name] for name in ("mass", "n_cells", "type", "powder", "center_of_mass", "velocity"))
     )
     m = arrays["mesh"]
     units = {}
     if out is not None:
         with _h5py().File(os.path.join(os.fspath(out), "run.h5"), "r") as h5:
             units = _units(h5)
-    result = Run(
+    return Run(
         dir=None if out is None else os.fspath(out),
         summary=summary,
         method=summary.get("method", ""),
@@ -180,9 +173,8 @@ def _run_from_arrays(arrays, out):
         time_series=dict(arrays["time_series"]),
         final=dict(arrays["final"]),
         units=units,
+        config_toml=arrays["config"],
     )
-    result.config_toml = arrays["config"]
-    return result
 
 
 def run(config=None, *, method="dem", set=(), out=None, restart=False, progress=None):
@@ -206,23 +198,24 @@ def sweep(config=None, *, out, set=(), retry_failed=False, progress=None, figure
     done there is kept), then its analysis (tables, summary.json; the figures too with
     ``figures=True``). Returns the :class:`ringfrag.reader.Campaign` of ``out``."""
     file, overrides = _overrides(config, set)
-    _module().sweep(
-        file,
-        overrides,
-        os.fspath(out),
-        retry_failed,
-        _progress(progress),
-        True,
-        figures,
-        _in_main_thread(),
+    outcome = _module().sweep(
+        file, overrides, os.fspath(out), retry_failed, _progress(progress), figures, _in_main_thread()
     )
+    _say(outcome)
     return read_campaign(os.fspath(out))
 
 
 def analyze(dir, *, figures=False):
     """The analysis of a campaign directory, as ``ringfrag analyze`` (figures with
     ``figures=True``). Returns its :class:`ringfrag.reader.Campaign`."""
-    outcome = _module().analyze(os.fspath(dir), figures)
-    for warning in outcome["journal_warnings"]:
-        print(warning, file=sys.stderr)
+    _say(_module().analyze(os.fspath(dir), figures))
     return read_campaign(os.fspath(dir))
+
+
+def _say(analysis):
+    """On stderr, as the command says them: the journals' invalid lines (analyze; the sweep has
+    said them itself), and why the figures were not drawn (the tables are written all the same)."""
+    for line in analysis.get("journal_warnings", ()):
+        print(line, file=sys.stderr)
+    if analysis["figures_message"]:
+        print(analysis["figures_message"], file=sys.stderr)

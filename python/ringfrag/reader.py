@@ -170,6 +170,21 @@ class Fragments:
     center_of_mass: np.ndarray  #: (n, 2) [l0]
     velocity: np.ndarray  #: (n, 2) [l0/t]
 
+    @classmethod
+    def from_columns(cls, mass, n_cells, type, powder, center_of_mass, velocity):
+        """The table from run.h5's /fragments columns (or the in-process run's): the type names
+        derived from the codes, the points as (n, 2)."""
+        codes = np.asarray(type).astype(int)
+        return cls(
+            mass=np.asarray(mass).astype(float),
+            n_cells=np.asarray(n_cells).astype(int),
+            type=codes,
+            type_name=_type_names(codes),
+            powder=np.asarray(powder).astype(bool),
+            center_of_mass=np.asarray(center_of_mass).reshape(-1, 2),
+            velocity=np.asarray(velocity).reshape(-1, 2),
+        )
+
     def __len__(self):
         return len(self.mass)
 
@@ -283,15 +298,8 @@ def read_run(path):
         if isinstance(method, bytes):
             method = method.decode()
         g = f["fragments"]
-        codes = g["type"][()].astype(int)
-        fragments = Fragments(
-            mass=g["mass"][()].astype(float),
-            n_cells=g["n_cells"][()].astype(int),
-            type=codes,
-            type_name=_type_names(codes),
-            powder=g["powder"][()].astype(bool),
-            center_of_mass=g["center_of_mass"][()].reshape(-1, 2),
-            velocity=g["velocity"][()].reshape(-1, 2),
+        fragments = Fragments.from_columns(
+            *(g[name][()] for name in ("mass", "n_cells", "type", "powder", "center_of_mass", "velocity"))
         )
         cell_fragment = g["cell_fragment"][()].astype(int)
         mesh_file = f if "mesh/cells/vertices" in f else None
