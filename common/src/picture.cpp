@@ -43,6 +43,14 @@ Rgb distinct_color(std::size_t k) {
   return hsv(h, s, v);
 }
 
+PictureFrame::PictureFrame(const RingMesh& mesh, const PictureOptions& options)
+    : header(options.title.empty() ? 0.0 : 40.0), margin(20.0) {
+  const double size = options.size_px;
+  scale = (size - 2 * margin - header) / (2.0 * mesh.outer_radius * 1.02);
+  cx = size / 2.0;
+  cy = header + (size - header) / 2.0;
+}
+
 void draw_cells_png(const std::string& path, const RingMesh& mesh, const std::vector<Rgb>& fill,
                     const PictureOptions& options) {
   if (fill.size() != mesh.n_cells()) throw std::invalid_argument("draw_cells_png: fill size");
@@ -52,11 +60,9 @@ void draw_cells_png(const std::string& path, const RingMesh& mesh, const std::ve
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
 
-  const double header = options.title.empty() ? 0.0 : 40.0;
-  const double margin = 20.0;
-  const double extent = 2.0 * mesh.outer_radius * 1.02;
-  const double scale = (size - 2 * margin - header) / extent;
-  const double cx = size / 2.0, cy = header + (size - header) / 2.0;
+  const PictureFrame frame(mesh, options);
+  const double header = frame.header, margin = frame.margin, scale = frame.scale;
+  const double cx = frame.cx, cy = frame.cy;
   const bool edges = options.draw_edges && scale > 3.0;
 
   for (std::size_t c = 0; c < mesh.n_cells(); ++c) {

@@ -19,27 +19,24 @@ namespace {
 
 using namespace ringfrag;
 
-/// The grey level (0 black … 255 white) of the picture at a point of the mesh [l0], mapped as
-/// draw_cells_png maps it: a square of size_px, a 40 px title band, 20 px margins, the ring's
-/// diameter × 1.02 across.
+/// The grey level (0 black … 255 white) of the picture at a point of the mesh [l0], where
+/// draw_cells_png puts it (PictureFrame).
 struct Picture {
-  explicit Picture(const std::string& path)
-      : surface(cairo_image_surface_create_from_png(path.c_str())) {}
+  Picture(const std::string& path, const PictureFrame& where)
+      : surface(cairo_image_surface_create_from_png(path.c_str())), frame(where) {}
   ~Picture() { cairo_surface_destroy(surface); }
   Picture(const Picture&) = delete;
   Picture& operator=(const Picture&) = delete;
-  int grey(Vec2 p, double radius) const {
-    const int size = cairo_image_surface_get_width(surface);
-    const double header = 40.0, margin = 20.0;
-    const double scale = (size - 2 * margin - header) / (2.0 * radius * 1.02);
-    const int x = static_cast<int>(size / 2.0 + scale * p.x);
-    const int y = static_cast<int>(header + (size - header) / 2.0 - scale * p.y);
+  int grey(Vec2 p) const {
+    const int x = static_cast<int>(frame.cx + frame.scale * p.x);
+    const int y = static_cast<int>(frame.cy - frame.scale * p.y);
     const unsigned char* row =
         cairo_image_surface_get_data(surface) + y * cairo_image_surface_get_stride(surface);
     const std::uint32_t pixel = reinterpret_cast<const std::uint32_t*>(row)[x];
     return static_cast<int>(((pixel >> 16 & 0xff) + (pixel >> 8 & 0xff) + (pixel & 0xff)) / 3);
   }
   cairo_surface_t* surface;
+  PictureFrame frame;
 };
 
 TEST(FragmentsPicture, CracksBetweenPiecesAreDrawnDarkAndNothingElse) {
@@ -66,18 +63,20 @@ TEST(FragmentsPicture, CracksBetweenPiecesAreDrawnDarkAndNothingElse) {
                             ("ringfrag_test_picture_" + std::to_string(::getpid()) + ".png"))
                                .string();
   draw_fragments_png(path, mesh, fragments, "two halves", FragmentColours::type);
-  const Picture picture(path);
+  PictureOptions titled;  // the picture's layout: the default size, with a title
+  titled.title = "two halves";
+  const Picture picture(path, PictureFrame(mesh, titled));
   std::filesystem::remove(path);
   const auto midpoint = [&](std::size_t i) {
     const Link& l = mesh.links[i];
     return Vec2{(l.edge_begin.x + l.edge_end.x) / 2, (l.edge_begin.y + l.edge_end.y) / 2};
   };
   // Every crack is near black (0.05 of white: 13) at its middle.
-  for (const std::size_t i : broken) EXPECT_LE(picture.grey(midpoint(i), p.outer_radius), 20) << i;
+  for (const std::size_t i : broken) EXPECT_LE(picture.grey(midpoint(i)), 20) << i;
   // An edge inside a piece is a cell outline (0.15 grey, about 1 px): lighter at its middle,
   // save where it meets a crack; at least 9 in 10 of them.
   std::size_t light = 0;
-  for (const std::size_t i : kept) light += picture.grey(midpoint(i), p.outer_radius) > 25 ? 1 : 0;
+  for (const std::size_t i : kept) light += picture.grey(midpoint(i)) > 25 ? 1 : 0;
   EXPECT_GE(10 * light, 9 * kept.size()) << light << " of " << kept.size();
 }
 

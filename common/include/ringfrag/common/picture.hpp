@@ -36,6 +36,16 @@ struct PictureOptions {
   std::vector<int> region;
 };
 
+/// Where draw_cells_png puts a point (x, y) of the mesh [l0]: at pixel (cx + scale·x,
+/// cy − scale·y), the ring's diameter × 1.02 across the picture below its title band.
+struct PictureFrame {
+  PictureFrame(const RingMesh& mesh, const PictureOptions& options);
+  double header;  ///< height of the title band [px] (0 without a title)
+  double margin;  ///< [px]
+  double scale;   ///< [px / l0]
+  double cx, cy;  ///< the mesh's origin [px]
+};
+
 /// Draws each cell of `mesh` filled with `fill[c]` and writes the PNG atomically.
 void draw_cells_png(const std::string& path, const RingMesh& mesh, const std::vector<Rgb>& fill,
                     const PictureOptions& options);
