@@ -19,6 +19,20 @@ if SKIP is None:
 LOG_BINS_PER_DECADE = 5
 
 
+def assert_line_draws_the_fitted_taus(ax, gid, campaign, thickness):
+    """The τ line `gid` of `ax` draws exactly the table's fitted τ at that thickness, those at
+    their fit's bound left out. Returns the table's points there and the at-bound mask."""
+    p = figures._thickness_points(campaign, thickness)
+    bound = np.array([figures.point_tau_at_bound(campaign, thickness, r, v)
+                      for r, v in zip(p["strain_rate"], p["tau"])], dtype=bool)
+    values = np.isfinite(p["tau"]) & ~bound
+    line = next(l for l in ax.lines if l.get_gid() == gid)
+    drawn = np.isfinite(line.get_ydata())
+    np.testing.assert_array_equal(line.get_xdata()[drawn], p["strain_rate"][values])
+    np.testing.assert_array_equal(line.get_ydata()[drawn], p["tau"][values])
+    return p, bound
+
+
 def write_synthetic_histograms(campaign, path):
     """tables/histograms.csv of the contract (docs/campaigns.md), from the store's masses."""
     lines = ["thickness,strain_rate,population,bin_lower,bin_upper,count,density,density_se"]
@@ -131,14 +145,7 @@ class CampaignFigures(unittest.TestCase):
         ax = figures.draw_tau_vs_rate(self.campaign).axes[0]
         for t in support.THICKNESSES:
             label = f"$\\Delta R/R$ = {t:g}"
-            p = figures._thickness_points(self.campaign, t)
-            bound = np.array([figures.point_tau_at_bound(self.campaign, t, r, v)
-                              for r, v in zip(p["strain_rate"], p["tau"])], dtype=bool)
-            values = np.isfinite(p["tau"]) & ~bound
-            line = next(l for l in ax.lines if l.get_gid() == label)
-            drawn = np.isfinite(line.get_ydata())
-            np.testing.assert_array_equal(line.get_xdata()[drawn], p["strain_rate"][values])
-            np.testing.assert_array_equal(line.get_ydata()[drawn], p["tau"][values])
+            p, bound = assert_line_draws_the_fitted_taus(ax, label, self.campaign, t)
             marks = [l for l in ax.lines if str(l.get_gid()).startswith(f"{label} at ")]
             flagged = sorted(x for l in marks for x in l.get_xdata())
             self.assertEqual(flagged, sorted(p["strain_rate"][bound]))
@@ -304,14 +311,7 @@ class ComparisonFigures(unittest.TestCase):
         t = comparison.plan.thicknesses[0]
         for arm in comparison.arms:
             campaign = comparison.campaigns[arm]
-            p = figures._thickness_points(campaign, t)
-            bound = np.array([figures.point_tau_at_bound(campaign, t, r, v)
-                              for r, v in zip(p["strain_rate"], p["tau"])], dtype=bool)
-            keep = np.isfinite(p["tau"]) & ~bound
-            line = next(l for l in ax.lines if l.get_gid() == arm)
-            drawn = np.isfinite(line.get_ydata())
-            np.testing.assert_array_equal(line.get_xdata()[drawn], p["strain_rate"][keep])
-            np.testing.assert_array_equal(line.get_ydata()[drawn], p["tau"][keep])
+            assert_line_draws_the_fitted_taus(ax, arm, campaign, t)
         ax = self.module.draw_phase_diagram(comparison).axes[0]
         for arm in comparison.arms:
             table = comparison.campaigns[arm].characteristic_rates
