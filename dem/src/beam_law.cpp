@@ -210,7 +210,42 @@ BeamSet build_beam_set(std::size_t n_bodies, std::size_t n_beams, const int* bod
     beams.adjacency_entry[fill[static_cast<std::size_t>(body_i[b])]++] = entry;      // end i
     beams.adjacency_entry[fill[static_cast<std::size_t>(body_j[b])]++] = entry + 1;  // end j
   }
+  beams.live_blocks.reserve((n_beams + kBeamBlock - 1) / kBeamBlock);
+  beams.live_adjacency_offset.assign(n_bodies + 1, 0);
+  beams.live_adjacency_entry.reserve(2 * n_beams);
+  beams.live_current = false;
   return beams;
+}
+
+void refresh_live_beams(BeamSet& beams) {
+  // Due when stale, or when a tenth of the beams intact at the last refresh have broken since
+  // (each visit of a broken beam costs as much as an intact one's).
+  if (beams.live_current && 10 * beams.n_intact >= 9 * beams.n_intact_at_refresh) return;
+  const std::size_t n_beams = beams.size();
+  beams.live_blocks.clear();
+  for (std::size_t first = 0; first < n_beams; first += kBeamBlock) {
+    const std::size_t last = std::min(n_beams, first + kBeamBlock);
+    for (std::size_t b = first; b < last; ++b) {
+      if (beams.intact[b] != 0) {
+        beams.live_blocks.push_back(static_cast<std::uint32_t>(first / kBeamBlock));
+        break;
+      }
+    }
+  }
+  // The adjacency less the broken beams, in the same order: the gather adds the same terms in
+  // the same order, less exact zeros.
+  beams.live_adjacency_entry.clear();
+  beams.live_adjacency_offset[0] = 0;
+  for (std::size_t k = 0; k < beams.n_bodies; ++k) {
+    for (std::size_t e = beams.adjacency_offset[k]; e < beams.adjacency_offset[k + 1]; ++e) {
+      const std::int32_t entry = beams.adjacency_entry[e];
+      if (beams.intact[static_cast<std::size_t>(entry >> 1)] != 0)
+        beams.live_adjacency_entry.push_back(entry);
+    }
+    beams.live_adjacency_offset[k + 1] = beams.live_adjacency_entry.size();
+  }
+  beams.n_intact_at_refresh = beams.n_intact;
+  beams.live_current = true;
 }
 
 BeamSet build_beam_set(const RingMesh& mesh, const BeamParameters& parameters) {
@@ -260,11 +295,30 @@ void set_beam_damping(BeamSet& beams, double ratio, const double* mass) {
   }
 }
 
+namespace {
+
+/// The sum of values[b] over the beams in ascending order, less the blocks of broken beams the
+/// kernel skips (BeamSet::live_blocks, while current): broken beams hold exactly +0, and a sum
+/// that starts at +0 is the same without them, bit for bit.
+double sum_over_live_beams(const BeamSet& beams, const std::vector<double>& values) {
+  double sum = 0.0;
+  if (!beams.live_current) {
+    for (const double v : values) sum += v;
+    return sum;
+  }
+  const std::size_t n = values.size();
+  for (const std::uint32_t block : beams.live_blocks) {
+    const std::size_t first = kBeamBlock * block, last = std::min(n, first + kBeamBlock);
+    for (std::size_t b = first; b < last; ++b) sum += values[b];
+  }
+  return sum;
+}
+
+}  // namespace
+
 double total_beam_dissipation_rate(const BeamSet& beams) {
   if (!beams.damped) return 0.0;
-  double sum = 0.0;
-  for (const double p : beams.dissipation_rate) sum += p;  // broken beams hold exactly 0
-  return sum;
+  return sum_over_live_beams(beams, beams.dissipation_rate);
 }
 
 double max_beam_damping_time(const BeamSet& beams) {
@@ -276,8 +330,11 @@ double max_beam_damping_time(const BeamSet& beams) {
 void gather_beam_forces(const BeamSet& beams, double* force_x, double* force_y, double* torque,
                         bool accumulate) {
   const auto n_bodies = static_cast<std::ptrdiff_t>(beams.n_bodies);
-  const std::size_t* offset = beams.adjacency_offset.data();
-  const std::int32_t* entry = beams.adjacency_entry.data();
+  // The live adjacency holds every intact beam while it is current (broken ones add exact zeros).
+  const std::size_t* offset =
+      beams.live_current ? beams.live_adjacency_offset.data() : beams.adjacency_offset.data();
+  const std::int32_t* entry =
+      beams.live_current ? beams.live_adjacency_entry.data() : beams.adjacency_entry.data();
   const double* force_x_j = beams.force_x_j.data();
   const double* force_y_j = beams.force_y_j.data();
   const double* torque_of_end[2] = {beams.torque_i.data(), beams.torque_j.data()};
@@ -326,10 +383,25 @@ void set_beam_intact(BeamSet& beams, std::size_t b, bool intact) {
   beams.intact_mask[b] = intact ? ~std::uint64_t{0} : std::uint64_t{0};
   if (intact) {
     ++beams.n_intact;
+    beams.live_current = false;  // the beam may sit in a block or adjacency that is skipped
   } else {
     --beams.n_intact;
     zero_beam_results(beams, b);
   }
+}
+
+void beam_state_restored(BeamSet& beams) {
+  std::size_t n_intact = 0;
+  for (std::size_t b = 0; b < beams.size(); ++b) {
+    const bool intact = beams.intact[b] != 0;
+    beams.intact_mask[b] = intact ? ~std::uint64_t{0} : std::uint64_t{0};
+    if (intact)
+      ++n_intact;
+    else
+      zero_beam_results(beams, b);
+  }
+  beams.n_intact = n_intact;
+  beams.live_current = false;
 }
 
 std::size_t apply_breaking(BeamSet& beams, double& dissipated_energy,
@@ -354,9 +426,7 @@ std::size_t apply_breaking(BeamSet& beams, double& dissipated_energy,
 }
 
 double total_beam_energy(const BeamSet& beams) {
-  double sum = 0.0;
-  for (const double u : beams.energy) sum += u;  // broken beams hold exactly 0
-  return sum;
+  return sum_over_live_beams(beams, beams.energy);
 }
 
 double total_beam_energy(const BeamSet& beams, const double* x, const double* y,

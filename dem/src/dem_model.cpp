@@ -395,6 +395,7 @@ void DemModel::archive(StateArchive archive) {
   beams_.n_intact = static_cast<std::size_t>(n_intact);
   if (beams_.intact.size() != beams_.size() || beams_.intact_mask.size() != beams_.size())
     throw std::runtime_error("the checkpoint's beams are not this model's");
+  if (archive.is_restoring()) beam_state_restored(beams_);
 
   contacts_.archive(archive.group("contacts"), beams_);
 

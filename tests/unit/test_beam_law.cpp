@@ -1202,6 +1202,64 @@ TEST(BeamLaw, PerBeamResultsDoNotDependOnTheLoopPath) {
   }
 }
 
+TEST(BeamLaw, BlocksOfBrokenBeamsAreSkippedWithTheSameResults) {
+  // The kernel and the gather skip the blocks of broken beams (BeamSet::live_blocks and the live
+  // adjacency). Every per-beam result must be the bits of the same beam in an intact set (a
+  // beam's result depends on its own bodies only) or +0 when broken, and the per-body forces and
+  // the sums those of a visit of every beam, damped — after beams were broken by hand (a
+  // refresh due), after a few more broke (no refresh due yet: broken beams inside visited
+  // blocks), and after a beam of a skipped block was made intact again (visited at once).
+  const ringfrag::RingMesh mesh = sector_mesh(4, 60, 20.0, 24.0);
+  const State s = moved(mesh_reference(mesh), 0.4, {0, 0}, {0, 0}, 3e-3, 1e-2, 41);
+  const std::vector<double> vx(mesh.n_cells(), 0.01), vy(mesh.n_cells(), -0.02),
+      w(mesh.n_cells(), 0.003);
+  const ringfrag::dem::BeamVelocities v{vx.data(), vy.data(), w.data(), 1.0};
+  BeamSet beams = ringfrag::dem::build_beam_set(mesh, {});
+  ringfrag::dem::set_beam_damping(beams, 0.05, mesh.area.data());
+  BeamSet intact = beams;
+  ringfrag::dem::compute_beam_forces(intact, s.x.data(), s.y.data(), s.phi.data(), v);
+  const auto per_beam = [&](const std::vector<double>& of_intact) {
+    std::vector<double> expected(of_intact.size(), 0.0);
+    for (std::size_t b = 0; b < expected.size(); ++b)
+      if (beams.intact[b] != 0) expected[b] = of_intact[b];
+    return expected;
+  };
+  const auto check = [&](const char* stage) {
+    ringfrag::dem::compute_beam_forces(beams, s.x.data(), s.y.data(), s.phi.data(), v);
+    EXPECT_TRUE(same_bits(beams.force_x_j, per_beam(intact.force_x_j))) << stage;
+    EXPECT_TRUE(same_bits(beams.force_y_j, per_beam(intact.force_y_j))) << stage;
+    EXPECT_TRUE(same_bits(beams.torque_i, per_beam(intact.torque_i))) << stage;
+    EXPECT_TRUE(same_bits(beams.torque_j, per_beam(intact.torque_j))) << stage;
+    EXPECT_TRUE(same_bits(beams.energy, per_beam(intact.energy))) << stage;
+    EXPECT_TRUE(same_bits(beams.dissipation_rate, per_beam(intact.dissipation_rate))) << stage;
+    BeamSet every = beams;
+    every.live_current = false;  // the full adjacency, the sums over every beam
+    const BodyForces a = gather(beams), b = gather(every);
+    EXPECT_TRUE(same_bits(a.fx, b.fx)) << stage;
+    EXPECT_TRUE(same_bits(a.fy, b.fy)) << stage;
+    EXPECT_TRUE(same_bits(a.torque, b.torque)) << stage;
+    EXPECT_TRUE(same_bits({ringfrag::dem::total_beam_energy(beams)},
+                          {ringfrag::dem::total_beam_energy(every)}))
+        << stage;
+    EXPECT_TRUE(same_bits({ringfrag::dem::total_beam_dissipation_rate(beams)},
+                          {ringfrag::dem::total_beam_dissipation_rate(every)}))
+        << stage;
+  };
+  check("intact");
+  const std::size_t n_beams = beams.size();
+  for (std::size_t b = 0; b < 2 * n_beams / 5; ++b) ringfrag::dem::set_beam_intact(beams, b, false);
+  check("the first 40 % broken");
+  const std::size_t n_blocks =
+      (n_beams + ringfrag::dem::kBeamBlock - 1) / ringfrag::dem::kBeamBlock;
+  EXPECT_LT(beams.live_blocks.size(), 2 * n_blocks / 3);  // their blocks are skipped
+  for (std::size_t b = n_beams - 9; b < n_beams; b += 2)
+    ringfrag::dem::set_beam_intact(beams, b, false);
+  check("a few more broken");
+  ringfrag::dem::set_beam_intact(beams, 3, true);  // in a skipped block
+  check("beam 3 intact again");
+  EXPECT_NE(beams.energy[3], 0.0);
+}
+
 TEST(BeamLaw, GatherAccumulateAddsToExistingForces) {
   const ringfrag::RingMesh mesh = sector_mesh(2, 8, 3.0, 5.0);
   BeamSet beams = ringfrag::dem::build_beam_set(mesh, {});

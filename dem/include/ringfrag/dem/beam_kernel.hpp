@@ -117,8 +117,9 @@ RINGFRAG_BEAM_ALWAYS_INLINE double beam_energy(double half_axial_energy, double 
 }
 
 /// The beam kernel on beams [begin, end): one result per beam, written to the beam's own
-/// slots. Broken beams are evaluated as well (keeps the loop branch-free and vectorised) and
-/// their results masked to zero. Returns how many intact beams have a breaking measure > 1.
+/// slots. Broken beams in the range are evaluated as well (keeps the loop branch-free and
+/// vectorised) and their results masked to zero; blocks of broken beams alone are not visited
+/// (run_on_live_beam_blocks). Returns how many intact beams have a breaking measure > 1.
 /// The rule is taken by value: a local copy lives in registers, where a reference could alias
 /// the stores of the loop.
 ///
@@ -227,24 +228,43 @@ RINGFRAG_BEAM_ALWAYS_INLINE std::size_t beam_kernel(BeamSet& beams, const double
   return n_over;
 }
 
-/// Runs kernel_on_range(begin, end) → count over [0, n_beams), split statically into contiguous
-/// chunks with boundaries on multiples of 8 beams, one per OpenMP thread, and returns the sum
-/// of the counts. (A split by hand: a multiversioned kernel cannot sit under `omp for`.)
+/// Runs kernel_on_range(begin, end) → count over the beams of the set's live blocks (BeamSet:
+/// refreshed here when due), and returns the sum of the counts. The blocks skipped hold only
+/// broken beams, whose results are exact zeros already (apply_breaking, set_beam_intact and
+/// beam_state_restored zero them), so the per-beam results are those of a visit of every beam.
+/// Consecutive blocks run as one range; the live blocks are split statically into contiguous
+/// chunks, one per OpenMP thread. (A split by hand: a multiversioned kernel cannot sit under
+/// `omp for`.)
 template <class KernelOnRange>
-std::size_t run_on_beam_chunks(std::ptrdiff_t n_beams, KernelOnRange&& kernel_on_range) {
+std::size_t run_on_live_beam_blocks(BeamSet& beams, KernelOnRange&& kernel_on_range) {
+  refresh_live_beams(beams);
+  const auto n_beams = static_cast<std::ptrdiff_t>(beams.size());
+  const std::uint32_t* blocks = beams.live_blocks.data();
+  const auto n_blocks = static_cast<std::ptrdiff_t>(beams.live_blocks.size());
+  constexpr auto block = static_cast<std::ptrdiff_t>(kBeamBlock);
+  const auto on_blocks = [&](std::ptrdiff_t first, std::ptrdiff_t last) {
+    std::size_t n_over = 0;
+    for (std::ptrdiff_t k = first; k < last;) {
+      std::ptrdiff_t m = k + 1;
+      while (m < last && blocks[m] == blocks[m - 1] + 1) ++m;
+      const std::ptrdiff_t begin = block * static_cast<std::ptrdiff_t>(blocks[k]);
+      const std::ptrdiff_t end =
+          std::min(n_beams, block * (static_cast<std::ptrdiff_t>(blocks[m - 1]) + 1));
+      n_over += kernel_on_range(begin, end);
+      k = m;
+    }
+    return n_over;
+  };
   std::size_t n_over = 0;
 #ifdef _OPENMP
-#pragma omp parallel reduction(+ : n_over) if (n_beams >= parallel_threshold_beams)
+#pragma omp parallel reduction(+ : n_over) if (block * n_blocks >= parallel_threshold_beams)
   {
     const auto n_threads = static_cast<std::ptrdiff_t>(omp_get_num_threads());
     const auto thread = static_cast<std::ptrdiff_t>(omp_get_thread_num());
-    const std::ptrdiff_t n_blocks = (n_beams + 7) / 8;
-    const std::ptrdiff_t begin = std::min(n_beams, 8 * (n_blocks * thread / n_threads));
-    const std::ptrdiff_t end = std::min(n_beams, 8 * (n_blocks * (thread + 1) / n_threads));
-    if (begin < end) n_over = kernel_on_range(begin, end);
+    n_over = on_blocks(n_blocks * thread / n_threads, n_blocks * (thread + 1) / n_threads);
   }
 #else
-  n_over = kernel_on_range(std::ptrdiff_t{0}, n_beams);
+  n_over = on_blocks(0, n_blocks);
 #endif
   return n_over;
 }
@@ -278,16 +298,15 @@ std::size_t run_on_beam_chunks(std::ptrdiff_t n_beams, KernelOnRange&& kernel_on
   void FUNCTION(::ringfrag::dem::BeamSet& beams, const double* x, const double* y,             \
                 const double* phi, const ::ringfrag::dem::BeamVelocities* v) {                 \
     const RuleType rule = RULE_FACTORY(beams);                                                 \
-    const auto n_beams = static_cast<std::ptrdiff_t>(beams.size());                            \
     if (v != nullptr && beams.damped) {                                                        \
       const ::ringfrag::dem::BeamVelocities velocities = *v;                                   \
-      beams.n_over_threshold = ::ringfrag::dem::detail::run_on_beam_chunks(                    \
-          n_beams, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {                             \
+      beams.n_over_threshold = ::ringfrag::dem::detail::run_on_live_beam_blocks(               \
+          beams, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {                               \
             return FUNCTION##_damped_kernel(beams, x, y, phi, rule, begin, end, velocities);   \
           });                                                                                  \
     } else {                                                                                   \
-      beams.n_over_threshold = ::ringfrag::dem::detail::run_on_beam_chunks(                    \
-          n_beams, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {                             \
+      beams.n_over_threshold = ::ringfrag::dem::detail::run_on_live_beam_blocks(               \
+          beams, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {                               \
             return FUNCTION##_undamped_kernel(beams, x, y, phi, rule, begin, end);             \
           });                                                                                  \
     }                                                                                          \
@@ -300,8 +319,8 @@ std::size_t run_on_beam_chunks(std::ptrdiff_t n_beams, KernelOnRange&& kernel_on
 template <class BreakingRule>
 void compute_beam_forces(BeamSet& beams, const double* x, const double* y, const double* phi,
                          const BreakingRule& rule) {
-  beams.n_over_threshold = detail::run_on_beam_chunks(
-      static_cast<std::ptrdiff_t>(beams.size()), [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+  beams.n_over_threshold =
+      detail::run_on_live_beam_blocks(beams, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
         return detail::beam_kernel(beams, x, y, phi, rule, begin, end);
       });
 }

@@ -158,6 +158,10 @@ BeamSet build_beam_set(std::size_t n_bodies, std::size_t n_beams, const int* bod
 /// and n_intact consistent. Its per-beam results are zeroed when it is marked broken.
 void set_beam_intact(BeamSet& beams, std::size_t b, bool intact);
 
+/// After `intact` was written as a whole (a restored state): sets intact_mask and n_intact from
+/// it, zeroes the broken beams' results and makes the kernel's visit lists due for a refresh.
+void beam_state_restored(BeamSet& beams);
+
 /// Per-beam forces, torques, energies and breaking measures at the body state (x, y, phi)
 /// (arrays of n_bodies), breaking measures by the set's breaking rule (beams.forces, chosen by
 /// beam.breaking_rule; its kernel has the instruction-set clones). OpenMP parallel over beams,

@@ -81,8 +81,27 @@ struct BeamSet {
   std::vector<std::size_t> adjacency_offset;
   std::vector<std::int32_t> adjacency_entry;
 
+  // What the kernel and the gather visit (refresh_live_beams): the blocks of kBeamBlock beams
+  // that held an intact beam, and the adjacency less the beams that were broken, at the last
+  // refresh. Beams broken since are still visited (their results are exact zeros), so a refresh
+  // is only due when a tenth of the intact beams have broken since, or when a beam was made
+  // intact again or a state restored (live_current false). Sized by the builder.
+  std::vector<std::uint32_t> live_blocks;  ///< ascending block indices (beams 8k .. 8k + 7)
+  std::vector<std::size_t> live_adjacency_offset;
+  std::vector<std::int32_t> live_adjacency_entry;
+  std::size_t n_intact_at_refresh = 0;
+  bool live_current = false;
+
   std::size_t size() const { return body_i.size(); }
 };
+
+/// Beams per block of the kernel's visit list: a multiple of every SIMD width of the kernel,
+/// and the boundary of the threads' chunks.
+inline constexpr std::size_t kBeamBlock = 8;
+
+/// Rebuilds live_blocks and the live adjacency from the beams' state when due (see BeamSet);
+/// compute_beam_forces calls it. Allocation-free: the builder sized the lists.
+void refresh_live_beams(BeamSet& beams);
 
 /// The body velocities the damped beam kernel reads: (vx, vy, ω)[k] · scale [l0/t, 1/t]. The
 /// scale lets a Gear integrator hand its scaled derivative r1 with 1/dt.
