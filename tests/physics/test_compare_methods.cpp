@@ -23,10 +23,14 @@ namespace {
 const std::string kSmallCalibration =
     " --set calibration.width=12 --set 'calibration.convergence_widths=[8]'"
     " --set calibration.samples=2 --set calibration.pull_width=8 --set calibration.pull_samples=2";
+// The end rule's floor of these verdicts is 2π R/v_e (the default until 2026-12-25): on a ring
+// this small the DEM near its threshold cracks again after a quiet R/v_e, and the floor π moves
+// its rate-0.003 point and its α (docs/dem.md, "The floor"), which is not what this test is about.
 const std::string kGrid =
     " --set ring.R=10 --set 'sweep.thicknesses=[0.3]'"
     " --set 'sweep.strain_rates=[0.0007,0.001,0.0015,0.002,0.003,0.005,0.01]'"
-    " --set sweep.realizations=2 --set run.t_max=8 --set sweep.workers=2";
+    " --set sweep.realizations=2 --set run.t_max=8 --set run.t_min=6.283185307179586"
+    " --set sweep.workers=2";
 
 std::string fmt_line(const std::string& quantity, const nlohmann::json& thickness,
                      const nlohmann::json& rate, const nlohmann::json& verdict) {
@@ -48,7 +52,7 @@ double toml_value(const std::string& path, const std::string& table, const std::
   std::ifstream in(path);
   std::string line, current;
   while (std::getline(in, line)) {
-    if (line.rfind("[", 0) == 0) current = line.substr(1, line.find(']') - 1);
+    if (line.rfind('[', 0) == 0) current = line.substr(1, line.find(']') - 1);
     if (current == table && line.rfind(key + " = ", 0) == 0)
       return std::stod(line.substr(key.size() + 3));
   }

@@ -75,7 +75,7 @@ TEST(DemPhenomenology, DampedFragmentsStopBreakingAndTheRunEndsByTheQuietRule) {
   // The default ring at rate 0.004, seed 1 (docs/dem.md, "Late breaks, damping and the end of a
   // run"). Undamped, the ringing fragments keep breaking: 23 % of the breaks after 2 R/v_e, the
   // last at 11.5, the quiet rule ends the run at 12.4. With the default beam damping the
-  // breaks stop: 3.3 % late, last at 2.6, the run ends at t_min = 2π, and 17 of its 21
+  // breaks stop: 3.3 % late, last at 2.6, the run ends by the quiet rule, and 17 of its 21
   // fragments span the ring. Bounds halfway between the two measured behaviours.
   ParameterRegistry registry;
   declare_mesh_parameters(registry);

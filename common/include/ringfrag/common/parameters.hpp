@@ -26,8 +26,10 @@ struct RunParameters {
   // variants"), for both methods (the same loading is the like-for-like comparison).
   LoadProfile profile = LoadProfile::homogeneous;
   double t_max = 20.0, quiet_time = 1.0;
-  double t_min = 6.283185307179586;  ///< one breathing period 2π R/v_e
-  double output_interval = 0.05;     ///< [R/v_e]
+  /// Half a breathing period π R/v_e: a ring below the threshold has been through its greatest
+  /// strain, at a quarter period (docs/dem.md, "Loading and the end of a run").
+  double t_min = 3.141592653589793;
+  double output_interval = 0.05;  ///< [R/v_e]
   std::int64_t snapshots = 10;
   double checkpoint_interval = 1800.0, log_interval = 60.0;  ///< [s]
   std::string fragment_colours = "type";
@@ -49,7 +51,7 @@ struct RunParameters {
     b.real("run.quiet_time", quiet_time, "R/v_e", "end the run when no link broke for this long",
            positive);
     b.real("run.t_min", t_min, "R/v_e",
-           "never end before this (one breathing period 2 pi R/v_e by default)", non_negative);
+           "never end before this (half a breathing period, pi R/v_e, by default)", non_negative);
     b.real("run.output_interval", output_interval, "R/v_e",
            "time between samples of the energy time series", positive);
     b.integer("run.snapshots", snapshots, "",
