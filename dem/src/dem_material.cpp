@@ -12,7 +12,6 @@ ModelParameters unbreakable(const ModelParameters& material) {
   m.beam.eps_th = 1e30;
   m.beam.theta_th = 1e30;
   m.beam.threshold_spread = 0.0;
-  m.dt_safety = probe_safety;  // the material's, whatever the runs' step
   return m;
 }
 

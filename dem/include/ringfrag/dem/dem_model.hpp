@@ -32,9 +32,9 @@ enum class TimeIntegrator {
   verlet  ///< velocity Verlet (verlet_integrator.hpp), symplectic, stable to ω·dt = 2
 };
 
-/// The step of the material's probes — the wave speed and the calibration's samples: 1/3 of the
-/// integrator's limit, whatever a run's run.dt_safety, so that v_e and the calibrated material
-/// are the material's (and every cached measurement, all made at 1/3, stays valid).
+/// The step of the wave-speed probe: 1/3 of the integrator's limit, whatever a run's
+/// run.dt_safety, so that v_e is the material's (and every cached v_e, all measured at 1/3, stays
+/// valid). The calibration's pulled strips run at the runs' step; its cache key holds it.
 inline constexpr double probe_safety = 1.0 / 3.0;
 
 /// Physical and numerical parameters of the model (no loading, no output). The defaults live
@@ -57,7 +57,7 @@ struct ModelParameters {
   /// Fraction of the integrator's stability limit at the stiffest mode: dt = dt_safety ·
   /// (0.31 for gear6, 2 for verlet)/ω_max. 0.5 by the fragment statistics (docs/dem.md, "The
   /// step"): on the reference grid they agree with the integrators' recommended 1/3 at every
-  /// point, with a third fewer steps. The probes of the material keep 1/3 (probe_safety).
+  /// point, with a third fewer steps. The wave-speed probe keeps 1/3 (probe_safety).
   double dt_safety = 0.5;
   /// Selective mass scaling (docs/dem.md, "Mass scaling"): the step is to grow by this factor;
   /// the cells whose own frequency (beam_body_frequency) lies above ω_max / factor get mass and
