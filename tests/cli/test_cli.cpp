@@ -294,8 +294,10 @@ TEST(Cli, InterruptedFemRunLeavesNoResults) {
 #endif
 
 // An output directory that exists but may not be written is input to fix: status 2 naming --out
-// (it was status 1 after the run). As root, whom permissions do not stop, the program runs as
-// the user nobody (setpriv) so that the directory's mode applies.
+// (it was status 1 after the run). As root, whom permissions do not stop, the program runs without
+// the capabilities that override them (setpriv drops CAP_DAC_OVERRIDE and CAP_DAC_READ_SEARCH),
+// so that the directory's mode applies. Not as the user nobody: a clone in a directory only root
+// may enter (mktemp -d) would leave nobody unable to start the program at all.
 TEST(Cli, AnOutputDirectoryThatCannotBeWrittenIsNamed) {
   const std::string dir = temp_dir("read_only");
   std::filesystem::create_directories(dir);
@@ -303,8 +305,9 @@ TEST(Cli, AnOutputDirectoryThatCannotBeWrittenIsNamed) {
       dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec |
                std::filesystem::perms::group_read | std::filesystem::perms::group_exec |
                std::filesystem::perms::others_read | std::filesystem::perms::others_exec);
-  const std::string as_user =
-      geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "";
+  const std::string as_user = geteuid() == 0 ? "setpriv --inh-caps=-dac_override,-dac_read_search "
+                                               "--bounding-set=-dac_override,-dac_read_search "
+                                             : "";
   const Result r = ringfrag::testing::run_captured(as_user + std::string(RINGFRAG_BINARY) +
                                                    " dem --set ring.R=8 --set ring.thickness=0.3 " +
                                                    "--out " + dir);
